@@ -1,0 +1,342 @@
+"""Leg geometry: straight legs and turn-aware arc-plus-tangent legs, and candidate legs.
+
+Straight model: a leg from i to j is the chord ``|j - i|``.
+
+Turn-aware model (PROBLEM.md): leaving i with unit heading ``u`` toward j (chord ``c``,
+``L = |c|``, ``w`` the angle between ``u`` and ``c``) the UAV flies an arc of radius R in the
+plane of ``u`` and ``c``, turning toward j, until it points at j, then straight to j. The turn
+angle ``t`` solves ``L sin(t - w) = R (1 - cos t)``; with ``a = L cos w`` and ``b = R - L sin w``
+this is ``a sin t + b cos t = R``, whose forward root is ``t = asin(R / |Oj|) - atan2(b, a)``
+where ``|Oj| = sqrt(a^2 + b^2) = sqrt(R^2 + L^2 - 2 R L sin w)`` is the distance from the
+turning centre to j. The leg is ``R t + sqrt(L^2 - 2 R L sin w)`` long, impossible when the
+square root's argument is negative (j inside the turning circle), and the arrival heading is
+``cos t u + sin t n`` (``n`` the unit normal of ``u`` toward ``c``).
+
+The paper's Eq. (6) takes ``t = w``; :func:`turn_leg` offers it with ``approximate=True``
+(same arrival heading, shorter length), named as the approximation it is.
+
+Candidate legs: a leg into a point of kind k is useful only if its chord is at most
+:meth:`~uavplan.instance.Limits.leg_radius` of k (both errors grow by delta per metre on every
+leg). :func:`candidate_legs` lists those legs in compressed sparse rows, from a KD-tree's ball
+queries (memory grows with the usable legs, not n^2) or, for small fields, a dense matrix.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from .instance import KIND_A, KIND_B, KIND_H, KIND_V, Instance
+
+__all__ = [
+    "turn_leg",
+    "leg_length",
+    "distance_matrix",
+    "CandidateLegs",
+    "candidate_legs",
+    "FlownLegs",
+    "flown_legs",
+]
+
+
+@numba.njit(cache=True, nogil=True)
+def turn_leg(ux, uy, uz, px, py, pz, qx, qy, qz, radius, approximate):
+    """Fly from p with unit heading u toward q with minimum turning radius ``radius`` (m).
+
+    Returns
+    -------
+    length : float
+        Flown length (m); ``inf`` if q lies inside the turning circle.
+    turn_angle : float
+        Arc angle t (radians); the arc is ``radius * t`` long.
+    hx, hy, hz : float
+        Unit heading on arrival at q.
+    nx, ny, nz : float
+        Unit normal of the turning plane toward q (for drawing the arc).
+    """
+    cx = qx - px
+    cy = qy - py
+    cz = qz - pz
+    chord = math.sqrt(cx * cx + cy * cy + cz * cz)
+    if chord == 0.0:
+        # Already there: nothing flown, heading unchanged.
+        return 0.0, 0.0, ux, uy, uz, 0.0, 0.0, 0.0
+    if radius <= 0.0:
+        return chord, 0.0, cx / chord, cy / chord, cz / chord, 0.0, 0.0, 0.0
+    along = ux * cx + uy * cy + uz * cz
+    cos_w = along / chord
+    if cos_w > 1.0:
+        cos_w = 1.0
+    elif cos_w < -1.0:
+        cos_w = -1.0
+    # Component of c perpendicular to u; its length is L sin w, computed directly for accuracy.
+    nx = cx - along * ux
+    ny = cy - along * uy
+    nz = cz - along * uz
+    perpendicular = math.sqrt(nx * nx + ny * ny + nz * nz)
+    sin_w = perpendicular / chord
+    if sin_w > 1.0:
+        sin_w = 1.0
+    w = math.atan2(sin_w, cos_w)
+    if perpendicular <= 1e-12 * chord:
+        if cos_w > 0.0:
+            return chord, 0.0, ux, uy, uz, 0.0, 0.0, 0.0
+        # q straight behind: any turning plane will do; take one deterministically.
+        if abs(ux) <= abs(uy) and abs(ux) <= abs(uz):
+            ax, ay, az = 1.0, 0.0, 0.0
+        elif abs(uy) <= abs(uz):
+            ax, ay, az = 0.0, 1.0, 0.0
+        else:
+            ax, ay, az = 0.0, 0.0, 1.0
+        nx = uy * az - uz * ay
+        ny = uz * ax - ux * az
+        nz = ux * ay - uy * ax
+        perpendicular = math.sqrt(nx * nx + ny * ny + nz * nz)
+        sin_w = 0.0
+    nx /= perpendicular
+    ny /= perpendicular
+    nz /= perpendicular
+    tangent_squared = chord * chord - 2.0 * radius * chord * sin_w
+    if tangent_squared < 0.0:
+        return math.inf, 0.0, ux, uy, uz, nx, ny, nz
+    tangent = math.sqrt(tangent_squared)
+    a = chord * cos_w
+    b = radius - chord * sin_w
+    centre_distance = math.sqrt(radius * radius + tangent_squared)
+    t = math.asin(min(1.0, radius / centre_distance)) - math.atan2(b, a)
+    if t < 0.0:
+        t = 0.0 if t > -1e-12 else t + 2.0 * math.pi
+    hx = math.cos(t) * ux + math.sin(t) * nx
+    hy = math.cos(t) * uy + math.sin(t) * ny
+    hz = math.cos(t) * uz + math.sin(t) * nz
+    norm = math.sqrt(hx * hx + hy * hy + hz * hz)
+    hx /= norm
+    hy /= norm
+    hz /= norm
+    arc_angle = w if approximate else t
+    return radius * arc_angle + tangent, t, hx, hy, hz, nx, ny, nz
+
+
+def leg_length(
+    start: np.ndarray,
+    end: np.ndarray,
+    heading: np.ndarray | None = None,
+    radius: float = 0.0,
+    approximate: bool = False,
+) -> tuple[float, np.ndarray]:
+    """Flown length (m) and arrival heading of one leg; ``heading=None`` flies straight."""
+    start = np.asarray(start, dtype=np.float64)
+    end = np.asarray(end, dtype=np.float64)
+    if heading is None or radius <= 0:
+        chord = end - start
+        length = float(np.linalg.norm(chord))
+        arrival = chord / length if length > 0 else (np.asarray(heading, float) if heading is not None else chord)
+        return length, arrival
+    u = np.asarray(heading, dtype=np.float64)
+    length, _, hx, hy, hz, _, _, _ = turn_leg(
+        u[0], u[1], u[2], start[0], start[1], start[2], end[0], end[1], end[2], float(radius), bool(approximate)
+    )
+    return float(length), np.array([hx, hy, hz])
+
+
+def distance_matrix(coordinates: np.ndarray) -> np.ndarray:
+    """Euclidean distances (m) between all points, shape (n, n)."""
+    from scipy.spatial.distance import cdist
+
+    coordinates = np.asarray(coordinates, dtype=np.float64)
+    return cdist(coordinates, coordinates)
+
+
+@dataclass(frozen=True)
+class CandidateLegs:
+    """Usable legs in compressed sparse rows.
+
+    Row i lists the points j reachable from i by a leg whose chord is at most the leg radius
+    of j's kind, with ``lengths`` the chords (m). Legs into A and out of B are left out.
+    ``reverse`` holds the same legs by their end point (for backward searches).
+
+    Attributes
+    ----------
+    indptr : ndarray of int64, shape (n + 1,)
+    indices : ndarray of int32
+    lengths : ndarray of float64
+    """
+
+    indptr: np.ndarray
+    indices: np.ndarray
+    lengths: np.ndarray
+    reverse_indptr: np.ndarray
+    reverse_indices: np.ndarray
+    reverse_lengths: np.ndarray
+
+    @property
+    def count(self) -> int:
+        return int(self.indices.shape[0])
+
+    @property
+    def nbytes(self) -> int:
+        return sum(
+            a.nbytes
+            for a in (
+                self.indptr, self.indices, self.lengths, self.reverse_indptr, self.reverse_indices, self.reverse_lengths
+            )
+        )
+
+    def neighbours(self, i: int) -> tuple[np.ndarray, np.ndarray]:
+        start, stop = self.indptr[i], self.indptr[i + 1]
+        return self.indices[start:stop], self.lengths[start:stop]
+
+
+@numba.njit(cache=True, nogil=True)
+def _exact_chords(coordinates, rows, columns):
+    # The same expression as turn_leg's chord, so solvers and route evaluation agree bit for bit.
+    out = np.empty(rows.shape[0])
+    for k in range(rows.shape[0]):
+        i = rows[k]
+        j = columns[k]
+        cx = coordinates[j, 0] - coordinates[i, 0]
+        cy = coordinates[j, 1] - coordinates[i, 1]
+        cz = coordinates[j, 2] - coordinates[i, 2]
+        out[k] = math.sqrt(cx * cx + cy * cy + cz * cz)
+    return out
+
+
+def _to_csr(n: int, rows: np.ndarray, columns: np.ndarray, lengths: np.ndarray):
+    order = np.lexsort((columns, rows))
+    rows, columns, lengths = rows[order], columns[order], lengths[order]
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(rows, minlength=n), out=indptr[1:])
+    return indptr, np.ascontiguousarray(columns, dtype=np.int32), np.ascontiguousarray(lengths, dtype=np.float64)
+
+
+def _search_radius(radius):
+    # Pair searches use a slightly larger radius; the exact chord filter then decides, so the
+    # matrix and the KD-tree select exactly the same legs despite their different rounding.
+    return radius * (1.0 + 1e-9) + 1e-6
+
+
+def _leg_pairs_matrix(instance: Instance, radii: np.ndarray):
+    distances = distance_matrix(instance.coordinates)
+    rows, columns = np.nonzero(distances <= _search_radius(radii[None, :]))
+    return rows, columns
+
+
+def _leg_pairs_kdtree(instance: Instance, radii: np.ndarray):
+    from scipy.spatial import cKDTree
+
+    coordinates = instance.coordinates
+    all_tree = cKDTree(coordinates)
+    row_parts, column_parts = [], []
+    # One tree per target kind: each kind has its own radius.
+    for kind in (KIND_V, KIND_H, KIND_B):
+        targets = np.flatnonzero(instance.kinds == kind)
+        if targets.size == 0:
+            continue
+        radius = _search_radius(float(radii[targets[0]]))
+        target_tree = cKDTree(coordinates[targets])
+        # Pairs come back as compact records (i, j, distance), memory proportional to the
+        # usable legs; the chords are recomputed exactly below.
+        pairs = target_tree.sparse_distance_matrix(all_tree, radius, output_type="ndarray")
+        row_parts.append(pairs["j"].astype(np.int64))
+        column_parts.append(targets[pairs["i"]].astype(np.int64))
+    if not row_parts:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    return np.concatenate(row_parts), np.concatenate(column_parts)
+
+
+def candidate_legs(instance: Instance, method: str = "auto") -> CandidateLegs:
+    """The usable legs of ``instance``.
+
+    Parameters
+    ----------
+    instance : Instance
+    method : {"auto", "kdtree", "matrix"}
+        ``matrix`` builds the n x n distance matrix (small fields, and as an oracle in tests);
+        ``kdtree`` uses scipy's ``cKDTree`` so memory grows with the usable legs; ``auto``
+        picks the matrix up to 2,000 points.
+
+    Returns
+    -------
+    CandidateLegs
+        Chords are recomputed exactly from coordinates whichever method finds the pairs, so
+        both methods give bit-identical legs.
+    """
+    n = instance.n
+    radii = np.array([instance.limits.leg_radius(int(k)) for k in instance.kinds], dtype=np.float64)
+    if method == "auto":
+        method = "matrix" if n <= 2000 else "kdtree"
+    if method == "matrix":
+        rows, columns = _leg_pairs_matrix(instance, radii)
+    elif method == "kdtree":
+        rows, columns = _leg_pairs_kdtree(instance, radii)
+    else:
+        raise ValueError(f"unknown candidate-leg method {method!r}")
+    kinds = instance.kinds
+    keep = (rows != columns) & (kinds[columns] != KIND_A) & (kinds[rows] != KIND_B)
+    rows, columns = rows[keep], columns[keep]
+    lengths = _exact_chords(instance.coordinates, rows, columns)
+    keep = lengths <= radii[columns]
+    rows, columns, lengths = rows[keep], columns[keep], lengths[keep]
+    indptr, indices, chords = _to_csr(n, rows, columns, lengths)
+    reverse_indptr, reverse_indices, reverse_chords = _to_csr(n, columns, rows, lengths)
+    return CandidateLegs(indptr, indices, chords, reverse_indptr, reverse_indices, reverse_chords)
+
+
+@dataclass(frozen=True)
+class FlownLegs:
+    """The legs of one route as flown.
+
+    Attributes
+    ----------
+    lengths : ndarray, shape (k - 1,)
+        Flown length of each leg (m); ``inf`` for an impossible turn-aware leg.
+    arc_angles : ndarray, shape (k - 1,)
+        Turn angle of each leg (radians; 0 on straight legs).
+    headings : ndarray, shape (k, 3)
+        Unit heading on arrival at each point (row 0: the heading leaving A, or NaN if free).
+    normals : ndarray, shape (k - 1, 3)
+        Unit normal of each leg's turning plane (zeros where there is no turn).
+    """
+
+    lengths: np.ndarray
+    arc_angles: np.ndarray
+    headings: np.ndarray
+    normals: np.ndarray
+
+
+def flown_legs(instance: Instance, indices) -> FlownLegs:
+    """Fly the route given by row ``indices`` in the instance's flight model."""
+    indices = np.asarray(indices, dtype=np.int64)
+    coordinates = instance.coordinates
+    count = indices.shape[0]
+    lengths = np.zeros(max(count - 1, 0))
+    arcs = np.zeros_like(lengths)
+    headings = np.full((count, 3), np.nan)
+    normals = np.zeros((max(count - 1, 0), 3))
+    radius = instance.turn_radius
+    heading = instance.initial_heading
+    if heading is not None:
+        headings[0] = heading
+    for leg in range(count - 1):
+        p = coordinates[indices[leg]]
+        q = coordinates[indices[leg + 1]]
+        if heading is None or radius <= 0:
+            # Straight leg: the first leg from A with a free heading, or the straight model.
+            length, angle, hx, hy, hz, nx, ny, nz = turn_leg(0.0, 0.0, 0.0, p[0], p[1], p[2], q[0], q[1], q[2], 0.0, False)
+        else:
+            length, angle, hx, hy, hz, nx, ny, nz = turn_leg(
+                heading[0], heading[1], heading[2], p[0], p[1], p[2], q[0], q[1], q[2],
+                radius, instance.approximate_turns,
+            )
+        lengths[leg] = length
+        arcs[leg] = angle
+        normals[leg] = (nx, ny, nz)
+        if not math.isfinite(length):
+            lengths[leg + 1:] = math.inf
+            break
+        heading = (hx, hy, hz) if (instance.turn_aware) else heading
+        headings[leg + 1] = (hx, hy, hz)
+    return FlownLegs(lengths, arcs, headings, normals)

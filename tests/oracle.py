@@ -1,0 +1,106 @@
+"""Test oracles: small random fields and brute-force enumeration of every elementary route.
+
+The enumeration shares only the leg geometry (``flight.turn_leg``, itself tested against a
+root finder) with the solvers; the checks and the error bookkeeping are written out again.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from uavplan.flight import turn_leg
+from uavplan.instance import KIND_A, KIND_B, KIND_H, KIND_V, Instance, Limits
+
+SMALL_LIMITS = Limits(25, 15, 20, 25, 30, 0.001)
+
+
+def small_instance(seed: int, corrections: int = 7, length: float = 45_000.0, width: float = 20_000.0,
+                   height: float = 4_000.0, radius: float = 0.0, unreliable_share: float = 0.4,
+                   limits: Limits = SMALL_LIMITS) -> Instance:
+    """A field of a few correction points between A and B ``length`` metres apart."""
+    rng = np.random.default_rng(seed)
+    points = rng.uniform(0, 1, size=(corrections, 3)) * np.array([length, width, height])
+    coordinates = np.vstack([[0.0, width / 2, height / 2], points, [length, width / 2, height / 2]])
+    kinds = np.concatenate([[KIND_A], rng.choice([KIND_V, KIND_H], size=corrections), [KIND_B]])
+    flags = np.concatenate([[False], rng.uniform(size=corrections) < unreliable_share, [False]])
+    return Instance(coordinates, kinds, flags, np.arange(corrections + 2), limits, name=f"small-{seed}",
+                    turn_radius=radius)
+
+
+def _passes(kind, vertical, horizontal, limits):
+    if kind == KIND_V:
+        return vertical <= limits.alpha1 and horizontal <= limits.alpha2
+    if kind == KIND_H:
+        return vertical <= limits.beta1 and horizontal <= limits.beta2
+    return vertical < limits.theta and horizontal < limits.theta
+
+
+def all_routes(instance: Instance, robust: bool = False):
+    """Every feasible elementary route: list of (length, corrections, route ids).
+
+    Depth-first over sequences of distinct points; a prefix whose check fails is cut (checks
+    only look at the prefix). ``robust`` lets every unreliable correction fail.
+    """
+    coordinates = instance.coordinates
+    limits = instance.limits
+    a, b = instance.a_index, instance.b_index
+    middle = [k for k in range(instance.n) if k not in (a, b)]
+    radius = instance.turn_radius
+    found = []
+
+    def extend(path, heading, length, vertical, horizontal):
+        p = path[-1]
+        for q in middle + [b]:
+            if q in path:
+                continue
+            pp, qq = coordinates[p], coordinates[q]
+            if heading is None or radius <= 0:
+                leg, _, hx, hy, hz, *_ = turn_leg(0, 0, 0, *pp, *qq, 0.0, False)
+            else:
+                leg, _, hx, hy, hz, *_ = turn_leg(*heading, *pp, *qq, radius, instance.approximate_turns)
+            if not math.isfinite(leg):
+                continue
+            v = vertical + leg * limits.delta
+            h = horizontal + leg * limits.delta
+            kind = instance.kinds[q]
+            if not _passes(kind, v, h, limits):
+                continue
+            new_heading = (hx, hy, hz) if radius > 0 else None
+            if q == b:
+                route = [int(instance.ids[k]) for k in path + [q]]
+                found.append((length + leg, len(path) - 1, route))
+                continue
+            fails = robust and instance.unreliable[q]
+            if kind == KIND_V:
+                v = min(v, instance.fail_residual) if fails else 0.0
+            else:
+                h = min(h, instance.fail_residual) if fails else 0.0
+            extend(path + [q], new_heading, length + leg, v, h)
+
+    start_heading = instance.initial_heading
+    extend([a], start_heading, 0.0, 0.0, 0.0)
+    return found
+
+
+def pareto_front(routes):
+    """Non-dominated (corrections, length) pairs, in increasing length."""
+    front = []
+    for length, corrections, _ in sorted(routes, key=lambda r: (r[0], r[1])):
+        if not front or corrections < front[-1][0]:
+            front.append((corrections, length))
+    return front
+
+
+def decimal_length(instance: Instance, route) -> "Decimal":
+    """Straight length of a route in 50-digit decimal arithmetic (an oracle for rounding)."""
+    from decimal import Decimal, localcontext
+
+    with localcontext() as context:
+        context.prec = 50
+        points = [instance.coordinates[instance.index_of(point)] for point in route]
+        total = Decimal(0)
+        for p, q in zip(points, points[1:]):
+            total += sum((Decimal(float(a)) - Decimal(float(b))) ** 2 for a, b in zip(p, q)).sqrt()
+        return total
