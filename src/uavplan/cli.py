@@ -1,0 +1,254 @@
+"""The ``uavplan`` command line.
+
+Every command has ``--help``. Input errors print one line ``uavplan: error: ...`` on stderr and
+exit with status 2, before anything is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+from typing import Sequence
+
+from .errors import UavplanError
+
+__all__ = ["main", "build_parser"]
+
+EXIT_INPUT_ERROR = 2
+
+_DESCRIPTION = """\
+Plan the flight route of a UAV through a 3-D field of positioning-error correction points:
+the shortest route (or fewest corrections) that keeps the accumulated vertical and horizontal
+errors within the limits, proven optimal by label setting, or found by GAVNS / GA.
+"""
+
+
+# -- shared option groups -----------------------------------------------------------------------
+
+def _field_options(parser: argparse.ArgumentParser, file_required: bool = False) -> None:
+    if file_required:
+        parser.add_argument("file", metavar="FILE", help="field of points (.csv or official .xlsx)")
+    else:
+        parser.add_argument("file", metavar="FILE", nargs="?",
+                            help="field of points (.csv or official .xlsx); default: the embedded generated field")
+    group = parser.add_argument_group("field and model")
+    group.add_argument("--preset", metavar="NAME",
+                       help="limits preset: gmcm2019-1 or gmcm2019-2 (default: from the file name, else gmcm2019-1)")
+    group.add_argument("--limits", metavar="A1,A2,B1,B2,THETA,DELTA",
+                       help="explicit limits alpha1,alpha2,beta1,beta2,theta,delta (overrides --preset)")
+    group.add_argument("--turn-radius", metavar="R", type=float, default=0.0,
+                       help="minimum turning radius in metres; 0 (default) flies straight legs, the paper uses 200")
+    group.add_argument("--initial-heading", metavar="X,Y,Z",
+                       help="heading at A for the turn-aware model (default: free, first leg straight)")
+    group.add_argument("--approximate-turns", action="store_true",
+                       help="use the paper's Eq. (6) leg length (turn angle taken as w), an approximation")
+    group.add_argument("--p-success", metavar="P", type=float, default=0.8,
+                       help="success probability of an unreliable correction (default 0.8)")
+    group.add_argument("--fail-residual", metavar="E", type=float, default=5.0,
+                       help="error left by a failed correction: min(e, E) (default 5)")
+
+
+def _output_options(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group("output")
+    group.add_argument("--json", metavar="PATH", help="write the result as JSON to PATH; '-' prints only JSON on stdout")
+    group.add_argument("--xlsx", metavar="PATH", help="write the route table as a workbook in the competition's shape")
+
+
+def _metaheuristic_options(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group("GAVNS / GA (paper defaults)")
+    group.add_argument("--seed", type=int, default=0, help="seed of the run (default 0)")
+    group.add_argument("--generations", type=int, help="generations (default 500)")
+    group.add_argument("--population", type=int, help="population size (default 100)")
+    group.add_argument("--pool-size", type=int, help="mating pool size (default 100)")
+    group.add_argument("--crossover-probability", type=float, help="Pc (default 0.8)")
+    group.add_argument("--mutation-probability", type=float, help="Pm (default 0.25)")
+
+
+def _parse_heading(text: str | None):
+    if text is None:
+        return None
+    parts = text.split(",")
+    try:
+        values = tuple(float(part) for part in parts)
+    except ValueError:
+        values = ()
+    if len(values) != 3:
+        raise UavplanError(f"--initial-heading needs three numbers X,Y,Z, got {text!r}")
+    return values
+
+
+def _load_field(args) -> tuple:
+    """The instance named by the arguments, and the name of the preset its limits come from."""
+    from .instance import infer_preset_name, load_instance, parse_limits, preset
+
+    limits = None
+    preset_name = None
+    if args.limits:
+        limits = parse_limits(args.limits)
+        preset_name = "custom"
+    elif args.preset:
+        limits = preset(args.preset)
+        preset_name = args.preset
+    if args.file:
+        if preset_name is None:
+            preset_name = infer_preset_name(args.file) or "gmcm2019-1"
+            limits = preset(preset_name)
+        instance = load_instance(args.file, limits)
+    else:
+        from .generate import default_instance
+
+        instance = default_instance()
+        if limits is not None:
+            instance = instance.with_options(limits=limits)
+        else:
+            preset_name = "gmcm2019-1"
+    if not math.isfinite(args.turn_radius) or args.turn_radius < 0:
+        raise UavplanError(f"--turn-radius must be a non-negative number of metres, got {args.turn_radius}")
+    instance = instance.with_options(
+        turn_radius=args.turn_radius,
+        initial_heading=_parse_heading(args.initial_heading),
+        approximate_turns=bool(args.approximate_turns),
+        p_success=args.p_success,
+        fail_residual=args.fail_residual,
+    )
+    return instance, preset_name
+
+
+def _check_output_paths(args) -> None:
+    for option in ("json", "xlsx"):
+        path = getattr(args, option, None)
+        if path and path != "-":
+            parent = Path(path).resolve().parent
+            if not parent.is_dir():
+                raise UavplanError(f"--{option}: folder {parent} does not exist")
+    if getattr(args, "xlsx", None) == "-":
+        raise UavplanError("--xlsx needs a file path")
+
+
+def _write_outputs(args, instance, data, routes) -> None:
+    from .output import dumps, write_json, write_route_workbook
+
+    if args.json and args.json != "-":
+        write_json(args.json, data)
+    if args.xlsx and routes:
+        write_route_workbook(args.xlsx, instance, routes)
+    if args.json == "-":
+        sys.stdout.write(dumps(data) + "\n")
+
+
+def _workbook_routes(result) -> list[tuple[str, Sequence[int]]]:
+    if not result.feasible:
+        return []
+    if result.front:
+        return [(f"front {k} ({entry.corrections} corr)", entry.route) for k, entry in enumerate(result.front, 1)]
+    return [(f"{result.algorithm} {result.objective}", result.route)]
+
+
+# -- commands --------------------------------------------------------------------------------------
+
+def _command_solve(args) -> int:
+    from .output import print_result, result_to_dict
+    from .solvers import make_config, solve
+
+    _check_output_paths(args)
+    instance, preset_name = _load_field(args)
+    options = {name: getattr(args, name) for name in
+               ("generations", "population", "pool_size", "crossover_probability", "mutation_probability")
+               if getattr(args, name, None) is not None}
+    config = make_config(args.algorithm, objective=args.objective, **options)
+    quiet = args.json == "-"
+    result = solve(args.algorithm, instance, config, seed=args.seed, progress=not quiet)
+    data = result_to_dict(instance, result, preset_name)
+    _write_outputs(args, instance, data, _workbook_routes(result))
+    if not quiet:
+        print_result(instance, result, preset_name)
+    return 0
+
+
+def _command_evaluate(args) -> int:
+    from .output import evaluation_to_dict, print_evaluation
+    from .route import evaluate_route, parse_route
+
+    _check_output_paths(args)
+    route = parse_route(args.route)
+    instance, preset_name = _load_field(args)
+    evaluation = evaluate_route(instance, route)
+    data = evaluation_to_dict(instance, evaluation, preset_name)
+    _write_outputs(args, instance, data, [("evaluated route", evaluation.route)])
+    if args.json != "-":
+        print_evaluation(instance, evaluation, preset_name)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .solvers import ALGORITHMS
+    from .config import OBJECTIVES
+
+    parser = argparse.ArgumentParser(prog="uavplan", description=_DESCRIPTION,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    from . import __version__
+
+    parser.add_argument("--version", action="version", version=f"uavplan {__version__}")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+    commands.required = True
+
+    solve = commands.add_parser(
+        "solve", help="plan a route (exact by default)",
+        description="Plan a route through a field: exact label setting (proven optimal) or GAVNS / GA. "
+                    "Prints the limits used, the route, its length, corrections, optimality, the time and the "
+                    "per-point error table.",
+        epilog="examples:\n"
+               "  uavplan solve                                   # the embedded default field\n"
+               "  uavplan solve ../shared/data/gmcm2019-f-dataset1.csv --objective pareto\n"
+               "  uavplan solve data2.xlsx --preset gmcm2019-2 --turn-radius 200 --json -\n"
+               "  uavplan solve data1.csv --algorithm gavns --seed 3",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    _field_options(solve)
+    solve.add_argument("--objective", choices=OBJECTIVES, default="length",
+                       help="length (default), corrections (fewest, then shortest), pareto (both), robust "
+                            "(success probability 1), robust-corrections, reliability (probability/length front)")
+    solve.add_argument("--algorithm", choices=ALGORITHMS, default="exact",
+                       help="exact (default), gavns, ga, or gavns+ (the improved variant)")
+    _metaheuristic_options(solve)
+    _output_options(solve)
+    solve.set_defaults(handler=_command_solve)
+
+    evaluate = commands.add_parser(
+        "evaluate", help="evaluate a given route",
+        description="Evaluate a route: each point's errors before and after correction, the length, and the "
+                    "first violated check if it is infeasible.",
+        epilog="example:\n  uavplan evaluate ../shared/data/gmcm2019-f-dataset1.csv "
+               "--route 0,503,69,506,28,183,194,450,594,397,612",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    _field_options(evaluate, file_required=True)
+    evaluate.add_argument("--route", required=True, metavar="IDS", help="point ids from A to B, comma separated")
+    _output_options(evaluate)
+    evaluate.set_defaults(handler=_command_evaluate)
+
+    _add_more_commands(commands)
+    return parser
+
+
+def _add_more_commands(commands) -> None:
+    """Commands of the experiment, scale and plotting layers."""
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.handler(args) or 0)
+    except UavplanError as error:
+        print(f"uavplan: error: {error}", file=sys.stderr)
+        return EXIT_INPUT_ERROR
+    except KeyboardInterrupt:
+        print("uavplan: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
