@@ -1,0 +1,74 @@
+"""Helpers shared by the benchmarks: finding the data, timing, and writing results."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import statistics
+import time
+from pathlib import Path
+from typing import Callable
+
+REPOSITORY = Path(__file__).resolve().parent.parent
+
+
+def data_directory() -> Path:
+    override = os.environ.get("UAVPLAN_DATA")
+    for candidate in ([Path(override)] if override else []) + [REPOSITORY.parent / "shared" / "data"]:
+        if (candidate / "gmcm2019-f-dataset1.csv").is_file():
+            return candidate
+    raise SystemExit("benchmarks need the competition datasets: ../shared/data or $UAVPLAN_DATA")
+
+
+def dataset(number: int, turn_radius: float = 0.0):
+    from uavplan.instance import load_instance
+
+    instance = load_instance(data_directory() / f"gmcm2019-f-dataset{number}.csv")
+    return instance.with_options(turn_radius=turn_radius) if turn_radius else instance
+
+
+def timed(function: Callable, repeats: int = 5, warmup: int = 1) -> tuple[float, float, object]:
+    """Median and minimum seconds of ``function()`` over ``repeats`` runs after ``warmup`` runs."""
+    result = None
+    for _ in range(warmup):
+        result = function()
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        result = function()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), min(times), result
+
+
+def write_rows(path: Path, rows: list[dict]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if not rows:
+        return
+    keys = list(dict.fromkeys(key for row in rows for key in row))
+    with path.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=keys)
+        writer.writeheader()
+        writer.writerows(rows)
+    path.with_suffix(".json").write_text(json.dumps(rows, indent=2, default=str))
+
+
+def print_rows(title: str, rows: list[dict]) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=title, title_justify="left")
+    keys = list(dict.fromkeys(key for row in rows for key in row))
+    for key in keys:
+        table.add_column(key, justify="right")
+    for row in rows:
+        table.add_row(*[_format(row.get(key)) for key in keys])
+    Console(width=200).print(table)
+
+
+def _format(value) -> str:
+    if isinstance(value, float):
+        if abs(value) >= 1000:
+            return f"{value:,.2f}"
+        return f"{value:.4g}"
+    return "" if value is None else str(value)
