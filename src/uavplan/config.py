@@ -98,7 +98,10 @@ class GAConfig(_Validated):
     crossover_probability: float = setting(0.8, low=0.0, high=1.0)
     mutation_probability: float = setting(0.25, low=0.0, high=1.0)
     penalty: float = setting(1e7, low=0.0, low_open=True)
-    elitism: int = setting(1, low=0, integer=True)
+    elitism: int = setting(2, low=0, integer=True, help="best parents kept (jMetal 5 generational GA keeps 2)")
+    gene_order: str = setting("file", choices=("file", "projection"),
+                              help="chromosome gene order for crossover: file (the paper's x_i = point i) or "
+                                   "projection on AB")
     objective: str = setting("length", choices=("length", "reliability"))
 
 
@@ -108,8 +111,14 @@ class GAVNSConfig(GAConfig):
     the improved variant (off in the faithful algorithm)."""
 
     vns: bool = setting(True, choices=(True, False))
-    insertion_neighbourhood: bool = setting(False, choices=(True, False),
-                                            help="gavns+: also try inserting one point")
+    vns_individuals: int = setting(1, low=1, integer=True,
+                                   help="individuals through VNS each generation: the paper's 1 (the best), "
+                                        "gavns+ the best distinct ones not yet searched")
+    construction_backtracks: int = setting(0, low=0, integer=True,
+                                           help="gavns+: steps back allowed when the initial construction meets a "
+                                                "dead end (0: the paper's construction)")
+    growing_blocks: bool = setting(False, choices=(True, False),
+                                   help="gavns+: VNS also replaces 1-3 points by one point more (N7-N9)")
     exact_local_search: bool = setting(False, choices=(True, False),
                                        help="gavns+: exact label setting restricted to the best route's neighbourhood")
     local_search_radius: float = setting(3000.0, low=0.0, low_open=True,

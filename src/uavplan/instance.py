@@ -267,6 +267,14 @@ class Instance:
         object.__setattr__(self, "fail_residual", float(self.fail_residual))
         object.__setattr__(self, "_index", {int(i): k for k, i in enumerate(ids)})
 
+    def __setstate__(self, state: dict) -> None:
+        # Unpickled arrays come back writable; freeze them again so that numba sees the same
+        # (read-only) array types in worker processes and reuses its compiled kernels.
+        for key, value in state.items():
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
+            object.__setattr__(self, key, value)
+
     def _where(self) -> str:
         return self.source or self.name
 
