@@ -134,3 +134,60 @@ def test_entry_point_help_and_status():
     completed = subprocess.run([sys.executable, "-m", "uavplan", "solve", "--preset", "x"], capture_output=True,
                                text=True)
     assert completed.returncode == 2 and "unknown preset" in completed.stderr
+
+
+def test_solve_gavns_json_has_history(capsys, data_dir):
+    code, out, _ = run(capsys, "solve", str(data_dir / "gmcm2019-f-dataset1.csv"), "--algorithm", "gavns", "--seed",
+                       "2", "--generations", "30", "--json", "-")
+    data = json.loads(out)
+    assert code == 0 and CONTRACT_KEYS <= set(data)
+    assert data["algorithm"] == "gavns" and data["optimal"] is None and data["seed"] == 2
+    history = data["history"]
+    assert len(history["best_length_m"]) == 31
+    assert {"mean_length_m", "feasible_share", "evaluations", "seconds"} <= set(history)
+    assert history["best_length_m"][-1] == pytest.approx(data["length_m"])
+
+
+def test_metaheuristic_rejects_exact_only_objectives(capsys):
+    code, _, err = run(capsys, "solve", "--algorithm", "ga", "--objective", "pareto")
+    assert code == 2 and "use --algorithm exact" in err
+
+
+def test_compare_writes_figures_and_tables(capsys, tmp_path, data_dir):
+    out = tmp_path / "compare"
+    code, stdout, _ = run(capsys, "compare", str(data_dir / "gmcm2019-f-dataset2.csv"), "--seeds", "3",
+                          "--generations", "40", "--workers", "1", "--out", str(out))
+    assert code == 0
+    assert "paper's comparison" in stdout and "gavns" in stdout
+    for name in ("figure6.png", "figure7.png"):
+        data = (out / name).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["optimum_m"] == pytest.approx(109_342.28, abs=0.01)
+    assert [row["algorithm"] for row in summary["summary"]] == ["ga", "gavns"]
+    assert all(len(runs) == 3 for runs in summary["runs"].values())
+    table = (out / "table_gavns.md").read_text()
+    assert table.startswith("| no. (paper, 1-based) | id | vertical before")
+    assert "| 1 | 0 | 0.00 | 0.00 | 0.00 | 0.00 | A |" in table
+    assert (out / "table_ga.csv").read_text().count("\n") >= 4
+
+
+def test_kernels_load_from_the_cache_in_a_new_process(tmp_path):
+    """numba cannot cache recursive functions (numba#6061, a segfault on load): run every
+    kernel twice in fresh processes, the second loading what the first cached."""
+    script = (
+        "import numpy as np\n"
+        "from uavplan.generate import generate_field\n"
+        "from uavplan.solvers import solve, make_config\n"
+        "field = generate_field(200, 3).instance\n"
+        "for radius in (0.0, 200.0):\n"
+        "    f = field.with_options(turn_radius=radius)\n"
+        "    solve('exact', f)\n"
+        "    for a in ('ga', 'gavns', 'gavns+'):\n"
+        "        solve(a, f, make_config(a, generations=5, population=10, pool_size=10), seed=1)\n"
+        "print('ok')\n"
+    )
+    for _ in range(2):
+        completed = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600)
+        assert completed.returncode == 0, completed.stderr[-2000:]
+        assert completed.stdout.strip().endswith("ok")

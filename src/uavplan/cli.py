@@ -157,9 +157,13 @@ def _command_solve(args) -> int:
     options = {name: getattr(args, name) for name in
                ("generations", "population", "pool_size", "crossover_probability", "mutation_probability")
                if getattr(args, name, None) is not None}
+    from .progress import generation_progress
+
     config = make_config(args.algorithm, objective=args.objective, **options)
     quiet = args.json == "-"
-    result = solve(args.algorithm, instance, config, seed=args.seed, progress=not quiet)
+    with generation_progress(not quiet and args.algorithm != "exact", f"{args.algorithm} seed {args.seed}") as bar:
+        result = solve(args.algorithm, instance, config, seed=None if args.algorithm == "exact" else args.seed,
+                       progress=bar)
     data = result_to_dict(instance, result, preset_name)
     _write_outputs(args, instance, data, _workbook_routes(result))
     if not quiet:
@@ -231,8 +235,70 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _command_compare(args) -> int:
+    from rich.console import Console
+    from rich.table import Table
+
+    from .experiments.compare import SUMMARY_HEADERS, compare, summary_rows, write_comparison
+    from .progress import run_progress
+    from .report import format_number
+
+    if args.seeds < 1:
+        raise UavplanError(f"--seeds must be at least 1, got {args.seeds}")
+    instance, preset_name = _load_field(args)
+    options = {name: getattr(args, name) for name in
+               ("generations", "population", "pool_size", "crossover_probability", "mutation_probability")
+               if getattr(args, name, None) is not None}
+    algorithms = [a.strip() for a in args.algorithms.split(",") if a.strip()]
+    from .solvers import ALGORITHMS, make_config
+
+    for algorithm in algorithms:
+        if algorithm not in ALGORITHMS or algorithm == "exact":
+            raise UavplanError(f"--algorithms: unknown metaheuristic {algorithm!r} (known: ga, gavns, gavns+)")
+        make_config(algorithm, **options)  # settings checked before any run starts
+    out = Path(args.out or f"compare-{instance.name}")
+    seeds = list(range(args.seed, args.seed + args.seeds))
+    total = len(seeds) * len(algorithms)
+    with run_progress(True, f"compare on {instance.name}", total) as bar:
+        comparison = compare(instance, seeds, algorithms, options, workers=args.workers,
+                             on_done=lambda key, result, error: bar.advance(failed=error is not None))
+    written = write_comparison(comparison, out)
+    console = Console(width=max(Console().width, 132) if not Console().is_terminal else None)
+    console.print(f"[bold]{instance.describe()}[/bold]")
+    console.print(f"limits ({preset_name}): {instance.limits.describe()}; seeds {seeds[0]}..{seeds[-1]}")
+    if comparison.optimum.feasible:
+        console.print(f"exact optimum: {comparison.optimum.length:,.2f} m ({comparison.optimum.corrections} corrections)")
+    table = Table(title="paper's comparison (section 4)", title_justify="left")
+    for header in SUMMARY_HEADERS:
+        table.add_column(header, justify="right")
+    for row in summary_rows(comparison):
+        table.add_row(*[format_number(cell, 3 if "%" in header else 2) for cell, header in zip(row, SUMMARY_HEADERS)])
+    console.print(table)
+    for algorithm, errors in comparison.errors.items():
+        if errors:
+            console.print(f"[red]{algorithm}: {len(errors)} run(s) failed[/red]; first error:\n{errors[0]}")
+    console.print("wrote " + ", ".join(str(path) for path in written))
+    return 1 if any(comparison.errors.values()) else 0
+
+
 def _add_more_commands(commands) -> None:
     """Commands of the experiment, scale and plotting layers."""
+    compare = commands.add_parser(
+        "compare", help="GA vs GAVNS on the same seeds (the paper's experiment)",
+        description="Run GA and GAVNS (or other metaheuristics) side by side on the same seeds and print the "
+                    "paper's comparison: best / mean / worst length, gap to the exact optimum, time and the "
+                    "generation the best was found. Saves Figure 6 (population mean length per generation) and "
+                    "Figure 7 (best length per generation) as PNG with the mean and spread over seeds, and the best "
+                    "routes' tables in the shape of the paper's Tables 2 and 3.",
+        epilog="example:\n  uavplan compare ../shared/data/gmcm2019-f-dataset1.csv --seeds 30 --out compare-ds1",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    _field_options(compare)
+    compare.add_argument("--seeds", type=int, default=10, help="number of seeds, from --seed upwards (default 10)")
+    compare.add_argument("--algorithms", default="ga,gavns", help="comma-separated: ga, gavns, gavns+ (default ga,gavns)")
+    compare.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
+    compare.add_argument("--out", metavar="DIR", help="output folder (default compare-<instance>)")
+    _metaheuristic_options(compare)
+    compare.set_defaults(handler=_command_compare)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

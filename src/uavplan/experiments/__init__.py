@@ -1,0 +1,1 @@
+"""Experiments: running many solver runs, storing and comparing their results."""

@@ -1,0 +1,126 @@
+"""``uavplan compare``: GA and GAVNS side by side on the same seeds, as in the paper's section 4.
+
+Outputs the paper's comparison (best / mean / worst length, gap to the exact optimum, time,
+generation the best was found), Figure 6 (population mean length per generation) and
+Figure 7 (best length per generation) with the mean and spread over seeds, and the route
+tables of the best routes in the shape of Tables 2 and 3.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from ..instance import Instance
+from ..io import atomic_write_text
+from ..report import ROUTE_TABLE_HEADERS, csv_text, markdown_table, route_table, run_statistics
+from ..solvers import make_config, solve_exact
+from ..solvers.base import Result
+from .runner import Task, run_local
+
+__all__ = ["Comparison", "compare", "summary_rows", "write_comparison", "SUMMARY_HEADERS"]
+
+
+@dataclass
+class Comparison:
+    instance: Instance
+    optimum: Result
+    seeds: list[int]
+    runs: dict[str, list[Result | None]] = field(default_factory=dict)
+    errors: dict[str, list[str]] = field(default_factory=dict)
+
+
+def compare(instance: Instance, seeds: Sequence[int], algorithms: Sequence[str] = ("ga", "gavns"),
+            options: dict | None = None, workers: int | None = None, on_done=None) -> Comparison:
+    """Run every algorithm on every seed (parallel local processes) and the exact solver once."""
+    options = options or {}
+    comparison = Comparison(instance, solve_exact(instance), list(seeds))
+    tasks = [Task((algorithm, position), instance, algorithm, make_config(algorithm, **options), seed)
+             for algorithm in algorithms for position, seed in enumerate(seeds)]
+    for algorithm in algorithms:
+        comparison.runs[algorithm] = [None] * len(seeds)
+        comparison.errors[algorithm] = []
+    for (algorithm, position), result, error in run_local(tasks, workers, on_done):
+        comparison.runs[algorithm][position] = result
+        if error:
+            comparison.errors[algorithm].append(error)
+    return comparison
+
+
+SUMMARY_HEADERS = ("algorithm", "runs", "best (m)", "mean (m)", "worst (m)", "std (m)", "gap best %", "gap mean %",
+                   "gap worst %", "optimum hits", "mean time (s)", "mean best generation")
+
+
+def summary_rows(comparison: Comparison) -> list[list]:
+    optimum = comparison.optimum.length if comparison.optimum.feasible else None
+    rows = []
+    for algorithm, results in comparison.runs.items():
+        done = [r for r in results if r is not None]
+        stats = run_statistics([r.length for r in done], optimum)
+        seconds = float(np.mean([r.seconds for r in done])) if done else math.nan
+        generation = float(np.mean([r.stats.get("best_generation", 0) for r in done if r.feasible])) if done else math.nan
+        rows.append([algorithm, stats["runs"], stats["best"], stats["mean"], stats["worst"], stats["std"],
+                     stats.get("gap_best_pct"), stats.get("gap_mean_pct"), stats.get("gap_worst_pct"),
+                     stats.get("optimum_hits"), seconds, generation])
+    return rows
+
+
+def _best(results: list[Result | None]) -> Result | None:
+    feasible = [r for r in results if r is not None and r.feasible]
+    return min(feasible, key=lambda r: (r.length, r.seed if r.seed is not None else 0)) if feasible else None
+
+
+def write_comparison(comparison: Comparison, out: str | Path) -> list[Path]:
+    """Write figure6.png, figure7.png, route tables (table_<algorithm>.md/.csv), summary.md/.json."""
+    from ..plots import convergence_plot, save_figure
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    instance = comparison.instance
+    optimum = comparison.optimum.length if comparison.optimum.feasible else None
+    written = []
+    mean_series = {a: [r.history.mean_length for r in rs if r is not None] for a, rs in comparison.runs.items()}
+    best_series = {a: [r.history.best_length for r in rs if r is not None] for a, rs in comparison.runs.items()}
+    for name, series, title in (
+        ("figure6.png", mean_series, "Figure 6: population's average length by generation"),
+        ("figure7.png", best_series, "Figure 7: best path's length by generation"),
+    ):
+        figure = convergence_plot(series, title=f"{title}\n{instance.name}", optimum=optimum)
+        save_figure(figure, out / name)
+        written.append(out / name)
+    summary = summary_rows(comparison)
+    lines = [f"# GA vs GAVNS on {instance.name}\n", f"{instance.describe()}; limits {instance.limits.describe()}; "
+             f"seeds {comparison.seeds[0]}..{comparison.seeds[-1]} ({len(comparison.seeds)})\n",
+             f"Exact optimum: {optimum:,.2f} m\n" if optimum else "No feasible route exists.\n",
+             markdown_table(SUMMARY_HEADERS, summary)]
+    for number, (algorithm, results) in enumerate(comparison.runs.items(), start=2):
+        best = _best(results)
+        if best is None:
+            continue
+        rows = route_table(instance, best.route)
+        stem = f"table_{algorithm.replace('+', 'plus')}"
+        atomic_write_text(out / f"{stem}.csv", csv_text(ROUTE_TABLE_HEADERS, rows))
+        table = markdown_table(ROUTE_TABLE_HEADERS, rows)
+        atomic_write_text(out / f"{stem}.md", table)
+        written += [out / f"{stem}.csv", out / f"{stem}.md"]
+        lines.append(f"\n## {algorithm}: best route (seed {best.seed}), {best.length:,.2f} m, "
+                     f"{best.corrections} corrections (the shape of the paper's Table {number})\n")
+        lines.append(table)
+    atomic_write_text(out / "summary.md", "\n".join(lines))
+    data = {
+        "instance": instance.name, "optimum_m": optimum, "seeds": comparison.seeds,
+        "summary": [dict(zip(SUMMARY_HEADERS, row)) for row in summary],
+        "runs": {a: [None if r is None else {"seed": r.seed, "length_m": r.length if r.feasible else None,
+                                             "corrections": r.corrections, "route": list(r.route),
+                                             "seconds": r.seconds, "best_generation": r.stats.get("best_generation")}
+                     for r in rs] for a, rs in comparison.runs.items()},
+        "errors": comparison.errors,
+    }
+    atomic_write_text(out / "summary.json", json.dumps(data, indent=2, default=float))
+    written += [out / "summary.md", out / "summary.json"]
+    return written

@@ -1,0 +1,73 @@
+"""Running many solver runs in parallel local processes."""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import traceback
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from typing import Any, Callable, Iterable, Iterator
+
+__all__ = ["Task", "execute", "run_local", "default_workers"]
+
+
+@dataclass(frozen=True)
+class Task:
+    """One solver run: an instance, an algorithm with its config, a seed."""
+
+    key: Any
+    instance: Any
+    algorithm: str
+    config: Any
+    seed: int | None
+
+
+def execute(task: Task):
+    """Run one task; returns ``(key, result, error)`` with ``error`` a traceback text or None."""
+    from ..solvers import solve
+
+    try:
+        return task.key, solve(task.algorithm, task.instance, task.config, seed=task.seed), None
+    except Exception:  # a failing run is recorded, the campaign goes on
+        return task.key, None, traceback.format_exc(limit=8)
+
+
+def warm_up() -> None:
+    """Load every solver kernel once in a fresh worker, so that run times measure the runs."""
+    from ..generate import generate_field
+    from ..solvers import make_config, solve
+
+    instance = generate_field(150, 1).instance
+    for radius in (0.0, 200.0):
+        field = instance.with_options(turn_radius=radius)
+        solve("exact", field)
+        for algorithm in ("ga", "gavns", "gavns+"):
+            solve(algorithm, field, make_config(algorithm, generations=2, population=6, pool_size=6), seed=0)
+
+
+def default_workers() -> int:
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
+
+
+def run_local(tasks: Iterable[Task], workers: int | None = None,
+              on_done: Callable[[Any, Any, str | None], None] | None = None) -> Iterator[tuple]:
+    """Run ``tasks`` in ``workers`` processes (inline with one worker), yielding
+    ``(key, result, error)`` as runs finish (in completion order)."""
+    tasks = list(tasks)
+    workers = default_workers() if workers is None else max(1, int(workers))
+    if workers == 1 or len(tasks) <= 1:
+        for task in tasks:
+            outcome = execute(task)
+            if on_done:
+                on_done(*outcome)
+            yield outcome
+        return
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=context, initializer=warm_up) as pool:
+        futures = [pool.submit(execute, task) for task in tasks]
+        for future in as_completed(futures):
+            outcome = future.result()
+            if on_done:
+                on_done(*outcome)
+            yield outcome

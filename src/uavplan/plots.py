@@ -1,0 +1,235 @@
+"""Figures. Every function takes data (and optionally a matplotlib ``Axes``) and returns the
+figure; nothing here runs a solver, and no solver imports this module.
+
+Uses matplotlib's Agg backend unless another backend was chosen already, so figures render
+without a display.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping, Sequence
+
+import numpy as np
+
+__all__ = [
+    "convergence_plot",
+    "box_plot",
+    "route_plot_3d",
+    "route_figure_plotly",
+    "route_geometry",
+    "save_figure",
+]
+
+_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
+
+
+def _pyplot():
+    import matplotlib
+
+    if matplotlib.get_backend().lower() not in ("agg", "module://matplotlib_inline.backend_inline"):
+        try:
+            matplotlib.use("Agg")
+        except Exception:  # pragma: no cover - a backend already in use stays
+            pass
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _axes(ax, figsize=(7.0, 4.2)):
+    plt = _pyplot()
+    if ax is None:
+        figure, ax = plt.subplots(figsize=figsize, layout="constrained")
+        return figure, ax
+    return ax.figure, ax
+
+
+def _stack(series: Sequence[np.ndarray]) -> np.ndarray:
+    """Stack per-seed series of different lengths (early stops) padding with the last value."""
+    length = max(len(s) for s in series)
+    out = np.full((len(series), length), np.nan)
+    for row, values in enumerate(series):
+        values = np.asarray(values, dtype=float)
+        out[row, : len(values)] = values
+        if len(values):
+            out[row, len(values):] = values[-1]
+    out[~np.isfinite(out)] = np.nan
+    return out
+
+
+def convergence_plot(series: Mapping[str, Sequence[np.ndarray]], title: str = "", ylabel: str = "length (m)",
+                     optimum: float | None = None, ax=None):
+    """Mean over seeds (line) and spread (min-max band, and +-1 standard deviation) of a
+    per-generation series, one colour per algorithm.
+
+    Parameters
+    ----------
+    series : mapping of algorithm name to a list of per-seed arrays (one value per generation)
+    optimum : float, optional
+        Drawn as a dashed horizontal line (the exact optimum).
+    """
+    figure, ax = _axes(ax)
+    for colour, (name, runs) in zip(_COLOURS, series.items()):
+        if not runs:
+            continue
+        data = _stack(runs)
+        generations = np.arange(data.shape[1])
+        with np.errstate(all="ignore"):
+            import warnings
+
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                mean = np.nanmean(data, axis=0)
+                low = np.nanmin(data, axis=0)
+                high = np.nanmax(data, axis=0)
+                deviation = np.nanstd(data, axis=0)
+        ax.plot(generations, mean, color=colour, label=f"{name} (mean of {len(runs)} seeds)", linewidth=1.6)
+        ax.fill_between(generations, low, high, color=colour, alpha=0.12, linewidth=0)
+        ax.fill_between(generations, mean - deviation, mean + deviation, color=colour, alpha=0.22, linewidth=0)
+    if optimum is not None and math.isfinite(optimum):
+        ax.axhline(optimum, color="black", linestyle="--", linewidth=1.0, label=f"exact optimum {optimum:,.2f} m")
+    ax.set_xlabel("generation")
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper right", fontsize="small")
+    return figure
+
+
+def box_plot(values: Mapping[str, Sequence[float]], title: str = "", ylabel: str = "final length (m)",
+             optimum: float | None = None, ax=None):
+    """Box plot of final values per algorithm (one box per key)."""
+    figure, ax = _axes(ax, figsize=(max(4.0, 1.4 * len(values) + 2), 4.2))
+    names = list(values)
+    data = [np.asarray([v for v in values[name] if v is not None and math.isfinite(v)]) for name in names]
+    ax.boxplot(data, tick_labels=names, showmeans=True)
+    if optimum is not None and math.isfinite(optimum):
+        ax.axhline(optimum, color="black", linestyle="--", linewidth=1.0, label="exact optimum")
+        ax.legend(fontsize="small")
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
+    ax.grid(True, axis="y", alpha=0.3)
+    return figure
+
+
+def route_geometry(instance, route: Sequence[int], samples_per_arc: int = 24):
+    """Pieces of a flown route for drawing: a list of ``(kind, points)`` with kind ``"arc"`` or
+    ``"straight"`` and points an (m, 3) array."""
+    from .flight import flown_legs
+    from .route import route_indices
+
+    indices = route_indices(instance, route)
+    legs = flown_legs(instance, indices)
+    coordinates = instance.coordinates
+    pieces = []
+    for leg in range(len(indices) - 1):
+        start = coordinates[indices[leg]]
+        end = coordinates[indices[leg + 1]]
+        angle = float(legs.arc_angles[leg])
+        heading = legs.headings[leg]
+        if instance.turn_radius > 0 and angle > 0 and np.all(np.isfinite(heading)):
+            normal = legs.normals[leg]
+            steps = np.linspace(0.0, angle, max(2, int(samples_per_arc * angle / math.pi) + 2))
+            radius = instance.turn_radius
+            arc = (start[None, :] + radius * np.sin(steps)[:, None] * heading[None, :]
+                   + radius * (1 - np.cos(steps))[:, None] * normal[None, :])
+            pieces.append(("arc", arc))
+            pieces.append(("straight", np.vstack([arc[-1], end])))
+        else:
+            pieces.append(("straight", np.vstack([start, end])))
+    return pieces
+
+
+def route_plot_3d(instance, route: Sequence[int], title: str = "", show_field: bool = True, ax=None):
+    """The route in 3-D: start, end, V and H points in two colours, straight pieces and
+    turning arcs in two colours, and the A-B line."""
+    from .instance import KIND_H, KIND_V
+
+    plt = _pyplot()
+    if ax is None:
+        figure = plt.figure(figsize=(8.0, 6.0), layout="constrained")
+        ax = figure.add_subplot(projection="3d")
+    else:
+        figure = ax.figure
+    coordinates = instance.coordinates / 1000.0
+    kinds = instance.kinds
+    if show_field:
+        for kind, colour, label in ((KIND_V, "#1f77b4", "V points"), (KIND_H, "#ff7f0e", "H points")):
+            mask = kinds == kind
+            ax.scatter(*coordinates[mask].T, s=4, color=colour, alpha=0.35, label=label)
+    a, b = coordinates[instance.a_index], coordinates[instance.b_index]
+    ax.plot(*np.vstack([a, b]).T, color="grey", linestyle=":", linewidth=1.0, label="A-B line")
+    drawn = set()
+    for kind, points in route_geometry(instance, route):
+        colour = "#d62728" if kind == "arc" else "#2ca02c"
+        label = ("turning arcs" if kind == "arc" else "straight pieces") if kind not in drawn else None
+        drawn.add(kind)
+        ax.plot(*(points / 1000.0).T, color=colour, linewidth=2.0 if kind == "arc" else 1.4, label=label)
+    on_route = np.array([instance.index_of(point) for point in route])
+    for kind, colour, marker in ((KIND_V, "#1f77b4", "^"), (KIND_H, "#ff7f0e", "s")):
+        chosen = on_route[kinds[on_route] == kind]
+        ax.scatter(*coordinates[chosen].T, s=36, color=colour, marker=marker, edgecolor="black", depthshade=False)
+    ax.scatter(*a, s=80, color="black", marker="o", label="A (start)", depthshade=False)
+    ax.scatter(*b, s=90, color="black", marker="*", label="B (end)", depthshade=False)
+    ax.set_xlabel("x (km)")
+    ax.set_ylabel("y (km)")
+    ax.set_zlabel("z (km)")
+    if title:
+        ax.set_title(title)
+    ax.legend(loc="upper left", fontsize="x-small")
+    return figure
+
+
+def route_figure_plotly(instance, route: Sequence[int], title: str = ""):
+    """An interactive 3-D view of the route (a plotly Figure)."""
+    import plotly.graph_objects as go
+
+    from .instance import KIND_H, KIND_V
+
+    coordinates = instance.coordinates / 1000.0
+    kinds = instance.kinds
+    traces = []
+    for kind, colour, name in ((KIND_V, "#1f77b4", "V points"), (KIND_H, "#ff7f0e", "H points")):
+        mask = kinds == kind
+        ids = instance.ids[mask]
+        traces.append(go.Scatter3d(x=coordinates[mask, 0], y=coordinates[mask, 1], z=coordinates[mask, 2],
+                                   mode="markers", marker=dict(size=2, color=colour, opacity=0.5), name=name,
+                                   text=[f"id {i}" for i in ids], hoverinfo="text"))
+    a, b = coordinates[instance.a_index], coordinates[instance.b_index]
+    traces.append(go.Scatter3d(x=[a[0], b[0]], y=[a[1], b[1]], z=[a[2], b[2]], mode="lines",
+                               line=dict(color="grey", dash="dot"), name="A-B line"))
+    for kind in ("straight", "arc"):
+        xs, ys, zs = [], [], []
+        for piece_kind, points in route_geometry(instance, route):
+            if piece_kind == kind:
+                points = points / 1000.0
+                xs += list(points[:, 0]) + [None]
+                ys += list(points[:, 1]) + [None]
+                zs += list(points[:, 2]) + [None]
+        if xs:
+            traces.append(go.Scatter3d(x=xs, y=ys, z=zs, mode="lines", name="turning arcs" if kind == "arc" else
+                                       "straight pieces", line=dict(color="#d62728" if kind == "arc" else "#2ca02c",
+                                                                    width=6 if kind == "arc" else 4)))
+    on_route = [instance.index_of(point) for point in route]
+    traces.append(go.Scatter3d(x=coordinates[on_route, 0], y=coordinates[on_route, 1], z=coordinates[on_route, 2],
+                               mode="markers+text", marker=dict(size=4, color="black"), name="route points",
+                               text=[str(point) for point in route], textposition="top center"))
+    figure = go.Figure(traces)
+    figure.update_layout(title=title, scene=dict(xaxis_title="x (km)", yaxis_title="y (km)", zaxis_title="z (km)"),
+                         margin=dict(l=0, r=0, t=40, b=0))
+    return figure
+
+
+def save_figure(figure, path) -> None:
+    """Save a matplotlib figure atomically and close it."""
+    from pathlib import Path
+
+    from .io import atomic_path
+
+    plt = _pyplot()
+    with atomic_path(path, suffix=Path(path).suffix) as temporary:
+        figure.savefig(temporary, dpi=130)
+    plt.close(figure)
