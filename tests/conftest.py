@@ -11,17 +11,7 @@ from pathlib import Path
 
 import pytest
 
-REPOSITORY = Path(__file__).resolve().parent.parent
-
-
-def data_directory() -> Path | None:
-    override = os.environ.get("UAVPLAN_DATA")
-    candidates = [Path(override)] if override else []
-    candidates.append(REPOSITORY.parent / "shared" / "data")
-    for candidate in candidates:
-        if (candidate / "gmcm2019-f-dataset1.csv").is_file():
-            return candidate
-    return None
+from paths import data_directory
 
 
 def _require_data() -> Path:

@@ -26,7 +26,7 @@ def test_turn_leg_solves_the_turn_equation(heading, target, radius):
     if chord < 1.0:
         return
     length, angle, hx, hy, hz, nx, ny, nz = turn_leg(*u, 0.0, 0.0, 0.0, *q, radius, False)
-    w = math.acos(max(-1.0, min(1.0, float(u @ q) / chord)))
+    w = math.atan2(float(np.linalg.norm(np.cross(u, q))), float(u @ q))  # acos loses digits near 0
     tangent_squared = chord * chord - 2 * radius * chord * math.sin(w)
     if tangent_squared < -1e-6 * chord * chord:
         assert length == math.inf

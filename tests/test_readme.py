@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import re
 
-from conftest import REPOSITORY
+from paths import REPOSITORY
 
 
 def _commands() -> list[str]:

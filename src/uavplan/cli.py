@@ -281,6 +281,83 @@ def _command_compare(args) -> int:
     return 1 if any(comparison.errors.values()) else 0
 
 
+def _command_campaign_run(args) -> int:
+    from rich.console import Console
+
+    from .experiments.campaign import campaign_from_flags, load_campaign
+    from .experiments.run import run_campaign
+    from .progress import run_progress
+
+    if args.campaign:
+        if args.instance or args.algorithm:
+            raise UavplanError("give a CAMPAIGN.toml or --instance/--algorithm flags, not both")
+        spec = load_campaign(args.campaign)
+    else:
+        if not args.instance or not args.algorithm:
+            raise UavplanError("give a CAMPAIGN.toml, or at least one --instance FILE[:PRESET] and one --algorithm NAME")
+        settings = {name: getattr(args, name) for name in ("generations", "population", "pool_size")
+                    if getattr(args, name, None) is not None}
+        spec = campaign_from_flags(args.name, args.instance, args.algorithm, args.seeds, args.root_seed,
+                                   args.turn_radius, settings)
+    if args.workers is not None and args.workers < 1:
+        raise UavplanError(f"--workers must be at least 1, got {args.workers}")
+    console = Console(stderr=True)
+    state = {}
+
+    def started(total: int, done: int) -> None:
+        state["bar"] = bar_context = run_progress(True, f"campaign {spec.name}", total, done)
+        state["bar_object"] = bar_context.__enter__()
+        console.print(f"campaign {spec.name}: {total} runs, {done} already finished in {args.out}, "
+                      f"{total - done} to run on " + (f"Dask at {args.dask}" if args.dask else
+                                                       f"{args.workers or 'all'} local worker(s)"))
+
+    def finished(failed: bool) -> None:
+        state["bar_object"].advance(failed=failed)
+
+    try:
+        outcome = run_campaign(spec, args.out, workers=args.workers, dask=args.dask, on_start=started,
+                               on_done=finished)
+    finally:
+        if "bar" in state:
+            state["bar"].__exit__(None, None, None)
+    console.print(f"{outcome.done} run(s) done, {outcome.failed} failed, {outcome.skipped} skipped (finished before); "
+                  f"results in {outcome.folder / 'results.sqlite'}")
+    if outcome.first_error:
+        console.print(f"[red]first failure:[/red]\n{outcome.first_error}")
+        return 1
+    return 0
+
+
+def _command_campaign_report(args) -> int:
+    from .report import write_campaign_report
+
+    written = write_campaign_report(args.folder, args.campaign)
+    print(f"wrote {written[0]} and {written[1]} ({len(written) - 2} figures in {Path(args.folder) / 'figures'})")
+    return 0
+
+
+def _command_plot_route(args) -> int:
+    from .io import atomic_write_text
+    from .plots import route_figure_plotly, route_plot_3d, save_figure
+    from .route import evaluate_route, parse_route
+
+    route = parse_route(args.route)
+    instance, _ = _load_field(args)
+    evaluation = evaluate_route(instance, route, probability=False)  # checks the route first
+    out = args.out or "route.png"
+    for path in (out, args.html):
+        if path and not Path(path).resolve().parent.is_dir():
+            raise UavplanError(f"folder {Path(path).resolve().parent} does not exist")
+    title = (f"{instance.name}: {evaluation.length:,.2f} m, {evaluation.corrections} corrections" +
+             ("" if evaluation.feasible else f" (infeasible: {evaluation.violation})"))
+    save_figure(route_plot_3d(instance, route, title=title), out)
+    print(f"wrote {out}")
+    if args.html:
+        atomic_write_text(args.html, route_figure_plotly(instance, route, title=title).to_html(include_plotlyjs=True))
+        print(f"wrote {args.html}")
+    return 0
+
+
 def _add_more_commands(commands) -> None:
     """Commands of the experiment, scale and plotting layers."""
     compare = commands.add_parser(
@@ -299,6 +376,63 @@ def _add_more_commands(commands) -> None:
     compare.add_argument("--out", metavar="DIR", help="output folder (default compare-<instance>)")
     _metaheuristic_options(compare)
     compare.set_defaults(handler=_command_compare)
+
+    campaign = commands.add_parser("campaign", help="run and report campaigns of many runs",
+                                   description="Campaigns: algorithms x instances x seeds into an SQLite store, "
+                                               "resumable, on local processes or a Dask cluster.")
+    campaign_commands = campaign.add_subparsers(dest="campaign_command", metavar="SUBCOMMAND")
+    campaign_commands.required = True
+    run = campaign_commands.add_parser(
+        "run", help="run a campaign (skips runs already finished in DIR)",
+        description="Run every (instance, algorithm, seed) of a campaign not yet stored in DIR/results.sqlite. "
+                    "Each run is stored as it finishes, so an interrupted campaign resumes where it stopped. "
+                    "Seeds are SeedSequence(root_seed).spawn(seeds): results do not depend on workers or order.",
+        epilog="examples:\n  uavplan campaign run examples/paper-dataset1.toml --out runs/paper\n"
+               "  uavplan campaign run --instance ../shared/data/gmcm2019-f-dataset2.csv --algorithm ga "
+               "--algorithm gavns --seeds 10 --out runs/ds2\n"
+               "  uavplan campaign run examples/paper-dataset1.toml --out runs/paper --dask tcp://scheduler:8786",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    run.add_argument("campaign", nargs="?", metavar="CAMPAIGN.toml", help="campaign file (see examples/)")
+    run.add_argument("--out", required=True, metavar="DIR", help="campaign folder (results.sqlite, report)")
+    run.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
+    run.add_argument("--dask", metavar="ADDRESS",
+                     help="run on the Dask scheduler at ADDRESS (or 'local' for a LocalCluster); needs uavplan[dask]")
+    flags = run.add_argument_group("a campaign from flags (instead of a file)")
+    flags.add_argument("--instance", action="append", metavar="FILE[:PRESET]", help="instance (repeatable)")
+    flags.add_argument("--algorithm", action="append", metavar="NAME", help="ga, gavns, gavns+ or exact (repeatable)")
+    flags.add_argument("--seeds", type=int, default=10, help="seeds per instance and algorithm (default 10)")
+    flags.add_argument("--root-seed", type=int, default=2019, help="root of the seed sequence (default 2019)")
+    flags.add_argument("--name", default="campaign", help="campaign name (default campaign)")
+    flags.add_argument("--turn-radius", type=float, default=0.0, help="turning radius of every instance (m)")
+    flags.add_argument("--generations", type=int, help="generations of every metaheuristic")
+    flags.add_argument("--population", type=int, help="population of every metaheuristic")
+    flags.add_argument("--pool-size", type=int, help="mating pool of every metaheuristic")
+    run.set_defaults(handler=_command_campaign_run)
+    report = campaign_commands.add_parser(
+        "report", help="write the HTML report and Markdown summary of a campaign folder",
+        description="Write DIR/report.html (self-contained, works offline) and DIR/report.md: per instance and "
+                    "algorithm best / mean / worst / standard deviation of length, gap to the exact optimum, mean "
+                    "time, success rate; Wilcoxon signed-rank tests between algorithms on paired seeds; convergence "
+                    "and box plots; the best route in 3-D (PNG and interactive).")
+    report.add_argument("folder", metavar="DIR", help="campaign folder given to campaign run --out")
+    report.add_argument("--campaign", help="report this campaign only (a folder may hold several)")
+    report.set_defaults(handler=_command_campaign_report)
+
+    plot = commands.add_parser("plot", help="figures", description="Figures of routes.")
+    plot_commands = plot.add_subparsers(dest="plot_command", metavar="SUBCOMMAND")
+    plot_commands.required = True
+    route = plot_commands.add_parser(
+        "route", help="draw one route in 3-D",
+        description="Draw a route in 3-D: start and end, V and H points in two colours, straight pieces and turning "
+                    "arcs in two colours, and the A-B line.",
+        epilog="example:\n  uavplan plot route ../shared/data/gmcm2019-f-dataset1.csv --turn-radius 200 "
+               "--route 0,503,200,80,237,170,278,369,214,397,612 --out route.png --html route.html",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    _field_options(route, file_required=True)
+    route.add_argument("--route", required=True, metavar="IDS", help="point ids from A to B, comma separated")
+    route.add_argument("--out", metavar="PNG", help="PNG file (default route.png)")
+    route.add_argument("--html", metavar="HTML", help="also write an interactive view (plotly, works offline)")
+    route.set_defaults(handler=_command_plot_route)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -43,6 +43,8 @@ __all__ = [
     "load_csv",
     "load_xlsx",
     "write_csv",
+    "csv_text",
+    "parse_csv_bytes",
     "infer_preset_name",
 ]
 
@@ -459,6 +461,11 @@ def load_csv(path: str | os.PathLike, limits: Limits | None = None) -> Instance:
         raw = Path(path).read_bytes()
     except OSError as error:
         raise InstanceError(f"{source}: cannot read file ({error.strerror or error})") from None
+    return parse_csv_bytes(raw, _default_limits(source, limits), source)
+
+
+def parse_csv_bytes(raw: bytes, limits: Limits, source: str) -> Instance:
+    """Parse the bytes of a CSV field (see :func:`load_csv`); ``source`` names it in errors."""
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as error:
@@ -500,7 +507,7 @@ def load_csv(path: str | os.PathLike, limits: Limits | None = None) -> Instance:
                 raise InstanceError(f"{source}: row {offset}: {len(cells)} columns, header has {width}")
             yield offset, cells
 
-    return instance_from_rows(data_rows(), _default_limits(source, limits), source)
+    return instance_from_rows(data_rows(), limits, source)
 
 
 def load_xlsx(path: str | os.PathLike, limits: Limits | None = None) -> Instance:
@@ -571,15 +578,19 @@ def load_instance(path: str | os.PathLike, limits: Limits | None = None) -> Inst
     raise InstanceError(f"{path}: unknown file type {suffix or '(none)'!r} (expected .csv or .xlsx)")
 
 
-def write_csv(instance: Instance, path: str | os.PathLike) -> None:
-    """Write ``instance`` in the CSV layout, full precision, atomically."""
-    path = Path(path)
+def csv_text(instance: Instance) -> str:
+    """The field in the CSV layout, full precision (``repr`` round-trips every float)."""
     lines = ["id,x,y,z,kind,unreliable"]
     for k in range(instance.n):
         x, y, z = (repr(float(c)) for c in instance.coordinates[k])
         lines.append(
             f"{int(instance.ids[k])},{x},{y},{z},{KIND_NAMES[int(instance.kinds[k])]},{int(instance.unreliable[k])}"
         )
+    return "\n".join(lines) + "\n"
+
+
+def write_csv(instance: Instance, path: str | os.PathLike) -> None:
+    """Write ``instance`` in the CSV layout, full precision, atomically."""
     from .io import atomic_write_text
 
-    atomic_write_text(path, "\n".join(lines) + "\n")
+    atomic_write_text(Path(path), csv_text(instance))

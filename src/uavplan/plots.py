@@ -169,9 +169,11 @@ def route_plot_3d(instance, route: Sequence[int], title: str = "", show_field: b
         drawn.add(kind)
         ax.plot(*(points / 1000.0).T, color=colour, linewidth=2.0 if kind == "arc" else 1.4, label=label)
     on_route = np.array([instance.index_of(point) for point in route])
-    for kind, colour, marker in ((KIND_V, "#1f77b4", "^"), (KIND_H, "#ff7f0e", "s")):
+    for kind, colour, marker, label in ((KIND_V, "#1f77b4", "^", "V correction on route"),
+                                        (KIND_H, "#ff7f0e", "s", "H correction on route")):
         chosen = on_route[kinds[on_route] == kind]
-        ax.scatter(*coordinates[chosen].T, s=36, color=colour, marker=marker, edgecolor="black", depthshade=False)
+        ax.scatter(*coordinates[chosen].T, s=36, color=colour, marker=marker, edgecolor="black", depthshade=False,
+                   label=label)
     ax.scatter(*a, s=80, color="black", marker="o", label="A (start)", depthshade=False)
     ax.scatter(*b, s=90, color="black", marker="*", label="B (end)", depthshade=False)
     ax.set_xlabel("x (km)")

@@ -9,7 +9,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from typing import Any, Callable, Iterable, Iterator
 
-__all__ = ["Task", "execute", "run_local", "default_workers"]
+__all__ = ["Task", "execute", "execute_parts", "run_local", "default_workers", "warm_up"]
 
 
 @dataclass(frozen=True)
@@ -23,14 +23,18 @@ class Task:
     seed: int | None
 
 
-def execute(task: Task):
-    """Run one task; returns ``(key, result, error)`` with ``error`` a traceback text or None."""
+def execute_parts(key, instance, algorithm: str, config, seed: int | None):
+    """Run one solver run; returns ``(key, result, error)`` with ``error`` a traceback text or None."""
     from ..solvers import solve
 
     try:
-        return task.key, solve(task.algorithm, task.instance, task.config, seed=task.seed), None
+        return key, solve(algorithm, instance, config, seed=seed), None
     except Exception:  # a failing run is recorded, the campaign goes on
-        return task.key, None, traceback.format_exc(limit=8)
+        return key, None, traceback.format_exc(limit=8)
+
+
+def execute(task: Task):
+    return execute_parts(task.key, task.instance, task.algorithm, task.config, task.seed)
 
 
 def warm_up() -> None:
@@ -64,10 +68,14 @@ def run_local(tasks: Iterable[Task], workers: int | None = None,
             yield outcome
         return
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=context, initializer=warm_up) as pool:
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=context, initializer=warm_up)
+    try:
         futures = [pool.submit(execute, task) for task in tasks]
         for future in as_completed(futures):
             outcome = future.result()
             if on_done:
                 on_done(*outcome)
             yield outcome
+    finally:
+        # On an interrupt, drop the runs not started; finished ones are already yielded.
+        pool.shutdown(wait=True, cancel_futures=True)

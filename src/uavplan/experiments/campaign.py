@@ -1,0 +1,300 @@
+"""Campaign definitions: instances x algorithms x seeds, from a TOML file or CLI flags.
+
+A campaign file::
+
+    name = "paper-dataset1"
+    seeds = 30                 # runs per instance and algorithm, paired across algorithms
+    root_seed = 2019           # seeds are numpy.random.SeedSequence(root_seed).spawn(seeds)
+
+    [[instances]]
+    file = "../../shared/data/gmcm2019-f-dataset1.csv"   # relative to this file
+    preset = "gmcm2019-1"      # or limits = [a1, a2, b1, b2, theta, delta]
+    turn_radius = 0.0          # optional, metres
+
+    [[instances]]
+    label = "dense-1000"
+    generate = { points = 1000, seed = 1, layout = "box" }
+
+    [[algorithms]]
+    name = "ga"
+
+    [[algorithms]]
+    name = "gavns"
+    generations = 500          # any setting of the algorithm's config
+
+Seed k of a campaign is the same for every instance and algorithm (paired runs), derived
+from the root seed only, so results do not depend on worker count or order.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..instance import Instance
+
+__all__ = ["InstanceSpec", "AlgorithmSpec", "CampaignSpec", "load_campaign", "campaign_from_flags", "RunKey"]
+
+_INSTANCE_KEYS = {"label", "file", "preset", "limits", "generate", "turn_radius", "approximate_turns",
+                  "initial_heading", "p_success", "fail_residual"}
+_GENERATE_KEYS = {"points", "seed", "layout", "box", "unreliable_share", "preset", "v_share"}
+_CAMPAIGN_KEYS = {"name", "seeds", "root_seed", "instances", "algorithms", "exact_reference", "turn_radius"}
+
+
+@dataclass(frozen=True)
+class InstanceSpec:
+    """One instance of a campaign: a file with its limits, or a generated field."""
+
+    label: str
+    file: str | None = None
+    preset: str | None = None
+    limits: tuple[float, ...] | None = None
+    generate: tuple[tuple[str, Any], ...] | None = None
+    turn_radius: float = 0.0
+    approximate_turns: bool = False
+    initial_heading: tuple[float, float, float] | None = None
+    p_success: float = 0.8
+    fail_residual: float = 5.0
+
+    def as_dict(self) -> dict:
+        data = {"label": self.label, "file": self.file, "preset": self.preset,
+                "limits": list(self.limits) if self.limits else None,
+                "generate": dict(self.generate) if self.generate else None, "turn_radius": self.turn_radius,
+                "approximate_turns": self.approximate_turns,
+                "initial_heading": list(self.initial_heading) if self.initial_heading else None,
+                "p_success": self.p_success, "fail_residual": self.fail_residual}
+        return {key: value for key, value in data.items() if value is not None}
+
+    def load(self) -> Instance:
+        """Read or generate the field, with its limits and flight model."""
+        from ..generate import generate_field
+        from ..instance import Limits, load_instance, preset
+
+        limits = Limits(*self.limits) if self.limits else (preset(self.preset) if self.preset else None)
+        if self.file is not None:
+            instance = load_instance(self.file, limits)
+        else:
+            options = dict(self.generate or ())
+            generate_preset = options.pop("preset", None)
+            if limits is None and generate_preset:
+                limits = preset(generate_preset)
+            if "box" in options:
+                options["box"] = tuple(options["box"])
+            instance = generate_field(limits=limits, **options).instance
+        return instance.with_options(name=self.label, turn_radius=self.turn_radius,
+                                     approximate_turns=self.approximate_turns, initial_heading=self.initial_heading,
+                                     p_success=self.p_success, fail_residual=self.fail_residual)
+
+
+@dataclass(frozen=True)
+class AlgorithmSpec:
+    """One algorithm of a campaign with its settings."""
+
+    label: str
+    name: str
+    settings: tuple[tuple[str, Any], ...] = ()
+
+    def config(self):
+        from ..solvers import make_config
+
+        settings = dict(self.settings)
+        objective = settings.pop("objective", "length")
+        return make_config(self.name, objective=objective, **settings)
+
+    @property
+    def settings_json(self) -> str:
+        """Every setting of the config (defaults included), canonical JSON."""
+        return json.dumps({"algorithm": self.name, **self.config().as_dict()}, sort_keys=True)
+
+    @property
+    def settings_hash(self) -> str:
+        return hashlib.sha256(self.settings_json.encode()).hexdigest()[:16]
+
+
+@dataclass(frozen=True)
+class RunKey:
+    """Identity of one run in the store."""
+
+    campaign: str
+    instance: str
+    algorithm: str
+    settings_hash: str
+    seed_index: int
+
+
+@dataclass(frozen=True)
+class CampaignSpec:
+    name: str
+    seeds: int
+    root_seed: int
+    instances: tuple[InstanceSpec, ...]
+    algorithms: tuple[AlgorithmSpec, ...]
+    exact_reference: bool = True
+    source: str | None = None
+
+    def seed_values(self) -> list[int]:
+        """Seed k of every run: ``SeedSequence(root_seed).spawn(seeds)[k]`` as a 32-bit int."""
+        children = np.random.SeedSequence(self.root_seed).spawn(self.seeds)
+        return [int(child.generate_state(1, dtype=np.uint32)[0]) for child in children]
+
+    def as_dict(self) -> dict:
+        return {"name": self.name, "seeds": self.seeds, "root_seed": self.root_seed,
+                "exact_reference": self.exact_reference,
+                "instances": [spec.as_dict() for spec in self.instances],
+                "algorithms": [{"label": a.label, "name": a.name, **dict(a.settings)} for a in self.algorithms]}
+
+    @property
+    def total_runs(self) -> int:
+        return self.seeds * len(self.instances) * len(self.algorithms)
+
+
+def _fail(where: str, message: str) -> None:
+    raise ConfigError(f"{where}: {message}")
+
+
+def _number(value, where: str, name: str, low: float | None = 0.0) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        _fail(where, f"{name} must be a number, got {value!r}")
+    if low is not None and value < low:
+        _fail(where, f"{name} must be >= {low}, got {value!r}")
+    return float(value)
+
+
+def _instance_spec(data: dict, where: str, base: Path, default_radius: float) -> InstanceSpec:
+    from ..instance import PRESETS
+
+    if not isinstance(data, dict):
+        _fail(where, "must be a table")
+    unknown = set(data) - _INSTANCE_KEYS
+    if unknown:
+        _fail(where, f"unknown key {sorted(unknown)[0]!r} (known: {', '.join(sorted(_INSTANCE_KEYS))})")
+    if ("file" in data) == ("generate" in data):
+        _fail(where, "needs exactly one of file = \"...\" or generate = { points = ..., seed = ... }")
+    preset = data.get("preset")
+    if preset is not None and preset not in PRESETS:
+        _fail(where, f"unknown preset {preset!r} (known: {', '.join(sorted(PRESETS))})")
+    limits = data.get("limits")
+    if limits is not None:
+        if not isinstance(limits, list) or len(limits) != 6:
+            _fail(where, "limits must be [alpha1, alpha2, beta1, beta2, theta, delta]")
+        limits = tuple(_number(v, where, "limits entry") for v in limits)
+    radius = _number(data.get("turn_radius", default_radius), where, "turn_radius")
+    heading = data.get("initial_heading")
+    if heading is not None:
+        if not isinstance(heading, list) or len(heading) != 3:
+            _fail(where, "initial_heading must be [x, y, z]")
+        heading = tuple(_number(v, where, "initial_heading entry", None) for v in heading)
+    file = generate = None
+    if "file" in data:
+        if not isinstance(data["file"], str):
+            _fail(where, "file must be a path string")
+        path = Path(data["file"])
+        file = str(path if path.is_absolute() else (base / path).resolve())
+        if not Path(file).is_file():
+            _fail(where, f"file {data['file']!r} not found (resolved to {file})")
+        label = data.get("label") or Path(file).stem
+        if preset is None and limits is None:
+            from ..instance import infer_preset_name
+
+            preset = infer_preset_name(file) or "gmcm2019-1"
+    else:
+        options = data["generate"]
+        if not isinstance(options, dict):
+            _fail(where, "generate must be a table like { points = 1000, seed = 1 }")
+        unknown = set(options) - _GENERATE_KEYS
+        if unknown:
+            _fail(where, f"generate: unknown key {sorted(unknown)[0]!r} (known: {', '.join(sorted(_GENERATE_KEYS))})")
+        if "points" not in options:
+            _fail(where, "generate needs points = N")
+        generate = tuple(sorted((key, tuple(value) if isinstance(value, list) else value)
+                                for key, value in options.items()))
+        label = data.get("label") or f"{options.get('layout', 'box')}-{options['points']}-seed{options.get('seed', 2019)}"
+    if radius:
+        label = data.get("label") or f"{label}@R{radius:g}"
+    return InstanceSpec(label=str(label), file=file, preset=preset, limits=limits, generate=generate,
+                        turn_radius=radius, approximate_turns=bool(data.get("approximate_turns", False)),
+                        initial_heading=heading, p_success=_number(data.get("p_success", 0.8), where, "p_success"),
+                        fail_residual=_number(data.get("fail_residual", 5.0), where, "fail_residual"))
+
+
+def _algorithm_spec(data: dict, where: str) -> AlgorithmSpec:
+    from ..solvers import ALGORITHMS
+
+    if not isinstance(data, dict) or "name" not in data:
+        _fail(where, "needs name = \"ga\" | \"gavns\" | \"gavns+\" | \"exact\"")
+    name = data["name"]
+    if name not in ALGORITHMS:
+        _fail(where, f"unknown algorithm {name!r} (known: {', '.join(ALGORITHMS)})")
+    settings = tuple(sorted((key, value) for key, value in data.items() if key not in ("name", "label")))
+    spec = AlgorithmSpec(label=str(data.get("label", name)), name=name, settings=settings)
+    try:
+        spec.config()
+    except ConfigError as error:
+        _fail(where, str(error))
+    return spec
+
+
+def _campaign(data: dict, source: str, base: Path) -> CampaignSpec:
+    unknown = set(data) - _CAMPAIGN_KEYS
+    if unknown:
+        _fail(source, f"unknown key {sorted(unknown)[0]!r} (known: {', '.join(sorted(_CAMPAIGN_KEYS))})")
+    seeds = data.get("seeds", 10)
+    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
+        _fail(source, f"seeds must be a positive integer, got {seeds!r}")
+    root = data.get("root_seed", 2019)
+    if isinstance(root, bool) or not isinstance(root, int) or root < 0:
+        _fail(source, f"root_seed must be a non-negative integer, got {root!r}")
+    radius = data.get("turn_radius", 0.0)
+    instances = data.get("instances")
+    algorithms = data.get("algorithms")
+    if not instances or not isinstance(instances, list):
+        _fail(source, "needs at least one [[instances]] table")
+    if not algorithms or not isinstance(algorithms, list):
+        _fail(source, "needs at least one [[algorithms]] table")
+    instance_specs = tuple(_instance_spec(item, f"{source}: instances[{k}]", base, radius)
+                           for k, item in enumerate(instances))
+    algorithm_specs = tuple(_algorithm_spec(item, f"{source}: algorithms[{k}]") for k, item in enumerate(algorithms))
+    for kind, labels in (("instance", [s.label for s in instance_specs]), ("algorithm", [a.label for a in algorithm_specs])):
+        duplicates = sorted({label for label in labels if labels.count(label) > 1})
+        if duplicates:
+            _fail(source, f"{kind} label {duplicates[0]!r} appears twice; give each a distinct label")
+    return CampaignSpec(name=str(data.get("name", Path(source).stem)), seeds=seeds, root_seed=root,
+                        instances=instance_specs, algorithms=algorithm_specs,
+                        exact_reference=bool(data.get("exact_reference", True)), source=source)
+
+
+def load_campaign(path: str | Path) -> CampaignSpec:
+    """Read a campaign TOML file; errors name the file and the entry."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as error:
+        raise ConfigError(f"{path}: cannot read campaign file ({error.strerror or error})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise ConfigError(f"{path}: not valid TOML ({error})") from None
+    return _campaign(data, str(path), path.resolve().parent)
+
+
+def campaign_from_flags(name: str, instances: list[str], algorithms: list[str], seeds: int, root_seed: int,
+                        turn_radius: float, settings: dict) -> CampaignSpec:
+    """A campaign from CLI flags: ``--instance FILE[:PRESET]`` and ``--algorithm NAME``."""
+    items = []
+    for text in instances:
+        file, _, preset = text.partition(":") if not Path(text).is_file() else (text, "", "")
+        entry = {"file": file}
+        if preset:
+            entry["preset"] = preset
+        items.append(entry)
+    data = {"name": name, "seeds": seeds, "root_seed": root_seed, "turn_radius": turn_radius,
+            "instances": items, "algorithms": [{"name": a, **settings} for a in algorithms]}
+    return _campaign(data, "command line", Path.cwd())

@@ -1,0 +1,146 @@
+"""``uavplan campaign run``: execute a campaign into a result store, resumably.
+
+Runs go to local worker processes (one per core by default) or to a Dask cluster
+(``dask.distributed``, the optional extra ``uavplan[dask]``). Each finished run is written to
+the store in its own transaction as it arrives; finished runs are skipped on a re-run, so an
+interrupted campaign resumes where it stopped, with nothing lost and nothing counted twice.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Iterator
+
+from ..errors import ConfigError
+from ..instance import Instance, Limits, csv_text, parse_csv_bytes
+from .campaign import CampaignSpec, RunKey
+from .runner import Task, default_workers, execute_parts, run_local, warm_up
+from .store import Store
+
+__all__ = ["CampaignOutcome", "run_campaign", "rebuild_instance", "run_dask"]
+
+
+@dataclass(frozen=True)
+class CampaignOutcome:
+    total: int
+    skipped: int
+    done: int
+    failed: int
+    folder: Path
+    first_error: str | None = None
+
+
+def _header(instance: Instance) -> dict:
+    from ..output import instance_header
+
+    return instance_header(instance)
+
+
+def rebuild_instance(record: dict) -> Instance:
+    """The instance of a stored campaign, from the field and header kept in the store."""
+    spec = record["spec"]
+    header = spec["header"]
+    limits = Limits(**header["limits"])
+    flight = header["flight_model"]
+    unreliable = header["unreliable_model"]
+    instance = parse_csv_bytes(record["field_csv"].encode(), limits, record["instance"])
+    heading = flight.get("initial_heading")
+    return instance.with_options(name=record["instance"], turn_radius=flight["turn_radius_m"],
+                                 initial_heading=tuple(heading) if heading else None,
+                                 approximate_turns=flight["approximate_turns"], p_success=unreliable["p_success"],
+                                 fail_residual=unreliable["fail_residual"])
+
+
+def run_dask(tasks: list[Task], address: str, on_done: Callable | None = None) -> Iterator[tuple]:
+    """Run tasks on a Dask cluster (``address`` of a scheduler, or ``local`` to start a
+    LocalCluster of one single-threaded worker process per core)."""
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError:  # pragma: no cover - depends on the installation
+        raise ConfigError("--dask needs dask.distributed: pip install 'uavplan[dask]'") from None
+    cluster = None
+    if address == "local":
+        cluster = LocalCluster(n_workers=default_workers(), threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        client = Client(cluster)
+    else:
+        try:
+            client = Client(address, timeout=30)
+        except (OSError, TimeoutError) as error:
+            raise ConfigError(f"--dask: cannot reach the scheduler at {address} ({error})") from None
+    try:
+        client.run(warm_up)
+        instances = {}
+        futures = []
+        for task in tasks:
+            identity = id(task.instance)
+            if identity not in instances:
+                instances[identity] = client.scatter(task.instance, broadcast=True)
+            futures.append(client.submit(execute_parts, task.key, instances[identity], task.algorithm, task.config,
+                                         task.seed, pure=False))
+        for future in as_completed(futures):
+            outcome = future.result()
+            if on_done:
+                on_done(*outcome)
+            yield outcome
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def run_campaign(spec: CampaignSpec, folder: str | Path, workers: int | None = None, dask: str | None = None,
+                 on_start: Callable[[int, int], None] | None = None,
+                 on_done: Callable[[bool], None] | None = None) -> CampaignOutcome:
+    """Run every (instance, algorithm, seed) of ``spec`` not yet in the store at ``folder``.
+
+    ``on_start(total, already_done)`` is called once the work is known; ``on_done(failed)``
+    after each stored run.
+    """
+    from ..solvers.exact import solve_exact
+
+    folder = Path(folder)
+    instances = {item.label: item.load() for item in spec.instances}  # input errors surface before any run
+    seeds = spec.seed_values()
+    with Store(folder) as store:
+        store.save_campaign(spec.name, spec.as_dict())
+        for item in spec.instances:
+            if not store.has_instance(spec.name, item.label):
+                instance = instances[item.label]
+                reference = solve_exact(instance) if spec.exact_reference else None
+                store.save_instance(spec.name, item.label, {**item.as_dict(), "header": _header(instance)},
+                                    csv_text(instance), reference)
+        finished = store.finished_keys(spec.name)
+        tasks, settings = [], {}
+        for item in spec.instances:
+            for algorithm in spec.algorithms:
+                settings[algorithm.label] = algorithm.settings_json
+                for index, seed in enumerate(seeds):
+                    key = RunKey(spec.name, item.label, algorithm.label, algorithm.settings_hash, index)
+                    if (key.instance, key.algorithm, key.settings_hash, key.seed_index) in finished:
+                        continue
+                    tasks.append(Task(key, instances[item.label], algorithm.name, algorithm.config(),
+                                      None if algorithm.name == "exact" else seed))
+        total = spec.total_runs
+        skipped = total - len(tasks)
+        if on_start:
+            on_start(total, skipped)
+        done = failed = 0
+        first_error = None
+
+        def store_run(key, result, error) -> None:
+            nonlocal done, failed, first_error
+            store.record(key, settings[key.algorithm], seeds[key.seed_index], result, error)
+            if error is None:
+                done += 1
+            else:
+                failed += 1
+                first_error = first_error or error
+            if on_done:
+                on_done(error is not None)
+
+        stream = run_dask(tasks, dask) if dask else run_local(tasks, workers)
+        for key, result, error in stream:
+            store_run(key, result, error)
+    return CampaignOutcome(total, skipped, done, failed, folder, first_error)

@@ -1,0 +1,65 @@
+"""Campaign files: parsing, seeds, validation."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+
+from uavplan.errors import ConfigError
+from uavplan.experiments.campaign import campaign_from_flags, load_campaign
+
+
+def test_campaign_file_parses(small_campaign):
+    spec = load_campaign(small_campaign)
+    assert spec.name == "small" and spec.seeds == 4 and spec.total_runs == 8
+    assert [a.label for a in spec.algorithms] == ["ga", "gavns"]
+    assert spec.instances[0].preset == "gmcm2019-2"  # inferred from the file name
+    assert spec.algorithms[1].config().generations == 20
+    instance = spec.instances[0].load()
+    assert instance.n == 327 and instance.name == "gmcm2019-f-dataset2"
+
+
+def test_seeds_come_from_the_seed_sequence(small_campaign):
+    spec = load_campaign(small_campaign)
+    expected = [int(c.generate_state(1, dtype=np.uint32)[0]) for c in np.random.SeedSequence(11).spawn(4)]
+    assert spec.seed_values() == expected
+    assert len(set(expected)) == 4
+
+
+def test_settings_hash_changes_with_settings(small_campaign, tmp_path, data_dir):
+    from campaigns import campaign_text
+
+    one = load_campaign(small_campaign).algorithms[1]
+    path = tmp_path / "other.toml"
+    path.write_text(campaign_text(data_dir, generations=21))
+    two = load_campaign(path).algorithms[1]
+    assert one.settings_hash != two.settings_hash and one.label == two.label
+
+
+@pytest.mark.parametrize("text, message", [
+    ("seeds = 0\n[[instances]]\nfile='x'\n[[algorithms]]\nname='ga'", "seeds must be a positive integer"),
+    ("[[algorithms]]\nname='ga'", "needs at least one [[instances]]"),
+    ("[[instances]]\nfile='missing.csv'\n[[algorithms]]\nname='ga'", "not found"),
+    ("[[instances]]\ngenerate={points=100}\n[[algorithms]]\nname='tabu'", "unknown algorithm 'tabu'"),
+    ("[[instances]]\ngenerate={points=100}\n[[algorithms]]\nname='ga'\ngenerations=-1", "generations must be >= 0"),
+    ("[[instances]]\ngenerate={points=100, colour=1}\n[[algorithms]]\nname='ga'", "generate: unknown key 'colour'"),
+    ("[[instances]]\nfile='a'\ngenerate={points=3}\n[[algorithms]]\nname='ga'", "exactly one of file"),
+    ("[[instances]]\ngenerate={points=100}\npreset='nope'\n[[algorithms]]\nname='ga'", "unknown preset 'nope'"),
+    ("colour = 1\n[[instances]]\ngenerate={points=100}\n[[algorithms]]\nname='ga'", "unknown key 'colour'"),
+    ("[[instances]]\ngenerate={points=100}\n[[algorithms]]\nname='ga'\n[[algorithms]]\nname='ga'", "appears twice"),
+    ("this is not toml", "not valid TOML"),
+])
+def test_bad_campaign_files(tmp_path, text, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        load_campaign(path)
+
+
+def test_campaign_from_flags(data_dir):
+    spec = campaign_from_flags("flags", [f"{data_dir / 'gmcm2019-f-dataset1.csv'}:gmcm2019-1"], ["ga", "gavns"], 3,
+                               5, 200.0, {"generations": 10})
+    assert spec.total_runs == 6 and spec.instances[0].turn_radius == 200.0
+    assert spec.instances[0].label.endswith("@R200")
