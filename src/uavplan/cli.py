@@ -358,8 +358,77 @@ def _command_plot_route(args) -> int:
     return 0
 
 
+def _parse_box(text: str | None):
+    if text is None:
+        return None
+    parts = text.split(",")
+    try:
+        values = tuple(float(part) for part in parts)
+    except ValueError:
+        values = ()
+    if len(values) != 3 or not all(math.isfinite(v) and v > 0 for v in values):
+        raise UavplanError(f"--box needs three positive lengths in metres LENGTH,WIDTH,HEIGHT, got {text!r}")
+    return values
+
+
+def _command_generate(args) -> int:
+    from .generate import generate_field
+    from .instance import preset, write_csv
+
+    out = Path(args.out)
+    if out.suffix.lower() != ".csv":
+        raise UavplanError(f"--out must be a .csv file, got {args.out}")
+    if not out.resolve().parent.is_dir():
+        raise UavplanError(f"--out: folder {out.resolve().parent} does not exist")
+    field = generate_field(args.points, args.seed, box=_parse_box(args.box), unreliable_share=args.unreliable_share,
+                           limits=preset(args.preset), layout=args.layout, v_share=args.v_share)
+    write_csv(field.instance, out)
+    instance = field.instance
+    length = instance.coordinates[:, 0].max()
+    print(f"wrote {out}: {instance.n} points ({args.layout}, {length / 1000:,.0f} km long), seed {args.seed}, "
+          f"feasible under {args.preset} (draw {field.attempts})")
+    return 0
+
+
+def _command_bench(args) -> int:
+    import subprocess
+
+    root = Path.cwd()
+    if not (root / "benchmarks" / "__main__.py").is_file():
+        raise UavplanError("uavplan bench runs the benchmarks of a uavplan checkout: run it from the repository root "
+                           "(where benchmarks/ is), or use python -m benchmarks there")
+    return subprocess.call([sys.executable, "-m", "benchmarks", *args.suites, "--out", args.out], cwd=root)
+
+
 def _add_more_commands(commands) -> None:
     """Commands of the experiment, scale and plotting layers."""
+    bench = commands.add_parser(
+        "bench", help="run the benchmarks (from a checkout)",
+        description="Run uavplan's benchmarks (python -m benchmarks): core exact-solver speed, GA/GAVNS quality "
+                    "over 30 seeds, scale from 1k to 100k points, unreliable-point planning. They report times "
+                    "and ratios into CSV/JSON (and a log-log plot for scale); they assert nothing.")
+    bench.add_argument("suites", nargs="*", metavar="SUITE", help="core, ga, scale, unreliable (default: all)")
+    bench.add_argument("--out", default="bench-results", help="folder for the results (default bench-results)")
+    bench.set_defaults(handler=_command_bench)
+    generate = commands.add_parser(
+        "generate", help="write a generated competition-like field",
+        description="Write a competition-like field: A and B at the ends of a box (dense family: the competition's "
+                    "100 x 100 x 10 km box by default) or of a corridor as long as the point count needs at the "
+                    "competition's density (long family); about half V points, a share unreliable. Fields are "
+                    "re-drawn until a feasible straight route exists, so a seed always gives the same field.",
+        epilog="examples:\n  uavplan generate --points 10000 --seed 1 --out dense-10k.csv\n"
+               "  uavplan generate --points 100000 --seed 1 --layout corridor --out long-100k.csv",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    generate.add_argument("--points", type=int, required=True, help="number of points, A and B included")
+    generate.add_argument("--seed", type=int, required=True, help="seed of the field")
+    generate.add_argument("--box", metavar="L,W,H", help="box in metres (default 100000,100000,10000; corridor: the "
+                                                        "length from the density)")
+    generate.add_argument("--layout", choices=("box", "corridor"), default="box", help="dense box (default) or long corridor")
+    generate.add_argument("--unreliable-share", type=float, default=0.24, help="share of unreliable points (default 0.24)")
+    generate.add_argument("--v-share", type=float, default=0.5, help="share of V points (default 0.5)")
+    generate.add_argument("--preset", default="gmcm2019-1", help="limits the field must be feasible under")
+    generate.add_argument("--out", required=True, metavar="FILE.csv", help="output CSV")
+    generate.set_defaults(handler=_command_generate)
     compare = commands.add_parser(
         "compare", help="GA vs GAVNS on the same seeds (the paper's experiment)",
         description="Run GA and GAVNS (or other metaheuristics) side by side on the same seeds and print the "

@@ -85,6 +85,9 @@ class ExactConfig(_Validated):
     max_critical: int = setting(62, low=0, high=62, integer=True,
                                 help="points made elementary before giving up (DSSR)")
     legs: str = setting("auto", choices=("auto", "kdtree", "matrix"), help="candidate-leg construction")
+    restrict: str = setting("auto", choices=("auto", "always", "never"),
+                            help="solve inside the ellipsoid |A-p| + |p-B| <= U, doubling U until a route is "
+                                 "found (auto: fields of 2,000 points or more, length and robust objectives)")
     max_front_levels: int = setting(10_000, low=1, integer=True, help="reliability front: most levels walked")
 
 

@@ -191,25 +191,62 @@ class CandidateLegs:
 
 
 @numba.njit(cache=True, nogil=True)
-def _exact_chords(coordinates, rows, columns):
-    # The same expression as turn_leg's chord, so solvers and route evaluation agree bit for bit.
-    out = np.empty(rows.shape[0])
+def _counting_order(keys, order, n):
+    """Stable counting sort: the permutation of ``order`` sorting ``keys[order]`` (keys < n)."""
+    start = np.zeros(n + 1, np.int64)
+    for k in range(order.shape[0]):
+        start[keys[order[k]] + 1] += 1
+    for i in range(n):
+        start[i + 1] += start[i]
+    out = np.empty_like(order)
+    for k in range(order.shape[0]):
+        key = keys[order[k]]
+        out[start[key]] = order[k]
+        start[key] += 1
+    return out, start
+
+
+@numba.njit(cache=True, nogil=True)
+def _build_legs(coordinates, kinds, radii, rows, columns, kind_a, kind_b):
+    """Filter candidate pairs (no self-legs, none into A or out of B, exact chord within the
+    target's radius) and return both compressed-row structures, sorted by (row, column) with
+    a two-pass radix sort (columns, then rows, both stable)."""
+    n = coordinates.shape[0]
+    keep = np.empty(rows.shape[0], np.int64)
+    chords = np.empty(rows.shape[0])
+    count = 0
     for k in range(rows.shape[0]):
         i = rows[k]
         j = columns[k]
+        if i == j or kinds[j] == kind_a or kinds[i] == kind_b:
+            continue
         cx = coordinates[j, 0] - coordinates[i, 0]
         cy = coordinates[j, 1] - coordinates[i, 1]
         cz = coordinates[j, 2] - coordinates[i, 2]
-        out[k] = math.sqrt(cx * cx + cy * cy + cz * cz)
-    return out
-
-
-def _to_csr(n: int, rows: np.ndarray, columns: np.ndarray, lengths: np.ndarray):
-    order = np.lexsort((columns, rows))
-    rows, columns, lengths = rows[order], columns[order], lengths[order]
-    indptr = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(np.bincount(rows, minlength=n), out=indptr[1:])
-    return indptr, np.ascontiguousarray(columns, dtype=np.int32), np.ascontiguousarray(lengths, dtype=np.float64)
+        chord = math.sqrt(cx * cx + cy * cy + cz * cz)  # the expression turn_leg uses
+        if chord <= radii[j]:
+            keep[count] = k
+            chords[k] = chord
+            count += 1
+    keep = keep[:count]
+    by_column, _ = _counting_order(columns, keep, n)
+    forward, indptr = _counting_order(rows, by_column, n)
+    by_row, _ = _counting_order(rows, keep, n)
+    backward, reverse_indptr = _counting_order(columns, by_row, n)
+    indptr = np.concatenate((np.zeros(1, np.int64), indptr[:-1]))
+    reverse_indptr = np.concatenate((np.zeros(1, np.int64), reverse_indptr[:-1]))
+    indices = np.empty(count, np.int32)
+    lengths = np.empty(count)
+    reverse_indices = np.empty(count, np.int32)
+    reverse_lengths = np.empty(count)
+    for position in range(count):
+        k = forward[position]
+        indices[position] = columns[k]
+        lengths[position] = chords[k]
+        k = backward[position]
+        reverse_indices[position] = rows[k]
+        reverse_lengths[position] = chords[k]
+    return indptr, indices, lengths, reverse_indptr, reverse_indices, reverse_lengths
 
 
 def _search_radius(radius):
@@ -240,8 +277,8 @@ def _leg_pairs_kdtree(instance: Instance, radii: np.ndarray):
         # Pairs come back as compact records (i, j, distance), memory proportional to the
         # usable legs; the chords are recomputed exactly below.
         pairs = target_tree.sparse_distance_matrix(all_tree, radius, output_type="ndarray")
-        row_parts.append(pairs["j"].astype(np.int64))
-        column_parts.append(targets[pairs["i"]].astype(np.int64))
+        row_parts.append(pairs["j"])
+        column_parts.append(targets[pairs["i"]])
     if not row_parts:
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
     return np.concatenate(row_parts), np.concatenate(column_parts)
@@ -265,7 +302,8 @@ def candidate_legs(instance: Instance, method: str = "auto") -> CandidateLegs:
         both methods give bit-identical legs.
     """
     n = instance.n
-    radii = np.array([instance.limits.leg_radius(int(k)) for k in instance.kinds], dtype=np.float64)
+    by_kind = np.array([instance.limits.leg_radius(kind) for kind in range(4)], dtype=np.float64)
+    radii = by_kind[instance.kinds]
     if method == "auto":
         method = "matrix" if n <= 2000 else "kdtree"
     if method == "matrix":
@@ -274,14 +312,9 @@ def candidate_legs(instance: Instance, method: str = "auto") -> CandidateLegs:
         rows, columns = _leg_pairs_kdtree(instance, radii)
     else:
         raise ValueError(f"unknown candidate-leg method {method!r}")
-    kinds = instance.kinds
-    keep = (rows != columns) & (kinds[columns] != KIND_A) & (kinds[rows] != KIND_B)
-    rows, columns = rows[keep], columns[keep]
-    lengths = _exact_chords(instance.coordinates, rows, columns)
-    keep = lengths <= radii[columns]
-    rows, columns, lengths = rows[keep], columns[keep], lengths[keep]
-    indptr, indices, chords = _to_csr(n, rows, columns, lengths)
-    reverse_indptr, reverse_indices, reverse_chords = _to_csr(n, columns, rows, lengths)
+    indptr, indices, chords, reverse_indptr, reverse_indices, reverse_chords = _build_legs(
+        instance.coordinates, instance.kinds, radii, np.ascontiguousarray(rows, dtype=np.int64),
+        np.ascontiguousarray(columns, dtype=np.int64), KIND_A, KIND_B)
     return CandidateLegs(indptr, indices, chords, reverse_indptr, reverse_indices, reverse_chords)
 
 

@@ -23,7 +23,7 @@ from ..instance import KIND_B, KIND_H, KIND_V, Instance
 from . import _kernels
 from .base import Result
 
-__all__ = ["solve_exact", "legs_for", "straight_bound", "StraightBound"]
+__all__ = ["solve_exact", "legs_for", "straight_bound", "StraightBound", "restricted_instance"]
 
 _LEGS_CACHE: "weakref.WeakKeyDictionary[Instance, dict]" = weakref.WeakKeyDictionary()
 _SLACK_TOLERANCE = 1e-9  # error units; keeps the cost-to-go bound below true costs under rounding
@@ -217,6 +217,53 @@ def _infeasible_reason(instance: Instance, robust: bool) -> str:
             f"reached with an uncorrected error too large to arrive below theta ({int(reached.size)} points reachable)")
 
 
+def restricted_instance(instance: Instance, upper_bound: float) -> Instance:
+    """The sub-field of the points p with ``|A - p| + |p - B| <= upper_bound`` (A and B kept):
+    by the triangle inequality, every route no longer than the bound stays inside it.
+    Ids are kept, so routes read the same in both."""
+    coordinates = instance.coordinates
+    a = coordinates[instance.a_index]
+    b = coordinates[instance.b_index]
+    detour = np.linalg.norm(coordinates - a, axis=1) + np.linalg.norm(coordinates - b, axis=1)
+    keep = np.flatnonzero(detour <= upper_bound * (1 + 1e-12) + 1e-6)
+    keep = np.union1d(keep, [instance.a_index, instance.b_index])
+    return Instance(coordinates[keep], instance.kinds[keep], instance.unreliable[keep], instance.ids[keep],
+                    instance.limits, name=instance.name, turn_radius=instance.turn_radius,
+                    initial_heading=instance.initial_heading, approximate_turns=instance.approximate_turns,
+                    p_success=instance.p_success, fail_residual=instance.fail_residual, source=instance.source)
+
+
+_RESTRICT_FROM = 2000  # points; below, building all legs is cheaper than the retries
+
+
+def _solve_restricted(instance: Instance, config: ExactConfig) -> Result | None:
+    """Solve inside growing ellipsoids around A-B; None when the ellipsoid covers the field.
+
+    A route found inside the ellipsoid of bound U with length L <= U is optimal for the whole
+    field: every shorter route lies inside the same ellipsoid. With no such route, U grows
+    fourfold in excess over |AB| and the search repeats, until the ellipsoid would hold half
+    the field (long corridors: at once), where the field itself is solved.
+    """
+    chord = float(np.linalg.norm(instance.coordinates[instance.b_index] - instance.coordinates[instance.a_index]))
+    coordinates = instance.coordinates
+    detour = (np.linalg.norm(coordinates - coordinates[instance.a_index], axis=1)
+              + np.linalg.norm(coordinates - coordinates[instance.b_index], axis=1))
+    widest = float(detour.max())
+    excess = 0.002
+    attempts = 0
+    while True:
+        bound = chord * (1.0 + excess)
+        if bound >= widest or np.count_nonzero(detour <= bound) > instance.n // 2:
+            return None  # the ellipsoid holds most of the field: solve the field itself
+        sub = restricted_instance(instance, bound)
+        attempts += 1
+        result = solve_exact(sub, config.replace(restrict="never"))
+        if result.feasible and result.length <= bound:
+            stats = dict(result.stats, restricted_points=sub.n, restricted_bound_m=bound, restricted_attempts=attempts)
+            return result.with_changes(stats=stats)
+        excess *= 4.0
+
+
 def solve_exact(instance: Instance, config: ExactConfig | None = None, rng: np.random.Generator | None = None) -> Result:
     """Exact route planning by label setting (straight model) and branch and bound (turn-aware).
 
@@ -273,6 +320,11 @@ def solve_exact(instance: Instance, config: ExactConfig | None = None, rng: np.r
         return solve_reliability_front(instance, config)
     robust = objective in ("robust", "robust-corrections")
     track_count = objective in ("corrections", "pareto", "robust-corrections")
+    if objective in ("length", "robust") and (
+            config.restrict == "always" or (config.restrict == "auto" and instance.n >= _RESTRICT_FROM)):
+        result = _solve_restricted(instance, config)
+        if result is not None:
+            return result.with_changes(seconds=time.perf_counter() - start)
     if instance.turn_aware and instance.turn_radius > 0:
         result = _solve_turn_aware(instance, config, objective, robust, track_count)
     else:
