@@ -25,6 +25,7 @@ __all__ = [
     "success_probability",
     "success_probability_by_enumeration",
     "all_fail_feasible",
+    "solve_reliability_front",
 ]
 
 
@@ -104,3 +105,85 @@ def all_fail_feasible(instance: Instance, route: Sequence[int]) -> bool:
 
     failures = [int(point) for point in route if instance.unreliable[instance.index_of(point)]]
     return evaluate_route(instance, route, failures=failures, probability=False).feasible
+
+
+def solve_reliability_front(instance: Instance, config=None):
+    """The exact front of (success probability, length): every achievable probability level
+    with the shortest route reaching it, in the straight model.
+
+    Returns a :class:`~uavplan.solvers.base.Result` whose ``front`` lists the front in
+    increasing length (and probability); the main fields are its most probable entry (the
+    reliability objective: maximum probability, then length).
+
+    Notes
+    -----
+    A single best-first label setting does the work of walking the levels one by one: labels
+    carry the distribution of their error states and reach B in increasing length, so each
+    label at B more probable than all before it is the shortest route for its level. A label
+    is pruned when its probability so far is no higher than the best reached at B (the
+    probability that every check so far passes only falls as a route grows), or when a
+    permanent label at its point is no longer and gives every down-set of error states at
+    least as much mass (then it passes every continuation at least as often). The key is the
+    length plus the straight cost-to-go of the label's most permissive state, the bound the
+    turn-aware proof uses. Repeated points are made elementary as in the length objective.
+    The dominance compares suffixes flown identically, which holds for straight legs only; the
+    turn-aware model is refused with a clear message.
+    """
+    import math
+    import time
+
+    import numpy as np
+
+    from .config import ExactConfig
+    from .errors import ConfigError
+    from .solvers import reliability
+    from .solvers.base import Result
+    from .solvers.exact import _SLACK_TOLERANCE, _corrections, _limits_array, _path, _repeated, legs_for, \
+        straight_bound
+
+    config = config or ExactConfig(objective="reliability")
+    if instance.turn_aware and instance.turn_radius > 0:
+        raise ConfigError("the reliability front is exact for straight legs; with a turning radius use "
+                          "--objective robust (success probability 1) or drop --turn-radius")
+    start = time.perf_counter()
+    legs = legs_for(instance, config.legs)
+    bound = straight_bound(instance, config=config)
+    critical: list[int] = []
+    created_total = expanded_total = 0
+    while True:
+        bits = np.full(instance.n, -1, dtype=np.int64)
+        for bit, point in enumerate(critical):
+            bits[point] = bit
+        node, parent, lengths, probabilities, front, created, expanded, status = reliability.reliability_front(
+            instance.coordinates, instance.kinds, instance.unreliable, _limits_array(instance),
+            float(instance.p_success), float(instance.fail_residual), legs.indptr, legs.indices, legs.lengths,
+            instance.a_index, instance.b_index, bound.pointer, bound.length, bound.slack, bound.count, bits,
+            bool(critical), int(config.max_labels), _SLACK_TOLERANCE)
+        created_total += int(created)
+        expanded_total += int(expanded)
+        paths = [_path(node, parent, int(label)) for label in front]
+        repeated = set().union(*(_repeated(path) for path in paths)) if paths else set()
+        new = sorted(repeated - set(critical))
+        if status != 0 or not new or len(critical) + len(new) > config.max_critical:
+            break
+        critical.extend(new)
+    complete = status == 0 and not new
+    stats = {"labels_created": created_total, "labels_expanded": expanded_total, "critical_points": len(critical)}
+    if not paths:
+        from .solvers.exact import _infeasible_reason
+
+        return Result.infeasible("exact", "reliability", _infeasible_reason(instance, False), optimal=complete,
+                                 stats=stats, seconds=time.perf_counter() - start)
+    entries = []
+    for path, label in zip(paths, front):
+        ids = tuple(int(instance.ids[point]) for point in path)
+        probability = success_probability(instance, ids)
+        if not math.isclose(probability, float(probabilities[int(label)]), rel_tol=1e-9, abs_tol=1e-12):
+            raise AssertionError(f"front probability {probabilities[int(label)]} differs from the route's {probability}")
+        entries.append(Result(route=ids, length=float(lengths[int(label)]), corrections=_corrections(instance, path),
+                              feasible=True, algorithm="exact", objective="reliability", optimal=complete,
+                              lower_bound=float(lengths[int(label)]) if complete else None,
+                              success_probability=probability))
+    best = entries[-1]
+    return best.with_changes(front=tuple(entries), stats=stats, evaluations=created_total,
+                             seconds=time.perf_counter() - start)

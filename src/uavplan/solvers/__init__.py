@@ -59,4 +59,9 @@ def solve(algorithm: str, instance, config=None, seed: int | None = None, progre
     solver = {"ga": solve_ga, "gavns": solve_gavns, "gavns+": solve_gavns_plus}.get(algorithm)
     if solver is None:
         raise ConfigError(f"unknown algorithm {algorithm!r} (known: {', '.join(ALGORITHMS)})")
-    return solver(instance, config, rng, progress=progress).with_changes(seed=seed)
+    result = solver(instance, config, rng, progress=progress).with_changes(seed=seed)
+    if instance.has_unreliable and result.feasible and result.success_probability is None:
+        from ..unreliable import success_probability
+
+        result = result.with_changes(success_probability=success_probability(instance, result.route))
+    return result

@@ -24,6 +24,7 @@ class History:
     feasible_share : share of the population that is feasible
     evaluations : route evaluations so far
     seconds : wall time so far
+    best_probability : success probability of the best so far (reliability objective), or None
     """
 
     best_length: np.ndarray
@@ -31,6 +32,7 @@ class History:
     feasible_share: np.ndarray
     evaluations: np.ndarray
     seconds: np.ndarray
+    best_probability: np.ndarray | None = None
 
     @classmethod
     def empty(cls) -> "History":
@@ -44,13 +46,16 @@ class History:
         def clean(values):
             return [None if not math.isfinite(float(v)) else float(v) for v in values]
 
-        return {
+        data = {
             "best_length_m": clean(self.best_length),
             "mean_length_m": clean(self.mean_length),
             "feasible_share": [float(v) for v in self.feasible_share],
             "evaluations": [int(v) for v in self.evaluations],
             "seconds": [float(v) for v in self.seconds],
         }
+        if self.best_probability is not None:
+            data["best_success_probability"] = [float(v) for v in self.best_probability]
+        return data
 
     @classmethod
     def from_dict(cls, data: dict) -> "History":
@@ -63,6 +68,7 @@ class History:
             np.asarray(data.get("feasible_share", []), dtype=float),
             np.asarray(data.get("evaluations", []), dtype=np.int64),
             np.asarray(data.get("seconds", []), dtype=float),
+            np.asarray(data["best_success_probability"], dtype=float) if "best_success_probability" in data else None,
         )
 
 

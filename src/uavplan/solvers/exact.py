@@ -315,7 +315,7 @@ def solve_exact(instance: Instance, config: ExactConfig | None = None, rng: np.r
     start = time.perf_counter()
     objective = config.objective
     if objective == "reliability":
-        from ..unreliable_solver import solve_reliability_front
+        from ..unreliable import solve_reliability_front
 
         return solve_reliability_front(instance, config)
     robust = objective in ("robust", "robust-corrections")

@@ -63,7 +63,7 @@ __all__ = [
 FieldArrays = namedtuple(
     "FieldArrays",
     ["coords", "kinds", "lim", "radius", "approximate", "heading0", "has_heading0", "a", "b", "projection",
-     "order", "indptr", "indices", "chords", "unreliable", "robust", "fail_residual"],
+     "order", "indptr", "indices", "chords", "unreliable", "robust", "fail_residual", "p_success"],
 )
 
 
@@ -84,7 +84,7 @@ def field_arrays(instance: Instance, robust: bool = False) -> FieldArrays:
         coordinates, instance.kinds, np.array(instance.limits.as_tuple()), float(instance.turn_radius),
         bool(instance.approximate_turns), heading, instance.initial_heading is not None, np.int64(a), np.int64(b),
         projection, order, legs.indptr, legs.indices, legs.lengths, instance.unreliable, bool(robust),
-        float(instance.fail_residual),
+        float(instance.fail_residual), float(instance.p_success),
     )
 
 
