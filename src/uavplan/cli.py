@@ -66,16 +66,16 @@ def _metaheuristic_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--mutation-probability", type=float, help="Pm (default 0.25)")
 
 
-def _parse_heading(text: str | None):
+def _parse_triple(text: str | None, option: str, what: str, positive: bool = False):
+    """Three comma-separated numbers (positive ones if asked), or None for no text."""
     if text is None:
         return None
-    parts = text.split(",")
     try:
-        values = tuple(float(part) for part in parts)
+        values = tuple(float(part) for part in text.split(","))
     except ValueError:
         values = ()
-    if len(values) != 3:
-        raise UavplanError(f"--initial-heading needs three numbers X,Y,Z, got {text!r}")
+    if len(values) != 3 or (positive and not all(math.isfinite(v) and v > 0 for v in values)):
+        raise UavplanError(f"{option} needs {what}, got {text!r}")
     return values
 
 
@@ -108,7 +108,7 @@ def _load_field(args) -> tuple:
         raise UavplanError(f"--turn-radius must be a non-negative number of metres, got {args.turn_radius}")
     instance = instance.with_options(
         turn_radius=args.turn_radius,
-        initial_heading=_parse_heading(args.initial_heading),
+        initial_heading=_parse_triple(args.initial_heading, "--initial-heading", "three numbers X,Y,Z"),
         approximate_turns=bool(args.approximate_turns),
         p_success=args.p_success,
         fail_residual=args.fail_residual,
@@ -358,19 +358,6 @@ def _command_plot_route(args) -> int:
     return 0
 
 
-def _parse_box(text: str | None):
-    if text is None:
-        return None
-    parts = text.split(",")
-    try:
-        values = tuple(float(part) for part in parts)
-    except ValueError:
-        values = ()
-    if len(values) != 3 or not all(math.isfinite(v) and v > 0 for v in values):
-        raise UavplanError(f"--box needs three positive lengths in metres LENGTH,WIDTH,HEIGHT, got {text!r}")
-    return values
-
-
 def _command_generate(args) -> int:
     from .generate import generate_field
     from .instance import preset, write_csv
@@ -380,7 +367,8 @@ def _command_generate(args) -> int:
         raise UavplanError(f"--out must be a .csv file, got {args.out}")
     if not out.resolve().parent.is_dir():
         raise UavplanError(f"--out: folder {out.resolve().parent} does not exist")
-    field = generate_field(args.points, args.seed, box=_parse_box(args.box), unreliable_share=args.unreliable_share,
+    box = _parse_triple(args.box, "--box", "three positive lengths in metres LENGTH,WIDTH,HEIGHT", positive=True)
+    field = generate_field(args.points, args.seed, box=box, unreliable_share=args.unreliable_share,
                            limits=preset(args.preset), layout=args.layout, v_share=args.v_share)
     write_csv(field.instance, out)
     instance = field.instance

@@ -45,10 +45,13 @@ def compare(instance: Instance, seeds: Sequence[int], algorithms: Sequence[str] 
     for algorithm in algorithms:
         comparison.runs[algorithm] = [None] * len(seeds)
         comparison.errors[algorithm] = []
-    for (algorithm, position), result, error in run_local(tasks, workers, on_done):
+    for key, result, error in run_local(tasks, workers):
+        algorithm, position = key
         comparison.runs[algorithm][position] = result
         if error:
             comparison.errors[algorithm].append(error)
+        if on_done:
+            on_done(key, result, error)
     return comparison
 
 

@@ -52,7 +52,7 @@ def rebuild_instance(record: dict) -> Instance:
                                  fail_residual=unreliable["fail_residual"])
 
 
-def run_dask(tasks: list[Task], address: str, on_done: Callable | None = None) -> Iterator[tuple]:
+def run_dask(tasks: list[Task], address: str) -> Iterator[tuple]:
     """Run tasks on a Dask cluster (``address`` of a scheduler, or ``local`` to start a
     LocalCluster of one single-threaded worker process per core)."""
     try:
@@ -80,10 +80,7 @@ def run_dask(tasks: list[Task], address: str, on_done: Callable | None = None) -
             futures.append(client.submit(execute_parts, task.key, instances[identity], task.algorithm, task.config,
                                          task.seed, pure=False))
         for future in as_completed(futures):
-            outcome = future.result()
-            if on_done:
-                on_done(*outcome)
-            yield outcome
+            yield future.result()
     finally:
         client.close()
         if cluster is not None:

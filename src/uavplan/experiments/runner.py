@@ -7,7 +7,7 @@ import os
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
-from typing import Any, Callable, Iterable, Iterator
+from typing import Any, Iterable, Iterator
 
 __all__ = ["Task", "execute", "execute_parts", "run_local", "default_workers", "warm_up"]
 
@@ -54,28 +54,21 @@ def default_workers() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
 
 
-def run_local(tasks: Iterable[Task], workers: int | None = None,
-              on_done: Callable[[Any, Any, str | None], None] | None = None) -> Iterator[tuple]:
+def run_local(tasks: Iterable[Task], workers: int | None = None) -> Iterator[tuple]:
     """Run ``tasks`` in ``workers`` processes (inline with one worker), yielding
     ``(key, result, error)`` as runs finish (in completion order)."""
     tasks = list(tasks)
     workers = default_workers() if workers is None else max(1, int(workers))
     if workers == 1 or len(tasks) <= 1:
         for task in tasks:
-            outcome = execute(task)
-            if on_done:
-                on_done(*outcome)
-            yield outcome
+            yield execute(task)
         return
     context = multiprocessing.get_context("spawn")
     pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=context, initializer=warm_up)
     try:
         futures = [pool.submit(execute, task) for task in tasks]
         for future in as_completed(futures):
-            outcome = future.result()
-            if on_done:
-                on_done(*outcome)
-            yield outcome
+            yield future.result()
     finally:
         # On an interrupt, drop the runs not started; finished ones are already yielded.
         pool.shutdown(wait=True, cancel_futures=True)

@@ -555,6 +555,43 @@ def _best_block(f, route, count, slot, removed, size, used, prefix_length, verti
 
 
 @numba.njit(cache=True, nogil=True)
+def tail_chords(f, route, count):
+    """``out[i]``: the sum of the chords from route[i] to the end (a lower bound on flying it)."""
+    out = np.zeros(count)
+    for position in range(count - 2, -1, -1):
+        out[position] = out[position + 1] + _chord(f.coords, route[position], route[position + 1])
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def splice(route, count, slot, removed, block, size, out):
+    """Write ``route`` with route[slot:slot+removed] replaced by ``block[:size]`` into ``out``;
+    returns the new count."""
+    written = 0
+    for position in range(slot):
+        out[written] = route[position]
+        written += 1
+    for offset in range(size):
+        out[written] = block[offset]
+        written += 1
+    for position in range(slot + removed, count):
+        out[written] = route[position]
+        written += 1
+    return written
+
+
+@numba.njit(cache=True, nogil=True)
+def neighbourhood_shape(k):
+    """``(removed, size)`` of N_k: N1-N3 replace k points by k, N4-N6 delete k - 3, N7-N9
+    replace k - 6 points by one more."""
+    if k <= 3:
+        return k, k
+    if k <= 6:
+        return k - 3, 0
+    return k - 6, k - 5
+
+
+@numba.njit(cache=True, nogil=True)
 def _neighbour(f, route, count, k, current):
     """First improving neighbour of ``route`` in N_k; returns
     ``(found, new_route, new_count, new_length, evaluations)``.
@@ -566,23 +603,13 @@ def _neighbour(f, route, count, k, current):
     """
     n = f.coords.shape[0]
     evaluations = 0
-    if k <= 3:
-        removed = k
-        size = k
-    elif k <= 6:
-        removed = k - 3
-        size = 0
-    else:
-        removed = k - 6
-        size = removed + 1
+    removed, size = neighbourhood_shape(k)
     used = np.zeros(n, np.bool_)
     for position in range(count):
         used[route[position]] = True
     best_block = np.empty(4, np.int64)
     candidate = np.empty(count + 4, np.int64)
-    tail_chords = np.zeros(count)
-    for position in range(count - 2, -1, -1):
-        tail_chords[position] = tail_chords[position + 1] + _chord(f.coords, route[position], route[position + 1])
+    tails = tail_chords(f, route, count)
     # Walk positions from A to B carrying the state after route[slot - 1].
     prefix_length = 0.0
     vertical = 0.0
@@ -605,29 +632,14 @@ def _neighbour(f, route, count, k, current):
             total, evaluations = _best_block(f, route, count, slot, removed, size, used, prefix_length, vertical,
                                              horizontal, hx, hy, hz, current, best_block,
                                              f.projection[route[slot - 1]] if slot > 1 else -math.inf, evaluations,
-                                             tail_chords)
+                                             tails)
             for offset in range(removed):
                 used[route[slot + offset]] = True
             if total < current:
-                new_count = 0
-                for position in range(slot):
-                    candidate[new_count] = route[position]
-                    new_count += 1
-                for offset in range(size):
-                    candidate[new_count] = best_block[offset]
-                    new_count += 1
-                for position in range(slot + removed, count):
-                    candidate[new_count] = route[position]
-                    new_count += 1
+                new_count = splice(route, count, slot, removed, best_block, size, candidate)
                 return True, candidate[:new_count].copy(), new_count, total, evaluations
         else:
-            new_count = 0
-            for position in range(slot):
-                candidate[new_count] = route[position]
-                new_count += 1
-            for position in range(slot + removed, count):
-                candidate[new_count] = route[position]
-                new_count += 1
+            new_count = splice(route, count, slot, removed, best_block, 0, candidate)
             evaluations += 1
             length, feasible = evaluate_route(f, candidate, new_count)
             if feasible and length < current:

@@ -15,7 +15,7 @@ import numba
 import numpy as np
 
 from ._kernels import arrival_ok, bound_lookup, fly, grow_float, grow_int, heap_pop, heap_push
-from .operators import _chord, decode
+from .operators import _chord, decode, neighbourhood_shape, splice, tail_chords
 
 KIND_A, KIND_V, KIND_H, KIND_B = 0, 1, 2, 3
 _TOLERANCE = 1e-12
@@ -456,23 +456,13 @@ def _neighbour_reliable(f, route, count, k, current, penalty):
     """operators._neighbour for the reliability objective (fitness in place of length)."""
     n = f.coords.shape[0]
     evaluations = 0
-    if k <= 3:
-        removed = k
-        size = k
-    elif k <= 6:
-        removed = k - 3
-        size = 0
-    else:
-        removed = k - 6
-        size = removed + 1
+    removed, size = neighbourhood_shape(k)
     used = np.zeros(n, np.bool_)
     for position in range(count):
         used[route[position]] = True
     best_block = np.empty(4, np.int64)
     candidate = np.empty(count + 4, np.int64)
-    tail_chords = np.zeros(count)
-    for position in range(count - 2, -1, -1):
-        tail_chords[position] = tail_chords[position + 1] + _chord(f.coords, route[position], route[position + 1])
+    tails = tail_chords(f, route, count)
     prefix_length = 0.0
     sv = np.zeros(1)
     sh = np.zeros(1)
@@ -497,30 +487,14 @@ def _neighbour_reliable(f, route, count, k, current, penalty):
                 used[route[slot + offset]] = False
             value, evaluations = _best_block_reliable(
                 f, route, count, slot, removed, size, used, prefix_length, sv, sh, sm, states, hx, hy, hz, current,
-                best_block, f.projection[route[slot - 1]] if slot > 1 else -math.inf, evaluations, tail_chords,
-                penalty)
+                best_block, f.projection[route[slot - 1]] if slot > 1 else -math.inf, evaluations, tails, penalty)
             for offset in range(removed):
                 used[route[slot + offset]] = True
             if value < current:
-                new_count = 0
-                for position in range(slot):
-                    candidate[new_count] = route[position]
-                    new_count += 1
-                for offset in range(size):
-                    candidate[new_count] = best_block[offset]
-                    new_count += 1
-                for position in range(slot + removed, count):
-                    candidate[new_count] = route[position]
-                    new_count += 1
+                new_count = splice(route, count, slot, removed, best_block, size, candidate)
                 return True, candidate[:new_count].copy(), new_count, value, evaluations
         else:
-            new_count = 0
-            for position in range(slot):
-                candidate[new_count] = route[position]
-                new_count += 1
-            for position in range(slot + removed, count):
-                candidate[new_count] = route[position]
-                new_count += 1
+            new_count = splice(route, count, slot, removed, best_block, 0, candidate)
             evaluations += 1
             length, probability = route_probability(f, candidate, new_count)
             value = length + (1.0 - probability) * penalty
