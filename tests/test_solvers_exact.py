@@ -84,9 +84,10 @@ def test_turn_aware_official_optimum_is_proven(dataset1, dataset2, which):
     assert result.stats["partial_routes_expanded"] <= 60
     evaluation = evaluate_route(instance, result.route)
     assert evaluation.feasible and evaluation.length == pytest.approx(result.length, rel=1e-12)
-    # The same route flown with R = 0 is exactly its straight length.
-    assert evaluate_route(instance.with_options(turn_radius=0.0), result.route).length == pytest.approx(
-        evaluate_route(instance.with_options(turn_radius=0.0, initial_heading=None), result.route).length, rel=0)
+    # The same route flown with R = 0 is its straight length: the chords, summed in 50 digits.
+    flown_straight = evaluate_route(instance.with_options(turn_radius=0.0), result.route).length
+    assert flown_straight == pytest.approx(float(decimal_length(instance, result.route)), rel=1e-14)
+    assert flown_straight < result.length
     assert result.length - straight.length < 200  # a few arcs of R = 200 m
 
 
