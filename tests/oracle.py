@@ -93,8 +93,8 @@ def pareto_front(routes):
     return front
 
 
-def decimal_length(instance: Instance, route) -> "Decimal":
-    """Straight length of a route in 50-digit decimal arithmetic (an oracle for rounding)."""
+def decimal_length(instance: Instance, route):
+    """Straight length (a Decimal) of a route in 50-digit arithmetic (an oracle for rounding)."""
     from decimal import Decimal, localcontext
 
     with localcontext() as context:

@@ -3,9 +3,6 @@
 from __future__ import annotations
 
 import io
-import os
-import zipfile
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,7 +11,7 @@ from hypothesis import strategies as st
 
 from uavplan.errors import InstanceError
 from uavplan.instance import (
-    KIND_A, KIND_B, KIND_H, KIND_V, PRESETS, Instance, Limits, infer_preset_name, load_csv, load_instance,
+    KIND_A, KIND_B, KIND_H, KIND_V, PRESETS, Limits, infer_preset_name, load_csv, load_instance,
     load_xlsx, parse_limits, preset, write_csv,
 )
 

@@ -180,3 +180,17 @@ def test_multi_point_fronts_equal_exhaustive_search(seed, points):
     for entry, (probability, length) in zip(result.front, expected):
         assert entry.success_probability == pytest.approx(probability, abs=1e-12)
         assert entry.length == pytest.approx(length, rel=1e-12)
+
+
+@pytest.mark.parametrize("seed", [385, 1482])
+def test_front_search_ends_on_fields_with_relaxation_cycles(seed):
+    """Seed 385 once looped for ever: a cycle through reliable points keeps the probability
+    and its error states need not be dominated. The depth bound ends the search and the cycle
+    points become elementary; the front still equals exhaustive search."""
+    instance = small_instance(seed, corrections=8, length=40_000.0, width=12_000.0, height=3_000.0,
+                              unreliable_share=0.6)
+    result = solve_exact(instance, ExactConfig(objective="reliability"))
+    expected = _front_by_enumeration(instance)
+    assert [(round(e.success_probability, 12), round(e.length, 6)) for e in result.front] == [
+        (round(p, 12), round(l, 6)) for p, l in expected]
+    assert result.optimal is True

@@ -203,7 +203,6 @@ def write_campaign_report(folder, campaign: str | None = None) -> list:
             section_html = [f"<h2>{escape(instance)}</h2>"]
             section_md = [f"\n## {instance}\n"]
             if optimum is not None:
-                route = record["optimum_route"]
                 section_html.append(f"<p>Exact optimum: {optimum:,.2f} m, {record['optimum_corrections']} corrections "
                                     f"({'proven' if record['optimum_proven'] else 'not proven'}).</p>")
                 section_md.append(f"Exact optimum: {optimum:,.2f} m, {record['optimum_corrections']} corrections.\n")

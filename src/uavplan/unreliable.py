@@ -150,18 +150,29 @@ def solve_reliability_front(instance: Instance, config=None):
     bound = straight_bound(instance, config=config)
     critical: list[int] = []
     created_total = expanded_total = 0
+    cycle_abort = 20_000  # labels; then points of relaxation cycles are made elementary
     while True:
         bits = np.full(instance.n, -1, dtype=np.int64)
         for bit, point in enumerate(critical):
             bits[point] = bit
-        node, parent, lengths, probabilities, front, created, expanded, status = reliability.reliability_front(
+        room = len(critical) < config.max_critical
+        (node, parent, lengths, probabilities, front, created, expanded, status,
+         cycle_points) = reliability.reliability_front(
             instance.coordinates, instance.kinds, instance.unreliable, _limits_array(instance),
             float(instance.p_success), float(instance.fail_residual), legs.indptr, legs.indices, legs.lengths,
             instance.a_index, instance.b_index, bound.pointer, bound.length, bound.slack, bound.count, bits,
-            bool(critical), int(config.max_labels), _SLACK_TOLERANCE)
+            bool(critical), int(config.max_labels), _SLACK_TOLERANCE,
+            cycle_abort if room else np.iinfo(np.int64).max)
         created_total += int(created)
         expanded_total += int(expanded)
         paths = [_path(node, parent, int(label)) for label in front]
+        if status == reliability.STATUS_CYCLES:
+            # Make the points of the cycles seen elementary (most needed first: all of them,
+            # up to the room left), and search again.
+            new = [int(p) for p in np.flatnonzero(cycle_points) if int(p) not in critical]
+            critical.extend(new[: config.max_critical - len(critical)])
+            cycle_abort *= 2
+            continue
         repeated = set().union(*(_repeated(path) for path in paths)) if paths else set()
         new = sorted(repeated - set(critical))
         if status != 0 or not new or len(critical) + len(new) > config.max_critical:
@@ -169,13 +180,17 @@ def solve_reliability_front(instance: Instance, config=None):
         critical.extend(new)
     complete = status == 0 and not new
     stats = {"labels_created": created_total, "labels_expanded": expanded_total, "critical_points": len(critical)}
-    if not paths:
+    paths_and_labels = [(path, label) for path, label in zip(paths, front) if not _repeated(path)]
+    if not paths_and_labels:
         from .solvers.exact import _infeasible_reason
 
+        if not complete:
+            return Result.infeasible("exact", "reliability", f"label limit {config.max_labels} reached before a front",
+                                     optimal=False, stats=stats, seconds=time.perf_counter() - start)
         return Result.infeasible("exact", "reliability", _infeasible_reason(instance, False), optimal=complete,
                                  stats=stats, seconds=time.perf_counter() - start)
     entries = []
-    for path, label in zip(paths, front):
+    for path, label in paths_and_labels:
         ids = tuple(int(instance.ids[point]) for point in path)
         probability = success_probability(instance, ids)
         if not math.isclose(probability, float(probabilities[int(label)]), rel_tol=1e-9, abs_tol=1e-12):

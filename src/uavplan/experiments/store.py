@@ -11,13 +11,11 @@ from __future__ import annotations
 
 import io
 import json
-import math
 import sqlite3
 import time
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable
 
 import numpy as np
 
@@ -221,7 +219,3 @@ class Store:
     def count(self, campaign: str | None = None, status: str = "done") -> int:
         query = "SELECT COUNT(*) FROM runs WHERE status = ?" + (" AND campaign = ?" if campaign else "")
         return int(self._connection.execute(query, (status, campaign) if campaign else (status,)).fetchone()[0])
-
-
-def lengths_or_inf(rows: Iterable[RunRow]) -> list[float]:
-    return [row.length_m if row.length_m is not None else math.inf for row in rows]

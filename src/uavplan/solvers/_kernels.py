@@ -409,9 +409,9 @@ def forward_search(
             heap_keys, heap_values, heap_size = heap_push(heap_keys, heap_values, heap_size, estimate, created)
             created += 1
             if created >= max_labels:
-                status = 1
+                status = STATUS_LIMIT
                 break
-        if status == 1:
+        if status == STATUS_LIMIT:
             break
     if not track_count and front_size == 0 and best_b_label >= 0 and status == 0:
         # Stopped on a key reaching the best length at B: that label is optimal.
@@ -563,9 +563,9 @@ def backward_search(coords, kinds, lim, reverse_indptr, reverse_indices, reverse
             heap_keys, heap_values, heap_size = heap_push(heap_keys, heap_values, heap_size, new_l, created)
             created += 1
             if created >= max_labels:
-                status = 1
+                status = STATUS_LIMIT
                 break
-        if status == 1:
+        if status == STATUS_LIMIT:
             break
     chosen = permanent[:permanent_size]
     return label_node[chosen], label_l[chosen], label_s[chosen], label_k[chosen], created, status
@@ -655,7 +655,6 @@ def branch_and_bound(
                               slack_tolerance)
     heap_keys, heap_values, heap_size = heap_push(heap_keys, heap_values, heap_size, root_bound, 0)
     ub = upper_bound
-    best_node = -1
     best_parent = -1
     best_point = -1
     expanded = 0
@@ -666,7 +665,7 @@ def branch_and_bound(
         if key >= ub:
             break
         if expanded >= max_nodes:
-            status = 1
+            status = STATUS_LIMIT
             lower = key
             break
         expanded += 1

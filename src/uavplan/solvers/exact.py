@@ -19,7 +19,7 @@ import numpy as np
 
 from ..config import ExactConfig
 from ..flight import CandidateLegs, candidate_legs
-from ..instance import KIND_B, KIND_H, KIND_V, Instance
+from ..instance import KIND_H, KIND_V, Instance
 from . import _kernels
 from .base import Result
 
@@ -371,11 +371,9 @@ def _solve_straight(instance, config, objective, robust, track_count) -> Result:
 def _solve_turn_aware(instance, config, objective, robust, track_count) -> Result:
     """Incumbent from two heuristics, then the branch-and-bound proof (per correction budget
     for the corrections and Pareto objectives)."""
-    from ..route import evaluate_route
 
     stats: dict = {}
     straight = instance.with_options(turn_radius=0.0, initial_heading=None)
-    created = 0
 
     def incumbent(max_corrections: int | None):
         # Candidate 1: the turn-aware label setting (headings carried, compared as if straight).

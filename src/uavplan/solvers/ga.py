@@ -9,7 +9,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..config import GAConfig, GAVNSConfig
+from ..config import GAConfig
 from ..instance import KIND_H, KIND_V, Instance
 from . import operators
 from .base import History, Result

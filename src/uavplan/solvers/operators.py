@@ -41,7 +41,7 @@ from collections import namedtuple
 import numba
 import numpy as np
 
-from ..instance import KIND_B, KIND_H, KIND_V, Instance
+from ..instance import KIND_H, KIND_V, Instance
 from ._kernels import arrival_ok, fly, grow_float, grow_int
 
 __all__ = [

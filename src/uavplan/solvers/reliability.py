@@ -14,11 +14,13 @@ import math
 import numba
 import numpy as np
 
-from ._kernels import arrival_ok, bound_lookup, fly, grow_float, grow_int, heap_pop, heap_push
+from ._kernels import STATUS_LIMIT, arrival_ok, bound_lookup, fly, grow_float, grow_int, heap_pop, heap_push
 from .operators import _chord, decode, neighbourhood_shape, splice, tail_chords
 
 KIND_A, KIND_V, KIND_H, KIND_B = 0, 1, 2, 3
 _TOLERANCE = 1e-12
+#: reliability_front stopped to make the points of relaxation cycles elementary.
+STATUS_CYCLES = 2
 
 
 @numba.njit(cache=True, nogil=True)
@@ -143,7 +145,8 @@ def route_probability(f, route, count):
 
 @numba.njit(cache=True, nogil=True)
 def reliability_front(coords, kinds, unreliable, lim, p_success, fail_residual, indptr, indices, chords, a, b,
-                      bound_ptr, bound_l, bound_s, bound_k, critical_bit, use_masks, max_labels, slack_tolerance):
+                      bound_ptr, bound_l, bound_s, bound_k, critical_bit, use_masks, max_labels, slack_tolerance,
+                      cycle_abort):
     """Every (success probability, length) pair of the front, straight legs.
 
     Labels are partial routes with the distribution of their error states. They are
@@ -154,11 +157,17 @@ def reliability_front(coords, kinds, unreliable, lim, p_success, fail_residual, 
     order), or when its probability so far cannot beat the best probability already
     reached at B (it only falls as a route grows).
 
+    Points may repeat (a relaxation), but a label with more corrections than the field has
+    points is cut, so the search ends. A cycle through reliable points keeps the probability
+    and need not be dominated, so cycles can make it long: a label returning to a point of
+    its own path marks the point in ``cycle_points``, and once ``cycle_abort`` labels exist
+    with cycles seen the run stops (``STATUS_CYCLES``) for the caller to make them elementary.
+
     Returns
     -------
     label_node, label_parent, label_l, label_p : arrays of the created labels
     front : int64 labels at B, in increasing length and probability
-    created, expanded, status
+    created, expanded, status, cycle_points
     """
     n = coords.shape[0]
     delta = lim[5]
@@ -170,6 +179,9 @@ def reliability_front(coords, kinds, unreliable, lim, p_success, fail_residual, 
     label_start = np.empty(capacity, np.int64)
     label_count = np.empty(capacity, np.int64)
     label_mask = np.empty(capacity, np.int64)
+    label_depth = np.empty(capacity, np.int64)
+    cycle_points = np.zeros(n, np.bool_)
+    cycles_seen = False
     pool_v = np.empty(4096)
     pool_h = np.empty(4096)
     pool_m = np.empty(4096)
@@ -194,6 +206,7 @@ def reliability_front(coords, kinds, unreliable, lim, p_success, fail_residual, 
     label_start[0] = 0
     label_count[0] = 1
     label_mask[0] = 0
+    label_depth[0] = 0
     pool_v[0] = 0.0
     pool_h[0] = 0.0
     pool_m[0] = 1.0
@@ -234,11 +247,21 @@ def reliability_front(coords, kinds, unreliable, lim, p_success, fail_residual, 
         first_permanent[node] = label
         expanded += 1
         length = label_l[label]
+        if label_depth[label] >= n:
+            continue  # more corrections than points: a relaxation cycle, never elementary
         for edge in range(indptr[node], indptr[node + 1]):
             q = indices[edge]
             bit = critical_bit[q]
             if use_masks and bit >= 0 and (mask >> bit) & 1:
                 continue
+            if q != b and not cycle_points[q]:
+                walker = label
+                while walker >= 0:
+                    if label_node[walker] == q:
+                        cycle_points[q] = True
+                        cycles_seen = True
+                        break
+                    walker = label_parent[walker]
             leg = chords[edge]
             if scratch_v.shape[0] < 2 * states:
                 scratch_v = np.empty(4 * states)
@@ -273,6 +296,7 @@ def reliability_front(coords, kinds, unreliable, lim, p_success, fail_residual, 
                 label_start = grow_int(label_start, created + 1)
                 label_count = grow_int(label_count, created + 1)
                 label_mask = grow_int(label_mask, created + 1)
+                label_depth = grow_int(label_depth, created + 1)
                 next_permanent = grow_int(next_permanent, created + 1)
             if pool_top + written > pool_v.shape[0]:
                 pool_v = grow_float(pool_v, pool_top + written)
@@ -289,16 +313,20 @@ def reliability_front(coords, kinds, unreliable, lim, p_success, fail_residual, 
             label_start[created] = pool_top
             label_count[created] = written
             label_mask[created] = (mask | (np.int64(1) << bit)) if (use_masks and bit >= 0) else mask
+            label_depth[created] = label_depth[label] + 1
             pool_top += written
             heap_keys, heap_values, heap_size = heap_push(heap_keys, heap_values, heap_size, estimate, created)
             created += 1
             if created >= max_labels:
-                status = 1
+                status = STATUS_LIMIT
                 break
-        if status == 1:
+        if status == STATUS_LIMIT:
+            break
+        if cycles_seen and created >= cycle_abort:
+            status = STATUS_CYCLES
             break
     return (label_node[:created].copy(), label_parent[:created].copy(), label_l[:created].copy(),
-            label_p[:created].copy(), front[:front_size].copy(), created, expanded, status)
+            label_p[:created].copy(), front[:front_size].copy(), created, expanded, status, cycle_points)
 
 
 # -- the reliability objective of GA and GAVNS ----------------------------------------------------
