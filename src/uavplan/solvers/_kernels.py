@@ -549,6 +549,8 @@ def backward_search(coords, kinds, lim, reverse_indptr, reverse_indices, reverse
             if new_l + from_a[p] >= upper_bound:
                 continue
             new_k = count + correction
+            if new_k > n:
+                continue  # more corrections than points: a relaxation cycle; keeps the search finite
             if not track_count and best_slack[p] >= new_s:
                 continue
             if created == label_node.shape[0]:
