@@ -125,3 +125,15 @@ def test_cli_campaign_run_and_report(small_campaign, tmp_path):
     assert (out / "report.html").is_file() and (out / "report.md").is_file()
     assert main(["campaign", "report", str(tmp_path / "nothing")]) == 2
     assert main(["campaign", "run", str(tmp_path / "absent.toml"), "--out", str(out)]) == 2
+
+
+def test_unreachable_dask_scheduler_writes_nothing(small_campaign, tmp_path, capsys, monkeypatch):
+    pytest.importorskip("distributed")
+    from uavplan.cli import main
+    from uavplan.experiments import run
+
+    monkeypatch.setattr(run, "DASK_CONNECT_TIMEOUT", 2)
+    out = tmp_path / "out"
+    code = main(["campaign", "run", str(small_campaign), "--out", str(out), "--dask", "tcp://127.0.0.1:9"])
+    assert code == 2 and "cannot reach the scheduler" in capsys.readouterr().err
+    assert not out.exists()

@@ -18,7 +18,7 @@ from .campaign import CampaignSpec, RunKey
 from .runner import Task, default_workers, execute_parts, run_local, warm_up
 from .store import Store
 
-__all__ = ["CampaignOutcome", "run_campaign", "rebuild_instance", "run_dask"]
+__all__ = ["CampaignOutcome", "run_campaign", "rebuild_instance", "DaskBackend"]
 
 
 @dataclass(frozen=True)
@@ -52,39 +52,51 @@ def rebuild_instance(record: dict) -> Instance:
                                  fail_residual=unreliable["fail_residual"])
 
 
-def run_dask(tasks: list[Task], address: str) -> Iterator[tuple]:
-    """Run tasks on a Dask cluster (``address`` of a scheduler, or ``local`` to start a
-    LocalCluster of one single-threaded worker process per core)."""
-    try:
-        from distributed import Client, LocalCluster, as_completed
-    except ImportError:  # pragma: no cover - depends on the installation
-        raise ConfigError("--dask needs dask.distributed: pip install 'uavplan[dask]'") from None
-    cluster = None
-    if address == "local":
-        cluster = LocalCluster(n_workers=default_workers(), threads_per_worker=1, processes=True,
-                               dashboard_address=None)
-        client = Client(cluster)
-    else:
+#: Seconds to wait for a Dask scheduler before reporting it unreachable.
+DASK_CONNECT_TIMEOUT = 30
+
+
+class DaskBackend:
+    """A connection to a Dask cluster (``address`` of a scheduler, or ``local`` for a
+    LocalCluster of one single-threaded worker process per core), made at once so that an
+    unreachable scheduler is reported before anything is written."""
+
+    def __init__(self, address: str) -> None:
         try:
-            client = Client(address, timeout=30)
-        except (OSError, TimeoutError) as error:
-            raise ConfigError(f"--dask: cannot reach the scheduler at {address} ({error})") from None
-    try:
-        client.run(warm_up)
+            from distributed import Client, LocalCluster
+        except ImportError:  # pragma: no cover - depends on the installation
+            raise ConfigError("--dask needs dask.distributed: pip install 'uavplan[dask]'") from None
+        self.cluster = None
+        if address == "local":
+            self.cluster = LocalCluster(n_workers=default_workers(), threads_per_worker=1, processes=True,
+                                        dashboard_address=None)
+            self.client = Client(self.cluster)
+        else:
+            try:
+                self.client = Client(address, timeout=DASK_CONNECT_TIMEOUT)
+            except (OSError, TimeoutError) as error:
+                raise ConfigError(f"--dask: cannot reach the scheduler at {address} ({error})") from None
+
+    def run(self, tasks: list[Task]) -> Iterator[tuple]:
+        """Submit every task (each instance scattered once); yield outcomes as they finish."""
+        from distributed import as_completed
+
+        self.client.run(warm_up)
         instances = {}
         futures = []
         for task in tasks:
             identity = id(task.instance)
             if identity not in instances:
-                instances[identity] = client.scatter(task.instance, broadcast=True)
-            futures.append(client.submit(execute_parts, task.key, instances[identity], task.algorithm, task.config,
-                                         task.seed, pure=False))
+                instances[identity] = self.client.scatter(task.instance, broadcast=True)
+            futures.append(self.client.submit(execute_parts, task.key, instances[identity], task.algorithm,
+                                              task.config, task.seed, pure=False))
         for future in as_completed(futures):
             yield future.result()
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+
+    def close(self) -> None:
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
 
 
 def run_campaign(spec: CampaignSpec, folder: str | Path, workers: int | None = None, dask: str | None = None,
@@ -95,11 +107,20 @@ def run_campaign(spec: CampaignSpec, folder: str | Path, workers: int | None = N
     ``on_start(total, already_done)`` is called once the work is known; ``on_done(failed)``
     after each stored run.
     """
-    from ..solvers.exact import solve_exact
-
     folder = Path(folder)
     instances = {item.label: item.load() for item in spec.instances}  # input errors surface before any run
     seeds = spec.seed_values()
+    backend = DaskBackend(dask) if dask else None
+    try:
+        return _run(spec, folder, instances, seeds, workers, backend, on_start, on_done)
+    finally:
+        if backend is not None:
+            backend.close()
+
+
+def _run(spec, folder, instances, seeds, workers, backend, on_start, on_done) -> CampaignOutcome:
+    from ..solvers.exact import solve_exact
+
     with Store(folder) as store:
         store.save_campaign(spec.name, spec.as_dict())
         for item in spec.instances:
@@ -137,7 +158,7 @@ def run_campaign(spec: CampaignSpec, folder: str | Path, workers: int | None = N
             if on_done:
                 on_done(error is not None)
 
-        stream = run_dask(tasks, dask) if dask else run_local(tasks, workers)
+        stream = (backend.run(tasks) if backend is not None else run_local(tasks, workers)) if tasks else ()
         for key, result, error in stream:
             store_run(key, result, error)
     return CampaignOutcome(total, skipped, done, failed, folder, first_error)
