@@ -66,6 +66,14 @@ def _metaheuristic_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--mutation-probability", type=float, help="Pm (default 0.25)")
 
 
+_METAHEURISTIC_SETTINGS = ("generations", "population", "pool_size", "crossover_probability", "mutation_probability")
+
+
+def _metaheuristic_settings(args) -> dict:
+    """The GA/GAVNS settings given on the command line (the others keep their defaults)."""
+    return {name: getattr(args, name) for name in _METAHEURISTIC_SETTINGS if getattr(args, name, None) is not None}
+
+
 def _parse_triple(text: str | None, option: str, what: str, positive: bool = False):
     """Three comma-separated numbers (positive ones if asked), or None for no text."""
     if text is None:
@@ -154,9 +162,7 @@ def _command_solve(args) -> int:
 
     _check_output_paths(args)
     instance, preset_name = _load_field(args)
-    options = {name: getattr(args, name) for name in
-               ("generations", "population", "pool_size", "crossover_probability", "mutation_probability")
-               if getattr(args, name, None) is not None}
+    options = _metaheuristic_settings(args)
     from .progress import generation_progress
 
     config = make_config(args.algorithm, objective=args.objective, **options)
@@ -246,9 +252,7 @@ def _command_compare(args) -> int:
     if args.seeds < 1:
         raise UavplanError(f"--seeds must be at least 1, got {args.seeds}")
     instance, preset_name = _load_field(args)
-    options = {name: getattr(args, name) for name in
-               ("generations", "population", "pool_size", "crossover_probability", "mutation_probability")
-               if getattr(args, name, None) is not None}
+    options = _metaheuristic_settings(args)
     algorithms = [a.strip() for a in args.algorithms.split(",") if a.strip()]
     from .solvers import ALGORITHMS, make_config
 
@@ -295,8 +299,7 @@ def _command_campaign_run(args) -> int:
     else:
         if not args.instance or not args.algorithm:
             raise UavplanError("give a CAMPAIGN.toml, or at least one --instance FILE[:PRESET] and one --algorithm NAME")
-        settings = {name: getattr(args, name) for name in ("generations", "population", "pool_size")
-                    if getattr(args, name, None) is not None}
+        settings = _metaheuristic_settings(args)
         spec = campaign_from_flags(args.name, args.instance, args.algorithm, args.seeds, args.root_seed,
                                    args.turn_radius, settings)
     if args.workers is not None and args.workers < 1:
