@@ -1,5 +1,5 @@
 """uavplan's speed and quality benchmarks (``python -m benchmarks --help``).
 
-Benchmarks report times and ratios; they assert nothing. Data from ``../shared/data`` is
-found from the repository root or ``$UAVPLAN_DATA``.
+Benchmarks report times and ratios; they assert nothing. The official datasets come from the
+installed package.
 """

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import csv
 import json
-import os
 import statistics
 import time
 from pathlib import Path
@@ -14,17 +13,16 @@ REPOSITORY = Path(__file__).resolve().parent.parent
 
 
 def data_directory() -> Path:
-    override = os.environ.get("UAVPLAN_DATA")
-    for candidate in ([Path(override)] if override else []) + [REPOSITORY.parent / "shared" / "data"]:
-        if (candidate / "gmcm2019-f-dataset1.csv").is_file():
-            return candidate
-    raise SystemExit("benchmarks need the competition datasets: ../shared/data or $UAVPLAN_DATA")
+    """The folder of the packaged official datasets."""
+    from uavplan.datasets import dataset_path
+
+    return dataset_path("gmcm2019-1").parent
 
 
 def dataset(number: int, turn_radius: float = 0.0):
-    from uavplan.instance import load_instance
+    from uavplan.formats import load_instance
 
-    instance = load_instance(data_directory() / f"gmcm2019-f-dataset{number}.csv")
+    instance = load_instance(f"gmcm2019-{number}")
     return instance.with_options(turn_radius=turn_radius) if turn_radius else instance
 
 

@@ -52,7 +52,7 @@ def run(seeds: int = SEEDS) -> list[dict]:
         "gavns+ + exact_local_search": {"exact_local_search": True},
     }
     from uavplan.experiments.runner import Task, run_local
-    from uavplan.report import run_statistics
+    from uavplan.experiments.statistics import run_statistics
     from uavplan.solvers.exact import solve_exact
 
     for case, number, radius in CASES[:1]:

@@ -15,7 +15,7 @@ import time
 
 
 def _warm_up() -> None:
-    from uavplan.generate import generate_field
+    from uavplan.experiments.generate import generate_field
     from uavplan.solvers import make_config, solve
 
     field = generate_field(200, 1).instance
@@ -32,7 +32,7 @@ def main() -> None:
     parser.add_argument("--solver", required=True, choices=("exact", "gavns"))
     parser.add_argument("--radius", type=float, default=0.0)
     args = parser.parse_args()
-    from uavplan.generate import generate_field
+    from uavplan.experiments.generate import generate_field
     from uavplan.solvers import make_config, solve
 
     _warm_up()

@@ -104,3 +104,21 @@ def decimal_length(instance: Instance, route):
         for p, q in zip(points, points[1:]):
             total += sum((Decimal(float(a)) - Decimal(float(b))) ** 2 for a, b in zip(p, q)).sqrt()
         return total
+
+
+def success_probability_by_enumeration(instance: Instance, route) -> float:
+    """The success probability by enumerating all 2^k outcomes (k unreliable points on the
+    route); exponential by design, independent of the merging in uavplan.probability."""
+    from itertools import product
+
+    from uavplan.route import evaluate_route
+
+    unreliable = [int(point) for point in route if instance.unreliable[instance.index_of(point)]]
+    p = instance.p_success
+    total = 0.0
+    for outcome in product((False, True), repeat=len(unreliable)):
+        failures = [point for point, fails in zip(unreliable, outcome) if fails]
+        weight = float(np.prod([1.0 - p if fails else p for fails in outcome])) if outcome else 1.0
+        if weight > 0 and evaluate_route(instance, route, failures=failures, probability=False).feasible:
+            total += weight
+    return total

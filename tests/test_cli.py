@@ -9,7 +9,7 @@ import sys
 import openpyxl
 import pytest
 
-from test_instance import BAD_CSV
+from sample_fields import BAD_CSV
 from uavplan.cli import main
 
 CONTRACT_KEYS = {"route", "length_m", "corrections", "feasible", "optimal", "algorithm", "objective", "seconds",
@@ -177,7 +177,7 @@ def test_kernels_load_from_the_cache_in_a_new_process(tmp_path):
     kernel twice in fresh processes, the second loading what the first cached."""
     script = (
         "import numpy as np\n"
-        "from uavplan.generate import generate_field\n"
+        "from uavplan.experiments.generate import generate_field\n"
         "from uavplan.solvers import solve, make_config\n"
         "field = generate_field(200, 3).instance\n"
         "for radius in (0.0, 200.0):\n"

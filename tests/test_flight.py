@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from scipy.optimize import brentq
 
 from uavplan.flight import candidate_legs, distance_matrix, leg_length, turn_leg
-from uavplan.generate import generate_field
+from uavplan.experiments.generate import generate_field
 
 unit = st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)).filter(lambda v: np.linalg.norm(v) > 0.1)
 offset = st.tuples(st.floats(-5000, 5000), st.floats(-5000, 5000), st.floats(-5000, 5000))

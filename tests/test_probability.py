@@ -9,14 +9,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from oracle import all_routes, small_instance
+from oracle import all_routes, small_instance, success_probability_by_enumeration
 from uavplan.cli import main
 from uavplan.config import ExactConfig
 from uavplan.errors import ConfigError
 from uavplan.route import evaluate_route
 from uavplan.solvers import make_config, solve
 from uavplan.solvers.exact import solve_exact
-from uavplan.unreliable import all_fail_feasible, success_probability, success_probability_by_enumeration
+from uavplan.probability import all_fail_feasible, success_probability
 
 Q1_ROUTE = [0, 503, 200, 80, 237, 170, 278, 369, 214, 397, 612]
 

@@ -11,7 +11,8 @@ from hypothesis import strategies as st
 
 from oracle import small_instance
 from uavplan.errors import RouteError
-from uavplan.route import evaluate_route, parse_route
+from uavplan.formats import parse_route
+from uavplan.route import evaluate_route
 
 PAPER_ROUTE = [0, 503, 69, 506, 28, 183, 194, 450, 594, 397, 612]
 # Paper Table 2, with its error columns put the right way round (PROBLEM.md): (vertical, horizontal) before.

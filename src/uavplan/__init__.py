@@ -2,29 +2,107 @@
 
 The main entry points:
 
-- :func:`uavplan.instance.load_instance` reads a field (CSV or the official XLSX);
-- :func:`uavplan.route.evaluate_route` evaluates a route exactly;
-- :func:`uavplan.solvers.exact.solve_exact` finds the proven-optimal route;
+- :func:`load_instance` reads a field (CSV, the official XLSX, or a packaged dataset by name);
+- :func:`evaluate_route` evaluates a route exactly;
+- :func:`solve` runs any registered algorithm (``exact`` by default: proven optima);
 - ``uavplan`` on the command line does all of it.
+
+Names are loaded on first use, so ``import uavplan`` is cheap.
+
+Examples
+--------
+>>> import uavplan
+>>> field = uavplan.load_instance("gmcm2019-1")
+>>> result = uavplan.solve(field)
+>>> result
+Result(exact, length: 103,516.89 m, 9 corrections, proven optimal, success probability 0.512)
+>>> uavplan.solve(field, objective="corrections").corrections
+8
+>>> round(uavplan.solve(field, algorithm="gavns+", seed=1, generations=50).length, 2)
+103516.89
 """
 
 from __future__ import annotations
 
-__version__ = "0.1.0"
+from .version import __version__
 
-from .errors import ConfigError, InstanceError, RouteError, UavplanError
-from .instance import PRESETS, Instance, Limits, load_instance
-from .route import evaluate_route
+from typing import Any
 
 __all__ = [
     "__version__",
     "Instance",
     "Limits",
     "PRESETS",
+    "Result",
     "load_instance",
     "evaluate_route",
+    "solve",
     "UavplanError",
     "InstanceError",
     "RouteError",
     "ConfigError",
+    "OutputError",
 ]
+
+_LAZY = {
+    "Instance": "uavplan.instance",
+    "Limits": "uavplan.instance",
+    "PRESETS": "uavplan.instance",
+    "Result": "uavplan.solvers.result",
+    "load_instance": "uavplan.formats.load",
+    "evaluate_route": "uavplan.route",
+    "UavplanError": "uavplan.errors",
+    "InstanceError": "uavplan.errors",
+    "RouteError": "uavplan.errors",
+    "ConfigError": "uavplan.errors",
+    "OutputError": "uavplan.errors",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'uavplan' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
+
+
+def solve(instance, algorithm: str = "exact", *, objective: str | None = None, seed: int | None = None,
+          config: Any = None, progress=None, **settings):
+    """Solve ``instance`` with a registered algorithm.
+
+    Parameters
+    ----------
+    instance : Instance
+    algorithm : str
+        ``exact`` (default), ``gavns``, ``ga``, ``gavns+`` or a registered plug-in.
+    objective : str, optional
+        One of :data:`uavplan.objectives.OBJECTIVES` (default ``length``, or the config's).
+    seed : int, optional
+        Seed of the run's ``numpy.random.default_rng`` (metaheuristics).
+    config : config object or mapping, optional
+        The algorithm's settings; ``settings`` given as keywords are merged into it.
+    progress : callable, optional
+        ``progress(generation, generations, best_length)`` for metaheuristics.
+
+    Returns
+    -------
+    Result
+
+    Raises
+    ------
+    ConfigError
+        An unknown algorithm, objective or setting (named, with the known ones), a value out of
+        range, or a bad seed.
+    """
+    from .solvers import config_for, solve as solve_with
+
+    if settings:
+        base = config.as_dict() if hasattr(config, "as_dict") else dict(config or {})
+        base.update(settings)
+        config = base
+    return solve_with(algorithm, instance, config_for(algorithm, config, objective), seed=seed, progress=progress)

@@ -2,16 +2,29 @@
 
 Each setting declares its rule in the field's metadata (``choices``, ``low``/``high``, ``integer``);
 :func:`validate` checks them all when a config is built, raising
-:class:`~uavplan.errors.ConfigError` with the setting's name. Constructors store values only.
+:class:`~uavplan.errors.ConfigError` with the setting's name. Configs are built from keyword
+arguments or dictionaries (:meth:`from_dict`); an unknown setting is named with the known ones.
+
+Examples
+--------
+>>> from uavplan.config import GAVNSConfig
+>>> GAVNSConfig.from_dict({"generations": 200}).generations
+200
+>>> GAVNSConfig.from_dict({"generatons": 200})
+Traceback (most recent call last):
+...
+uavplan.errors.ConfigError: GAVNSConfig has no setting 'generatons' (did you mean generations?); known: ...
 """
 
 from __future__ import annotations
 
+import difflib
 import math
 from dataclasses import dataclass, field, fields, replace
-from typing import Any
+from typing import Any, Mapping
 
 from .errors import ConfigError
+from .objectives import OBJECTIVES, metaheuristic_objectives
 
 __all__ = [
     "OBJECTIVES",
@@ -22,16 +35,22 @@ __all__ = [
     "setting",
 ]
 
-#: Objectives the solvers understand.
-OBJECTIVES = ("length", "corrections", "pareto", "robust", "robust-corrections", "reliability")
-
 
 def setting(default: Any, *, low: float | None = None, high: float | None = None, integer: bool = False,
-            choices: tuple | None = None, low_open: bool = False, help: str = "") -> Any:
-    """A dataclass field with its validation rule."""
+            choices: tuple | None = None, low_open: bool = False, names: bool = False, help: str = "") -> Any:
+    """A dataclass field with its validation rule (``names``: None or a tuple of names)."""
     return field(default=default, metadata={
-        "low": low, "high": high, "integer": integer, "choices": choices, "low_open": low_open, "help": help,
+        "low": low, "high": high, "integer": integer, "choices": choices, "low_open": low_open, "names": names,
+        "help": help,
     })
+
+
+def _check_choice(name: str, value: Any, choices: tuple) -> None:
+    booleans = all(isinstance(choice, bool) for choice in choices)
+    if booleans and not isinstance(value, bool):
+        raise ConfigError(f"{name} must be true or false, got {value!r}")
+    if value not in choices or (not booleans and isinstance(value, bool)):
+        raise ConfigError(f"{name} must be one of {', '.join(map(str, choices))}; got {value!r}")
 
 
 def validate(config: Any) -> None:
@@ -43,23 +62,28 @@ def validate(config: Any) -> None:
             continue
         value = getattr(config, item.name)
         if rule.get("choices") is not None:
-            if value not in rule["choices"]:
-                raise ConfigError(f"{name}.{item.name} must be one of {', '.join(map(str, rule['choices']))}; got {value!r}")
+            _check_choice(f"{name}.{item.name}", value, rule["choices"])
+            continue
+        if rule.get("names"):
+            if value is not None and (isinstance(value, str) or not all(isinstance(v, str) for v in value)):
+                raise ConfigError(f"{name}.{item.name} must be a list of names, got {value!r}")
+            if value is not None:
+                object.__setattr__(config, item.name, tuple(value))
             continue
         if value is None:
             continue
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(f"{name}.{item.name} must be a number, got {value!r}")
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ConfigError(f"{name}.{item.name} must be finite, got {value!r}")
         if rule.get("integer") and int(value) != value:
             raise ConfigError(f"{name}.{item.name} must be an integer, got {value!r}")
-        if isinstance(value, float) and not math.isfinite(value) and rule.get("high") is not None:
-            raise ConfigError(f"{name}.{item.name} must be finite, got {value!r}")
         low, high = rule.get("low"), rule.get("high")
         if low is not None and (value < low or (rule.get("low_open") and value == low)):
             bound = f"> {low}" if rule.get("low_open") else f">= {low}"
             raise ConfigError(f"{name}.{item.name} must be {bound}, got {value!r}")
         if high is not None and value > high:
-            raise ConfigError(f"{name}.{item.name} must be <= {high}, got {value!r}")
+            raise ConfigError(f"{name}.{item.name} must be <= {high:,}, got {value!r}")
 
 
 class _Validated:
@@ -67,20 +91,60 @@ class _Validated:
         validate(self)
 
     def replace(self, **changes):
+        self._check_names(changes)
         return replace(self, **changes)
 
     def as_dict(self) -> dict[str, Any]:
         return {item.name: getattr(self, item.name) for item in fields(self)}
+
+    @classmethod
+    def settings(cls) -> tuple[str, ...]:
+        """Names of the settings of this config."""
+        return tuple(item.name for item in fields(cls))
+
+    @classmethod
+    def _check_names(cls, data: Mapping[str, Any]) -> None:
+        known = cls.settings()
+        for key in data:
+            if key not in known:
+                close = difflib.get_close_matches(str(key), known, n=1)
+                hint = f" (did you mean {close[0]}?)" if close else ""
+                raise ConfigError(f"{cls.__name__} has no setting {key!r}{hint}; known: {', '.join(known)}")
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any] | None = None, **changes):
+        """A config from a mapping of settings (plus keyword changes); unknown names are an error.
+
+        Raises
+        ------
+        ConfigError
+            An unknown setting (named, with the known ones) or a value out of range.
+        """
+        if data is not None and not isinstance(data, Mapping):
+            raise ConfigError(f"{cls.__name__} settings must be a mapping of names to values, got "
+                              f"{type(data).__name__}")
+        merged = {**dict(data or {}), **changes}
+        cls._check_names(merged)
+        return cls(**merged)
+
+
+#: What gavns+ changes from GAVNS by default, each measured in benchmarks/ga.py.
+GAVNS_PLUS_DEFAULTS = {"vns_individuals": 10, "growing_blocks": True, "construction_backtracks": 1000}
+
+#: Upper bounds of the sizes a user may ask for (each refused with one line above it).
+MAX_POPULATION = 100_000
+MAX_GENERATIONS = 10_000_000
+MAX_LABELS = 2_000_000_000
 
 
 @dataclass(frozen=True)
 class ExactConfig(_Validated):
     """Settings of :func:`uavplan.solvers.exact.solve_exact`."""
 
-    objective: str = setting("length", choices=OBJECTIVES,
-                             help="length, corrections, pareto, robust, robust-corrections or reliability")
-    max_labels: int = setting(50_000_000, low=1, integer=True, help="label limit of each label-setting run")
-    max_partial_routes: int = setting(5_000_000, low=1, integer=True,
+    objective: str = setting("length", choices=tuple(OBJECTIVES), help=", ".join(OBJECTIVES))
+    max_labels: int = setting(50_000_000, low=1, high=MAX_LABELS, integer=True,
+                              help="label limit of each label-setting run")
+    max_partial_routes: int = setting(5_000_000, low=1, high=MAX_LABELS, integer=True,
                                       help="partial routes the turn-aware proof may expand")
     max_critical: int = setting(62, low=0, high=62, integer=True,
                                 help="points made elementary before giving up (DSSR)")
@@ -95,17 +159,18 @@ class ExactConfig(_Validated):
 class GAConfig(_Validated):
     """Settings of the plain GA (paper section 4 defaults)."""
 
-    population: int = setting(100, low=2, integer=True)
-    pool_size: int = setting(100, low=2, integer=True)
-    generations: int = setting(500, low=0, integer=True)
+    population: int = setting(100, low=2, high=MAX_POPULATION, integer=True)
+    pool_size: int = setting(100, low=2, high=MAX_POPULATION, integer=True)
+    generations: int = setting(500, low=0, high=MAX_GENERATIONS, integer=True)
     crossover_probability: float = setting(0.8, low=0.0, high=1.0)
     mutation_probability: float = setting(0.25, low=0.0, high=1.0)
-    penalty: float = setting(1e7, low=0.0, low_open=True)
-    elitism: int = setting(2, low=0, integer=True, help="best parents kept (jMetal 5 generational GA keeps 2)")
+    penalty: float = setting(1e7, low=0.0, low_open=True, high=1e300)
+    elitism: int = setting(2, low=0, high=MAX_POPULATION, integer=True,
+                           help="best parents kept (jMetal 5 generational GA keeps 2)")
     gene_order: str = setting("file", choices=("file", "projection"),
                               help="chromosome gene order for crossover: file (the paper's x_i = point i) or "
                                    "projection on AB")
-    objective: str = setting("length", choices=("length", "reliability"))
+    objective: str = setting("length", choices=metaheuristic_objectives())
 
 
 @dataclass(frozen=True)
@@ -114,17 +179,20 @@ class GAVNSConfig(GAConfig):
     the improved variant (off in the faithful algorithm)."""
 
     vns: bool = setting(True, choices=(True, False))
-    vns_individuals: int = setting(1, low=1, integer=True,
+    vns_individuals: int = setting(1, low=1, high=MAX_POPULATION, integer=True,
                                    help="individuals through VNS each generation: the paper's 1 (the best), "
                                         "gavns+ the best distinct ones not yet searched")
-    construction_backtracks: int = setting(0, low=0, integer=True,
+    construction_backtracks: int = setting(0, low=0, high=MAX_LABELS, integer=True,
                                            help="gavns+: steps back allowed when the initial construction meets a "
                                                 "dead end (0: the paper's construction)")
     growing_blocks: bool = setting(False, choices=(True, False),
                                    help="gavns+: VNS also replaces 1-3 points by one point more (N7-N9)")
+    neighbourhoods: tuple[str, ...] | None = setting(None, names=True,
+                                                     help="VNS neighbourhoods in order (default: the paper's N1-N6, "
+                                                          "with growing_blocks N1-N9)")
     exact_local_search: bool = setting(False, choices=(True, False),
                                        help="gavns+: exact label setting restricted to the best route's neighbourhood")
-    local_search_radius: float = setting(3000.0, low=0.0, low_open=True,
+    local_search_radius: float = setting(3000.0, low=0.0, low_open=True, high=1e9,
                                          help="gavns+: corridor radius (m) of the exact local search")
-    stall_generations: int = setting(0, low=0, integer=True,
+    stall_generations: int = setting(0, low=0, high=MAX_GENERATIONS, integer=True,
                                      help="stop after this many generations without improvement (0: never)")

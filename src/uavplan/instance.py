@@ -1,31 +1,32 @@
-"""Fields of correction points: the :class:`Instance`, its limits, presets and file loaders.
+"""The field of correction points: kinds, :class:`Limits`, presets and the :class:`Instance`.
 
 A field holds one start point A, one end point B and correction points of two kinds, V
 (vertical-error correction) and H (horizontal-error correction), each with an ``unreliable``
-flag. :class:`Limits` carries the six numbers of the model (``../shared/PROBLEM.md``):
-alpha1, alpha2 (limits on arrival at a V point), beta1, beta2 (at an H point), theta (at B,
-strict) and delta (error growth per metre flown).
+flag. :class:`Limits` carries the six numbers of the model (``docs/model.md``): alpha1, alpha2
+(limits on arrival at a V point), beta1, beta2 (at an H point), theta (at B, strict) and
+delta (error growth per metre flown). Reading and writing files is :mod:`uavplan.formats`'
+business; this module knows no file.
 
-Loaders read the CSV layout ``id,x,y,z,kind[,unreliable]`` and the official competition
-workbooks (a note row, a header row, data from row 3; kinds ``A点``/``A 点``/``B点``/``1``/``0``;
-an optional flag column; trailing empty columns). Any problem with a file raises
-:class:`~uavplan.errors.InstanceError` with one line naming the file, the row and the problem.
+Examples
+--------
+>>> from uavplan.instance import PRESETS, Instance
+>>> PRESETS["gmcm2019-1"].describe()
+'alpha1=25 alpha2=15 beta1=20 beta2=25 theta=30 delta=0.001'
+>>> field = Instance([[0, 0, 0], [9000, 0, 0], [20000, 0, 0]], kinds=[0, 1, 3], unreliable=[0, 0, 0],
+...                  ids=[0, 1, 2], limits=PRESETS["gmcm2019-1"], name="tiny")
+>>> field
+Instance('tiny': 3 points (1 V, 0 H, 0 unreliable), gmcm2019-1, straight legs)
 """
 
 from __future__ import annotations
 
-import csv
-import io
 import math
-import os
-import re
 from dataclasses import dataclass, field, replace
-from pathlib import Path
-from typing import Iterable, Sequence
+from typing import Sequence
 
 import numpy as np
 
-from .errors import InstanceError
+from .errors import InstanceError, RouteError, known
 
 __all__ = [
     "KIND_A",
@@ -33,25 +34,26 @@ __all__ = [
     "KIND_H",
     "KIND_B",
     "KIND_NAMES",
+    "LIMIT_NAMES",
     "Limits",
     "PRESETS",
     "preset",
-    "parse_limits",
+    "preset_name",
+    "CHECK_PASSED",
+    "CHECK_VERTICAL",
+    "CHECK_HORIZONTAL",
+    "arrival_passes",
+    "failed_check",
+    "check_message",
     "Instance",
-    "instance_from_rows",
-    "load_instance",
-    "load_csv",
-    "load_xlsx",
-    "write_csv",
-    "csv_text",
-    "parse_csv_bytes",
-    "infer_preset_name",
 ]
 
-#: Integer kind codes used in every array of uavplan.
+#: Integer kind codes used in every array of uavplan (kernels read them as constants).
 KIND_A, KIND_V, KIND_H, KIND_B = 0, 1, 2, 3
 #: Letter of each kind code, indexable by the code.
 KIND_NAMES = ("A", "V", "H", "B")
+#: The six limits in the order of :meth:`Limits.as_tuple` (and of every kernel's ``lim``).
+LIMIT_NAMES = ("alpha1", "alpha2", "beta1", "beta2", "theta", "delta")
 
 
 @dataclass(frozen=True)
@@ -70,6 +72,11 @@ class Limits:
         At B both errors must be strictly below ``theta``.
     delta : float
         Growth of each error per metre flown; must be positive.
+
+    Raises
+    ------
+    InstanceError
+        A limit that is not a finite non-negative number, or delta 0.
     """
 
     alpha1: float
@@ -80,7 +87,7 @@ class Limits:
     delta: float
 
     def __post_init__(self) -> None:
-        for name in ("alpha1", "alpha2", "beta1", "beta2", "theta", "delta"):
+        for name in LIMIT_NAMES:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
                 raise InstanceError(f"limit {name} must be a number, got {value!r}")
@@ -98,7 +105,7 @@ class Limits:
         return (self.alpha1, self.alpha2, self.beta1, self.beta2, self.theta, self.delta)
 
     def as_dict(self) -> dict[str, float]:
-        return dict(zip(("alpha1", "alpha2", "beta1", "beta2", "theta", "delta"), self.as_tuple()))
+        return dict(zip(LIMIT_NAMES, self.as_tuple()))
 
     def leg_radius(self, kind: int) -> float:
         """Longest straight leg (m) that can end at a point of ``kind``.
@@ -122,13 +129,10 @@ class Limits:
         return max(self.leg_radius(k) for k in (KIND_V, KIND_H, KIND_B))
 
     def describe(self) -> str:
-        return (
-            f"alpha1={self.alpha1:g} alpha2={self.alpha2:g} beta1={self.beta1:g} "
-            f"beta2={self.beta2:g} theta={self.theta:g} delta={self.delta:g}"
-        )
+        return " ".join(f"{name}={value:g}" for name, value in zip(LIMIT_NAMES, self.as_tuple()))
 
 
-#: Limits of the two competition datasets (PROBLEM.md).
+#: Limits of the two competition datasets (docs/model.md).
 PRESETS: dict[str, Limits] = {
     "gmcm2019-1": Limits(25, 15, 20, 25, 30, 0.001),
     "gmcm2019-2": Limits(20, 10, 15, 20, 20, 0.001),
@@ -136,39 +140,62 @@ PRESETS: dict[str, Limits] = {
 
 
 def preset(name: str) -> Limits:
-    """The :class:`Limits` of a named preset; raises InstanceError for an unknown name."""
-    try:
-        return PRESETS[name]
-    except KeyError:
-        known = ", ".join(sorted(PRESETS))
-        raise InstanceError(f"unknown preset {name!r} (known: {known})") from None
+    """The :class:`Limits` of a named preset.
+
+    Raises
+    ------
+    InstanceError
+        For an unknown name (the message lists the known ones).
+    """
+    return known(PRESETS, name, "preset", InstanceError)
 
 
-def parse_limits(text: str) -> Limits:
-    """Parse ``"alpha1,alpha2,beta1,beta2,theta,delta"`` into :class:`Limits`."""
-    parts = [p.strip() for p in text.split(",")]
-    if len(parts) != 6:
-        raise InstanceError(
-            f"--limits needs six numbers alpha1,alpha2,beta1,beta2,theta,delta, got {len(parts)}: {text!r}"
-        )
-    values = []
-    for name, part in zip(("alpha1", "alpha2", "beta1", "beta2", "theta", "delta"), parts):
-        try:
-            values.append(float(part))
-        except ValueError:
-            raise InstanceError(f"--limits: {name} is not a number: {part!r}") from None
-    return Limits(*values)
+def preset_name(limits: Limits) -> str:
+    """The name of the preset equal to ``limits``, or ``custom``."""
+    for name, values in PRESETS.items():
+        if values == limits:
+            return name
+    return "custom"
 
 
-def infer_preset_name(path: str | os.PathLike | None) -> str | None:
-    """The preset a competition file name points to (``...dataset2...`` gives gmcm2019-2)."""
-    if path is None:
-        return None
-    name = Path(path).name.lower()
-    match = re.search(r"data(?:set)?[-_ ]?([12])", name)
-    if match and ("gmcm" in name or "dataset" in name or name.startswith("data")):
-        return f"gmcm2019-{match.group(1)}"
-    return None
+#: Results of :func:`failed_check`, the arrival check.
+CHECK_PASSED, CHECK_VERTICAL, CHECK_HORIZONTAL = 0, 1, 2
+
+
+def arrival_passes(kind, vertical, horizontal, lim):
+    """*The* arrival check: whether a point of ``kind`` accepts these errors on arrival.
+
+    ``lim`` is ``(alpha1, alpha2, beta1, beta2, theta, delta)`` (a tuple or an array): ``<=``
+    at V and H points, ``<`` at B, A checks nothing. Plain arithmetic on purpose: route
+    evaluation and success probabilities call this function, and numba compiles this very
+    function for every kernel (``uavplan.solvers.primitives.arrival_ok``).
+    """
+    if kind == KIND_V:
+        return vertical <= lim[0] and horizontal <= lim[1]
+    if kind == KIND_H:
+        return vertical <= lim[2] and horizontal <= lim[3]
+    if kind == KIND_B:
+        return vertical < lim[4] and horizontal < lim[4]
+    return True
+
+
+def failed_check(kind, vertical, horizontal, lim):
+    """:data:`CHECK_PASSED`, or which error fails :func:`arrival_passes` first
+    (:data:`CHECK_VERTICAL`, else :data:`CHECK_HORIZONTAL`)."""
+    if arrival_passes(kind, vertical, horizontal, lim):
+        return CHECK_PASSED
+    # With no horizontal error at all, only the vertical part of the check can fail.
+    return CHECK_HORIZONTAL if arrival_passes(kind, vertical, -math.inf, lim) else CHECK_VERTICAL
+
+
+def check_message(kind: int, code: int, vertical: float, horizontal: float, lim) -> str:
+    """Words for a failed check, e.g. ``vertical 22.27 > beta1 20``."""
+    first = {KIND_V: 0, KIND_H: 2, KIND_B: 4}[int(kind)]
+    index = first if code == CHECK_VERTICAL or kind == KIND_B else first + 1
+    value = vertical if code == CHECK_VERTICAL else horizontal
+    relation = ">=" if kind == KIND_B else ">"
+    error = "vertical" if code == CHECK_VERTICAL else "horizontal"
+    return f"{error} {value:.4g} {relation} {LIMIT_NAMES[index]} {lim[index]:g}"
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
@@ -177,19 +204,23 @@ def _frozen(array: np.ndarray) -> np.ndarray:
     return array
 
 
-@dataclass(frozen=True, eq=False)
+#: Where an instance's limits came from (``Instance.limits_origin``).
+LIMIT_ORIGINS = ("given", "file", "dataset", "assumed")
+
+
+@dataclass(frozen=True, eq=False, repr=False)
 class Instance:
     """An immutable field of points with its limits and flight model.
 
     Parameters
     ----------
-    coordinates : ndarray of shape (n, 3)
+    coordinates : array of shape (n, 3)
         x, y, z of every point, in metres.
-    kinds : ndarray of shape (n,)
+    kinds : array of shape (n,)
         Kind codes (:data:`KIND_A`, :data:`KIND_V`, :data:`KIND_H`, :data:`KIND_B`).
-    unreliable : ndarray of shape (n,), bool
+    unreliable : array of shape (n,), bool
         Correction points whose correction may fail (competition question 3).
-    ids : ndarray of shape (n,), int
+    ids : array of shape (n,), int
         The ids of the file; routes are written in these ids.
     limits : Limits
     name : str
@@ -206,6 +237,16 @@ class Instance:
         Error (error units) left by a failed correction: the error becomes ``min(e, fail_residual)``.
     source : str or None
         Path the field was read from.
+    limits_origin : str
+        Where the limits came from: ``given`` (by the caller), ``file`` (written in the file),
+        ``dataset`` (the field is an official dataset) or ``assumed`` (nothing said; the
+        loader assumed ``gmcm2019-1``).
+
+    Raises
+    ------
+    InstanceError
+        Arrays of the wrong shape, non-finite coordinates, not exactly one A and one B,
+        duplicate ids, or a model option out of range.
     """
 
     coordinates: np.ndarray
@@ -220,23 +261,22 @@ class Instance:
     p_success: float = 0.8
     fail_residual: float = 5.0
     source: str | None = None
-    _index: dict = field(default=None, repr=False, compare=False)  # id -> row index
+    limits_origin: str = "given"
+    _index: dict = field(default=None, compare=False)  # id -> row index
 
     def __post_init__(self) -> None:
         coordinates = np.asarray(self.coordinates, dtype=np.float64)
         if coordinates.ndim != 2 or coordinates.shape[1] != 3:
             raise InstanceError(f"{self._where()}: coordinates must have shape (n, 3), got {coordinates.shape}")
         n = coordinates.shape[0]
-        kinds = np.asarray(self.kinds, dtype=np.int8)
+        kinds = self._kind_codes(n)
         unreliable = np.asarray(self.unreliable, dtype=bool)
         ids = np.asarray(self.ids, dtype=np.int64)
-        if kinds.shape != (n,) or unreliable.shape != (n,) or ids.shape != (n,):
+        if unreliable.shape != (n,) or ids.shape != (n,):
             raise InstanceError(f"{self._where()}: kinds, unreliable and ids must each have {n} entries")
         if not np.all(np.isfinite(coordinates)):
             row = int(np.argwhere(~np.isfinite(coordinates))[0][0])
             raise InstanceError(f"{self._where()}: point {ids[row]}: coordinate is not finite")
-        if np.any((kinds < KIND_A) | (kinds > KIND_B)):
-            raise InstanceError(f"{self._where()}: unknown kind code")
         for code, letter in ((KIND_A, "A"), (KIND_B, "B")):
             count = int(np.count_nonzero(kinds == code))
             if count != 1:
@@ -245,29 +285,57 @@ class Instance:
         unique, counts = np.unique(ids, return_counts=True)
         if np.any(counts > 1):
             raise InstanceError(f"{self._where()}: duplicate id {int(unique[counts > 1][0])}")
-        radius = float(self.turn_radius)
-        if not math.isfinite(radius) or radius < 0:
-            raise InstanceError(f"turn radius must be a non-negative number of metres, got {self.turn_radius!r}")
-        if not (0.0 <= float(self.p_success) <= 1.0):
-            raise InstanceError(f"success probability must lie in [0, 1], got {self.p_success!r}")
-        if not (math.isfinite(float(self.fail_residual)) and float(self.fail_residual) >= 0):
-            raise InstanceError(f"fail residual must be a non-negative number, got {self.fail_residual!r}")
-        heading = self.initial_heading
-        if heading is not None:
-            heading = np.asarray(heading, dtype=np.float64)
-            norm = float(np.linalg.norm(heading)) if heading.shape == (3,) else 0.0
-            if heading.shape != (3,) or not math.isfinite(norm) or norm == 0:
-                raise InstanceError(f"initial heading must be a non-zero 3-vector, got {self.initial_heading!r}")
-            heading = tuple(float(c) / norm for c in heading)
+        if not isinstance(self.limits, Limits):
+            raise InstanceError(f"{self._where()}: limits must be a Limits, got {type(self.limits).__name__} "
+                                f"(use uavplan.instance.preset(name) for a preset)")
+        if self.limits_origin not in LIMIT_ORIGINS:
+            raise InstanceError(f"limits_origin must be one of {', '.join(LIMIT_ORIGINS)}, got {self.limits_origin!r}")
+        self._check_model_options()
         object.__setattr__(self, "coordinates", _frozen(coordinates))
         object.__setattr__(self, "kinds", _frozen(kinds))
         object.__setattr__(self, "unreliable", _frozen(unreliable & (kinds != KIND_A) & (kinds != KIND_B)))
         object.__setattr__(self, "ids", _frozen(ids))
+        object.__setattr__(self, "_index", {int(i): k for k, i in enumerate(ids)})
+
+    def _kind_codes(self, n: int) -> np.ndarray:
+        # Checked before narrowing to int8: a code like 257 must be refused, not wrapped to 1.
+        try:
+            codes = np.asarray(self.kinds)
+            valid = codes.shape == (n,) and np.issubdtype(codes.dtype, np.integer)
+        except (TypeError, ValueError):
+            valid = False
+        if not valid:
+            raise InstanceError(f"{self._where()}: kinds must be {n} integer codes 0 (A), 1 (V), 2 (H), 3 (B)")
+        if np.any((codes < KIND_A) | (codes > KIND_B)):
+            bad = codes[(codes < KIND_A) | (codes > KIND_B)][0]
+            raise InstanceError(f"{self._where()}: unknown kind code {int(bad)} (0 A, 1 V, 2 H, 3 B)")
+        return codes.astype(np.int8)
+
+    def _check_model_options(self) -> None:
+        radius = _finite_number(self.turn_radius)
+        if radius is None or radius < 0:
+            raise InstanceError(f"turn radius must be a non-negative number of metres, got {self.turn_radius!r}")
+        probability = _finite_number(self.p_success)
+        if probability is None or not 0.0 <= probability <= 1.0:
+            raise InstanceError(f"success probability must lie in [0, 1], got {self.p_success!r}")
+        residual = _finite_number(self.fail_residual)
+        if residual is None or residual < 0:
+            raise InstanceError(f"fail residual must be a non-negative number, got {self.fail_residual!r}")
+        heading = self.initial_heading
+        if heading is not None:
+            try:
+                heading = np.asarray(heading, dtype=np.float64)
+            except (TypeError, ValueError):
+                heading = np.zeros(0)
+            norm = float(np.linalg.norm(heading)) if heading.shape == (3,) else 0.0
+            if heading.shape != (3,) or not math.isfinite(norm) or norm == 0:
+                raise InstanceError(f"initial heading must be a non-zero 3-vector, got {self.initial_heading!r}")
+            heading = tuple(float(c) / norm for c in heading)
         object.__setattr__(self, "turn_radius", radius)
         object.__setattr__(self, "initial_heading", heading)
-        object.__setattr__(self, "p_success", float(self.p_success))
-        object.__setattr__(self, "fail_residual", float(self.fail_residual))
-        object.__setattr__(self, "_index", {int(i): k for k, i in enumerate(ids)})
+        object.__setattr__(self, "approximate_turns", bool(self.approximate_turns))
+        object.__setattr__(self, "p_success", probability)
+        object.__setattr__(self, "fail_residual", residual)
 
     def __setstate__(self, state: dict) -> None:
         # Unpickled arrays come back writable; freeze them again so that numba sees the same
@@ -276,6 +344,9 @@ class Instance:
             if isinstance(value, np.ndarray):
                 value.setflags(write=False)
             object.__setattr__(self, key, value)
+
+    def __repr__(self) -> str:
+        return f"Instance({self.name!r}: {self._summary()})"
 
     def _where(self) -> str:
         return self.source or self.name
@@ -302,295 +373,89 @@ class Instance:
     def has_unreliable(self) -> bool:
         return bool(self.unreliable.any())
 
+    @property
+    def preset(self) -> str:
+        """The name of the preset equal to the limits, or ``custom``."""
+        return preset_name(self.limits)
+
     def index_of(self, point_id: int) -> int:
         """Row index of a point id; raises KeyError for an unknown id."""
         return self._index[int(point_id)]
+
+    def route_indices(self, route: Sequence[int]) -> np.ndarray:
+        """Row indices of a route given in ids, checking its shape.
+
+        Raises
+        ------
+        RouteError
+            Not a sequence of integer ids, unknown id, repeated point, not starting at A or not
+            ending at B.
+        """
+        if isinstance(route, (str, bytes)):
+            raise RouteError("a route is a sequence of point ids, not text; parse text with "
+                             "uavplan.formats.parse_route")
+        try:
+            items = list(route)
+        except TypeError:
+            raise RouteError(f"a route is a sequence of point ids, got {type(route).__name__}") from None
+        points = []
+        for position, item in enumerate(items, start=1):
+            if isinstance(item, bool) or not isinstance(item, (int, np.integer)):
+                raise RouteError(f"route position {position}: {item!r} is not an integer point id")
+            points.append(int(item))
+        if len(points) < 2:
+            raise RouteError(f"a route needs at least A and B, got {len(points)} point(s)")
+        indices = []
+        seen: dict[int, int] = {}
+        for position, point in enumerate(points):
+            try:
+                index = self.index_of(point)
+            except KeyError:
+                raise RouteError(f"route position {position + 1}: unknown point id {point}") from None
+            if point in seen:
+                raise RouteError(f"route position {position + 1}: point {point} appears twice (first at {seen[point] + 1})")
+            seen[point] = position
+            indices.append(index)
+        kinds = self.kinds
+        if kinds[indices[0]] != KIND_A:
+            raise RouteError(f"route must start at A (id {self.ids[self.a_index]}), starts at {points[0]}")
+        if kinds[indices[-1]] != KIND_B:
+            raise RouteError(f"route must end at B (id {self.ids[self.b_index]}), ends at {points[-1]}")
+        return np.asarray(indices, dtype=np.int64)
 
     def kind_name(self, index: int) -> str:
         return KIND_NAMES[int(self.kinds[index])]
 
     def with_options(self, **changes) -> "Instance":
         """A copy with some fields changed (``turn_radius``, ``limits``, ``p_success`` ...)."""
+        if "limits" in changes and "limits_origin" not in changes:
+            changes["limits_origin"] = "given"
         changes.setdefault("_index", None)
         return replace(self, **changes)
 
+    def model_line(self) -> str:
+        """The flight model in words."""
+        if self.turn_aware and self.turn_radius > 0:
+            model = f"turn radius {self.turn_radius:g} m"
+            return model + (" (Eq. 6 approximation)" if self.approximate_turns else "")
+        return "straight legs"
+
+    def _summary(self) -> str:
+        counts = {k: int(np.count_nonzero(self.kinds == c)) for c, k in ((KIND_V, "V"), (KIND_H, "H"))}
+        return (f"{self.n} points ({counts['V']} V, {counts['H']} H, {int(self.unreliable.sum())} unreliable), "
+                f"{self.preset}, {self.model_line()}")
+
     def describe(self) -> str:
         counts = {k: int(np.count_nonzero(self.kinds == c)) for c, k in ((KIND_V, "V"), (KIND_H, "H"))}
-        model = f"turn radius {self.turn_radius:g} m" if self.turn_aware else "straight legs"
-        if self.turn_aware and self.approximate_turns:
-            model += " (Eq. 6 approximation)"
-        return (
-            f"{self.name}: {self.n} points ({counts['V']} V, {counts['H']} H, "
-            f"{int(self.unreliable.sum())} unreliable), {model}"
-        )
+        return (f"{self.name}: {self.n} points ({counts['V']} V, {counts['H']} H, "
+                f"{int(self.unreliable.sum())} unreliable), {self.model_line()}")
 
 
-# ---------------------------------------------------------------------------------------
-# Building an instance from parsed rows
-# ---------------------------------------------------------------------------------------
-
-_KIND_TOKENS = {
-    "a": KIND_A, "a点": KIND_A, "start": KIND_A,
-    "b": KIND_B, "b点": KIND_B, "end": KIND_B,
-    "v": KIND_V, "1": KIND_V, "1.0": KIND_V, "vertical": KIND_V,
-    "h": KIND_H, "0": KIND_H, "0.0": KIND_H, "horizontal": KIND_H,
-}
-
-
-def _parse_kind(value: object, where: str) -> int:
+def _finite_number(value) -> float | None:
     if isinstance(value, bool):
-        raise InstanceError(f"{where}: unknown kind {value!r} (expected A, B, V/1 or H/0)")
-    if isinstance(value, (int, float, np.integer, np.floating)):
-        if value == 1:
-            return KIND_V
-        if value == 0:
-            return KIND_H
-        raise InstanceError(f"{where}: unknown kind {value!r} (expected A, B, V/1 or H/0)")
-    token = re.sub(r"\s+", "", str(value)).lower()
-    if token in _KIND_TOKENS:
-        return _KIND_TOKENS[token]
-    raise InstanceError(f"{where}: unknown kind {str(value)[:40]!r} (expected A, B, V/1 or H/0)")
-
-
-def _parse_number(value: object, column: str, where: str) -> float:
-    if isinstance(value, bool) or value is None or (isinstance(value, str) and not value.strip()):
-        raise InstanceError(f"{where}: {column} is missing")
+        return None
     try:
         number = float(value)
     except (TypeError, ValueError):
-        raise InstanceError(f"{where}: {column} is not a number: {str(value)[:40]!r}") from None
-    if not math.isfinite(number):
-        raise InstanceError(f"{where}: {column} is not a finite number: {str(value)[:40]!r}")
-    return number
-
-
-def _parse_id(value: object, where: str) -> int:
-    number = _parse_number(value, "id", where)
-    if number != int(number) or number < 0 or number >= 2**53:
-        raise InstanceError(f"{where}: id must be a non-negative integer below 2**53, got {str(value)[:40]!r}")
-    return int(number)
-
-
-def _parse_flag(value: object, where: str) -> bool:
-    if value is None or (isinstance(value, str) and not value.strip()):
-        return False
-    token = str(value).strip().lower()
-    if token in ("1", "1.0", "true", "yes", "y"):
-        return True
-    if token in ("0", "0.0", "false", "no", "n"):
-        return False
-    raise InstanceError(f"{where}: unreliable flag must be 0 or 1, got {str(value)[:40]!r}")
-
-
-def instance_from_rows(
-    rows: Iterable[tuple[int, Sequence[object]]],
-    limits: Limits,
-    source: str,
-    name: str | None = None,
-) -> Instance:
-    """Build an :class:`Instance` from ``(row_number, [id, x, y, z, kind, unreliable?])`` rows.
-
-    Checks every row and the whole (exactly one A and one B, unique ids), naming the file and
-    row of the first problem.
-    """
-    ids: list[int] = []
-    coordinates: list[tuple[float, float, float]] = []
-    kinds: list[int] = []
-    flags: list[bool] = []
-    first_row_of_id: dict[int, int] = {}
-    row_of_kind: dict[int, int] = {}
-    for row_number, cells in rows:
-        where = f"{source}: row {row_number}"
-        if len(cells) < 5:
-            raise InstanceError(f"{where}: expected at least 5 columns (id, x, y, z, kind), got {len(cells)}")
-        point_id = _parse_id(cells[0], where)
-        x = _parse_number(cells[1], "x", where)
-        y = _parse_number(cells[2], "y", where)
-        z = _parse_number(cells[3], "z", where)
-        kind = _parse_kind(cells[4], where)
-        flag = _parse_flag(cells[5], where) if len(cells) > 5 else False
-        if point_id in first_row_of_id:
-            raise InstanceError(f"{where}: duplicate id {point_id} (first on row {first_row_of_id[point_id]})")
-        if kind in (KIND_A, KIND_B) and kind in row_of_kind:
-            letter = KIND_NAMES[kind]
-            raise InstanceError(f"{where}: duplicate {letter} point (first on row {row_of_kind[kind]})")
-        first_row_of_id[point_id] = row_number
-        if kind in (KIND_A, KIND_B):
-            row_of_kind[kind] = row_number
-        ids.append(point_id)
-        coordinates.append((x, y, z))
-        kinds.append(kind)
-        flags.append(flag)
-    if not ids:
-        raise InstanceError(f"{source}: no data rows (empty file)")
-    for kind in (KIND_A, KIND_B):
-        if kind not in row_of_kind:
-            raise InstanceError(f"{source}: missing {KIND_NAMES[kind]} point")
-    return Instance(
-        coordinates=np.array(coordinates, dtype=np.float64),
-        kinds=np.array(kinds, dtype=np.int8),
-        unreliable=np.array(flags, dtype=bool),
-        ids=np.array(ids, dtype=np.int64),
-        limits=limits,
-        name=name or Path(source).stem,
-        source=source,
-    )
-
-
-# ---------------------------------------------------------------------------------------
-# Loaders
-# ---------------------------------------------------------------------------------------
-
-_CSV_COLUMNS = ("id", "x", "y", "z", "kind", "unreliable")
-
-
-def _default_limits(path: str, limits: Limits | None) -> Limits:
-    if limits is not None:
-        return limits
-    return PRESETS[infer_preset_name(path) or "gmcm2019-1"]
-
-
-def load_csv(path: str | os.PathLike, limits: Limits | None = None) -> Instance:
-    """Read a CSV field with header ``id,x,y,z,kind[,unreliable]``.
-
-    Kinds may be A, B, V, H (or 1/0 for V/H as in the workbooks). Without ``limits`` the preset
-    is inferred from the file name (``...dataset2...`` gives gmcm2019-2, otherwise gmcm2019-1).
-    """
-    source = str(path)
-    try:
-        raw = Path(path).read_bytes()
-    except OSError as error:
-        raise InstanceError(f"{source}: cannot read file ({error.strerror or error})") from None
-    return parse_csv_bytes(raw, _default_limits(source, limits), source)
-
-
-def parse_csv_bytes(raw: bytes, limits: Limits, source: str) -> Instance:
-    """Parse the bytes of a CSV field (see :func:`load_csv`); ``source`` names it in errors."""
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as error:
-        raise InstanceError(f"{source}: not UTF-8 text (byte {error.start})") from None
-    if not text.strip():
-        raise InstanceError(f"{source}: empty file")
-    if "\x00" in text:
-        line = text[: text.index("\x00")].count("\n") + 1
-        raise InstanceError(f"{source}: row {line}: NUL byte in text")
-    reader = csv.reader(io.StringIO(text, newline=""))
-    try:
-        records = list(reader)
-    except csv.Error as error:
-        raise InstanceError(f"{source}: row {reader.line_num}: malformed CSV ({error})") from None
-    # Skip leading blank lines, then read the header.
-    position = 0
-    while position < len(records) and not any(cell.strip() for cell in records[position]):
-        position += 1
-    if position == len(records):
-        raise InstanceError(f"{source}: empty file")
-    header = [cell.strip().lower() for cell in records[position]]
-    header_row = position + 1
-    while header and not header[-1]:
-        header.pop()
-    if header[:5] != list(_CSV_COLUMNS[:5]) or len(header) > 6 or (len(header) == 6 and header[5] != "unreliable"):
-        raise InstanceError(
-            f"{source}: row {header_row}: header must be id,x,y,z,kind[,unreliable], got {','.join(header)[:80]!r}"
-        )
-    width = len(header)
-
-    def data_rows():
-        for offset, record in enumerate(records[position + 1:], start=header_row + 1):
-            cells = [cell.strip() for cell in record]
-            while cells and not cells[-1]:
-                cells.pop()
-            if not cells:
-                continue
-            if len(cells) > width:
-                raise InstanceError(f"{source}: row {offset}: {len(cells)} columns, header has {width}")
-            yield offset, cells
-
-    return instance_from_rows(data_rows(), limits, source)
-
-
-def load_xlsx(path: str | os.PathLike, limits: Limits | None = None) -> Instance:
-    """Read an official competition workbook (or any sheet in that shape).
-
-    The first sheet is read. The header row is the first row whose first cell is ``编号`` or
-    ``id``; rows above it (the note) are skipped, data follows it. Columns: id, x, y, z, kind
-    (``A点``/``A 点``/``B点``/``1``/``0``), then an optional unreliable flag; empty trailing columns
-    and empty rows are ignored.
-    """
-    source = str(path)
-    try:
-        import warnings
-        import zipfile
-
-        import openpyxl
-
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # openpyxl warns about unknown extensions
-            workbook = openpyxl.load_workbook(source, read_only=True, data_only=True)
-        try:
-            sheet = workbook.worksheets[0]
-            records = [list(row) for row in sheet.iter_rows(values_only=True)]
-        finally:
-            workbook.close()
-    except FileNotFoundError:
-        raise InstanceError(f"{source}: cannot read file (no such file)") from None
-    except InstanceError:
-        raise
-    except (zipfile.BadZipFile, KeyError, ValueError, TypeError, OSError, IndexError, AttributeError, EOFError) as error:
-        raise InstanceError(f"{source}: not a readable XLSX workbook ({type(error).__name__})") from None
-    except Exception as error:  # openpyxl raises assorted parser errors on corrupt files
-        raise InstanceError(f"{source}: not a readable XLSX workbook ({type(error).__name__})") from None
-    header_row = None
-    for index, record in enumerate(records):
-        first = record[0] if record else None
-        if isinstance(first, str) and first.strip().lower() in ("编号", "id"):
-            header_row = index
-            break
-    if header_row is None:
-        if not any(any(cell is not None and str(cell).strip() for cell in record) for record in records):
-            raise InstanceError(f"{source}: empty file")
-        raise InstanceError(f"{source}: no header row (a row starting with 编号 or id)")
-
-    def data_rows():
-        for index, record in enumerate(records[header_row + 1:], start=header_row + 2):
-            cells = list(record)
-            while cells and (cells[-1] is None or (isinstance(cells[-1], str) and not cells[-1].strip())):
-                cells.pop()
-            if not cells:
-                continue
-            if len(cells) > 6:
-                raise InstanceError(f"{source}: row {index}: {len(cells)} non-empty columns, expected at most 6")
-            yield index, cells
-
-    return instance_from_rows(data_rows(), _default_limits(source, limits), source)
-
-
-def load_instance(path: str | os.PathLike, limits: Limits | None = None) -> Instance:
-    """Read a field from ``.csv`` or ``.xlsx`` (chosen by the file suffix)."""
-    suffix = Path(path).suffix.lower()
-    if suffix == ".csv":
-        return load_csv(path, limits)
-    if suffix in (".xlsx", ".xlsm"):
-        return load_xlsx(path, limits)
-    if not Path(path).exists():
-        raise InstanceError(f"{path}: cannot read file (no such file)")
-    raise InstanceError(f"{path}: unknown file type {suffix or '(none)'!r} (expected .csv or .xlsx)")
-
-
-def csv_text(instance: Instance) -> str:
-    """The field in the CSV layout, full precision (``repr`` round-trips every float)."""
-    lines = ["id,x,y,z,kind,unreliable"]
-    for k in range(instance.n):
-        x, y, z = (repr(float(c)) for c in instance.coordinates[k])
-        lines.append(
-            f"{int(instance.ids[k])},{x},{y},{z},{KIND_NAMES[int(instance.kinds[k])]},{int(instance.unreliable[k])}"
-        )
-    return "\n".join(lines) + "\n"
-
-
-def write_csv(instance: Instance, path: str | os.PathLike) -> None:
-    """Write ``instance`` in the CSV layout, full precision, atomically."""
-    from .io import atomic_write_text
-
-    atomic_write_text(Path(path), csv_text(instance))
+        return None
+    return number if math.isfinite(number) else None

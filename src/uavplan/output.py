@@ -1,56 +1,30 @@
-"""Presenting results: the JSON contract, the console tables and the competition workbook.
+"""Presenting results: the JSON contract and the console tables.
 
 JSON keys (a contract users script against; add, never rename): ``route`` (ids), ``length_m``,
 ``corrections``, ``feasible``, ``optimal``, ``algorithm``, ``objective``, ``seconds``,
-``points`` (per-point rows), and for Pareto objectives ``front`` (a list of such results);
-also ``limits``, ``instance``, ``flight_model``, ``lower_bound_m``, ``gap``,
-``success_probability``, ``message``, ``seed``, ``history`` (metaheuristics), ``stats``.
+``points`` (per-point rows), and for the front objectives ``front`` (a list of such results);
+also ``limits``, ``preset``, ``instance``, ``flight_model``, ``unreliable_model``,
+``lower_bound_m``, ``gap``, ``success_probability``, ``message``, ``seed``, ``history``
+(metaheuristics), ``stats``. The result's own keys come from :meth:`Result.to_dict`; this
+module adds the field's context and the per-point rows.
 """
 
 from __future__ import annotations
 
-import json
-import math
-from typing import Any, Iterable, Sequence
+from typing import Any, Sequence
 
+from .formats.results import finite_or_none, instance_header
 from .instance import Instance
-from .io import atomic_path, atomic_write_text
 from .route import RouteEvaluation, evaluate_route
-from .solvers.base import Result
+from .solvers.result import Result
 
 __all__ = [
     "result_to_dict",
     "evaluation_to_dict",
     "instance_header",
-    "dumps",
-    "write_json",
     "print_result",
     "print_evaluation",
-    "write_route_workbook",
 ]
-
-
-def _number(value: float | None) -> float | None:
-    if value is None:
-        return None
-    value = float(value)
-    return value if math.isfinite(value) else None
-
-
-def instance_header(instance: Instance, preset_name: str | None = None) -> dict[str, Any]:
-    return {
-        "instance": instance.name,
-        "source": instance.source,
-        "points_in_field": instance.n,
-        "preset": preset_name,
-        "limits": instance.limits.as_dict(),
-        "flight_model": {
-            "turn_radius_m": instance.turn_radius,
-            "initial_heading": list(instance.initial_heading) if instance.initial_heading else None,
-            "approximate_turns": instance.approximate_turns,
-        },
-        "unreliable_model": {"p_success": instance.p_success, "fail_residual": instance.fail_residual},
-    }
 
 
 def _rows(instance: Instance, route: Sequence[int]) -> list[dict]:
@@ -59,36 +33,21 @@ def _rows(instance: Instance, route: Sequence[int]) -> list[dict]:
     return [row.as_dict() for row in evaluate_route(instance, route, probability=False).rows]
 
 
+def _with_rows(instance: Instance, data: dict) -> dict:
+    data["points"] = _rows(instance, data["route"])
+    if data.get("success_probability") is None:
+        data["success_probability"] = 1.0 if data["feasible"] else 0.0
+    for entry in data.get("front", ()):
+        _with_rows(instance, entry)
+    return data
+
+
 def result_to_dict(instance: Instance, result: Result, preset_name: str | None = None,
                    include_header: bool = True) -> dict[str, Any]:
     """The JSON form of a result (the contract described in the module docstring)."""
     data: dict[str, Any] = instance_header(instance, preset_name) if include_header else {}
-    data.update({
-        "algorithm": result.algorithm,
-        "objective": result.objective,
-        "route": list(result.route),
-        "length_m": _number(result.length),
-        "corrections": result.corrections,
-        "feasible": result.feasible,
-        "optimal": result.optimal,
-        "lower_bound_m": _number(result.lower_bound),
-        "gap": _number(result.gap),
-        "seconds": result.seconds,
-        "seed": result.seed,
-        "evaluations": result.evaluations,
-        "success_probability": result.success_probability if instance.has_unreliable or
-        result.success_probability is not None else 1.0,
-        "message": result.message,
-        "points": _rows(instance, result.route),
-        "stats": {k: (_number(v) if isinstance(v, float) else v) for k, v in result.stats.items()},
-    })
-    if result.feasible and data["success_probability"] is None:
-        data["success_probability"] = 1.0
-    if len(result.history):
-        data["history"] = result.history.as_dict()
-    if result.front:
-        data["front"] = [result_to_dict(instance, entry, include_header=False) for entry in result.front]
-    return data
+    data.update(result.to_dict())
+    return _with_rows(instance, data)
 
 
 def evaluation_to_dict(instance: Instance, evaluation: RouteEvaluation, preset_name: str | None = None) -> dict:
@@ -97,7 +56,7 @@ def evaluation_to_dict(instance: Instance, evaluation: RouteEvaluation, preset_n
         "algorithm": "evaluate",
         "objective": None,
         "route": list(evaluation.route),
-        "length_m": _number(evaluation.length),
+        "length_m": finite_or_none(evaluation.length),
         "corrections": evaluation.corrections,
         "feasible": evaluation.feasible,
         "optimal": None,
@@ -109,14 +68,6 @@ def evaluation_to_dict(instance: Instance, evaluation: RouteEvaluation, preset_n
         "points": [row.as_dict() for row in evaluation.rows],
     })
     return data
-
-
-def dumps(data: Any) -> str:
-    return json.dumps(data, indent=2, ensure_ascii=False, allow_nan=False)
-
-
-def write_json(path: str, data: Any) -> None:
-    atomic_write_text(path, dumps(data) + "\n")
 
 
 # -- console ----------------------------------------------------------------------------------
@@ -210,40 +161,3 @@ def print_evaluation(instance: Instance, evaluation: RouteEvaluation, preset_nam
         line += f"   success probability: {evaluation.success_probability:.6g}"
     console.print(line)
     console.print(_points_table(evaluation))
-
-
-# -- competition workbook --------------------------------------------------------------------------
-
-_WORKBOOK_HEADER = (
-    "校正点编号 (point id)",
-    "校正前垂直误差 (vertical error before correction)",
-    "校正前水平误差 (horizontal error before correction)",
-    "校正点类型 (type)",
-)
-
-
-def _type_cell(kind: str):
-    return {"A": "出发点A", "B": "终点B", "V": 1, "H": 0}[kind]
-
-
-def write_route_workbook(path: str, instance: Instance, routes: Iterable[tuple[str, Sequence[int]]]) -> None:
-    """Write one sheet per ``(title, route)`` in the competition's result-table shape: point id,
-    vertical and horizontal error before correction, type (1 vertical, 0 horizontal,
-    出发点A / 终点B)."""
-    import openpyxl
-
-    workbook = openpyxl.Workbook()
-    workbook.remove(workbook.active)
-    for title, route in routes:
-        sheet = workbook.create_sheet(title=title[:31])
-        sheet.append(list(_WORKBOOK_HEADER))
-        evaluation = evaluate_route(instance, route, probability=False)
-        for row in evaluation.rows:
-            sheet.append([row.id, round(row.vertical_before, 6), round(row.horizontal_before, 6), _type_cell(row.kind)])
-        sheet.append([])
-        sheet.append(["length (m)", round(evaluation.length, 6)])
-        sheet.append(["corrections", evaluation.corrections])
-        for column, width in zip("ABCD", (22, 44, 46, 18)):
-            sheet.column_dimensions[column].width = width
-    with atomic_path(path, suffix=".xlsx") as temporary:
-        workbook.save(temporary)

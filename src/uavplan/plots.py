@@ -229,9 +229,9 @@ def save_figure(figure, path) -> None:
     """Save a matplotlib figure atomically and close it."""
     from pathlib import Path
 
-    from .io import atomic_path
+    from .formats.safe_write import output_file
 
     plt = _pyplot()
-    with atomic_path(path, suffix=Path(path).suffix) as temporary:
+    with output_file(path, suffix=Path(path).suffix) as temporary:
         figure.savefig(temporary, dpi=130)
     plt.close(figure)

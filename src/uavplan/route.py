@@ -3,9 +3,21 @@ lengths, feasibility and the first violated check.
 
 The arithmetic here is the reference every solver matches: errors are kept in error units,
 each leg adds ``delta * leg_length`` to both, a V point sets the vertical error to 0 and an H
-point the horizontal one. Checks use ``<=`` at correction points and ``<`` at B. After a
-violation the evaluation goes on (the correction is still applied) so the table stays
-informative; ``violation`` names the first failed check.
+point the horizontal one. :func:`~uavplan.instance.arrival_passes` is *the* arrival check:
+route evaluation and success probabilities call it, and the kernels compile the same function
+with numba (``uavplan.solvers.primitives.arrival_ok``). Checks use ``<=`` at correction points and ``<``
+at B. After a violation the evaluation goes on (the correction is still applied) so the table
+stays informative; ``violation`` names the first failed check.
+
+Examples
+--------
+>>> from uavplan import load_instance, evaluate_route
+>>> field = load_instance("gmcm2019-1")
+>>> evaluation = evaluate_route(field, [0, 503, 69, 506, 28, 183, 194, 450, 594, 397, 612])
+>>> round(evaluation.length, 2), evaluation.corrections, evaluation.feasible
+(105059.85, 9, True)
+>>> evaluate_route(field, [0, 503, 69, 28, 183, 194, 450, 594, 397, 612]).violation
+'point 28 (H): vertical 22.27 > beta1 20'
 """
 
 from __future__ import annotations
@@ -16,22 +28,25 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
-from .errors import RouteError
-from .flight import flown_legs
-from .instance import KIND_A, KIND_B, KIND_H, KIND_NAMES, KIND_V, Instance
+from .instance import (CHECK_HORIZONTAL, CHECK_PASSED, CHECK_VERTICAL, KIND_H, KIND_NAMES, KIND_V, Instance,
+                       check_message, failed_check)
 
 __all__ = [
+    "CHECK_PASSED",
+    "CHECK_VERTICAL",
+    "CHECK_HORIZONTAL",
+    "failed_check",
+    "check_message",
     "PointRow",
     "RouteEvaluation",
     "evaluate_route",
     "route_indices",
-    "parse_route",
 ]
-
 
 @dataclass(frozen=True)
 class PointRow:
-    """One point of an evaluated route. Errors in error units, lengths in metres."""
+    """One point of an evaluated route. Errors in error units, lengths in metres
+    (``inf`` after a leg that cannot be flown)."""
 
     id: int
     kind: str
@@ -78,7 +93,7 @@ class RouteEvaluation:
         Id of the point where it failed.
     success_probability : float or None
         Exact probability that every check passes when unreliable corrections may fail
-        (only when the instance has unreliable points on the route model, else None).
+        (only when the instance has unreliable points, else None).
     """
 
     route: tuple[int, ...]
@@ -91,69 +106,9 @@ class RouteEvaluation:
     success_probability: float | None = None
     leg_lengths: np.ndarray = field(default=None, repr=False, compare=False)
 
-
-def parse_route(text: str) -> list[int]:
-    """Parse ``"0,503,69,...,612"`` into a list of ids."""
-    parts = [p for p in text.replace(" ", "").replace("->", ",").split(",") if p]
-    if not parts:
-        raise RouteError("--route is empty; give point ids separated by commas, e.g. 0,503,612")
-    route = []
-    for part in parts:
-        try:
-            route.append(int(part))
-        except ValueError:
-            raise RouteError(f"--route: {part!r} is not a point id") from None
-    return route
-
-
-def route_indices(instance: Instance, route: Sequence[int]) -> np.ndarray:
-    """Row indices of a route given in ids, checking its shape.
-
-    Raises
-    ------
-    RouteError
-        Unknown id, repeated point, not starting at A or not ending at B, A or B in between.
-    """
-    route = [int(point) for point in route]
-    if len(route) < 2:
-        raise RouteError(f"a route needs at least A and B, got {len(route)} point(s)")
-    indices = []
-    seen: dict[int, int] = {}
-    for position, point in enumerate(route):
-        try:
-            index = instance.index_of(point)
-        except KeyError:
-            raise RouteError(f"route position {position + 1}: unknown point id {point}") from None
-        if point in seen:
-            raise RouteError(f"route position {position + 1}: point {point} appears twice (first at {seen[point] + 1})")
-        seen[point] = position
-        indices.append(index)
-    kinds = instance.kinds
-    if kinds[indices[0]] != KIND_A:
-        raise RouteError(f"route must start at A (id {instance.ids[instance.a_index]}), starts at {route[0]}")
-    if kinds[indices[-1]] != KIND_B:
-        raise RouteError(f"route must end at B (id {instance.ids[instance.b_index]}), ends at {route[-1]}")
-    return np.asarray(indices, dtype=np.int64)
-
-
-def _check(kind: int, vertical: float, horizontal: float, limits) -> str | None:
-    """The first failed check on arrival at a point of ``kind``, or None."""
-    if kind == KIND_V:
-        if not vertical <= limits.alpha1:
-            return f"vertical {vertical:.4g} > alpha1 {limits.alpha1:g}"
-        if not horizontal <= limits.alpha2:
-            return f"horizontal {horizontal:.4g} > alpha2 {limits.alpha2:g}"
-    elif kind == KIND_H:
-        if not vertical <= limits.beta1:
-            return f"vertical {vertical:.4g} > beta1 {limits.beta1:g}"
-        if not horizontal <= limits.beta2:
-            return f"horizontal {horizontal:.4g} > beta2 {limits.beta2:g}"
-    elif kind == KIND_B:
-        if not vertical < limits.theta:
-            return f"vertical {vertical:.4g} >= theta {limits.theta:g}"
-        if not horizontal < limits.theta:
-            return f"horizontal {horizontal:.4g} >= theta {limits.theta:g}"
-    return None
+    def __repr__(self) -> str:
+        status = "feasible" if self.feasible else f"infeasible: {self.violation}"
+        return f"RouteEvaluation({len(self.route)} points, {self.length:,.2f} m, {self.corrections} corrections, {status})"
 
 
 def evaluate_route(
@@ -178,11 +133,19 @@ def evaluate_route(
     Returns
     -------
     RouteEvaluation
+
+    Raises
+    ------
+    RouteError
+        A malformed route (see :func:`route_indices`).
     """
-    indices = route_indices(instance, route)
+    from .flight import flown_legs
+
+    indices = instance.route_indices(route)
+    route = tuple(int(instance.ids[index]) for index in indices)
     failing = {int(point) for point in failures}
-    limits = instance.limits
-    delta = limits.delta
+    lim = instance.limits.as_tuple()
+    delta = lim[5]
     legs = flown_legs(instance, indices)
     rows: list[PointRow] = []
     vertical = horizontal = 0.0
@@ -201,43 +164,32 @@ def evaluate_route(
         if violation is None and position > 0:
             if not math.isfinite(leg):
                 previous = int(instance.ids[indices[position - 1]])
-                violation = (
-                    f"leg {previous} -> {point_id}: point {point_id} lies inside the turning circle "
-                    f"(R {instance.turn_radius:g} m)"
-                )
+                violation = (f"leg {previous} -> {point_id}: point {point_id} lies inside the turning circle "
+                             f"(R {instance.turn_radius:g} m)")
                 violation_id = point_id
             else:
-                failed_check = _check(kind, vertical, horizontal, limits)
-                if failed_check is not None:
-                    violation = f"point {point_id} ({KIND_NAMES[kind]}): {failed_check}"
+                code = failed_check(kind, vertical, horizontal, lim)
+                if code != CHECK_PASSED:
+                    violation = f"point {point_id} ({KIND_NAMES[kind]}): " + check_message(kind, code, vertical,
+                                                                                           horizontal, lim)
                     violation_id = point_id
         failed = point_id in failing and bool(instance.unreliable[index])
         if kind == KIND_V:
             vertical = min(vertical, instance.fail_residual) if failed else 0.0
         elif kind == KIND_H:
             horizontal = min(horizontal, instance.fail_residual) if failed else 0.0
-        rows.append(
-            PointRow(
-                id=point_id,
-                kind=KIND_NAMES[kind],
-                vertical_before=before[0],
-                horizontal_before=before[1],
-                vertical_after=vertical,
-                horizontal_after=horizontal,
-                leg_length=leg,
-                cumulative_length=cumulative,
-                unreliable=bool(instance.unreliable[index]),
-                failed=failed,
-            )
-        )
+        rows.append(PointRow(id=point_id, kind=KIND_NAMES[kind], vertical_before=before[0],
+                             horizontal_before=before[1], vertical_after=vertical, horizontal_after=horizontal,
+                             leg_length=leg, cumulative_length=cumulative, unreliable=bool(instance.unreliable[index]),
+                             failed=failed))
     corrections = int(np.count_nonzero((instance.kinds[indices] == KIND_V) | (instance.kinds[indices] == KIND_H)))
     success = None
     if probability and instance.has_unreliable and not failing:
-        from .unreliable import success_probability
+        from .probability import success_probability
 
         success = success_probability(instance, route) if violation is None else 0.0
     return RouteEvaluation(
-        route=tuple(int(point) for point in route),
+        route=route,
         rows=tuple(rows),
         length=cumulative,
         corrections=corrections,
@@ -247,3 +199,8 @@ def evaluate_route(
         success_probability=success,
         leg_lengths=legs.lengths,
     )
+
+
+def route_indices(instance: Instance, route: Sequence[int]) -> np.ndarray:
+    """Row indices of a route given in ids (see :meth:`Instance.route_indices`)."""
+    return instance.route_indices(route)

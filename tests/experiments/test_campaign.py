@@ -15,7 +15,7 @@ def test_campaign_file_parses(small_campaign):
     spec = load_campaign(small_campaign)
     assert spec.name == "small" and spec.seeds == 4 and spec.total_runs == 8
     assert [a.label for a in spec.algorithms] == ["ga", "gavns"]
-    assert spec.instances[0].preset == "gmcm2019-2"  # inferred from the file name
+    assert spec.instances[0].load().preset == "gmcm2019-2"  # recognised by its content
     assert spec.algorithms[1].config().generations == 20
     instance = spec.instances[0].load()
     assert instance.n == 327 and instance.name == "gmcm2019-f-dataset2"

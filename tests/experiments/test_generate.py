@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from uavplan.errors import ConfigError
-from uavplan.generate import COMPETITION_DENSITY, corridor_box, default_instance, generate_field
+from uavplan.experiments.generate import COMPETITION_DENSITY, corridor_box, default_instance, generate_field
 from uavplan.instance import KIND_A, KIND_B, KIND_V
 from uavplan.solvers.exact import solve_exact
 

@@ -9,7 +9,7 @@ import pytest
 
 from uavplan.experiments.campaign import load_campaign
 from uavplan.experiments.run import run_campaign
-from uavplan.report import write_campaign_report
+from uavplan.experiments.report import write_campaign_report
 
 
 @pytest.fixture(scope="module")

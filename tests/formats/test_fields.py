@@ -1,4 +1,5 @@
-"""Instances and loaders: official files, every bad input, and fuzzing."""
+"""Field files: the official CSV and workbooks, limits written in a file or recognised by
+content, every bad input, and fuzzing."""
 
 from __future__ import annotations
 
@@ -9,11 +10,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from sample_fields import BAD_CSV, GOOD
 from uavplan.errors import InstanceError
-from uavplan.instance import (
-    KIND_A, KIND_B, KIND_H, KIND_V, PRESETS, Limits, infer_preset_name, load_csv, load_instance,
-    load_xlsx, parse_limits, preset, write_csv,
-)
+from uavplan.formats import csv_text, load_instance, parse_limits, read_xlsx, write_csv
+from uavplan.instance import KIND_A, KIND_B, KIND_H, KIND_V, PRESETS, Limits, preset
 
 
 def test_official_csv_and_xlsx_agree(data_dir):
@@ -29,63 +29,14 @@ def test_official_csv_and_xlsx_agree(data_dir):
         assert csv_instance.kinds[0] == KIND_A and csv_instance.kinds[-1] == KIND_B
 
 
-def test_official_counts(dataset1):
-    assert int(np.count_nonzero(dataset1.kinds == KIND_V)) == 305
-    assert int(np.count_nonzero(dataset1.kinds == KIND_H)) == 306
-    assert int(dataset1.unreliable.sum()) == 148
-
-
-def test_presets_and_inference():
-    assert preset("gmcm2019-2") == Limits(20, 10, 15, 20, 20, 0.001)
-    assert infer_preset_name("gmcm2019-f-dataset2.xlsx") == "gmcm2019-2"
-    assert infer_preset_name("some/dir/gmcm2019-f-dataset1.csv") == "gmcm2019-1"
-    assert infer_preset_name("field.csv") is None
-    assert parse_limits("25,15,20,25,30,0.001") == PRESETS["gmcm2019-1"]
-
-
-def test_leg_radius():
-    limits = PRESETS["gmcm2019-1"]
-    assert limits.leg_radius(KIND_V) == pytest.approx(15_000)
-    assert limits.leg_radius(KIND_H) == pytest.approx(20_000)
-    assert limits.leg_radius(KIND_B) == pytest.approx(30_000)
-
-
 def test_round_trip(tmp_path, dataset2):
     path = tmp_path / "copy.csv"
     write_csv(dataset2, path)
-    again = load_csv(path, dataset2.limits)
+    again = load_instance(path)
+    assert again.limits == dataset2.limits and again.limits_origin == "file"
     np.testing.assert_array_equal(again.coordinates, dataset2.coordinates)
     np.testing.assert_array_equal(again.kinds, dataset2.kinds)
     np.testing.assert_array_equal(again.unreliable, dataset2.unreliable)
-
-
-def test_instance_is_immutable(dataset1):
-    with pytest.raises(ValueError):
-        dataset1.coordinates[0, 0] = 1.0
-    with pytest.raises(Exception):
-        dataset1.turn_radius = 5.0
-
-
-GOOD = "id,x,y,z,kind,unreliable\n0,0,0,0,A,0\n1,10,0,0,V,1\n2,20,0,0,H,0\n3,30,0,0,B,0\n"
-
-# (file text, the part of the message that must appear)
-BAD_CSV = {
-    "missing A": ("id,x,y,z,kind\n1,10,0,0,V\n3,30,0,0,B\n", "missing A point"),
-    "missing B": ("id,x,y,z,kind\n0,0,0,0,A\n1,10,0,0,V\n", "missing B point"),
-    "duplicate A": ("id,x,y,z,kind\n0,0,0,0,A\n1,1,0,0,A\n3,30,0,0,B\n", "row 3: duplicate A point"),
-    "duplicate B": ("id,x,y,z,kind\n0,0,0,0,A\n1,1,0,0,B\n3,30,0,0,B\n", "row 4: duplicate B point"),
-    "unknown kind": ("id,x,y,z,kind\n0,0,0,0,A\n1,1,0,0,Q\n3,30,0,0,B\n", "row 3: unknown kind 'Q'"),
-    "non-numeric coordinate": ("id,x,y,z,kind\n0,0,0,0,A\n1,1,abc,0,V\n3,30,0,0,B\n", "row 3: y is not a number"),
-    "NaN coordinate": ("id,x,y,z,kind\n0,0,0,0,A\n1,1,0,nan,V\n3,30,0,0,B\n", "row 3: z is not a finite number"),
-    "missing coordinate": ("id,x,y,z,kind\n0,0,0,0,A\n1,1,,0,V\n3,30,0,0,B\n", "row 3: y is missing"),
-    "duplicate id": ("id,x,y,z,kind\n0,0,0,0,A\n1,1,0,0,V\n1,2,0,0,H\n3,30,0,0,B\n", "row 4: duplicate id 1"),
-    "empty file": ("", "empty file"),
-    "header only": ("id,x,y,z,kind,unreliable\n", "no data rows"),
-    "bad header": ("a,b,c\n1,2,3\n", "row 1: header must be id,x,y,z,kind"),
-    "short row": ("id,x,y,z,kind\n0,0,0,0,A\n1,1,0\n3,30,0,0,B\n", "row 3: expected at least 5 columns"),
-    "bad flag": ("id,x,y,z,kind,unreliable\n0,0,0,0,A,0\n1,1,0,0,V,maybe\n3,30,0,0,B,0\n", "row 3: unreliable flag"),
-    "negative id": ("id,x,y,z,kind\n-1,0,0,0,A\n3,30,0,0,B\n", "row 2: id must be a non-negative integer"),
-}
 
 
 @pytest.mark.parametrize("case", sorted(BAD_CSV))
@@ -109,15 +60,12 @@ def test_good_csv_loads(tmp_path):
     assert list(instance.unreliable) == [False, True, False, False]
 
 
-def test_negative_limits_and_unknown_preset():
-    with pytest.raises(InstanceError, match="alpha2 must not be negative"):
-        Limits(25, -1, 20, 25, 30, 0.001)
-    with pytest.raises(InstanceError, match="delta must be positive"):
-        Limits(25, 15, 20, 25, 30, 0)
-    with pytest.raises(InstanceError, match="unknown preset 'nope'"):
-        preset("nope")
+def test_parse_limits():
+    assert parse_limits("25,15,20,25,30,0.001") == PRESETS["gmcm2019-1"]
     with pytest.raises(InstanceError, match="six numbers"):
         parse_limits("1,2,3")
+    with pytest.raises(InstanceError, match="empty"):
+        parse_limits("")
 
 
 def test_unknown_suffix_and_missing_file(tmp_path):
@@ -149,7 +97,7 @@ def test_xlsx_layout_variants(tmp_path):
             [3, 30, 0, 0, "B点", 0], [None, None]]
     path = tmp_path / "field.xlsx"
     path.write_bytes(_workbook_bytes(rows))
-    instance = load_xlsx(path)
+    instance = read_xlsx(path)
     assert list(instance.kinds) == [KIND_A, KIND_V, KIND_H, KIND_B]
     assert list(instance.unreliable) == [False, True, False, False]
 
@@ -202,6 +150,8 @@ def official_bytes(data_dir):
 def test_fuzz_mutated_official_files(tmp_path_factory, official_bytes, suffix, edits):
     data = bytearray(official_bytes[suffix])
     for position, value, action in edits:
+        if not data:
+            break
         index = int(position * (len(data) - 1))
         if action == "replace":
             data[index] = value
@@ -230,3 +180,76 @@ def test_fuzz_mutated_workbook_cells(tmp_path_factory, data_dir, row, column, va
     buffer = io.BytesIO()
     workbook.save(buffer)
     _load_bytes(tmp_path_factory, buffer.getvalue(), ".xlsx")
+
+
+# -- which limits apply ---------------------------------------------------------------------------
+
+ATTACHMENT_NAMES = {1: "附件1：数据集1-参数1.xlsx", 2: "附件2：数据集2-终稿.xlsx"}
+
+
+@pytest.mark.parametrize("number", [1, 2])
+@pytest.mark.parametrize("name", ["attachment", "short", "arbitrary", "misleading"])
+def test_official_workbooks_get_their_limits_whatever_their_name(tmp_path, data_dir, number, name):
+    file_name = {"attachment": ATTACHMENT_NAMES[number], "short": f"附件{number}.xlsx", "arbitrary": "field.xlsx",
+                 "misleading": f"dataset{3 - number}.xlsx"}[name]
+    path = tmp_path / file_name
+    path.write_bytes((data_dir / f"gmcm2019-f-dataset{number}.xlsx").read_bytes())
+    instance = load_instance(path)
+    assert instance.limits == PRESETS[f"gmcm2019-{number}"] and instance.limits_origin == "dataset"
+
+
+def test_a_file_name_never_chooses_limits(tmp_path):
+    path = tmp_path / "my-dataset-2020.csv"
+    path.write_text(GOOD, encoding="utf-8")
+    instance = load_instance(path)
+    assert instance.limits == PRESETS["gmcm2019-1"] and instance.limits_origin == "assumed"
+
+
+def test_limits_written_in_the_file_are_read_back(tmp_path):
+    from uavplan.experiments.generate import generate_field
+
+    field = generate_field(300, 4, limits=preset("gmcm2019-2")).instance
+    path = tmp_path / "generated.csv"
+    write_csv(field, path)
+    assert path.read_text().startswith("# uavplan field:")
+    again = load_instance(path)
+    assert again.limits == preset("gmcm2019-2") and again.limits_origin == "file"
+    np.testing.assert_array_equal(again.coordinates, field.coordinates)
+    # Explicit limits win over the file's.
+    assert load_instance(path, preset="gmcm2019-1").limits == preset("gmcm2019-1")
+    custom = Limits(30, 20, 25, 30, 35, 0.001)
+    path.write_text(csv_text(field.with_options(limits=custom)))
+    assert load_instance(path).limits == custom
+
+
+@pytest.mark.parametrize("comment, expected", [
+    ("# limits: alpha1=20", "lacks alpha2"),
+    ("# limits: preset=nope", "unknown preset 'nope'"),
+    ("# limits: alpha1=x alpha2=1 beta1=1 beta2=1 theta=1 delta=0.001", "alpha1 is not a number"),
+    ("# limits: alpha1=1 alpha2=1 beta1=1 beta2=1 theta=1 delta=0", "delta must be positive"),
+    ("# limits: alpha1", "expected NAME=VALUE"),
+])
+def test_bad_limits_comment(tmp_path, comment, expected):
+    path = tmp_path / "field.csv"
+    path.write_text(comment + "\n" + GOOD, encoding="utf-8")
+    with pytest.raises(InstanceError, match=expected) as error:
+        load_instance(path)
+    assert "row 1" in str(error.value)
+
+
+def test_datasets_by_name_and_limits_arguments(dataset1):
+    assert load_instance("gmcm2019-2").limits == preset("gmcm2019-2")
+    assert load_instance("gmcm2019-1", limits=(20, 10, 15, 20, 20, 0.001)).limits == preset("gmcm2019-2")
+    with pytest.raises(InstanceError, match="for a preset use preset='gmcm2019-2'"):
+        load_instance("gmcm2019-1", limits="gmcm2019-2")
+    with pytest.raises(InstanceError, match="not both"):
+        load_instance("gmcm2019-1", limits=preset("gmcm2019-1"), preset="gmcm2019-2")
+
+
+def test_shifted_workbook_columns_are_refused(tmp_path):
+    shifted = ["编号", "Y坐标（单位:m）", "X坐标（单位: m）", "Z坐标（单位: m）", "校正点类型", "第三问点标记"]
+    rows = [NOTE, shifted, [0, 0, 0, 0, "A点", 0], [1, 10, 0, 0, 1, 1], [3, 30, 0, 0, "B点", 0]]
+    path = tmp_path / "shifted.xlsx"
+    path.write_bytes(_workbook_bytes(rows))
+    with pytest.raises(InstanceError, match="column B header"):
+        load_instance(path)

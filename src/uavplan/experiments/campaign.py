@@ -41,12 +41,20 @@ import numpy as np
 from ..errors import ConfigError
 from ..instance import Instance
 
-__all__ = ["InstanceSpec", "AlgorithmSpec", "CampaignSpec", "load_campaign", "campaign_from_flags", "RunKey"]
+__all__ = ["seed_values", "InstanceSpec", "AlgorithmSpec", "CampaignSpec", "load_campaign", "campaign_from_flags", "RunKey"]
 
 _INSTANCE_KEYS = {"label", "file", "preset", "limits", "generate", "turn_radius", "approximate_turns",
                   "initial_heading", "p_success", "fail_residual"}
 _GENERATE_KEYS = {"points", "seed", "layout", "box", "unreliable_share", "preset", "v_share"}
 _CAMPAIGN_KEYS = {"name", "seeds", "root_seed", "instances", "algorithms", "exact_reference", "turn_radius"}
+
+
+def seed_values(root_seed: int, count: int) -> list[int]:
+    """The seeds of ``count`` paired runs: ``SeedSequence(root_seed).spawn(count)[k]`` as a
+    32-bit integer, the seed of run k's ``numpy.random.default_rng``. ``uavplan compare`` and
+    campaigns use this one scheme, so the same root seed gives the same runs in both."""
+    children = np.random.SeedSequence(root_seed).spawn(count)
+    return [int(child.generate_state(1, dtype=np.uint32)[0]) for child in children]
 
 
 @dataclass(frozen=True)
@@ -75,8 +83,9 @@ class InstanceSpec:
 
     def load(self) -> Instance:
         """Read or generate the field, with its limits and flight model."""
-        from ..generate import generate_field
-        from ..instance import Limits, load_instance, preset
+        from ..formats import load_instance
+        from ..instance import Limits, preset
+        from .generate import generate_field
 
         limits = Limits(*self.limits) if self.limits else (preset(self.preset) if self.preset else None)
         if self.file is not None:
@@ -141,9 +150,8 @@ class CampaignSpec:
     source: str | None = None
 
     def seed_values(self) -> list[int]:
-        """Seed k of every run: ``SeedSequence(root_seed).spawn(seeds)[k]`` as a 32-bit int."""
-        children = np.random.SeedSequence(self.root_seed).spawn(self.seeds)
-        return [int(child.generate_state(1, dtype=np.uint32)[0]) for child in children]
+        """Seed k of every run (see :func:`seed_values`)."""
+        return seed_values(self.root_seed, self.seeds)
 
     def as_dict(self) -> dict:
         return {"name": self.name, "seeds": self.seeds, "root_seed": self.root_seed,
@@ -196,15 +204,16 @@ def _instance_spec(data: dict, where: str, base: Path, default_radius: float) ->
     if "file" in data:
         if not isinstance(data["file"], str):
             _fail(where, "file must be a path string")
+        from ..datasets import DATASETS
+
         path = Path(data["file"])
         file = str(path if path.is_absolute() else (base / path).resolve())
         if not Path(file).is_file():
-            _fail(where, f"file {data['file']!r} not found (resolved to {file})")
+            if data["file"] not in DATASETS:
+                _fail(where, f"file {data['file']!r} not found (resolved to {file}; packaged datasets: "
+                             f"{', '.join(DATASETS)})")
+            file = data["file"]
         label = data.get("label") or Path(file).stem
-        if preset is None and limits is None:
-            from ..instance import infer_preset_name
-
-            preset = infer_preset_name(file) or "gmcm2019-1"
     else:
         options = data["generate"]
         if not isinstance(options, dict):
@@ -226,13 +235,14 @@ def _instance_spec(data: dict, where: str, base: Path, default_radius: float) ->
 
 
 def _algorithm_spec(data: dict, where: str) -> AlgorithmSpec:
-    from ..solvers import ALGORITHMS
+    from ..solvers.registry import solver_names
 
+    known = solver_names()
     if not isinstance(data, dict) or "name" not in data:
-        _fail(where, "needs name = \"ga\" | \"gavns\" | \"gavns+\" | \"exact\"")
+        _fail(where, f"needs name = one of {', '.join(known)}")
     name = data["name"]
-    if name not in ALGORITHMS:
-        _fail(where, f"unknown algorithm {name!r} (known: {', '.join(ALGORITHMS)})")
+    if name not in known:
+        _fail(where, f"unknown algorithm {name!r} (known: {', '.join(known)})")
     settings = tuple(sorted((key, value) for key, value in data.items() if key not in ("name", "label")))
     spec = AlgorithmSpec(label=str(data.get("label", name)), name=name, settings=settings)
     try:

@@ -16,12 +16,13 @@ from typing import Sequence
 
 import numpy as np
 
+from ..formats.safe_write import write_text
 from ..instance import Instance
-from ..io import atomic_write_text
-from ..report import ROUTE_TABLE_HEADERS, csv_text, markdown_table, route_table, run_statistics
-from ..solvers import make_config, solve_exact
-from ..solvers.base import Result
+from ..solvers import make_config
+from ..solvers.result import Result
 from .runner import Task, run_local
+from .statistics import run_statistics
+from .tables import ROUTE_TABLE_HEADERS, markdown_table, route_table, table_csv
 
 __all__ = ["Comparison", "compare", "summary_rows", "write_comparison", "SUMMARY_HEADERS"]
 
@@ -39,6 +40,8 @@ def compare(instance: Instance, seeds: Sequence[int], algorithms: Sequence[str] 
             options: dict | None = None, workers: int | None = None, on_done=None) -> Comparison:
     """Run every algorithm on every seed (parallel local processes) and the exact solver once."""
     options = options or {}
+    from ..solvers.exact import solve_exact
+
     comparison = Comparison(instance, solve_exact(instance), list(seeds))
     tasks = [Task((algorithm, position), instance, algorithm, make_config(algorithm, **options), seed)
              for algorithm in algorithms for position, seed in enumerate(seeds)]
@@ -107,14 +110,14 @@ def write_comparison(comparison: Comparison, out: str | Path) -> list[Path]:
             continue
         rows = route_table(instance, best.route)
         stem = f"table_{algorithm.replace('+', 'plus')}"
-        atomic_write_text(out / f"{stem}.csv", csv_text(ROUTE_TABLE_HEADERS, rows))
+        write_text(out / f"{stem}.csv", table_csv(ROUTE_TABLE_HEADERS, rows))
         table = markdown_table(ROUTE_TABLE_HEADERS, rows)
-        atomic_write_text(out / f"{stem}.md", table)
+        write_text(out / f"{stem}.md", table)
         written += [out / f"{stem}.csv", out / f"{stem}.md"]
         lines.append(f"\n## {algorithm}: best route (seed {best.seed}), {best.length:,.2f} m, "
                      f"{best.corrections} corrections (the shape of the paper's Table {number})\n")
         lines.append(table)
-    atomic_write_text(out / "summary.md", "\n".join(lines))
+    write_text(out / "summary.md", "\n".join(lines))
     data = {
         "instance": instance.name, "optimum_m": optimum, "seeds": comparison.seeds,
         "summary": [dict(zip(SUMMARY_HEADERS, row)) for row in summary],
@@ -124,6 +127,6 @@ def write_comparison(comparison: Comparison, out: str | Path) -> list[Path]:
                      for r in rs] for a, rs in comparison.runs.items()},
         "errors": comparison.errors,
     }
-    atomic_write_text(out / "summary.json", json.dumps(data, indent=2, default=float))
+    write_text(out / "summary.json", json.dumps(data, indent=2, default=float))
     written += [out / "summary.md", out / "summary.json"]
     return written

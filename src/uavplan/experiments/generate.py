@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ConfigError
-from .instance import KIND_A, KIND_B, KIND_H, KIND_V, PRESETS, Instance, Limits
+from ..errors import ConfigError
+from ..instance import KIND_A, KIND_B, KIND_H, KIND_V, PRESETS, Instance, Limits
 
 __all__ = [
     "COMPETITION_BOX",
@@ -133,7 +133,7 @@ def generate_field(
 
 
 def _feasible(instance: Instance) -> bool:
-    from .solvers.exact import solve_exact
+    from ..solvers.exact import solve_exact
 
     return solve_exact(instance).feasible
 

@@ -13,7 +13,8 @@ from pathlib import Path
 from typing import Callable, Iterator
 
 from ..errors import ConfigError
-from ..instance import Instance, Limits, csv_text, parse_csv_bytes
+from ..formats import csv_text, parse_csv_bytes
+from ..instance import Instance, Limits
 from .campaign import CampaignSpec, RunKey
 from .runner import Task, default_workers, execute_parts, run_local, warm_up
 from .store import Store
@@ -32,7 +33,7 @@ class CampaignOutcome:
 
 
 def _header(instance: Instance) -> dict:
-    from ..output import instance_header
+    from ..formats.results import instance_header
 
     return instance_header(instance)
 

@@ -39,7 +39,7 @@ def execute(task: Task):
 
 def warm_up() -> None:
     """Load every solver kernel once in a fresh worker, so that run times measure the runs."""
-    from ..generate import generate_field
+    from .generate import generate_field
     from ..solvers import make_config, solve
 
     instance = generate_field(150, 1).instance

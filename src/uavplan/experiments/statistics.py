@@ -10,10 +10,32 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..report import run_statistics
 from .store import RunRow, decode_history
 
-__all__ = ["Group", "group_runs", "summaries", "wilcoxon_pairs", "SUMMARY_COLUMNS", "WILCOXON_COLUMNS"]
+__all__ = ["run_statistics", "Group", "group_runs", "summaries", "wilcoxon_pairs", "SUMMARY_COLUMNS", "WILCOXON_COLUMNS"]
+
+
+def run_statistics(lengths: Sequence[float], optimum: float | None = None) -> dict:
+    """Best, mean, worst, standard deviation of final lengths; gaps to ``optimum`` (%);
+    success rate (share of runs with a feasible route)."""
+    values = np.asarray([v for v in lengths if v is not None], dtype=float)
+    finite = values[np.isfinite(values)]
+    stats = {
+        "runs": int(values.size),
+        "success_rate": float(finite.size / values.size) if values.size else 0.0,
+        "best": float(finite.min()) if finite.size else math.inf,
+        "mean": float(finite.mean()) if finite.size else math.inf,
+        "worst": float(finite.max()) if finite.size else math.inf,
+        "std": float(finite.std(ddof=1)) if finite.size > 1 else 0.0,
+    }
+    if optimum is not None and math.isfinite(optimum) and finite.size:
+        gaps = (finite / optimum - 1.0) * 100.0
+        gaps[(gaps < 0) & (gaps > -1e-9)] = 0.0  # rounding of equal lengths, not a better route
+        stats.update({
+            "gap_best_pct": float(gaps.min()), "gap_mean_pct": float(gaps.mean()), "gap_worst_pct": float(gaps.max()),
+            "optimum_hits": int(np.count_nonzero(np.abs(finite - optimum) <= 1e-6 * optimum)),
+        })
+    return stats
 
 
 @dataclass

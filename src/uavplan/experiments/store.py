@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..solvers.base import History, Result
+from ..solvers.result import History, Result
 
 __all__ = ["Store", "RunRow", "DATABASE_NAME", "encode_history", "decode_history"]
 

@@ -1,67 +1,135 @@
-"""Solvers. Each has the shape ``solve_<name>(instance, config, rng) -> Result``.
+"""Solvers. Each has the shape ``solve_<name>(instance, config, rng) -> Result`` and is found
+through one registry (:mod:`.registry`).
 
-:func:`solve` dispatches by algorithm name (the CLI's ``--algorithm``), seeds the generator
-from the seed and records the seed in the result.
+=================  =========================================================================
+package / module   what it holds
+=================  =========================================================================
+``exact``          label setting, turn-aware branch and bound, robust, fronts, their kernels
+``heuristics``     construction, operators, one VNS, GA, GAVNS, gavns+
+``registry``       every algorithm by name, with its config
+``result``         the Result every solver returns, and the per-generation History
+``field``          the arrays bundle every kernel takes
+``primitives``     numba pieces shared by all kernels
+=================  =========================================================================
+
+:func:`solve` dispatches by algorithm name (the CLI's ``--algorithm``), builds the generator
+from the seed and records the seed in the result. The solver functions themselves are loaded
+on first use, so importing this package does not import numba.
 """
 
 from __future__ import annotations
 
-import numpy as np
+from typing import Any, Mapping
 
-from ..config import ExactConfig, GAConfig, GAVNSConfig
 from ..errors import ConfigError
-from .base import History, Result
-from .exact import solve_exact
-from .ga import solve_ga
-from .gavns import PLUS_DEFAULTS, solve_gavns, solve_gavns_plus
+from .registry import SolverSpec, register, solver, solver_names, solvers
+from .result import History, Result
 
 __all__ = [
-    "ALGORITHMS", "Result", "History", "solve_exact", "solve_ga", "solve_gavns", "solve_gavns_plus", "make_config",
-    "solve",
+    "ALGORITHMS", "Result", "History", "SolverSpec", "register", "solver", "solver_names", "solvers",
+    "make_config", "solve", "solve_exact", "solve_ga", "solve_gavns", "solve_gavns_plus",
 ]
 
-#: Algorithm names accepted by :func:`solve` and the CLI.
-ALGORITHMS = ("exact", "gavns", "ga", "gavns+")
+#: The built-in algorithm names (plug-ins are listed by :func:`solver_names`).
+ALGORITHMS = solver_names()
 
-_METAHEURISTIC_OBJECTIVES = ("length", "reliability")
-
-
-def make_config(algorithm: str, objective: str = "length", **options):
-    """The config of ``algorithm`` with the given settings (unknown settings are an error)."""
-    if algorithm == "exact":
-        if options:
-            raise ConfigError(f"the exact solver takes no {', '.join(sorted(options))} setting")
-        return ExactConfig(objective=objective)
-    if algorithm not in ALGORITHMS:
-        raise ConfigError(f"unknown algorithm {algorithm!r} (known: {', '.join(ALGORITHMS)})")
-    if objective not in _METAHEURISTIC_OBJECTIVES:
-        raise ConfigError(f"{algorithm} supports the objectives {', '.join(_METAHEURISTIC_OBJECTIVES)}, "
-                          f"not {objective!r}; use --algorithm exact")
-    base = dict(PLUS_DEFAULTS) if algorithm == "gavns+" else {}
-    base.update(options)
-    cls = GAConfig if algorithm == "ga" else GAVNSConfig
-    try:
-        return cls(objective=objective, **base)
-    except TypeError as error:
-        raise ConfigError(f"{algorithm}: {error}") from None
+_LAZY = {
+    "solve_exact": ("uavplan.solvers.exact", "solve_exact"),
+    "solve_ga": ("uavplan.solvers.heuristics", "solve_ga"),
+    "solve_gavns": ("uavplan.solvers.heuristics", "solve_gavns"),
+    "solve_gavns_plus": ("uavplan.solvers.heuristics", "solve_gavns_plus"),
+}
 
 
-def solve(algorithm: str, instance, config=None, seed: int | None = None, progress=None) -> Result:
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        module, attribute = _LAZY[name]
+        return getattr(importlib.import_module(module), attribute)
+    raise AttributeError(f"module 'uavplan.solvers' has no attribute {name!r}")
+
+
+def make_config(algorithm: str, objective: str = "length", **settings):
+    """The config of ``algorithm`` for ``objective`` with ``settings``.
+
+    Raises
+    ------
+    ConfigError
+        An unknown algorithm or setting (named, with the known ones), a value out of range, or
+        an objective the algorithm cannot pursue.
+
+    Examples
+    --------
+    >>> from uavplan.solvers import make_config
+    >>> make_config("gavns", generations=200).generations
+    200
+    >>> make_config("gavns", generatons=200)
+    Traceback (most recent call last):
+    ...
+    uavplan.errors.ConfigError: gavns takes no generatons setting (did you mean generations?); its settings: ...
+    """
+    return solver(algorithm).make_config(objective, **settings)
+
+
+def config_for(algorithm: str, config: Any = None, objective: str | None = None):
+    """``config`` as a config of ``algorithm``: None gives the defaults, a mapping of settings
+    is validated like keyword settings, a config object is kept (with ``objective`` applied).
+
+    Raises
+    ------
+    ConfigError
+    """
+    spec = solver(algorithm)
+    if config is None:
+        return spec.make_config(objective or "length")
+    if isinstance(config, Mapping):
+        settings = dict(config)
+        chosen = objective or settings.pop("objective", "length")
+        settings.pop("objective", None)
+        return spec.make_config(chosen, **settings)
+    cls = spec.config_class()
+    if not isinstance(config, cls):
+        raise ConfigError(f"{algorithm} takes a {cls.__name__} or a mapping of settings, got {type(config).__name__}")
+    if objective is not None and getattr(config, "objective", objective) != objective:
+        return spec.make_config(objective, **{k: v for k, v in config.as_dict().items() if k != "objective"})
+    return config
+
+
+def _generator(seed):
+    import numpy as np
+
+    if isinstance(seed, bool) or (seed is not None and not isinstance(seed, (int, np.integer, np.random.SeedSequence,
+                                                                             np.random.Generator))):
+        raise ConfigError(f"seed must be a non-negative integer, got {seed!r}")
+    if isinstance(seed, (int, np.integer)) and seed < 0:
+        raise ConfigError(f"seed must be a non-negative integer, got {seed}")
+    return np.random.default_rng(seed)
+
+
+def solve(algorithm: str, instance, config: Any = None, seed: int | None = None, progress=None) -> Result:
     """Run ``algorithm`` on ``instance`` with ``config`` and ``numpy.random.default_rng(seed)``.
 
-    ``progress`` is None or a callback ``(generation, generations, best_length)``.
+    ``config`` may be None (defaults), a mapping of settings, or the algorithm's config;
+    ``progress`` is None or a callback ``(generation, generations, best_length)``. See
+    :func:`uavplan.solve` for the keyword-style entry point.
+
+    Raises
+    ------
+    ConfigError
+        An unknown algorithm, setting or objective, or a bad seed.
     """
-    rng = np.random.default_rng(seed)
-    if config is None:
-        config = make_config(algorithm)
-    if algorithm == "exact":
-        return solve_exact(instance, config, rng)
-    solver = {"ga": solve_ga, "gavns": solve_gavns, "gavns+": solve_gavns_plus}.get(algorithm)
-    if solver is None:
-        raise ConfigError(f"unknown algorithm {algorithm!r} (known: {', '.join(ALGORITHMS)})")
-    result = solver(instance, config, rng, progress=progress).with_changes(seed=seed)
+    spec = solver(algorithm)
+    config = config_for(algorithm, config)
+    rng = _generator(seed)
+    function = spec.load()
+    if spec.exact:
+        result = function(instance, config, rng)
+    else:
+        recorded = int(seed) if seed is not None and not hasattr(seed, "spawn") and not hasattr(seed, "random") else None
+        result = function(instance, config, rng, progress=progress).with_changes(seed=recorded)
     if instance.has_unreliable and result.feasible and result.success_probability is None:
-        from ..unreliable import success_probability
+        from ..probability import success_probability
 
         result = result.with_changes(success_probability=success_probability(instance, result.route))
     return result

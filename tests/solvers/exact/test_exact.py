@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from oracle import all_routes, decimal_length, pareto_front, small_instance
 from uavplan.config import ExactConfig
-from uavplan.instance import load_instance
+from uavplan.formats import load_instance
 from uavplan.route import evaluate_route
 from uavplan.solvers.exact import solve_exact, straight_bound
 

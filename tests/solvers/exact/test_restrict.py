@@ -10,8 +10,8 @@ from hypothesis import strategies as st
 
 from uavplan.cli import main
 from uavplan.config import ExactConfig
-from uavplan.generate import generate_field
-from uavplan.instance import load_instance
+from uavplan.experiments.generate import generate_field
+from uavplan.formats import load_instance
 from uavplan.route import evaluate_route
 from uavplan.solvers.exact import restricted_instance, solve_exact
 

@@ -13,16 +13,32 @@ from uavplan.config import GAConfig, GAVNSConfig
 from uavplan.errors import ConfigError
 from uavplan.instance import KIND_H, KIND_V
 from uavplan.route import evaluate_route
-from uavplan.solvers import make_config, operators, solve
+from uavplan.objectives import EVALUATION_NOMINAL
+from uavplan.solvers import make_config, solve
 from uavplan.solvers.exact import solve_exact
-from uavplan.solvers.ga import solve_ga
-from uavplan.solvers.gavns import solve_gavns, solve_gavns_plus
+from uavplan.solvers.field import field_arrays
+from uavplan.solvers.heuristics import construction, encoding, operators, vns
+from uavplan.solvers.heuristics.ga import solve_ga
+from uavplan.solvers.heuristics.gavns import solve_gavns, solve_gavns_plus
+from uavplan.solvers.heuristics.neighbourhoods import GROWING, PAPER, shapes
+
+PENALTY = 1e7
+
+
+def _length_and_feasible(field, route, count):
+    length, probability, _, _ = encoding.route_value(field, EVALUATION_NOMINAL, PENALTY, route, count,
+                                                     encoding.new_states(2, 8))
+    return length, probability > 0
+
+
+def _vns(field, route, count, names):
+    return vns.vns_improve(field, EVALUATION_NOMINAL, PENALTY, route, count, shapes(names))
 
 
 def _field(seed: int, corrections: int = 30, radius: float = 0.0):
     instance = small_instance(seed, corrections=corrections, length=60_000.0, width=15_000.0, height=3_000.0,
                               radius=radius)
-    return instance, operators.field_arrays(instance)
+    return instance, field_arrays(instance)
 
 
 @settings(max_examples=100, deadline=None)
@@ -32,7 +48,7 @@ def test_decoding_orders_by_projection(seed, data):
     genes = np.array(data.draw(st.lists(st.integers(0, 1), min_size=instance.n, max_size=instance.n)), np.uint8)
     genes[instance.a_index] = genes[instance.b_index] = 1
     route = np.empty(instance.n + 2, np.int64)
-    count = operators.decode(field, genes, route)
+    count = encoding.decode(field, genes, route)
     route = route[:count]
     assert route[0] == instance.a_index and route[-1] == instance.b_index
     middle = route[1:-1]
@@ -41,13 +57,13 @@ def test_decoding_orders_by_projection(seed, data):
     projection = (instance.coordinates[middle] - instance.coordinates[instance.a_index]) @ axis
     assert np.all(np.diff(projection) >= 0)
     # The kernel's length and feasibility are the reference evaluation's.
-    length, feasible = operators.evaluate_route(field, route, count)
+    length, feasible = _length_and_feasible(field, route, count)
     reference = evaluate_route(instance, [int(instance.ids[p]) for p in route], probability=False)
     assert feasible == reference.feasible and length == pytest.approx(reference.length, rel=1e-12)
 
 
 def _population(field, seed, size=40, backtracks=0):
-    return operators.initial_population(field, np.random.default_rng(seed), size, backtracks)
+    return construction.initial_population(field, np.random.default_rng(seed), size, backtracks)
 
 
 def _keeps_shape_and_ends(population, instance, shape):
@@ -104,25 +120,26 @@ def test_reselected_mutation_follows_table_1(seed, radius):
 
 
 def test_reselected_mutation_mostly_reselects(dataset1):
-    field = operators.field_arrays(dataset1)
-    population = operators.initial_population(field, np.random.default_rng(0), 100, 0)
+    field = field_arrays(dataset1)
+    population = construction.initial_population(field, np.random.default_rng(0), 100, 0)
     rng = np.random.default_rng(1)
     outcomes = [operators.reselect_mutation(field, rng, genes) for genes in population]
     assert np.mean(outcomes) > 0.8
 
 
 @settings(max_examples=60, deadline=None)
-@given(seed=st.integers(0, 10_000), radius=st.sampled_from([0.0, 200.0]), neighbourhoods=st.sampled_from([6, 9]))
+@given(seed=st.integers(0, 10_000), radius=st.sampled_from([0.0, 200.0]),
+       neighbourhoods=st.sampled_from([PAPER, PAPER + GROWING]))
 def test_vns_never_returns_a_worse_route(seed, radius, neighbourhoods):
     instance, field = _field(seed, radius=radius)
     population = _population(field, seed, size=8, backtracks=100)
     route = np.empty(instance.n + 2, np.int64)
     for genes in population:
-        count = operators.decode(field, genes, route)
-        length, feasible = operators.evaluate_route(field, route, count)
-        improved, new_count, new_length, _ = operators.vns_improve(field, route, count, neighbourhoods)
+        count = encoding.decode(field, genes, route)
+        length, feasible = _length_and_feasible(field, route, count)
+        improved, new_count, new_length, _ = _vns(field, route, count, neighbourhoods)
         if not feasible:
-            assert new_length == length and new_count == count
+            assert new_length == length + PENALTY and new_count == count  # the fitness, returned unchanged
             continue
         assert new_length <= length
         check = evaluate_route(instance, [int(instance.ids[p]) for p in improved[:new_count]], probability=False)
@@ -130,14 +147,15 @@ def test_vns_never_returns_a_worse_route(seed, radius, neighbourhoods):
 
 
 def test_vns_from_initial_routes_on_dataset1(dataset1):
-    field = operators.field_arrays(dataset1)
-    population = operators.initial_population(field, np.random.default_rng(0), 30, 0)
-    lengths, feasible, _ = operators.evaluate_population(field, population, 1e7)
+    field = field_arrays(dataset1)
+    population = construction.initial_population(field, np.random.default_rng(0), 30, 0)
+    lengths, probabilities, _ = encoding.evaluate_population(field, EVALUATION_NOMINAL, PENALTY, population)
+    feasible = probabilities > 0
     route = np.empty(dataset1.n + 2, np.int64)
     for genes, length, ok in zip(population, lengths, feasible):
-        count = operators.decode(field, genes, route)
-        _, _, new_length, _ = operators.vns_improve(field, route, count, 6)
-        assert new_length <= length if ok else new_length == length
+        count = encoding.decode(field, genes, route)
+        _, _, new_length, _ = _vns(field, route, count, PAPER)
+        assert new_length <= length if ok else new_length == length + PENALTY
         if ok:
             assert new_length >= 103_516.886 - 1e-6  # never below the exact optimum
 
@@ -169,7 +187,7 @@ def test_history_is_recorded(dataset1):
 
 
 def _representable(instance, route) -> bool:
-    field = operators.field_arrays(instance)
+    field = field_arrays(instance)
     projection = field.projection[[instance.index_of(point) for point in route]]
     return bool(np.all(np.diff(projection) > 0))
 
@@ -238,3 +256,17 @@ def test_plain_ga_uses_common_mutation_without_vns(dataset1):
     # Same initial population (same seed, same construction), different evolution.
     assert ga.history.best_length[0] == gavns.history.best_length[0]
     assert gavns.length <= ga.length
+
+
+def test_neighbourhoods_are_a_setting(dataset2):
+    from uavplan.solvers.heuristics.neighbourhoods import NEIGHBOURHOODS, neighbourhood_names
+
+    assert neighbourhood_names(make_config("gavns")) == PAPER
+    assert neighbourhood_names(make_config("gavns+")) == PAPER + GROWING
+    chosen = make_config("gavns", neighbourhoods=["N4", "N1"], generations=10)
+    assert neighbourhood_names(chosen) == ("N4", "N1") and set(chosen.neighbourhoods) <= set(NEIGHBOURHOODS)
+    assert solve("gavns", dataset2, chosen, seed=1).feasible
+    with pytest.raises(ConfigError, match="unknown neighbourhood 'N10'"):
+        make_config("gavns", neighbourhoods=["N1", "N10"])
+    with pytest.raises(ConfigError, match="must be a list of names"):
+        make_config("gavns", neighbourhoods="N1")

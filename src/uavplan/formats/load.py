@@ -1,0 +1,72 @@
+"""Loading a field from a file or a packaged dataset name (limits: see :mod:`.limits`)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Sequence
+
+from ..errors import InstanceError
+from ..instance import Instance, Limits
+from .files import read_bytes
+from .fields import parse_csv_bytes
+from .limits import limits_from
+from .workbook import read_xlsx
+
+__all__ = ["load_instance"]
+
+
+def load_instance(path: str | os.PathLike, limits: Limits | Sequence[float] | None = None,
+                  preset: str | None = None) -> Instance:
+    """Read a field from a ``.csv`` or ``.xlsx`` file, or an official dataset by name.
+
+    Parameters
+    ----------
+    path : str or path
+        A CSV (``id,x,y,z,kind[,unreliable]``), an official workbook (or one in its shape), or
+        the name of a packaged dataset (``gmcm2019-1``, ``gmcm2019-2``; see
+        :mod:`uavplan.datasets`).
+    limits : Limits or six numbers, optional
+    preset : str, optional
+        A preset name (``gmcm2019-1``, ``gmcm2019-2``). Without ``limits`` and ``preset``, the
+        limits come from the file, else from the official dataset it is, else ``gmcm2019-1``
+        is assumed (see ``Instance.limits_origin``).
+
+    Returns
+    -------
+    Instance
+
+    Raises
+    ------
+    InstanceError
+        A missing or unreadable file, an unknown file type, or any problem in its content
+        (one line naming the file, the row and the problem).
+
+    Examples
+    --------
+    >>> from uavplan import load_instance
+    >>> field = load_instance("gmcm2019-2")
+    >>> field.n, field.preset, field.limits_origin
+    (327, 'gmcm2019-2', 'dataset')
+    >>> load_instance("gmcm2019-2", preset="gmcm2019-1").limits.alpha1
+    25.0
+    """
+    chosen = limits_from(limits, preset)
+    path = _dataset_or_path(path)
+    suffix = path.suffix.lower()
+    if suffix == ".csv":
+        return parse_csv_bytes(read_bytes(path), chosen, str(path))
+    if suffix in (".xlsx", ".xlsm"):
+        return read_xlsx(path, chosen)
+    if not path.exists():
+        raise InstanceError(f"{path}: cannot read file (no such file)")
+    raise InstanceError(f"{path}: unknown file type {suffix or '(none)'!r} (expected .csv or .xlsx)")
+
+
+def _dataset_or_path(path: str | os.PathLike) -> Path:
+    from ..datasets import DATASETS
+
+    text = os.fspath(path)
+    if isinstance(text, str) and text in DATASETS and not Path(text).exists():
+        return DATASETS[text].path("csv")
+    return Path(text)

@@ -1,0 +1,140 @@
+"""Writing output files safely.
+
+- A regular file (or a new path) is written to a temporary file beside it and renamed over
+  it, so an error half-way leaves the old file, or nothing, behind. A symbolic link to a
+  regular file keeps being a link: its target is replaced.
+- A character device, a FIFO or a socket (``/dev/stdout``, ``/dev/null``, a named pipe), or a
+  link to one, is written in place: it is never replaced by a regular file.
+- A block device, a folder, or a path equal to an input or to another output is refused with
+  one line (:class:`~uavplan.errors.OutputError`), before any work starts when the caller
+  checks its outputs first with :func:`check_outputs`.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import stat
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Iterable, Iterator, Sequence
+
+from ..errors import OutputError
+
+__all__ = ["check_output", "check_outputs", "output_file", "write_text", "write_bytes", "same_file"]
+
+
+def _status(path: Path) -> os.stat_result | None:
+    try:
+        return os.stat(path)  # follows links: the kind of what a write would reach
+    except FileNotFoundError:
+        return None
+    except OSError as error:
+        raise OutputError(f"{path}: cannot write ({error.strerror or error})") from None
+
+
+def _special(status: os.stat_result | None) -> bool:
+    return status is not None and (stat.S_ISCHR(status.st_mode) or stat.S_ISFIFO(status.st_mode)
+                                   or stat.S_ISSOCK(status.st_mode))
+
+
+def same_file(first: str | os.PathLike, second: str | os.PathLike) -> bool:
+    """Whether two paths name the same file (or the same new path)."""
+    try:
+        return os.path.samefile(first, second)
+    except OSError:
+        return os.path.realpath(first) == os.path.realpath(second)
+
+
+def check_output(path: str | os.PathLike, what: str = "output", inputs: Iterable[str | os.PathLike] = ()) -> Path:
+    """Check that ``path`` can be written as an output, without writing anything.
+
+    Raises
+    ------
+    OutputError
+        ``path`` is a folder, a block device, an input, a dangling link, or its folder is
+        missing or not writable.
+    """
+    target = Path(path)
+    if str(path) == "":
+        raise OutputError(f"{what}: the path is empty")
+    status = _status(target)
+    if status is not None and stat.S_ISDIR(status.st_mode):
+        raise OutputError(f"{what}: {target} is a folder, not a file")
+    if status is not None and stat.S_ISBLK(status.st_mode):
+        raise OutputError(f"{what}: {target} is a block device; uavplan does not write to devices like it")
+    for item in inputs:
+        if item is not None and (status is not None or os.path.lexists(target)) and same_file(target, item):
+            raise OutputError(f"{what}: {target} is also an input; give another path")
+    if _special(status):
+        return target
+    if status is None and os.path.islink(target):
+        raise OutputError(f"{what}: {target} is a link to a missing file")
+    folder = Path(os.path.realpath(target)).parent
+    if not folder.is_dir():
+        raise OutputError(f"{what}: folder {folder} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise OutputError(f"{what}: folder {folder} is not writable")
+    if status is not None and not os.access(target, os.W_OK):
+        raise OutputError(f"{what}: {target} is not writable")
+    return target
+
+
+def check_outputs(outputs: Sequence[tuple[str, str | os.PathLike | None]],
+                  inputs: Iterable[str | os.PathLike] = ()) -> None:
+    """Check every ``(what, path)`` output (None: not asked for) and that no two are the same."""
+    inputs = [item for item in inputs if item is not None]
+    seen: list[tuple[str, Path]] = []
+    for what, path in outputs:
+        if path is None:
+            continue
+        target = check_output(path, what, inputs)
+        if _special(_status(target)):
+            continue  # /dev/null twice is fine
+        for other_what, other in seen:
+            if same_file(target, other):
+                raise OutputError(f"{what} and {other_what} name the same file {target}; give two paths")
+        seen.append((what, target))
+
+
+@contextmanager
+def output_file(path: str | os.PathLike, suffix: str | None = None, what: str = "output") -> Iterator[Path]:
+    """Yield a temporary path to write; on success it becomes ``path`` (see the module notes).
+
+    ``suffix`` keeps the extension for writers that look at it (matplotlib, openpyxl).
+    """
+    target = check_output(path, what)
+    suffix = suffix if suffix is not None else target.suffix
+    special = _special(_status(target))
+    folder = None if special else Path(os.path.realpath(target)).parent
+    try:
+        handle, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix, dir=folder)
+    except OSError as error:
+        raise OutputError(f"cannot write {target} ({error.strerror or error})") from None
+    os.close(handle)
+    temporary_path = Path(temporary)
+    # mkstemp creates the file private (0600); give it the permissions a plain open() would.
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(temporary_path, 0o666 & ~umask)
+    try:
+        yield temporary_path
+        if special:
+            with open(temporary_path, "rb") as source, open(target, "wb") as sink:
+                shutil.copyfileobj(source, sink)
+        else:
+            os.replace(temporary_path, os.path.realpath(target))
+    except OSError as error:
+        raise OutputError(f"cannot write {target} ({error.strerror or error})") from None
+    finally:
+        temporary_path.unlink(missing_ok=True)
+
+
+def write_bytes(path: str | os.PathLike, data: bytes, what: str = "output") -> None:
+    with output_file(path, what=what) as temporary:
+        temporary.write_bytes(data)
+
+
+def write_text(path: str | os.PathLike, text: str, what: str = "output") -> None:
+    write_bytes(path, text.encode("utf-8"), what=what)

@@ -1,0 +1,152 @@
+"""Kernel of the best-first branch and bound over elementary partial routes, which proves
+turn-aware optima (and works in the straight model too).
+
+A partial route ending at p with length L and errors (v, h) gets the key ``L + bound(p,
+residual)``, the straight-model shortest suffix from p that admits its uncorrected error
+(:mod:`.bound_kernel`). Straight suffixes are no longer than turn-aware ones and lower errors
+never hurt, so the key never exceeds the length of any completion: when the smallest key
+reaches the incumbent's length, the incumbent is optimal. No dominance between partial routes
+is used, so nothing depends on headings being comparable.
+
+Phases of :func:`branch_and_bound` for every partial route it pops: *stop test* (the key
+reached the incumbent: proven; the expansion limit: not proven), *marking* (the points on the
+route, so children stay elementary) and *extension* (every leg to an unvisited point, the
+route's arrival at B updating the incumbent).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import namedtuple
+
+import numba
+import numpy as np
+
+from ...instance import KIND_B, KIND_V
+from ..primitives import STATUS_DONE, STATUS_LIMIT, arrival_ok, fly, heap_pop, heap_push
+from .bound_kernel import bound_lookup
+from .dominance import append_label, root_label
+
+__all__ = ["Bound", "branch_and_bound"]
+
+Bound = namedtuple("Bound", ["pointer", "length", "slack", "count", "use_count", "slack_tolerance"])
+Bound.__doc__ = """The cost-to-go table of :func:`bound_lookup`: per point (``pointer``) the
+permanent backward labels sorted by length, with slacks and corrections."""
+
+
+@numba.njit(cache=True, nogil=True)
+def _mark(nodes, node, stamp, mark):
+    """Stamp every point of the partial route ending at ``node`` with ``mark``."""
+    walker = node
+    while walker >= 0:
+        stamp[nodes[walker].node] = mark
+        walker = nodes[walker].parent
+
+
+@numba.njit(cache=True, nogil=True)
+def _route(nodes, parent, last):
+    """Point indices of the route ``parent``'s partial route followed by ``last``."""
+    depth = 0
+    walker = parent
+    while walker >= 0:
+        depth += 1
+        walker = nodes[walker].parent
+    route = np.empty(depth + 1, np.int64)
+    route[depth] = last
+    walker = parent
+    position = depth - 1
+    while walker >= 0:
+        route[position] = nodes[walker].node
+        position -= 1
+        walker = nodes[walker].parent
+    return route
+
+
+@numba.njit(cache=True, nogil=True)
+def branch_and_bound(f, bound, robust, max_corrections, upper_bound, max_nodes):
+    """Best-first branch and bound over elementary partial routes in the field's flight model.
+
+    Returns
+    -------
+    route : int64 array of point indices of the best route found (empty if none)
+    best_length : float
+    lower_bound : float
+        Smallest key left when the search stopped (``>= best_length`` when proven).
+    expanded, created, status
+    """
+    n = f.coords.shape[0]
+    delta = f.lim[5]
+    nodes = root_label(f)
+    stamp = np.full(n, -1, np.int64)
+    heap_keys = np.empty(1024)
+    heap_values = np.empty(1024, np.int64)
+    created = 1
+    pointer, lengths, slacks, counts = bound.pointer, bound.length, bound.slack, bound.count
+    use_count, tolerance = bound.use_count, bound.slack_tolerance
+    root_bound = bound_lookup(pointer, lengths, slacks, counts, f.a, 0.0, max_corrections, use_count, tolerance)
+    heap_keys, heap_values, heap_size = heap_push(heap_keys, heap_values, 0, root_bound, 0)
+    ub = upper_bound
+    best_parent = -1
+    best_point = -1
+    expanded = 0
+    status = STATUS_DONE
+    lower = math.inf
+    while heap_size > 0:
+        key, nd, heap_size = heap_pop(heap_keys, heap_values, heap_size)
+        # Stop test.
+        if key >= ub:
+            break
+        if expanded >= max_nodes:
+            status = STATUS_LIMIT
+            lower = key
+            break
+        expanded += 1
+        # Marking.
+        _mark(nodes, nd, stamp, expanded)
+        # Extension.
+        p = nodes[nd].node
+        turning = f.radius > 0.0 and (p != f.a or f.has_heading0)
+        for edge in range(f.indptr[p], f.indptr[p + 1]):
+            q = f.indices[edge]
+            if stamp[q] == expanded:
+                continue
+            current = nodes[nd]
+            leg, ax, ay, az = fly(f.coords, p, q, f.chords[edge], current.hx, current.hy, current.hz, turning,
+                                  f.radius, f.approximate)
+            if not leg < math.inf:
+                continue
+            new_v = current.vertical + leg * delta
+            new_h = current.horizontal + leg * delta
+            kind = f.kinds[q]
+            if not arrival_ok(kind, new_v, new_h, f.lim):
+                continue
+            new_l = current.length + leg
+            if kind == KIND_B:
+                if new_l < ub:
+                    ub = new_l
+                    best_parent = nd
+                    best_point = q
+                continue
+            new_k = current.corrections + 1
+            if new_k > max_corrections:
+                continue
+            if kind == KIND_V:
+                new_v = min(new_v, f.fail_residual) if (robust and f.unreliable[q]) else 0.0
+                residual = new_h
+            else:
+                new_h = min(new_h, f.fail_residual) if (robust and f.unreliable[q]) else 0.0
+                residual = new_v
+            rest = bound_lookup(pointer, lengths, slacks, counts, q, residual, max_corrections - new_k, use_count,
+                                tolerance)
+            if not rest < math.inf:
+                continue
+            estimate = new_l + rest * (1.0 - 1e-12) - 1e-9
+            if estimate >= ub:
+                continue
+            nodes = append_label(nodes, created, nd, q, new_l, new_v, new_h, new_k, 0, ax, ay, az)
+            heap_keys, heap_values, heap_size = heap_push(heap_keys, heap_values, heap_size, estimate, created)
+            created += 1
+    if status == STATUS_DONE:
+        lower = ub  # every partial route left has a key at least the incumbent's length
+    route = _route(nodes, best_parent, best_point) if best_point >= 0 else np.empty(0, np.int64)
+    return route, ub, lower, expanded, created, status

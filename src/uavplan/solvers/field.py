@@ -1,0 +1,84 @@
+"""The field as kernels see it: one :class:`FieldArrays` bundle for every kernel family.
+
+The bundle holds the points, their kinds and flags, the limits, the flight model and the
+candidate legs (both directions), plus the projection order the metaheuristics decode routes
+by. It is built once per instance; candidate legs are built once per field and limits
+(``with_options`` copies that change only the flight model share them).
+"""
+
+from __future__ import annotations
+
+import weakref
+from collections import namedtuple
+
+import numpy as np
+
+from ..flight import CandidateLegs, candidate_legs
+from ..instance import Instance
+
+__all__ = ["FieldArrays", "field_arrays", "legs_for"]
+
+FieldArrays = namedtuple("FieldArrays", [
+    "coords", "kinds", "unreliable", "lim", "a", "b",
+    "radius", "approximate", "heading0", "has_heading0", "fail_residual", "p_success",
+    "indptr", "indices", "chords", "reverse_indptr", "reverse_indices", "reverse_chords",
+    "projection", "order", "flight", "outcomes",
+])
+FieldArrays.__doc__ = """Arrays and scalars of one field, in the types every kernel expects.
+
+``lim`` is ``[alpha1, alpha2, beta1, beta2, theta, delta]``; ``a`` and ``b`` are row indices;
+``radius`` 0 flies straight; ``indptr/indices/chords`` are the candidate legs by start point,
+``reverse_*`` by end point; ``projection`` is each point's projection on AB and ``order`` the
+points sorted by it. ``flight`` is ``(a, radius, approximate, has_heading0)`` and ``outcomes``
+``(p_success, fail_residual)``: scalars in tuples, which per-leg helpers take instead of the
+whole bundle (passing the bundle costs a reference-count update of every array in it)."""
+
+# Legs depend on the points, their kinds and the limits only: keyed by the (immutable)
+# coordinate array, so copies of an instance with another flight model share them. Arrays
+# are not hashable: the key is the array's id, dropped when the array is collected.
+_LEGS: dict[int, dict] = {}
+_BUNDLES: "weakref.WeakKeyDictionary[Instance, FieldArrays]" = weakref.WeakKeyDictionary()
+
+
+def _legs_cache(coordinates: np.ndarray) -> dict:
+    key = id(coordinates)
+    if key not in _LEGS:
+        _LEGS[key] = {}
+        weakref.finalize(coordinates, _LEGS.pop, key, None)
+    return _LEGS[key]
+
+
+def legs_for(instance: Instance, method: str = "auto") -> CandidateLegs:
+    """Candidate legs of ``instance``, built once per field, limits and method."""
+    cache = _legs_cache(instance.coordinates)
+    key = (instance.kinds.tobytes(), instance.limits.as_tuple(), method)
+    if key not in cache:
+        cache[key] = candidate_legs(instance, method)
+    return cache[key]
+
+
+def field_arrays(instance: Instance, method: str = "auto") -> FieldArrays:
+    """The kernel bundle of ``instance`` (cached per instance)."""
+    if method == "auto" and instance in _BUNDLES:
+        return _BUNDLES[instance]
+    coordinates = instance.coordinates
+    a, b = instance.a_index, instance.b_index
+    axis = coordinates[b] - coordinates[a]
+    axis = axis / np.linalg.norm(axis)
+    projection = (coordinates - coordinates[a]) @ axis
+    order = np.argsort(projection, kind="stable").astype(np.int64)
+    legs = legs_for(instance, method)
+    heading = np.asarray(instance.initial_heading if instance.initial_heading is not None else (0.0, 0.0, 0.0),
+                         dtype=np.float64)
+    bundle = FieldArrays(
+        coordinates, instance.kinds, instance.unreliable, np.array(instance.limits.as_tuple()), np.int64(a),
+        np.int64(b), float(instance.turn_radius), bool(instance.approximate_turns), heading,
+        instance.initial_heading is not None, float(instance.fail_residual), float(instance.p_success),
+        legs.indptr, legs.indices, legs.lengths, legs.reverse_indptr, legs.reverse_indices, legs.reverse_lengths,
+        projection, order, (np.int64(a), float(instance.turn_radius), bool(instance.approximate_turns),
+                            instance.initial_heading is not None),
+        (float(instance.p_success), float(instance.fail_residual)),
+    )
+    if method == "auto":
+        _BUNDLES[instance] = bundle
+    return bundle

@@ -1,0 +1,30 @@
+"""Metaheuristics: the paper's GAVNS and plain GA, and gavns+.
+
+==================  =========================================================================
+module              what it holds
+==================  =========================================================================
+``encoding``        chromosome, decoding, the evaluation every objective shares
+``construction``    the space-vector projection heuristic (initial population)
+``operators``       selection, crossover, the reselected and the common mutation
+``neighbourhoods``  the VNS neighbourhoods, registered once
+``vns``             the one variable neighbourhood search kernel
+``ga``              the generational loop and the plain GA
+``gavns``           GAVNS and gavns+
+``local_search``    gavns+'s optional exact corridor search
+==================  =========================================================================
+"""
+
+from __future__ import annotations
+
+__all__ = ["solve_ga", "solve_gavns", "solve_gavns_plus", "PLUS_DEFAULTS"]
+
+_LAZY = {"solve_ga": "ga", "solve_gavns": "gavns", "solve_gavns_plus": "gavns", "PLUS_DEFAULTS": "gavns"}
+
+
+def __getattr__(name: str):
+    # The kernels (numba) load on first use; the neighbourhood table is importable without them.
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

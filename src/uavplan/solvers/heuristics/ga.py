@@ -1,0 +1,249 @@
+"""The plain genetic algorithm (the paper's "general GA") and the generational loop it shares
+with GAVNS."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ...config import GAConfig
+from ...instance import KIND_H, KIND_V, Instance
+from ...objectives import EVALUATION_DISTRIBUTION, objective as objective_named
+from ..field import field_arrays
+from ..result import History, Result
+from . import encoding, operators
+from .construction import initial_population
+from .neighbourhoods import neighbourhood_names, shapes
+from .vns import vns_improve
+
+__all__ = ["solve_ga", "evolve", "ProgressCallback"]
+
+ProgressCallback = Callable[[int, int, float], None]
+
+
+class Evaluation:
+    """How the run's objective evaluates individuals, and its VNS (one kernel for every
+    objective: the objective's evaluation mode selects the arithmetic)."""
+
+    def __init__(self, field, config: GAConfig, neighbourhoods: tuple[str, ...]) -> None:
+        self.field = field
+        self.penalty = float(config.penalty)
+        self.mode = objective_named(config.objective).evaluation
+        self.shapes = shapes(neighbourhoods)
+
+    @property
+    def records_probability(self) -> bool:
+        return self.mode == EVALUATION_DISTRIBUTION
+
+    def evaluate(self, population):
+        """``(lengths, feasible, fitness, probabilities)``; feasible: every check passes when
+        every correction succeeds (P > 0)."""
+        lengths, probabilities, fitness = encoding.evaluate_population(self.field, self.mode, self.penalty, population)
+        return lengths, probabilities > 0.0, fitness, probabilities
+
+    def improve(self, route, count):
+        """VNS; returns ``(route, count, fitness, evaluations)``."""
+        return vns_improve(self.field, self.mode, self.penalty, route, count, self.shapes)
+
+
+@dataclass
+class _Record:
+    """The per-generation record of a run and its best individual so far."""
+
+    generations: int
+    records_probability: bool
+
+    def __post_init__(self) -> None:
+        size = self.generations + 1
+        self.best_length = np.full(size, math.inf)
+        self.best_probability = np.zeros(size)
+        self.mean_length = np.full(size, math.inf)
+        self.feasible_share = np.zeros(size)
+        self.evaluations = np.zeros(size, np.int64)
+        self.seconds = np.zeros(size)
+        self.best_route = np.zeros(0, np.int64)
+        self.best_value = math.inf
+        self.best_generation = 0
+        self.length = math.inf
+        self.probability = 0.0
+        self.stall = 0
+
+    def note(self, generation, field, population, fitness, lengths, feasible, probabilities, evaluations, seconds,
+             route_buffer) -> None:
+        index = int(np.argmin(fitness))
+        if feasible[index] and fitness[index] < self.best_value:
+            self.best_value = float(fitness[index])
+            count = encoding.decode(field, population[index], route_buffer)
+            self.best_route = route_buffer[:count].copy()
+            self.best_generation = generation
+            self.length = float(lengths[index])
+            self.probability = float(probabilities[index])
+            self.stall = 0
+        else:
+            self.stall += 1
+        self.best_length[generation] = self.length
+        self.best_probability[generation] = self.probability
+        self.mean_length[generation] = float(lengths[feasible].mean()) if feasible.any() else math.inf
+        self.feasible_share[generation] = float(feasible.mean())
+        self.evaluations[generation] = evaluations
+        self.seconds[generation] = seconds
+
+    def history(self, completed: int) -> History:
+        end = completed + 1
+        return History(self.best_length[:end], self.mean_length[:end], self.feasible_share[:end],
+                       self.evaluations[:end], self.seconds[:end],
+                       self.best_probability[:end] if self.records_probability else None)
+
+
+def _vary(field, population, fitness, config: GAConfig, rng, reselect: bool, correction_genes, gene_order):
+    """Selection, crossover and mutation: the children of one generation."""
+    pool = operators.linear_rank_selection(fitness, config.pool_size, rng)
+    children = operators.single_point_crossover(population[pool], config.crossover_probability, rng, gene_order)
+    if reselect:
+        for child in np.flatnonzero(rng.random(children.shape[0]) < config.mutation_probability):
+            operators.reselect_mutation(field, rng, children[child])
+    else:
+        operators.common_mutation(children, config.mutation_probability, correction_genes, rng)
+    return children
+
+
+def _replace(config: GAConfig, population, scores, children, child_scores):
+    """Children plus the ``elitism`` best parents; the best ``population`` of them survive.
+    ``scores`` are ``(fitness, lengths, feasible, probabilities)``."""
+    fitness = scores[0]
+    elite = np.argsort(fitness, kind="stable")[: config.elitism]
+    merged_fitness = np.concatenate([child_scores[0], fitness[elite]])
+    keep = np.argsort(merged_fitness, kind="stable")[: config.population]
+    survivors = np.vstack([children, population[elite]])[keep]
+    merged = [merged_fitness[keep]] + [np.concatenate([child, parent[elite]])[keep]
+                                        for child, parent in zip(child_scores[1:], scores[1:])]
+    return survivors, merged
+
+
+def evolve(instance: Instance, config: GAConfig, rng: np.random.Generator, *, reselect: bool, vns: bool,
+           algorithm: str, local_search: Callable | None = None, progress: ProgressCallback | None = None) -> Result:
+    """The generational loop of GA and GAVNS.
+
+    Each generation: linear-rank selection of ``pool_size`` parents, single-point crossover of
+    pairs with probability Pc, mutation of each child with probability Pm (reselected or
+    common), evaluation with penalty, replacement by the children plus the ``elitism`` best
+    parents (jMetal 5's generational GA, the paper's framework, keeps two), then (GAVNS) the
+    variable neighbourhood search on the best individual, and (gavns+) ``local_search``.
+    """
+    start = time.perf_counter()
+    field = field_arrays(instance)
+    correction_genes = np.flatnonzero((instance.kinds == KIND_V) | (instance.kinds == KIND_H))
+    gene_order = field.order if config.gene_order == "projection" else None
+    evaluation = Evaluation(field, config, neighbourhood_names(config))
+    population = initial_population(field, rng, config.population, getattr(config, "construction_backtracks", 0))
+    lengths, feasible, fitness, probabilities = evaluation.evaluate(population)
+    evaluations = config.population
+    generations = config.generations
+    record = _Record(generations, evaluation.records_probability)
+    searched: set[bytes] = set()  # genomes already through VNS (deterministic: no second try)
+    route_buffer = np.empty(instance.n + 2, np.int64)
+
+    def note(generation: int) -> None:
+        record.note(generation, field, population, fitness, lengths, feasible, probabilities, evaluations,
+                    time.perf_counter() - start, route_buffer)
+        if progress is not None:
+            progress(generation, generations, record.length)
+
+    note(0)
+    stall_limit = getattr(config, "stall_generations", 0)
+    completed = generations
+    for generation in range(1, generations + 1):
+        children = _vary(field, population, fitness, config, rng, reselect, correction_genes, gene_order)
+        child_lengths, child_feasible, child_fitness, child_probabilities = evaluation.evaluate(children)
+        evaluations += children.shape[0]
+        population, (fitness, lengths, feasible, probabilities) = _replace(
+            config, population, (fitness, lengths, feasible, probabilities), children,
+            (child_fitness, child_lengths, child_feasible, child_probabilities))
+        if vns:
+            evaluations += _vns_step(evaluation, population, fitness, lengths, feasible, probabilities, searched,
+                                     config.vns_individuals, route_buffer)
+        if local_search is not None:
+            evaluations += local_search(field, population, fitness, lengths, feasible)
+        note(generation)
+        if stall_limit and record.stall >= stall_limit:
+            completed = generation
+            break
+    return _result(instance, config, algorithm, record, completed, evaluations, time.perf_counter() - start)
+
+
+def _result(instance, config, algorithm, record: _Record, completed, evaluations, elapsed) -> Result:
+    history = record.history(completed)
+    stats = {"best_generation": record.best_generation, "generations": completed}
+    if not record.best_route.size:
+        return Result.infeasible(algorithm, config.objective, "no feasible individual was found", history=history,
+                                 evaluations=evaluations, seconds=elapsed, stats=stats)
+    ids = tuple(int(instance.ids[point]) for point in record.best_route)
+    kinds = instance.kinds[record.best_route]
+    corrections = int(np.count_nonzero((kinds == KIND_V) | (kinds == KIND_H)))
+    return Result(route=ids, length=record.length, corrections=corrections, feasible=True, history=history,
+                  evaluations=evaluations, seconds=elapsed, algorithm=algorithm, objective=config.objective,
+                  optimal=None, stats=stats,
+                  success_probability=record.probability if record.records_probability else None)
+
+
+def _vns_step(evaluation: Evaluation, population, fitness, lengths, feasible, probabilities, searched,
+              individuals, route_buffer) -> int:
+    """VNS on the best ``individuals`` feasible individuals not searched before (the paper:
+    the best one); improvements are written back into the population. Returns evaluations."""
+    evaluations = 0
+    done = 0
+    for index in np.argsort(fitness, kind="stable"):
+        if done >= individuals or not feasible[index]:
+            break
+        key = population[index].tobytes()
+        if key in searched:
+            if individuals == 1:
+                break  # the paper searches the best only: nothing new to do
+            continue
+        count = encoding.decode(evaluation.field, population[index], route_buffer)
+        route, count, value, used = evaluation.improve(route_buffer, count)
+        evaluations += int(used)
+        searched.add(key)
+        if value < fitness[index]:
+            encoding.route_to_genes(evaluation.field, route, count, population[index])
+            row_lengths, _, row_fitness, row_probabilities = evaluation.evaluate(population[index:index + 1])
+            fitness[index] = row_fitness[0]
+            lengths[index] = row_lengths[0]
+            probabilities[index] = row_probabilities[0]
+            searched.add(population[index].tobytes())
+        done += 1
+    return evaluations
+
+
+def solve_ga(instance: Instance, config: GAConfig | None = None, rng: np.random.Generator | None = None,
+             progress: ProgressCallback | None = None) -> Result:
+    """The paper's plain GA: GAVNS's encoding, initialisation, selection and crossover, with the
+    common bit-flip mutation and no VNS.
+
+    Parameters
+    ----------
+    instance : Instance
+    config : GAConfig, optional
+        Paper defaults: population 100, pool 100, 500 generations, Pc 0.8, Pm 0.25.
+    rng : numpy.random.Generator, optional
+        Every random choice of the run; the same seed gives the same result bit for bit.
+
+    Returns
+    -------
+    Result
+        ``optimal`` is None (no claim); ``history`` has one row per generation.
+
+    Notes
+    -----
+    See :mod:`.operators` and :mod:`.construction` for the operators and the points the paper
+    leaves open. The common mutation flips one correction gene of an individual chosen with
+    probability Pm; most flips add a far point and make the individual infeasible, which is
+    why the plain GA converges slowly.
+    """
+    config = config or GAConfig()
+    rng = rng if rng is not None else np.random.default_rng()
+    return evolve(instance, config, rng, reselect=False, vns=False, algorithm="ga", progress=progress)

@@ -1,0 +1,95 @@
+"""GAVNS, the paper's genetic algorithm with variable neighbourhood search, and gavns+.
+
+The faithful algorithm (:func:`solve_gavns`) follows the paper's section 3 as settled in
+:mod:`.construction`, :mod:`.operators` and :mod:`.vns`. The improved variant
+(:func:`solve_gavns_plus`) adds what measurement showed pays (benchmarks/ga.py); the faithful
+one stays unchanged.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...config import GAVNS_PLUS_DEFAULTS, GAVNSConfig
+from ...instance import Instance
+from ..result import Result
+from .ga import ProgressCallback, evolve
+
+__all__ = ["solve_gavns", "solve_gavns_plus", "PLUS_DEFAULTS"]
+
+
+def solve_gavns(instance: Instance, config: GAVNSConfig | None = None, rng: np.random.Generator | None = None,
+                progress: ProgressCallback | None = None) -> Result:
+    """GAVNS as the paper describes it.
+
+    Parameters
+    ----------
+    instance : Instance
+        Straight or turn-aware (the paper uses R = 200 m).
+    config : GAVNSConfig, optional
+        Paper defaults: population 100, pool 100, 500 generations, Pc 0.8, Pm 0.25, VNS on.
+    rng : numpy.random.Generator, optional
+        Every random choice of the run; the same seed gives the same result bit for bit.
+
+    Returns
+    -------
+    Result
+        The best feasible route found, ``optimal`` None, ``history`` per generation and
+        ``stats["best_generation"]``, the generation the best was first reached.
+
+    Notes
+    -----
+    1. *Encoding.* A 0-1 gene per point (A and B fixed to 1); the route visits the chosen
+       correction points ordered by their projection on AB.
+    2. *Initialisation* (Eqs. 21-26). From A: the next type is the one whose error has the
+       smaller margin; the candidates are the points of that type in the sphere the errors
+       still allow, ahead along AB, passing the turning-radius filter; one is drawn with
+       probability proportional to its projection on AB; stop when B is reachable.
+    3. *Selection, crossover.* Linear-rank selection of ``pool_size`` parents; pairs exchange
+       tails after a random cut with probability Pc.
+    4. *Reselected mutation* (Table 1) with probability Pm: a point of the route is replaced
+       by another candidate of its type from the same hemisphere (the count of chosen points
+       of that type is kept), else the common mutation flips it.
+    5. *Evaluation*: ``f = length + M`` for infeasible individuals.
+    6. *Replacement with elitism*: children plus the two best parents, the best N survive.
+    7. *VNS* (Algorithm 2) on each generation's best individual: N1-N3 replace 1-3
+       consecutive points by the best candidate block, N4-N6 delete 1-3 consecutive points,
+       first improving position, back to N1 after every improvement.
+    """
+    config = config or GAVNSConfig()
+    rng = rng if rng is not None else np.random.default_rng()
+    return evolve(instance, config, rng, reselect=True, vns=config.vns, algorithm="gavns", progress=progress)
+
+
+#: What gavns+ changes from GAVNS by default, each measured in benchmarks/ga.py.
+PLUS_DEFAULTS = GAVNS_PLUS_DEFAULTS
+
+
+def solve_gavns_plus(instance: Instance, config: GAVNSConfig | None = None, rng: np.random.Generator | None = None,
+                     progress: ProgressCallback | None = None) -> Result:
+    """gavns+: GAVNS with two measured changes (and optional extras).
+
+    Notes
+    -----
+    The paper's VNS can only replace or delete points, and it runs on the best individual
+    only, so once that individual is a local optimum no child can displace it (a child would
+    have to beat a searched route unsearched) and the run stalls at generation 1. gavns+
+    changes exactly two things (``PLUS_DEFAULTS``):
+
+    - ``vns_individuals=10``: each generation the VNS runs on the 10 best *distinct*
+      individuals not searched before (a memetic GA; searched genomes are remembered, VNS is
+      deterministic), so the population holds local optima of several basins;
+    - ``growing_blocks=True``: neighbourhoods N7-N9 replace 1-3 consecutive points by the best
+      block of one point more, the only move that can add a correction point.
+
+    Options measured and left off by default: ``gene_order="projection"`` (crossover cuts
+    the route along AB) and ``exact_local_search`` (the exact solver on the corridor of
+    ``local_search_radius`` metres around the best route). Everything else is GAVNS.
+    """
+    from .local_search import CorridorSearch
+
+    config = config if config is not None else GAVNSConfig(**PLUS_DEFAULTS)
+    rng = rng if rng is not None else np.random.default_rng()
+    local_search = CorridorSearch(instance, config.local_search_radius) if config.exact_local_search else None
+    return evolve(instance, config, rng, reselect=True, vns=config.vns, algorithm="gavns+",
+                  local_search=local_search, progress=progress)

@@ -1,0 +1,63 @@
+"""Exact local search for gavns+: the exact solver on the corridor around a route."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...config import ExactConfig
+from ...instance import Instance
+from . import encoding
+
+__all__ = ["corridor_points", "CorridorSearch"]
+
+
+def corridor_points(coordinates: np.ndarray, path: np.ndarray, radius: float) -> np.ndarray:
+    """Row indices of the points within ``radius`` metres of the polyline through ``path``."""
+    starts = coordinates[path[:-1]]
+    ends = coordinates[path[1:]]
+    direction = ends - starts
+    squared = np.maximum(np.einsum("ij,ij->i", direction, direction), 1e-12)
+    relative = coordinates[:, None, :] - starts[None, :, :]
+    along = np.clip(np.einsum("pij,ij->pi", relative, direction) / squared, 0.0, 1.0)
+    closest = starts[None, :, :] + along[..., None] * direction[None, :, :]
+    distance = np.linalg.norm(coordinates[:, None, :] - closest, axis=2).min(axis=1)
+    return np.flatnonzero(distance <= radius)
+
+
+class CorridorSearch:
+    """Replace the best individual by the exact optimum of its corridor, when that is shorter.
+
+    The corridor is every point within ``radius`` metres of the best route's legs; its
+    optimum is found by :func:`~uavplan.solvers.exact.solve_exact` (proof included in the
+    turn-aware model) and can only be at least as good as the route it contains.
+    """
+
+    def __init__(self, instance: Instance, radius: float) -> None:
+        self.instance = instance
+        self.radius = float(radius)
+        self._last: bytes | None = None
+
+    def __call__(self, field, population, fitness, lengths, feasible) -> int:
+        from ..exact import solve_exact
+
+        index = int(np.argmin(fitness))
+        key = population[index].tobytes()
+        if not feasible[index] or key == self._last:
+            return 0
+        instance = self.instance
+        route = np.empty(instance.n + 2, np.int64)
+        count = encoding.decode(field, population[index], route)
+        path = route[:count]
+        keep = np.union1d(corridor_points(instance.coordinates, path, self.radius), path)
+        sub = Instance(instance.coordinates[keep], instance.kinds[keep], instance.unreliable[keep], keep,
+                       instance.limits, name=f"{instance.name} corridor", turn_radius=instance.turn_radius,
+                       initial_heading=instance.initial_heading, approximate_turns=instance.approximate_turns)
+        result = solve_exact(sub, ExactConfig(objective="length"))
+        used = int(result.evaluations)
+        if result.feasible and result.length < fitness[index]:
+            better = np.asarray(result.route, dtype=np.int64)  # ids of the sub-field are rows of the field
+            encoding.route_to_genes(field, better, better.shape[0], population[index])
+            fitness[index] = lengths[index] = result.length
+            feasible[index] = True
+        self._last = population[index].tobytes()
+        return used

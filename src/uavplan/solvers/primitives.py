@@ -1,0 +1,228 @@
+"""Numba primitives shared by every kernel family: growable stores, a binary heap, the leg
+flown between two points, the arrival check and the step of an error-state distribution.
+
+Conventions shared by every kernel (and by :mod:`uavplan.route`, :mod:`uavplan.probability`):
+
+- ``lim`` is ``[alpha1, alpha2, beta1, beta2, theta, delta]``; errors are in error units and a
+  leg of ``d`` metres adds ``d * delta`` to both errors.
+- Kind codes are :mod:`uavplan.instance`'s (0 A, 1 V, 2 H, 3 B).
+- The first leg from A is straight unless an initial heading is given (``has_heading0``).
+- Kernels take one :class:`~uavplan.solvers.field.FieldArrays` bundle ``f``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from ..flight import turn_leg
+from ..instance import KIND_H, KIND_V, arrival_passes
+from ..objectives import EVALUATION_ALL_FAIL, EVALUATION_DISTRIBUTION
+
+__all__ = ["STATUS_DONE", "STATUS_LIMIT", "grow", "append", "heap_push", "heap_pop", "push_label", "arrival_ok",
+           "chord", "fly", "initial_heading", "leg_from", "distances_to", "propagate", "total_mass"]
+
+#: Status codes returned by the kernels.
+STATUS_DONE = 0
+STATUS_LIMIT = 1
+
+#: instance.arrival_passes compiled: the one arrival check of every kernel.
+arrival_ok = numba.njit(cache=True, nogil=True)(arrival_passes)
+
+
+@numba.njit(cache=True, nogil=True)
+def grow(store, needed):
+    """``store`` (any 1-D array, records included) copied into one with room for ``needed``
+    entries (at least doubled, so appends stay amortised O(1))."""
+    out = np.empty(max(needed, 2 * store.shape[0], 16), dtype=store.dtype)
+    out[: store.shape[0]] = store
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _heap_move(keys, values, target, source):
+    keys[target] = keys[source]
+    values[target] = values[source]
+
+
+@numba.njit(cache=True, nogil=True)
+def append(store, size, value):
+    """Put ``value`` at ``store[size]`` (growing the store if full); returns ``(store, size + 1)``."""
+    if size == store.shape[0]:
+        store = grow(store, size + 1)
+    store[size] = value
+    return store, size + 1
+
+
+@numba.njit(cache=True, nogil=True)
+def heap_push(keys, values, size, key, value):
+    """Push ``(key, value)``; returns the (possibly reallocated) arrays and the new size."""
+    if size == keys.shape[0]:
+        keys = grow(keys, size + 1)
+        values = grow(values, size + 1)
+    position = size
+    while position > 0:
+        parent = (position - 1) >> 1
+        if keys[parent] <= key:
+            break
+        _heap_move(keys, values, position, parent)
+        position = parent
+    keys[position] = key
+    values[position] = value
+    return keys, values, size + 1
+
+
+@numba.njit(cache=True, nogil=True)
+def push_label(keys, values, size, key, created, max_labels):
+    """Push the label just created (number ``created``) with ``key``; returns the heap, the
+    new label count and the status (``STATUS_LIMIT`` once ``max_labels`` labels exist)."""
+    keys, values, size = heap_push(keys, values, size, key, created)
+    created += 1
+    return keys, values, size, created, STATUS_LIMIT if created >= max_labels else STATUS_DONE
+
+
+@numba.njit(cache=True, nogil=True)
+def heap_pop(keys, values, size):
+    """Pop the smallest key; returns ``(key, value, new_size)``."""
+    top_key = keys[0]
+    top_value = values[0]
+    size -= 1
+    if size > 0:
+        key = keys[size]
+        value = values[size]
+        position = 0
+        while True:
+            child = 2 * position + 1
+            if child >= size:
+                break
+            if child + 1 < size and keys[child + 1] < keys[child]:
+                child += 1
+            if keys[child] >= key:
+                break
+            _heap_move(keys, values, position, child)
+            position = child
+        keys[position] = key
+        values[position] = value
+    return top_key, top_value, size
+
+
+@numba.njit(cache=True, nogil=True)
+def chord(coords, p, q):
+    """Straight distance (m) from point p to point q."""
+    cx = coords[q, 0] - coords[p, 0]
+    cy = coords[q, 1] - coords[p, 1]
+    cz = coords[q, 2] - coords[p, 2]
+    return math.sqrt(cx * cx + cy * cy + cz * cz)
+
+
+@numba.njit(cache=True, nogil=True)
+def distances_to(coords, point):
+    """Straight distance from every point to ``point``."""
+    n = coords.shape[0]
+    out = np.empty(n)
+    for i in range(n):
+        dx = coords[point, 0] - coords[i, 0]
+        dy = coords[point, 1] - coords[i, 1]
+        dz = coords[point, 2] - coords[i, 2]
+        out[i] = math.sqrt(dx * dx + dy * dy + dz * dz)
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def fly(coords, p, q, chord_length, hx, hy, hz, turning, radius, approximate):
+    """Length and arrival heading of the leg p -> q; ``turning`` False flies the chord."""
+    if not turning:
+        if chord_length > 0.0:
+            return (
+                chord_length,
+                (coords[q, 0] - coords[p, 0]) / chord_length,
+                (coords[q, 1] - coords[p, 1]) / chord_length,
+                (coords[q, 2] - coords[p, 2]) / chord_length,
+            )
+        return chord_length, hx, hy, hz
+    length, _, ax, ay, az, _, _, _ = turn_leg(
+        hx, hy, hz, coords[p, 0], coords[p, 1], coords[p, 2], coords[q, 0], coords[q, 1], coords[q, 2],
+        radius, approximate,
+    )
+    return length, ax, ay, az
+
+
+@numba.njit(cache=True, nogil=True)
+def initial_heading(f):
+    """The heading at A: the given initial heading, or zeros (free: the first leg is straight)."""
+    return f.heading0[0], f.heading0[1], f.heading0[2]
+
+
+@numba.njit(cache=True, nogil=True)
+def leg_from(coords, flight, p, q, chord_length, hx, hy, hz):
+    """The leg p -> q in the flight model ``flight = (a, radius, approximate, has_heading0)``
+    (straight out of A without an initial heading)."""
+    a, radius, approximate, has_heading0 = flight
+    turning = radius > 0.0 and (p != a or has_heading0)
+    return fly(coords, p, q, chord_length, hx, hy, hz, turning, radius, approximate)
+
+
+@numba.njit(cache=True, nogil=True)
+def propagate(mode, kind, unreliable, lim, p_success, fail_residual, step, in_v, in_h, in_m, count,
+              out_v, out_h, out_m):
+    """Fly a leg adding ``step`` (error units) to every state of a distribution, check the
+    arrival, correct; returns the number of states written to ``out_*``.
+
+    ``mode`` (objectives.EVALUATION_*) says what a correction at an unreliable point does:
+    nominal, it succeeds; all-fail, it fails (the error becomes ``min(e, fail_residual)``);
+    distribution, it splits each state into success (weight ``p``) and failure
+    (``1 - p``), merging equal states. States failing the check are dropped with their mass,
+    so the total mass is the probability that every check so far passed. ``out_*`` need room
+    for ``2 * count`` states in the distribution mode, ``count`` otherwise.
+    """
+    correcting = kind == KIND_V or kind == KIND_H
+    splits = mode == EVALUATION_DISTRIBUTION and unreliable and correcting
+    fails = mode == EVALUATION_ALL_FAIL and unreliable and correcting
+    written = 0
+    for s in range(count):
+        vertical = in_v[s] + step
+        horizontal = in_h[s] + step
+        if not arrival_ok(kind, vertical, horizontal, lim):
+            continue
+        mass = in_m[s]
+        for branch in range(2):
+            if branch == 0:
+                weight = p_success if splits else 1.0
+                failed = fails
+            else:
+                if not splits:
+                    break
+                weight = 1.0 - p_success
+                failed = True
+            if weight <= 0.0:
+                continue
+            new_v = vertical
+            new_h = horizontal
+            if kind == KIND_V:
+                new_v = min(vertical, fail_residual) if failed else 0.0
+            elif kind == KIND_H:
+                new_h = min(horizontal, fail_residual) if failed else 0.0
+            merged = False
+            for k in range(written):
+                if out_v[k] == new_v and out_h[k] == new_h:
+                    out_m[k] += mass * weight
+                    merged = True
+                    break
+            if not merged:
+                out_v[written] = new_v
+                out_h[written] = new_h
+                out_m[written] = mass * weight
+                written += 1
+    return written
+
+
+@numba.njit(cache=True, nogil=True)
+def total_mass(masses, count):
+    """Probability held by a distribution (its total mass, at most 1)."""
+    total = 0.0
+    for k in range(count):
+        total += masses[k]
+    return min(total, 1.0)
+

@@ -1,0 +1,73 @@
+"""The solver registry and the one dispatch every face uses."""
+
+from __future__ import annotations
+
+import pytest
+
+from uavplan.config import ExactConfig, GAVNSConfig
+from uavplan.errors import ConfigError
+from uavplan.solvers import config_for, make_config, solve
+from uavplan.solvers.registry import SolverSpec, register, solver, solver_names, solvers
+
+
+def test_builtins_are_registered():
+    assert solver_names()[:4] == ("exact", "gavns", "ga", "gavns+")
+    assert solver("exact").exact and not solver("gavns").exact
+    assert solver("exact").objectives() == ("length", "corrections", "pareto", "robust", "robust-corrections",
+                                            "reliability")
+    assert solver("ga").objectives() == ("length", "reliability")
+
+
+def test_unknown_names_are_listed():
+    with pytest.raises(ConfigError, match=r"unknown algorithm 'gavnss' \(known: exact, gavns, ga, gavns\+"):
+        solver("gavnss")
+    with pytest.raises(ConfigError, match="did you mean generations"):
+        make_config("gavns", generatons=3)
+    with pytest.raises(ConfigError, match="supports the objectives length, reliability"):
+        make_config("ga", objective="pareto")
+
+
+def test_configs_from_dicts_and_objects():
+    assert config_for("gavns", {"generations": 7}).generations == 7
+    assert config_for("gavns+", {"generations": 7}).vns_individuals == 10  # gavns+'s defaults kept
+    assert config_for("exact", None, "pareto") == ExactConfig(objective="pareto")
+    assert config_for("gavns", GAVNSConfig(generations=3), "reliability").objective == "reliability"
+    with pytest.raises(ConfigError, match="takes a GAVNSConfig or a mapping"):
+        config_for("gavns", ExactConfig())
+    with pytest.raises(ConfigError, match="has no setting 'generatons'"):
+        GAVNSConfig.from_dict({"generatons": 2})
+    with pytest.raises(ConfigError, match="must be true or false"):
+        GAVNSConfig(vns=1)
+
+
+def test_a_registered_solver_is_dispatched(dataset2):
+    calls = []
+
+    def solve_first_route(instance, config, rng):
+        calls.append(type(config).__name__)
+        return solve("exact", instance)
+
+    import sys
+    import types
+
+    module = types.ModuleType("registry_test_solver")
+    module.solve_first_route = solve_first_route
+    sys.modules["registry_test_solver"] = module
+    try:
+        register(SolverSpec("first-route", "registry_test_solver:solve_first_route", "uavplan.config:ExactConfig",
+                            "test solver", exact=True))
+        result = solve("first-route", dataset2)
+        assert calls == ["ExactConfig"] and round(result.length, 2) == 109_342.28
+        with pytest.raises(ConfigError, match="registered already"):
+            register(solvers()["first-route"])
+    finally:
+        from uavplan.solvers import registry
+
+        registry._REGISTRY.pop("first-route", None)
+        sys.modules.pop("registry_test_solver", None)
+
+
+def test_seeds_are_checked(dataset2):
+    for seed in (-1, True, "3"):
+        with pytest.raises(ConfigError, match="seed must be a non-negative integer"):
+            solve("ga", dataset2, {"generations": 1}, seed=seed)

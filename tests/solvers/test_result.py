@@ -1,0 +1,37 @@
+"""The Result: its JSON round trip, short reprs, and no trap next to ``feasible``."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from uavplan.output import result_to_dict
+from uavplan.solvers import solve
+from uavplan.solvers.result import History, Result
+
+
+def test_round_trip_of_every_kind_of_result(dataset1):
+    for result in (solve("exact", dataset1, {"objective": "pareto"}),
+                   solve("gavns", dataset1, {"generations": 5}, seed=2),
+                   Result.infeasible("exact", "length", "no route", optimal=True)):
+        again = Result.from_dict(result.to_dict())
+        assert again.route == result.route and again.front == result.front
+        assert (again.length == result.length) or (math.isinf(again.length) and math.isinf(result.length))
+        assert again.history == result.history and again.optimal == result.optimal
+        # A whole `uavplan solve --json` document reads back too.
+        assert Result.from_dict(result_to_dict(dataset1, result)).route == result.route
+
+
+def test_short_reprs(dataset1):
+    result = solve("gavns", dataset1, {"generations": 30}, seed=0)
+    assert len(repr(result)) < 150 and "heuristic" in repr(result)
+    assert repr(result.history).startswith("History(30 generations")
+    assert repr(History.empty()) == "History(empty)"
+
+
+def test_infeasible_is_not_reachable_from_a_result(dataset1):
+    result = solve("exact", dataset1)
+    with pytest.raises(AttributeError, match="use result.feasible"):
+        result.infeasible
+    assert not Result.infeasible("exact", "length", "none").feasible
