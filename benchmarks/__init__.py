@@ -1,5 +1,3 @@
-"""uavplan's speed and quality benchmarks (``python -m benchmarks --help``).
-
-Benchmarks report times and ratios; they assert nothing. The official datasets come from the
-installed package.
-"""
+"""``python -m benchmarks`` in a checkout: the benchmarks of the installed package
+(:mod:`uavplan.bench`, also ``uavplan bench``). They report times and ratios; they assert
+nothing."""

@@ -26,7 +26,7 @@ FLOORS = (
     (3, ("uavplan.solvers", "uavplan.plots")),
     (4, ("uavplan.experiments",)),
     (5, ("uavplan.output", "uavplan.progress")),
-    (6, ("uavplan.cli",)),
+    (6, ("uavplan.cli", "uavplan.bench")),
     (7, ("uavplan.__main__", "uavplan")),
 )
 

@@ -192,5 +192,5 @@ def test_front_search_ends_on_fields_with_relaxation_cycles(seed):
     result = solve_exact(instance, ExactConfig(objective="reliability"))
     expected = _front_by_enumeration(instance)
     assert [(round(e.success_probability, 12), round(e.length, 6)) for e in result.front] == [
-        (round(p, 12), round(l, 6)) for p, l in expected]
+        (round(p, 12), round(length, 6)) for p, length in expected]
     assert result.optimal is True

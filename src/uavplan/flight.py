@@ -143,11 +143,14 @@ def leg_length(
 
 
 def distance_matrix(coordinates: np.ndarray) -> np.ndarray:
-    """Euclidean distances (m) between all points, shape (n, n)."""
-    from scipy.spatial.distance import cdist
-
+    """Euclidean distances (m) between all points, shape (n, n) (numpy: no scipy import for the
+    small fields that use it)."""
     coordinates = np.asarray(coordinates, dtype=np.float64)
-    return cdist(coordinates, coordinates)
+    squared = np.zeros((coordinates.shape[0], coordinates.shape[0]))
+    for axis in range(3):
+        difference = coordinates[:, None, axis] - coordinates[None, :, axis]
+        squared += difference * difference
+    return np.sqrt(squared)
 
 
 @dataclass(frozen=True)
@@ -161,7 +164,7 @@ class CandidateLegs:
     Attributes
     ----------
     indptr : ndarray of int64, shape (n + 1,)
-    indices : ndarray of int32
+    indices : ndarray of int64
     lengths : ndarray of float64
     """
 
@@ -235,9 +238,9 @@ def _build_legs(coordinates, kinds, radii, rows, columns, kind_a, kind_b):
     backward, reverse_indptr = _counting_order(columns, by_row, n)
     indptr = np.concatenate((np.zeros(1, np.int64), indptr[:-1]))
     reverse_indptr = np.concatenate((np.zeros(1, np.int64), reverse_indptr[:-1]))
-    indices = np.empty(count, np.int32)
+    indices = np.empty(count, np.int64)
     lengths = np.empty(count)
-    reverse_indices = np.empty(count, np.int32)
+    reverse_indices = np.empty(count, np.int64)
     reverse_lengths = np.empty(count)
     for position in range(count):
         k = forward[position]
@@ -353,6 +356,12 @@ def flown_legs(instance: Instance, indices) -> FlownLegs:
     heading = instance.initial_heading
     if heading is not None:
         headings[0] = heading
+    if not instance.turn_aware and count > 1:
+        # Straight legs: the chords, with the very expression the kernels use.
+        chords = coordinates[indices[1:]] - coordinates[indices[:-1]]
+        lengths[:] = np.sqrt(chords[:, 0] * chords[:, 0] + chords[:, 1] * chords[:, 1] + chords[:, 2] * chords[:, 2])
+        headings[1:] = chords / np.where(lengths > 0, lengths, 1.0)[:, None]  # a zero-length leg: (0, 0, 0)
+        return FlownLegs(lengths, arcs, headings, normals)
     for leg in range(count - 1):
         p = coordinates[indices[leg]]
         q = coordinates[indices[leg + 1]]

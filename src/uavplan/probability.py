@@ -54,9 +54,10 @@ def success_probability(instance: Instance, route: Sequence[int]) -> float:
     RouteError
         A malformed route.
     """
+    indices = instance.route_indices(route)
+
     from .flight import flown_legs
 
-    indices = instance.route_indices(route)
     legs = flown_legs(instance, indices)
     lim = instance.limits.as_tuple()
     delta = lim[5]

@@ -139,10 +139,11 @@ def evaluate_route(
     RouteError
         A malformed route (see :func:`route_indices`).
     """
+    indices = instance.route_indices(route)  # before the leg geometry (and numba) is imported
+    route = tuple(int(instance.ids[index]) for index in indices)
+
     from .flight import flown_legs
 
-    indices = instance.route_indices(route)
-    route = tuple(int(instance.ids[index]) for index in indices)
     failing = {int(point) for point in failures}
     lim = instance.limits.as_tuple()
     delta = lim[5]

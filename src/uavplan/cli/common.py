@@ -10,7 +10,8 @@ from typing import Sequence
 from ..errors import UavplanError
 
 __all__ = ["FORMATTER", "add_command", "field_options", "output_options", "metaheuristic_options", "metaheuristic_settings",
-           "parse_triple", "load_field", "check_output_paths", "write_outputs", "workbook_routes"]
+           "parse_triple", "field_options_checked", "load_field", "prepare_kernels", "check_output_paths", "write_outputs",
+           "workbook_routes"]
 
 #: The formatter of every parser: descriptions and epilogs keep their line breaks.
 FORMATTER = argparse.RawDescriptionHelpFormatter
@@ -100,9 +101,19 @@ def _limits(args):
     return None
 
 
+def field_options_checked(args):
+    """The limits asked for (None: the file's) and the flight-model options, all checked: bad
+    options are reported before anything is loaded or compiled."""
+    limits = _limits(args)
+    if not math.isfinite(args.turn_radius) or args.turn_radius < 0:
+        raise UavplanError(f"--turn-radius must be a non-negative number of metres, got {args.turn_radius}")
+    heading = parse_triple(args.initial_heading, "--initial-heading", "three numbers X,Y,Z")
+    return limits, heading
+
+
 def load_field(args) -> tuple:
     """The instance named by the arguments, and the name of its limits' preset (or custom)."""
-    limits = _limits(args)
+    limits, heading = field_options_checked(args)
     if args.file:
         from ..formats import load_instance
 
@@ -113,11 +124,9 @@ def load_field(args) -> tuple:
         instance = default_instance()
         if limits is not None:
             instance = instance.with_options(limits=limits)
-    if not math.isfinite(args.turn_radius) or args.turn_radius < 0:
-        raise UavplanError(f"--turn-radius must be a non-negative number of metres, got {args.turn_radius}")
     instance = instance.with_options(
         turn_radius=args.turn_radius,
-        initial_heading=parse_triple(args.initial_heading, "--initial-heading", "three numbers X,Y,Z"),
+        initial_heading=heading,
         approximate_turns=bool(args.approximate_turns),
         p_success=args.p_success,
         fail_residual=args.fail_residual,
@@ -127,6 +136,16 @@ def load_field(args) -> tuple:
         print(f"uavplan: note: {args.file} does not say which limits apply; using {instance.preset} "
               f"(choose with --preset NAME or --limits A1,A2,B1,B2,THETA,DELTA)", file=sys.stderr)
     return instance, instance.preset
+
+
+def prepare_kernels(algorithm: str, objective: str, turn_aware: bool, generated: bool = False,
+                    also: Sequence[str] = ()) -> None:
+    """Compile the kernels a solve needs (and the groups ``also``) if this is their first run,
+    saying so in one line."""
+    from ..solvers.warmup import groups_for, prepare
+
+    groups = tuple(dict.fromkeys(groups_for(algorithm, objective, turn_aware, generated) + tuple(also)))
+    prepare(groups, announce=lambda line: print(f"uavplan: {line}", file=sys.stderr, flush=True))
 
 
 def check_output_paths(args, inputs: Sequence = ()) -> None:

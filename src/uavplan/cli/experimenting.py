@@ -5,7 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import UavplanError
-from .common import add_command, field_options, load_field, metaheuristic_options, metaheuristic_settings
+from .common import (add_command, field_options, load_field, metaheuristic_options, metaheuristic_settings,
+                     prepare_kernels)
 
 __all__ = ["add_commands"]
 
@@ -29,6 +30,8 @@ def _command_compare(args) -> int:
         if solver(algorithm).exact:
             raise UavplanError(f"--algorithms: {algorithm} is not a metaheuristic (compare runs ga, gavns, gavns+)")
         make_config(algorithm, **options)  # settings checked before any run starts
+    for algorithm in algorithms:  # the exact optimum too: the label setting
+        prepare_kernels(algorithm, "length", instance.turn_aware, also=("labels",))
     out = Path(args.out or f"compare-{instance.name}")
     seeds = seed_values(args.seed, args.seeds)
     total = len(seeds) * len(algorithms)
@@ -73,6 +76,7 @@ def _command_campaign_run(args) -> int:
                                    args.turn_radius, metaheuristic_settings(args))
     if args.workers is not None and args.workers < 1:
         raise UavplanError(f"--workers must be at least 1, got {args.workers}")
+    _prepare_campaign_kernels(spec)
     console = Console(stderr=True)
     state = {}
 
@@ -98,6 +102,15 @@ def _command_campaign_run(args) -> int:
         console.print(f"[red]first failure:[/red]\n{outcome.first_error}")
         return 1
     return 0
+
+
+def _prepare_campaign_kernels(spec) -> None:
+    turn_aware = any(item.turn_radius > 0 or item.initial_heading is not None for item in spec.instances)
+    generated = any(item.generate for item in spec.instances)
+    for algorithm in spec.algorithms:
+        objective = dict(algorithm.settings).get("objective", "length")
+        prepare_kernels(algorithm.name, objective, turn_aware, generated,
+                        also=("labels",) if spec.exact_reference else ())
 
 
 def _command_campaign_report(args) -> int:

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-from .common import (add_command, check_output_paths, field_options, load_field, metaheuristic_options,
-                     metaheuristic_settings, output_options, workbook_routes, write_outputs)
+from .common import (add_command, check_output_paths, field_options, field_options_checked, load_field,
+                     metaheuristic_options, metaheuristic_settings, output_options, prepare_kernels, workbook_routes,
+                     write_outputs)
 
 __all__ = ["add_commands"]
 
@@ -14,8 +15,13 @@ def _command_solve(args) -> int:
     from ..solvers import make_config, solve
 
     check_output_paths(args, [args.file])
-    instance, preset_name = load_field(args)
     config = make_config(args.algorithm, objective=args.objective, **metaheuristic_settings(args))
+    if args.file is None:  # the default field is generated, which runs the label setting
+        field_options_checked(args)
+        turn_aware = args.turn_radius > 0 or args.initial_heading is not None
+        prepare_kernels(args.algorithm, args.objective, turn_aware, generated=True)
+    instance, preset_name = load_field(args)
+    prepare_kernels(args.algorithm, args.objective, instance.turn_aware)
     quiet = args.json == "-"
     with generation_progress(not quiet and args.algorithm != "exact", f"{args.algorithm} seed {args.seed}") as bar:
         result = solve(args.algorithm, instance, config, seed=None if args.algorithm == "exact" else args.seed,

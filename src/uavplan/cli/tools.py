@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 from ..errors import UavplanError
@@ -54,23 +53,23 @@ def _command_generate(args) -> int:
 
 
 def _command_bench(args) -> int:
-    import subprocess
+    from ..bench.__main__ import SUITES, main
 
-    root = Path.cwd()
-    if not (root / "benchmarks" / "__main__.py").is_file():
-        raise UavplanError("uavplan bench runs the benchmarks of a uavplan checkout: run it from the repository root "
-                           "(where benchmarks/ is), or use python -m benchmarks there")
-    return subprocess.call([sys.executable, "-m", "benchmarks", *args.suites, "--out", args.out], cwd=root)
+    unknown = [suite for suite in args.suites if suite not in SUITES]
+    if unknown:
+        raise UavplanError(f"unknown benchmark suite {unknown[0]!r} (known: {', '.join(SUITES)})")
+    return main([*args.suites, "--out", args.out])
 
 
 def add_commands(commands) -> None:
     bench = add_command(
-        commands, "bench", "run the benchmarks (from a checkout)",
-        "Run uavplan's benchmarks (python -m benchmarks): core exact-solver speed, GA/GAVNS quality over 30 seeds, "
-        "scale from 1k to 100k points, unreliable-point planning. They report times and ratios into CSV/JSON (and "
-        "a log-log plot for scale); they assert nothing.", ["uavplan bench core", "uavplan bench ga --out results"],
-        _command_bench)
-    bench.add_argument("suites", nargs="*", metavar="SUITE", help="core, ga, scale, unreliable (default: all)")
+        commands, "bench", "run the benchmarks",
+        "Run uavplan's benchmarks: core exact-solver speed, GA/GAVNS quality over 30 seeds, scale from 1k to 100k "
+        "points, unreliable-point planning, start-up (cold and warm command-line runs). They report times and "
+        "ratios into CSV/JSON in --out (and a log-log plot for scale); they assert nothing.",
+        ["uavplan bench core", "uavplan bench startup --out results"], _command_bench)
+    bench.add_argument("suites", nargs="*", metavar="SUITE",
+                       help="core, ga, scale, unreliable, startup (default: all)")
     bench.add_argument("--out", default="bench-results", help="folder for the results (default bench-results)")
     generate = add_command(
         commands, "generate", "write a generated competition-like field",

@@ -38,16 +38,11 @@ def execute(task: Task):
 
 
 def warm_up() -> None:
-    """Load every solver kernel once in a fresh worker, so that run times measure the runs."""
-    from .generate import generate_field
-    from ..solvers import make_config, solve
+    """Load every solver kernel once in a fresh worker, so that run times measure the runs
+    (the parent compiles what a command needs beforehand; workers load it from numba's cache)."""
+    from ..solvers.warmup import GROUPS, warm
 
-    instance = generate_field(150, 1).instance
-    for radius in (0.0, 200.0):
-        field = instance.with_options(turn_radius=radius)
-        solve("exact", field)
-        for algorithm in ("ga", "gavns", "gavns+"):
-            solve(algorithm, field, make_config(algorithm, generations=2, population=6, pool_size=6), seed=0)
+    warm(GROUPS)
 
 
 def default_workers() -> int:

@@ -71,7 +71,10 @@ def field_arrays(instance: Instance, method: str = "auto") -> FieldArrays:
     heading = np.asarray(instance.initial_heading if instance.initial_heading is not None else (0.0, 0.0, 0.0),
                          dtype=np.float64)
     bundle = FieldArrays(
-        coordinates, instance.kinds, instance.unreliable, np.array(instance.limits.as_tuple()), np.int64(a),
+        # Kinds as int64, like every other index or code the kernels pass around: one compiled
+        # specialisation of each helper instead of one per integer width.
+        coordinates, instance.kinds.astype(np.int64), instance.unreliable, np.array(instance.limits.as_tuple()),
+        np.int64(a),
         np.int64(b), float(instance.turn_radius), bool(instance.approximate_turns), heading,
         instance.initial_heading is not None, float(instance.fail_residual), float(instance.p_success),
         legs.indptr, legs.indices, legs.lengths, legs.reverse_indptr, legs.reverse_indices, legs.reverse_lengths,

@@ -22,7 +22,7 @@ from ..instance import KIND_H, KIND_V, arrival_passes
 from ..objectives import EVALUATION_ALL_FAIL, EVALUATION_DISTRIBUTION
 
 __all__ = ["STATUS_DONE", "STATUS_LIMIT", "grow", "append", "heap_push", "heap_pop", "push_label", "arrival_ok",
-           "chord", "fly", "initial_heading", "leg_from", "distances_to", "propagate", "total_mass"]
+           "chord", "fly", "leg_from", "distances_to", "propagate", "total_mass"]
 
 #: Status codes returned by the kernels.
 STATUS_DONE = 0
@@ -32,22 +32,17 @@ STATUS_LIMIT = 1
 arrival_ok = numba.njit(cache=True, nogil=True)(arrival_passes)
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def grow(store, needed):
     """``store`` (any 1-D array, records included) copied into one with room for ``needed``
     entries (at least doubled, so appends stay amortised O(1))."""
     out = np.empty(max(needed, 2 * store.shape[0], 16), dtype=store.dtype)
-    out[: store.shape[0]] = store
+    for k in range(store.shape[0]):  # a loop: a slice assignment would compile numba's shape-error messages
+        out[k] = store[k]
     return out
 
 
-@numba.njit(cache=True, nogil=True)
-def _heap_move(keys, values, target, source):
-    keys[target] = keys[source]
-    values[target] = values[source]
-
-
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def append(store, size, value):
     """Put ``value`` at ``store[size]`` (growing the store if full); returns ``(store, size + 1)``."""
     if size == store.shape[0]:
@@ -56,7 +51,7 @@ def append(store, size, value):
     return store, size + 1
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def heap_push(keys, values, size, key, value):
     """Push ``(key, value)``; returns the (possibly reallocated) arrays and the new size."""
     if size == keys.shape[0]:
@@ -67,14 +62,15 @@ def heap_push(keys, values, size, key, value):
         parent = (position - 1) >> 1
         if keys[parent] <= key:
             break
-        _heap_move(keys, values, position, parent)
+        keys[position] = keys[parent]
+        values[position] = values[parent]
         position = parent
     keys[position] = key
     values[position] = value
     return keys, values, size + 1
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def push_label(keys, values, size, key, created, max_labels):
     """Push the label just created (number ``created``) with ``key``; returns the heap, the
     new label count and the status (``STATUS_LIMIT`` once ``max_labels`` labels exist)."""
@@ -83,7 +79,7 @@ def push_label(keys, values, size, key, created, max_labels):
     return keys, values, size, created, STATUS_LIMIT if created >= max_labels else STATUS_DONE
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def heap_pop(keys, values, size):
     """Pop the smallest key; returns ``(key, value, new_size)``."""
     top_key = keys[0]
@@ -92,7 +88,7 @@ def heap_pop(keys, values, size):
     if size > 0:
         key = keys[size]
         value = values[size]
-        position = 0
+        position = np.int64(0)
         while True:
             child = 2 * position + 1
             if child >= size:
@@ -101,14 +97,15 @@ def heap_pop(keys, values, size):
                 child += 1
             if keys[child] >= key:
                 break
-            _heap_move(keys, values, position, child)
+            # Sift down (heap_push sifts up with the same two moves).
+            keys[position], values[position] = keys[child], values[child]
             position = child
         keys[position] = key
         values[position] = value
     return top_key, top_value, size
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def chord(coords, p, q):
     """Straight distance (m) from point p to point q."""
     cx = coords[q, 0] - coords[p, 0]
@@ -117,7 +114,7 @@ def chord(coords, p, q):
     return math.sqrt(cx * cx + cy * cy + cz * cz)
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def distances_to(coords, point):
     """Straight distance from every point to ``point``."""
     n = coords.shape[0]
@@ -130,7 +127,7 @@ def distances_to(coords, point):
     return out
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def fly(coords, p, q, chord_length, hx, hy, hz, turning, radius, approximate):
     """Length and arrival heading of the leg p -> q; ``turning`` False flies the chord."""
     if not turning:
@@ -149,13 +146,7 @@ def fly(coords, p, q, chord_length, hx, hy, hz, turning, radius, approximate):
     return length, ax, ay, az
 
 
-@numba.njit(cache=True, nogil=True)
-def initial_heading(f):
-    """The heading at A: the given initial heading, or zeros (free: the first leg is straight)."""
-    return f.heading0[0], f.heading0[1], f.heading0[2]
-
-
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def leg_from(coords, flight, p, q, chord_length, hx, hy, hz):
     """The leg p -> q in the flight model ``flight = (a, radius, approximate, has_heading0)``
     (straight out of A without an initial heading)."""
@@ -164,7 +155,7 @@ def leg_from(coords, flight, p, q, chord_length, hx, hy, hz):
     return fly(coords, p, q, chord_length, hx, hy, hz, turning, radius, approximate)
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def propagate(mode, kind, unreliable, lim, p_success, fail_residual, step, in_v, in_h, in_m, count,
               out_v, out_h, out_m):
     """Fly a leg adding ``step`` (error units) to every state of a distribution, check the
@@ -218,7 +209,7 @@ def propagate(mode, kind, unreliable, lim, p_success, fail_residual, step, in_v,
     return written
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def total_mass(masses, count):
     """Probability held by a distribution (its total mass, at most 1)."""
     total = 0.0

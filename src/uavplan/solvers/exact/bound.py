@@ -70,4 +70,4 @@ def straight_bound(instance: Instance, with_count: bool = False, upper_bound: fl
     pointer = np.zeros(instance.n + 1, dtype=np.int64)
     np.cumsum(np.bincount(node, minlength=instance.n), out=pointer[1:])
     return StraightBound(pointer, np.ascontiguousarray(length), np.ascontiguousarray(slack),
-                         np.ascontiguousarray(count, dtype=np.int32), bool(with_count), int(created))
+                         np.ascontiguousarray(count, dtype=np.int64), bool(with_count), int(created))

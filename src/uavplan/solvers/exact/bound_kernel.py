@@ -31,7 +31,7 @@ BOUND_LABEL = np.dtype([("node", np.int64), ("length", np.float64), ("slack", np
                         ("corrections", np.int64)])
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def _settle(labels, label, arena, top, segments, best_slack, track_count):
     """Drop ``label`` if dominated at its point, else make it permanent: ``(dominated, arena, top)``."""
     m = labels[label].node
@@ -50,7 +50,7 @@ def _settle(labels, label, arena, top, segments, best_slack, track_count):
     return False, arena, top
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def _arrival_caps(lim, kind, slack, slack_tolerance):
     """The errors a point of ``kind`` with suffix slack ``slack`` accepts on arrival, made
     lenient by ``slack_tolerance`` so that rounding can only lower the bound."""
@@ -66,7 +66,7 @@ def _arrival_caps(lim, kind, slack, slack_tolerance):
     return cap_v + slack_tolerance, cap_h + slack_tolerance
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def _predecessor_slack(kind_p, step, cap_v, cap_h):
     """The slack a leg of ``step`` error units from a point of ``kind_p`` leaves, or -1 if the
     leg cannot meet the caps."""
@@ -98,7 +98,7 @@ def backward_search(f, track_count, upper_bound, max_labels, slack_tolerance):
     from_a = distances_to(f.coords, f.a)
     labels = np.empty(1024, BOUND_LABEL)
     permanent = np.empty(1024, np.int64)
-    permanent_size = 0
+    permanent_size = np.int64(0)
     best_slack = np.full(n, -math.inf)
     arena, top, segments = new_arena(n)
     heap_keys = np.empty(1024)
@@ -107,8 +107,8 @@ def backward_search(f, track_count, upper_bound, max_labels, slack_tolerance):
     labels[0].length = 0.0
     labels[0].slack = f.lim[4]
     labels[0].corrections = 0
-    created = 1
-    heap_keys, heap_values, heap_size = heap_push(heap_keys, heap_values, 0, 0.0, 0)
+    created = np.int64(1)
+    heap_keys, heap_values, heap_size = heap_push(heap_keys, heap_values, np.int64(0), 0.0, np.int64(0))
     status = STATUS_DONE
     while heap_size > 0:
         key, label, heap_size = heap_pop(heap_keys, heap_values, heap_size)

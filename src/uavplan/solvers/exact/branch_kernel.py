@@ -34,7 +34,7 @@ Bound.__doc__ = """The cost-to-go table of :func:`bound_lookup`: per point (``po
 permanent backward labels sorted by length, with slacks and corrections."""
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def _mark(nodes, node, stamp, mark):
     """Stamp every point of the partial route ending at ``node`` with ``mark``."""
     walker = node
@@ -43,7 +43,7 @@ def _mark(nodes, node, stamp, mark):
         walker = nodes[walker].parent
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def _route(nodes, parent, last):
     """Point indices of the route ``parent``'s partial route followed by ``last``."""
     depth = 0
@@ -76,19 +76,19 @@ def branch_and_bound(f, bound, robust, max_corrections, upper_bound, max_nodes):
     """
     n = f.coords.shape[0]
     delta = f.lim[5]
-    nodes = root_label(f)
+    nodes = root_label(f.a, f.heading0)
     stamp = np.full(n, -1, np.int64)
     heap_keys = np.empty(1024)
     heap_values = np.empty(1024, np.int64)
-    created = 1
+    created = np.int64(1)
     pointer, lengths, slacks, counts = bound.pointer, bound.length, bound.slack, bound.count
     use_count, tolerance = bound.use_count, bound.slack_tolerance
     root_bound = bound_lookup(pointer, lengths, slacks, counts, f.a, 0.0, max_corrections, use_count, tolerance)
-    heap_keys, heap_values, heap_size = heap_push(heap_keys, heap_values, 0, root_bound, 0)
+    heap_keys, heap_values, heap_size = heap_push(heap_keys, heap_values, np.int64(0), root_bound, np.int64(0))
     ub = upper_bound
-    best_parent = -1
-    best_point = -1
-    expanded = 0
+    best_parent = np.int64(-1)
+    best_point = np.int64(-1)
+    expanded = np.int64(0)
     status = STATUS_DONE
     lower = math.inf
     while heap_size > 0:
@@ -143,7 +143,7 @@ def branch_and_bound(f, bound, robust, max_corrections, upper_bound, max_nodes):
             estimate = new_l + rest * (1.0 - 1e-12) - 1e-9
             if estimate >= ub:
                 continue
-            nodes = append_label(nodes, created, nd, q, new_l, new_v, new_h, new_k, 0, ax, ay, az)
+            nodes = append_label(nodes, created, nd, q, new_l, new_v, new_h, new_k, np.int64(0), ax, ay, az)
             heap_keys, heap_values, heap_size = heap_push(heap_keys, heap_values, heap_size, estimate, created)
             created += 1
     if status == STATUS_DONE:

@@ -29,6 +29,7 @@ from .bound_kernel import bound_lookup
 __all__ = ["STATUS_CYCLES", "FRONT_LABEL", "dominates", "reliability_front"]
 
 _TOLERANCE = 1e-12
+_DISTRIBUTION = np.int64(EVALUATION_DISTRIBUTION)  # typed: a literal argument would compile apart
 #: reliability_front stopped to make the points of relaxation cycles elementary.
 STATUS_CYCLES = 2
 
@@ -41,7 +42,7 @@ FRONT_LABEL = np.dtype([
 ])
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def _down_set_mass(v, h, m, count, corner_v, corner_h, corners, subset):
     """Mass of the states (v, h) in the down-closure of the chosen corners (a state lies in it
     if some corner of ``subset`` is at least as large in both errors)."""
@@ -54,7 +55,7 @@ def _down_set_mass(v, h, m, count, corner_v, corner_h, corners, subset):
     return mass
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def dominates(a_v, a_h, a_m, a_count, b_v, b_h, b_m, b_count):
     """True if distribution A gives at least B's mass on every down-set of states, so every
     continuation passes with at least B's probability from A (the probability a continuation
@@ -77,7 +78,7 @@ def dominates(a_v, a_h, a_m, a_count, b_v, b_h, b_m, b_count):
     return True
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def _dominated(labels, label, first_permanent, pool_v, pool_h, pool_m):
     """Settling: whether a permanent label at the point dominates ``label``."""
     current = labels[label]
@@ -94,7 +95,7 @@ def _dominated(labels, label, first_permanent, pool_v, pool_h, pool_m):
     return False
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def _on_path(labels, label, point):
     """Whether ``point`` lies on the path of ``label``."""
     walker = label
@@ -133,7 +134,7 @@ def reliability_front(f, bound, critical_bit, use_masks, max_labels, cycle_abort
     heap_keys = np.empty(1024)
     heap_values = np.empty(1024, np.int64)
     front = np.empty(16, np.int64)
-    front_size = 0
+    front_size = np.int64(0)
     best_at_b = 0.0
     scratch_v = np.empty(64)
     scratch_h = np.empty(64)
@@ -145,11 +146,11 @@ def reliability_front(f, bound, critical_bit, use_masks, max_labels, cycle_abort
     pool_v[0] = 0.0
     pool_h[0] = 0.0
     pool_m[0] = 1.0
-    pool_top = 1
-    created = 1
-    expanded = 0
+    pool_top = np.int64(1)
+    created = np.int64(1)
+    expanded = np.int64(0)
     status = STATUS_DONE
-    heap_keys, heap_values, heap_size = heap_push(heap_keys, heap_values, 0, 0.0, 0)
+    heap_keys, heap_values, heap_size = heap_push(heap_keys, heap_values, np.int64(0), 0.0, np.int64(0))
     while heap_size > 0:
         key, label, heap_size = heap_pop(heap_keys, heap_values, heap_size)
         node = labels[label].node
@@ -188,7 +189,7 @@ def reliability_front(f, bound, critical_bit, use_masks, max_labels, cycle_abort
                 scratch_v = np.empty(4 * states)
                 scratch_h = np.empty(4 * states)
                 scratch_m = np.empty(4 * states)
-            written = propagate(EVALUATION_DISTRIBUTION, f.kinds[q], f.unreliable[q], f.lim, f.p_success,
+            written = propagate(_DISTRIBUTION, f.kinds[q], f.unreliable[q], f.lim, f.p_success,
                                 f.fail_residual, leg * delta, pool_v[start:], pool_h[start:], pool_m[start:], states,
                                 scratch_v, scratch_h, scratch_m)
             if written == 0:
@@ -206,7 +207,7 @@ def reliability_front(f, bound, critical_bit, use_masks, max_labels, cycle_abort
             if q == f.b:
                 estimate = new_l
             else:
-                rest = bound_lookup(bound.pointer, bound.length, bound.slack, bound.count, q, least, n, False,
+                rest = bound_lookup(bound.pointer, bound.length, bound.slack, bound.count, q, least, n, bound.use_count,
                                     bound.slack_tolerance)
                 if not rest < math.inf:
                     continue
@@ -217,9 +218,10 @@ def reliability_front(f, bound, critical_bit, use_masks, max_labels, cycle_abort
                 pool_v = grow(pool_v, pool_top + written)
                 pool_h = grow(pool_h, pool_top + written)
                 pool_m = grow(pool_m, pool_top + written)
-            pool_v[pool_top:pool_top + written] = scratch_v[:written]
-            pool_h[pool_top:pool_top + written] = scratch_h[:written]
-            pool_m[pool_top:pool_top + written] = scratch_m[:written]
+            for k in range(written):
+                pool_v[pool_top + k] = scratch_v[k]
+                pool_h[pool_top + k] = scratch_h[k]
+                pool_m[pool_top + k] = scratch_m[k]
             child = labels[created]
             child.node = q
             child.parent = label

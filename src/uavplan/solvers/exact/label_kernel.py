@@ -40,7 +40,7 @@ bit, -1 for none) and may not revisit them; ``upper_bound``: labels whose bound 
 cut; ``max_labels``: the search stops (``STATUS_LIMIT``) when it has created this many."""
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def _settle(labels, label, arena, top, segments, scan):
     """Phase 2: drop ``label`` if a permanent label at its point dominates it, else make it
     permanent. Returns ``(dominated, arena, top)``."""
@@ -86,20 +86,20 @@ def forward_search(f, options):
     scan = track_count or use_masks
     coords, kinds, lim, delta = f.coords, f.kinds, f.lim, f.lim[5]
     to_b = distances_to(coords, f.b)
-    labels = root_label(f)
+    labels = root_label(f.a, f.heading0)
     arena, top, segments = new_arena(n)
     heap_keys = np.empty(1024)
     heap_values = np.empty(1024, np.int64)
     best_at_b = np.full(n + 2, math.inf)  # best length at B with at most k corrections
     front = np.empty(16, np.int64)
-    front_size = 0
+    front_size = np.int64(0)
     fewest = n + 2
     best_b_label = -1
     ub = options.upper_bound
-    created = 1
-    expanded = 0
+    created = np.int64(1)
+    expanded = np.int64(0)
     status = STATUS_DONE
-    heap_keys, heap_values, heap_size = heap_push(heap_keys, heap_values, 0, to_b[f.a], 0)
+    heap_keys, heap_values, heap_size = heap_push(heap_keys, heap_values, np.int64(0), to_b[f.a], np.int64(0))
     while heap_size > 0:
         key, label, heap_size = heap_pop(heap_keys, heap_values, heap_size)
         node = labels[label].node
@@ -107,7 +107,7 @@ def forward_search(f, options):
         if node == f.b:
             if not track_count:
                 front[0] = label
-                front_size = 1
+                front_size = np.int64(1)
                 break
             if labels[label].corrections < fewest:
                 fewest = labels[label].corrections
@@ -134,7 +134,7 @@ def forward_search(f, options):
         hz = labels[label].hz
         turning = f.radius > 0.0 and (node != f.a or f.has_heading0)
         for edge in range(f.indptr[node], f.indptr[node + 1]):
-            j = f.indices[edge]
+            j = np.int64(f.indices[edge])  # int64 like every label's point: one compiled dominance check
             bit = critical_bit[j]
             if use_masks and bit >= 0 and (mask >> bit) & 1:
                 continue
@@ -187,5 +187,5 @@ def forward_search(f, options):
     if not track_count and front_size == 0 and best_b_label >= 0 and status == STATUS_DONE:
         # Stopped on a key reaching the best length at B: that label is optimal.
         front[0] = best_b_label
-        front_size = 1
+        front_size = np.int64(1)
     return labels[:created].copy(), front[:front_size].copy(), created, expanded, status

@@ -24,13 +24,13 @@ import numba
 import numpy as np
 
 from ...instance import KIND_H, KIND_V
-from ..primitives import chord, grow, initial_heading
+from ..primitives import chord, grow
 from .encoding import step
 
 __all__ = ["candidates", "draw_weighted", "construct_individual", "initial_population"]
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def candidates(f, current, kind, vertical, horizontal, hx, hy, hz, used, out_points, out_weights):
     """Points of ``kind`` in the candidate sphere of ``current`` (Eq. 24), ahead along AB
     (Eq. 25, K > 0), passing the turning filter and reachable within limits.
@@ -66,7 +66,7 @@ def candidates(f, current, kind, vertical, horizontal, hx, hy, hz, used, out_poi
     return count
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def draw_weighted(rng, weights, count):
     total = 0.0
     for k in range(count):
@@ -92,7 +92,7 @@ def construct_individual(f, rng, genes, backtracks):
     that move forward along AB.
     """
     n = f.coords.shape[0]
-    genes[:] = 0
+    genes.fill(0)
     genes[f.a] = 1
     genes[f.b] = 1
     used = np.zeros(n, np.bool_)
@@ -102,7 +102,7 @@ def construct_individual(f, rng, genes, backtracks):
     # Stack of open choices: per depth the candidates (preferred type first) in a flat buffer.
     stack_points = np.empty(4 * n, np.int64)
     stack_weights = np.empty(4 * n)
-    stack_top = 0
+    stack_top = np.int64(0)
     depth_start = np.empty(n + 1, np.int64)
     depth_count = np.empty(n + 1, np.int64)
     depth_preferred = np.empty(n + 1, np.int64)
@@ -112,11 +112,11 @@ def construct_individual(f, rng, genes, backtracks):
     depth_hx = np.empty(n + 1)
     depth_hy = np.empty(n + 1)
     depth_hz = np.empty(n + 1)
-    depth = 0
+    depth = np.int64(0)
     depth_point[0] = f.a
     depth_v[0] = 0.0
     depth_h[0] = 0.0
-    depth_hx[0], depth_hy[0], depth_hz[0] = initial_heading(f)
+    depth_hx[0], depth_hy[0], depth_hz[0] = f.heading0[0], f.heading0[1], f.heading0[2]
     depth_count[0] = -1  # candidates not listed yet
     steps_back = 0
     while depth >= 0:
@@ -205,9 +205,11 @@ def construct_individual(f, rng, genes, backtracks):
     return False
 
 
-@numba.njit(cache=True, nogil=True)
 def initial_population(f, rng, size, backtracks):
+    """``size`` individuals by :func:`construct_individual`. A Python loop on purpose: the
+    generator's state is shared with numba, so the stream is the same, and one kernel less
+    to compile on a first run."""
     population = np.zeros((size, f.coords.shape[0]), np.uint8)
     for individual in range(size):
-        construct_individual(f, rng, population[individual], backtracks)
+        construct_individual(f, rng, population[individual], np.int64(backtracks))
     return population

@@ -21,7 +21,7 @@ import numpy as np
 
 from ...instance import KIND_H, KIND_V
 from ...objectives import EVALUATION_DISTRIBUTION
-from ..primitives import arrival_ok, chord, initial_heading, leg_from, propagate, total_mass
+from ..primitives import arrival_ok, chord, leg_from, propagate, total_mass
 
 __all__ = ["decode", "route_to_genes", "step", "new_states", "advance", "route_value", "evaluate_population",
            "tail_chords", "splice"]
@@ -44,12 +44,12 @@ def decode(f, genes, route):
 
 @numba.njit(cache=True, nogil=True)
 def route_to_genes(f, route, count, genes):
-    genes[:] = 0
+    genes.fill(0)
     for position in range(count):
         genes[route[position]] = 1
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def step(coords, kinds, lim, flight, p, q, chord_length, vertical, horizontal, hx, hy, hz):
     """Fly p -> q with every correction succeeding, check q, apply q's correction.
 
@@ -87,7 +87,7 @@ def new_states(levels, capacity):
     return work
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def advance(mode, work, source, count, target, kind, unreliable, lim, outcomes, leg):
     """Propagate level ``source`` (``count`` states) over a leg of ``leg`` metres into a point of
     ``kind`` (``unreliable`` or not), writing level ``target``; ``outcomes`` is ``(p_success,
@@ -95,7 +95,10 @@ def advance(mode, work, source, count, target, kind, unreliable, lim, outcomes, 
     needed = 2 * count if mode == EVALUATION_DISTRIBUTION else count
     if needed > work.shape[2]:
         larger = np.empty((work.shape[0], 3, 2 * needed))
-        larger[:, :, : work.shape[2]] = work
+        for level in range(work.shape[0]):
+            for row in range(3):
+                for k in range(work.shape[2]):
+                    larger[level, row, k] = work[level, row, k]
         work = larger
     written = propagate(mode, kind, unreliable, lim, outcomes[0], outcomes[1], leg * lim[5],
                         work[source, 0], work[source, 1], work[source, 2], count,
@@ -111,10 +114,10 @@ def route_value(f, mode, penalty, route, count, work):
     work[0, 0, 0] = 0.0
     work[0, 1, 0] = 0.0
     work[0, 2, 0] = 1.0
-    states = 1
-    level = 0
+    states = np.int64(1)
+    level = np.int64(0)
     length = 0.0
-    hx, hy, hz = initial_heading(f)
+    hx, hy, hz = f.heading0[0], f.heading0[1], f.heading0[2]  # zeros when free
     for position in range(1, count):
         p = route[position - 1]
         q = route[position]
@@ -138,7 +141,7 @@ def evaluate_population(f, mode, penalty, population):
     probabilities = np.empty(size)
     fitness = np.empty(size)
     route = np.empty(population.shape[1] + 2, np.int64)
-    work = new_states(2, 8)
+    work = new_states(np.int64(2), np.int64(8))
     for individual in range(size):
         count = decode(f, population[individual], route)
         length, probability, value, work = route_value(f, mode, penalty, route, count, work)
@@ -148,7 +151,7 @@ def evaluate_population(f, mode, penalty, population):
     return lengths, probabilities, fitness
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def tail_chords(f, route, count):
     """``out[i]``: the sum of the chords from route[i] to the end (a lower bound on flying it)."""
     out = np.zeros(count)
@@ -157,11 +160,11 @@ def tail_chords(f, route, count):
     return out
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def splice(route, count, slot, removed, block, size, out):
     """Write ``route`` with route[slot:slot+removed] replaced by ``block[:size]`` into ``out``;
     returns the new count."""
-    written = 0
+    written = np.int64(0)
     for position in range(slot):
         out[written] = route[position]
         written += 1

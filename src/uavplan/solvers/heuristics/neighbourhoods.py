@@ -43,7 +43,7 @@ class Neighbourhood:
     def description(self) -> str:
         if self.inserted == 0:
             return f"delete {self.removed} consecutive point" + ("s" if self.removed > 1 else "")
-        more = "" if self.inserted == self.removed else f" (one more)"
+        more = "" if self.inserted == self.removed else " (one more)"
         return (f"replace {self.removed} consecutive point" + ("s" if self.removed > 1 else "")
                 + f" by the best {self.inserted}{more}")
 

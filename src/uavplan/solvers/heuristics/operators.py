@@ -23,7 +23,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from ..primitives import chord, initial_heading
+from ..primitives import chord
 from .construction import candidates, draw_weighted
 from .encoding import decode, step
 
@@ -87,7 +87,7 @@ def reselect_mutation(f, rng, genes):
     # State after the predecessor's correction.
     vertical = 0.0
     horizontal = 0.0
-    hx, hy, hz = initial_heading(f)
+    hx, hy, hz = f.heading0[0], f.heading0[1], f.heading0[2]  # zeros when free
     for k in range(1, slot):
         _, vertical, horizontal, hx, hy, hz, _ = step(f.coords, f.kinds, f.lim, f.flight, route[k - 1], route[k],
                                                       chord(f.coords, route[k - 1], route[k]),

@@ -4,14 +4,14 @@
 :mod:`.neighbourhoods`), takes the first improving move and restarts at the first
 neighbourhood after every improvement, until no neighbourhood improves. Its phases:
 
-1. *prefix walk* (:func:`_improving_move`): positions from A to B, carrying the error-state
+1. *prefix walk* (in :func:`vns_improve`): positions from A to B, carrying the error-state
    distribution after the point before the position;
 2. *block search* (:func:`_best_block`): the best block for the removed points, by a
    depth-first branch and bound over points that keep the projection order, cut when a
    lower bound (chords to the successor and along the fixed tail, plus the probability
    already lost times the penalty) reaches the current value;
-3. *completion* (:func:`_complete`): the block flown into its successor and the fixed tail
-   evaluated, giving the candidate's fitness.
+3. *completion* (in :func:`_best_block`): the block flown into its successor and the fixed
+   tail evaluated, giving the candidate's fitness.
 
 Values are the objective's fitness ``length + (1 - P) * penalty`` (:mod:`.encoding`), so the
 length objective (every correction succeeding: P is 1 or 0) and the reliability objective
@@ -32,53 +32,11 @@ from .encoding import advance, new_states, route_value, splice, tail_chords
 __all__ = ["vns_improve"]
 
 #: Workspace levels: 0 the state before the block, 1-4 after each block point, 5-6 ping-pong.
-_LEVELS = 7
-_SUCCESSOR, _SPARE = 5, 6
+_LEVELS = np.int64(7)
+_SUCCESSOR, _SPARE = np.int64(5), np.int64(6)
 
 
-@numba.njit(cache=True, nogil=True)
-def _complete(coords, kinds, unreliable, lim, flight, outcomes, mode, route, count, successor_slot, q, heading, work,
-              level, states):
-    """Phase 3: fly from the block's last point q into route[successor_slot] and on to B.
-
-    Returns ``(leg_out, rest, probability, work)``: the leg into the successor, the length of
-    the fixed tail after it (summed on its own, as the fixed tail always is) and the
-    probability at B. ``leg_out`` is ``inf`` when a leg is impossible or, outside the
-    distribution mode, a check fails (such a candidate cannot improve).
-    """
-    hx = heading[0]
-    hy = heading[1]
-    hz = heading[2]
-    successor = route[successor_slot]
-    leg_out, hx, hy, hz = leg_from(coords, flight, q, successor, chord(coords, q, successor), hx, hy, hz)
-    if not leg_out < math.inf:
-        return math.inf, 0.0, 0.0, work
-    current = level
-    if states:
-        work, states = advance(mode, work, current, states, _SUCCESSOR, kinds[successor], unreliable[successor], lim,
-                               outcomes, leg_out)
-        current = _SUCCESSOR
-        if states == 0 and mode != EVALUATION_DISTRIBUTION:
-            return math.inf, 0.0, 0.0, work
-    rest = 0.0
-    for position in range(successor_slot + 1, count):
-        p = route[position - 1]
-        point = route[position]
-        leg, hx, hy, hz = leg_from(coords, flight, p, point, chord(coords, p, point), hx, hy, hz)
-        if not leg < math.inf:
-            return math.inf, 0.0, 0.0, work
-        rest += leg
-        if states:
-            target = _SPARE if current == _SUCCESSOR else _SUCCESSOR
-            work, states = advance(mode, work, current, states, target, kinds[point], unreliable[point], lim, outcomes,
-                                   leg)
-            current = target
-            if states == 0 and mode != EVALUATION_DISTRIBUTION:
-                return math.inf, 0.0, 0.0, work
-    return leg_out, rest, total_mass(work[current, 2], states), work
-
-
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def _best_block(f, mode, penalty, route, count, slot, removed, size, used, prefix_length, work, states, heading,
                 best, best_block, low, evaluations, tails):
     """Phase 2: the block of ``size`` points (1-4) replacing route[slot:slot+removed] with the
@@ -105,10 +63,10 @@ def _best_block(f, mode, penalty, route, count, slot, removed, size, used, prefi
     level_low[0] = low
     level_states[0] = states
     level_lost[0] = (1.0 - total_mass(work[0, 2], states)) * penalty
-    level_heading[0] = heading
+    level_heading[0, 0], level_heading[0, 1], level_heading[0, 2] = heading[0], heading[1], heading[2]
     edge_at[0] = f.indptr[level_point[0]]
     edge_end[0] = f.indptr[level_point[0] + 1]
-    depth = 0
+    depth = np.int64(0)
     while depth >= 0:
         if edge_at[depth] >= edge_end[depth]:
             depth -= 1
@@ -153,74 +111,49 @@ def _best_block(f, mode, penalty, route, count, slot, removed, size, used, prefi
             edge_at[depth] = f.indptr[q]
             edge_end[depth] = f.indptr[q + 1]
             continue
-        # A complete block: phase 3.
+        # Phase 3, a complete block: fly into the successor, then the fixed tail (its length summed
+        # on its own, as the fixed tail always is). Outside the distribution mode a failed check
+        # ends the candidate (it cannot improve).
         evaluations += 1
-        leg_out, rest, probability, work = _complete(f.coords, f.kinds, f.unreliable, f.lim, f.flight, f.outcomes, mode,
-                                                     route, count, slot + removed, q, level_heading[depth + 1], work,
-                                                     depth + 1, written)
+        bx, by, bz = ax, ay, az
+        leg_out, bx, by, bz = leg_from(f.coords, f.flight, q, successor, chord(f.coords, q, successor), bx, by, bz)
         if not leg_out < math.inf:
             continue
+        level, states = depth + 1, written
+        if states:
+            work, states = advance(mode, work, level, states, _SUCCESSOR, f.kinds[successor], f.unreliable[successor],
+                                   f.lim, f.outcomes, leg_out)
+            level = _SUCCESSOR
+            if states == 0 and mode != EVALUATION_DISTRIBUTION:
+                continue
+        rest = 0.0
+        dead = False
+        for position in range(slot + removed + 1, count):
+            p = route[position - 1]
+            point = route[position]
+            tail_leg, bx, by, bz = leg_from(f.coords, f.flight, p, point, chord(f.coords, p, point), bx, by, bz)
+            if not tail_leg < math.inf:
+                dead = True
+                break
+            rest += tail_leg
+            if states:
+                target = _SPARE if level == _SUCCESSOR else _SUCCESSOR
+                work, states = advance(mode, work, level, states, target, f.kinds[point], f.unreliable[point], f.lim,
+                                       f.outcomes, tail_leg)
+                level = target
+                if states == 0 and mode != EVALUATION_DISTRIBUTION:
+                    dead = True
+                    break
+        if dead:
+            continue
+        probability = total_mass(work[level, 2], states)
         total = level_length[depth] + leg + leg_out + rest
         value = total + (1.0 - probability) * penalty
         if value < best:
             best = value
-            best_block[:size] = block[:size]
+            for k in range(size):  # element by element: no slice assignment to compile
+                best_block[k] = block[k]
     return best, evaluations, work
-
-
-@numba.njit(cache=True, nogil=True)
-def _improving_move(f, mode, penalty, route, count, removed, size, current):
-    """Phase 1: the first improving move of shape ``(removed, size)``, positions from A to B.
-
-    Returns ``(found, new_route, new_count, new_value, evaluations)``.
-    """
-    n = f.coords.shape[0]
-    evaluations = 0
-    used = np.zeros(n, np.bool_)
-    for position in range(count):
-        used[route[position]] = True
-    best_block = np.empty(4, np.int64)
-    candidate = np.empty(count + 4, np.int64)
-    tails = tail_chords(f, route, count)
-    work = new_states(_LEVELS, 8)
-    deletion_work = new_states(2, 8)
-    states = 1
-    prefix_length = 0.0
-    heading = np.empty(3)
-    heading[:] = f.heading0
-    for slot in range(1, count - removed):
-        if slot > 1:
-            p = route[slot - 2]
-            q = route[slot - 1]
-            leg, heading[0], heading[1], heading[2] = leg_from(f.coords, f.flight, p, q, chord(f.coords, p, q),
-                                                               heading[0], heading[1], heading[2])
-            if not leg < math.inf or states == 0:
-                break  # the rest of an infeasible route cannot be repaired by later moves
-            prefix_length += leg
-            # The state after route[slot - 1], back into level 0 through the spare level.
-            work, states = advance(mode, work, 0, states, _SPARE, f.kinds[q], f.unreliable[q], f.lim, f.outcomes, leg)
-            if states == 0:
-                break
-            work[0, :, :states] = work[_SPARE, :, :states]
-        if size > 0:
-            for offset in range(removed):
-                used[route[slot + offset]] = False
-            low = f.projection[route[slot - 1]] if slot > 1 else -math.inf
-            value, evaluations, work = _best_block(f, mode, penalty, route, count, slot, removed, size, used,
-                                                   prefix_length, work, states, heading, current, best_block, low,
-                                                   evaluations, tails)
-            for offset in range(removed):
-                used[route[slot + offset]] = True
-            if value < current:
-                new_count = splice(route, count, slot, removed, best_block, size, candidate)
-                return True, candidate[:new_count].copy(), new_count, value, evaluations
-        else:
-            new_count = splice(route, count, slot, removed, best_block, 0, candidate)
-            evaluations += 1
-            _, _, value, deletion_work = route_value(f, mode, penalty, candidate, new_count, deletion_work)
-            if value < current:
-                return True, candidate[:new_count].copy(), new_count, value, evaluations
-    return False, route, count, current, evaluations
 
 
 @numba.njit(cache=True, nogil=True)
@@ -232,22 +165,71 @@ def vns_improve(f, mode, penalty, route, count, shapes):
     Returns ``(route, count, value, evaluations)``; the value (the fitness) is never worse
     than the input's. A route no correction outcome makes feasible (P = 0) is returned as it is.
     """
-    work = new_states(2, 8)
-    _, probability, current, work = route_value(f, mode, penalty, route, count, work)
-    evaluations = 1
+    n = f.coords.shape[0]
+    work = new_states(_LEVELS, np.int64(8))
+    deletion_work = new_states(np.int64(2), np.int64(8))
+    _, probability, current, deletion_work = route_value(f, mode, penalty, route, count, deletion_work)
+    evaluations = np.int64(1)
     current_route = route[:count].copy()
     if probability <= 0.0:
         return current_route, count, current, evaluations
+    used = np.zeros(n, np.bool_)
+    best_block = np.empty(4, np.int64)
+    heading = np.empty(3)
     k = 0
     while k < shapes.shape[0]:
-        found, new_route, new_count, value, used = _improving_move(f, mode, penalty, current_route, count,
-                                                                   shapes[k, 0], shapes[k, 1], current)
-        evaluations += used
-        if found and value < current:
-            current_route = new_route
-            count = new_count
-            current = value
-            k = 0
-        else:
-            k += 1
+        removed, size = shapes[k, 0], shapes[k, 1]
+        found = False
+        # Phase 1: the first improving move of this shape, positions from A to B, carrying the
+        # error-state distribution after the point before the position.
+        used.fill(False)
+        for position in range(count):
+            used[current_route[position]] = True
+        candidate = np.empty(count + 4, np.int64)
+        tails = tail_chords(f, current_route, count)
+        states = np.int64(1)
+        work[0, 0, 0] = 0.0
+        work[0, 1, 0] = 0.0
+        work[0, 2, 0] = 1.0
+        prefix_length = 0.0
+        heading[0], heading[1], heading[2] = f.heading0[0], f.heading0[1], f.heading0[2]
+        for slot in range(1, count - removed):
+            if slot > 1:
+                p = current_route[slot - 2]
+                q = current_route[slot - 1]
+                leg, heading[0], heading[1], heading[2] = leg_from(f.coords, f.flight, p, q, chord(f.coords, p, q),
+                                                                   heading[0], heading[1], heading[2])
+                if not leg < math.inf or states == 0:
+                    break  # the rest of an infeasible route cannot be repaired by later moves
+                prefix_length += leg
+                # The state after route[slot - 1], back into level 0 through the spare level.
+                work, states = advance(mode, work, np.int64(0), states, _SPARE, f.kinds[q], f.unreliable[q], f.lim,
+                                       f.outcomes, leg)
+                if states == 0:
+                    break
+                for row in range(3):
+                    for state in range(states):
+                        work[0, row, state] = work[_SPARE, row, state]
+            if size > 0:
+                # Phase 2 (and 3): the best block for the removed points.
+                for offset in range(removed):
+                    used[current_route[slot + offset]] = False
+                low = f.projection[current_route[slot - 1]] if slot > 1 else -math.inf
+                value, evaluations, work = _best_block(f, mode, penalty, current_route, count, slot, removed, size,
+                                                       used, prefix_length, work, states, heading, current,
+                                                       best_block, low, evaluations, tails)
+                for offset in range(removed):
+                    used[current_route[slot + offset]] = True
+            else:
+                splice(current_route, count, slot, removed, best_block, np.int64(0), candidate)
+                evaluations += 1
+                _, _, value, deletion_work = route_value(f, mode, penalty, candidate, count - removed, deletion_work)
+            if value < current:
+                new_count = splice(current_route, count, slot, removed, best_block, size, candidate)
+                current_route = candidate[:new_count].copy()
+                count = new_count
+                current = value
+                found = True
+                break
+        k = 0 if found else k + 1
     return current_route, count, current, evaluations

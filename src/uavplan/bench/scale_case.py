@@ -1,6 +1,6 @@
 """One scale measurement in a fresh process (so that its peak memory is its own).
 
-    python -m benchmarks.scale_case --family dense --points 10000 --solver exact [--radius 200]
+    python -m uavplan.bench.scale_case --family dense --points 10000 --solver exact [--radius 200]
 
 Prints one JSON object: wall time of the solve (candidate legs included), labels created,
 partial routes, peak resident memory, the result.
@@ -38,7 +38,7 @@ def main() -> None:
     _warm_up()
     baseline = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     if args.family == "official":
-        from benchmarks.common import dataset
+        from uavplan.bench.common import dataset
 
         instance = dataset(args.dataset)
     else:

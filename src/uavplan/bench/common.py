@@ -9,7 +9,6 @@ import time
 from pathlib import Path
 from typing import Callable
 
-REPOSITORY = Path(__file__).resolve().parent.parent
 
 
 def data_directory() -> Path:

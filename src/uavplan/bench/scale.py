@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .common import REPOSITORY, print_rows
+from .common import print_rows
 
 SIZES = (1000, 3000, 10000, 30000, 100000)
 CASES = [
@@ -28,8 +28,8 @@ CASES = [
 
 
 def _measure(arguments: list[str]) -> dict:
-    command = [sys.executable, "-m", "benchmarks.scale_case", *arguments]
-    completed = subprocess.run(command, capture_output=True, text=True, cwd=REPOSITORY, timeout=3600)
+    command = [sys.executable, "-m", "uavplan.bench.scale_case", *arguments]
+    completed = subprocess.run(command, capture_output=True, text=True, timeout=3600)
     if completed.returncode != 0:
         return {"error": completed.stderr.strip().splitlines()[-1] if completed.stderr else "failed"}
     return json.loads(completed.stdout.strip().splitlines()[-1])
@@ -82,7 +82,7 @@ def run(out: Path | None = None) -> list[dict]:
     ax.set_title("uavplan: time against field size")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize="small")
-    out = out or (REPOSITORY / "bench-results")
+    out = out or Path("bench-results")
     out.mkdir(parents=True, exist_ok=True)
     figure.savefig(out / "scale.png", dpi=130)
     print_rows("growth exponents of time in n", fits)

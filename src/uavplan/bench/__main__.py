@@ -1,0 +1,39 @@
+"""Run uavplan's benchmarks: ``uavplan bench [SUITE ...] [--out DIR]`` (or ``python -m
+uavplan.bench``, or ``python -m benchmarks`` in a checkout)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from .common import print_rows, write_rows
+
+SUITES = {
+    "core": "exact solver speed on the competition datasets and CLI wall time",
+    "ga": "GA, GAVNS and gavns+ over 30 seeds with the paper's parameters",
+    "scale": "exact and GAVNS on dense and long generated fields of 1k-100k points: time, memory, labels",
+    "unreliable": "robust exact planning and the exact probability/length front on both datasets",
+    "startup": "cold (fresh numba cache) and warm command-line runs, each a separate process",
+}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="uavplan bench", description="uavplan benchmarks (report, never assert)")
+    parser.add_argument("suites", nargs="*", metavar="SUITE",
+                        help="suites to run (default: all): " + "; ".join(f"{k}: {v}" for k, v in SUITES.items()))
+    parser.add_argument("--out", default="bench-results", help="folder for the CSV/JSON results")
+    args = parser.parse_args(argv)
+    out = Path(args.out)
+    unknown = [suite for suite in args.suites if suite not in SUITES]
+    if unknown:
+        parser.error(f"unknown suite {unknown[0]!r} (known: {', '.join(SUITES)})")
+    for suite in args.suites or list(SUITES):
+        module = __import__(f"uavplan.bench.{suite}", fromlist=["run"])
+        rows = module.run()
+        print_rows(f"{suite}: {SUITES[suite]}", rows)
+        write_rows(out / f"{suite}.csv", rows)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

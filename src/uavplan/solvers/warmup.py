@@ -1,0 +1,275 @@
+"""Compiling the numba kernels ahead of a first run, in parallel, and saying so.
+
+numba compiles a kernel the first time it is called and caches the machine code on disk, so
+only the first run of each kind of solve pays. The kernels fall into groups (:data:`GROUPS`);
+each group is warmed by calling its kernels on a tiny field, in exactly the types the solvers
+use, so the cached code is the code the real run loads. On a cold start :func:`prepare`
+prints one line saying what compiles, and splits the cold groups between this process and
+one helper process (``python -m uavplan.solvers.warmup GROUP ...``): two cores compile at
+once.
+
+Examples
+--------
+>>> from uavplan.solvers.warmup import GROUPS, groups_for
+>>> groups_for("exact", "length", turn_aware=True)
+('legs', 'labels', 'bound', 'branch', 'turns')
+>>> groups_for("gavns", "length", turn_aware=False)
+('legs', 'evolution', 'vns')
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+import os
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from typing import Callable, Iterable, Sequence
+
+import numpy as np
+
+__all__ = ["GROUPS", "Group", "groups_for", "cold_groups", "warm", "prepare"]
+
+
+@dataclass(frozen=True)
+class Group:
+    """Kernels compiled together: their ``module:name`` references, a warm-up, an estimate
+    of the compile time (seconds on a 2-core machine, for splitting the work)."""
+
+    kernels: tuple[str, ...]
+    warm: Callable[[], None]
+    cost: float
+    summary: str
+
+
+# -- a tiny field whose kernel bundle has the real types ------------------------------------------
+
+def _tiny(radius: float = 0.0):
+    """A 30-point field with unreliable points; its candidate legs come from numpy, so that
+    warming a group compiles no other group's kernels."""
+    from ..flight import CandidateLegs
+    from ..instance import KIND_A, KIND_B, KIND_H, KIND_V, PRESETS, Instance
+    from .field import _legs_cache, field_arrays
+
+    rng = np.random.default_rng(7)
+    points = rng.uniform(0, 1, size=(28, 3)) * np.array([30_000.0, 8_000.0, 2_000.0])
+    coordinates = np.vstack([[0.0, 4_000.0, 1_000.0], points, [30_000.0, 4_000.0, 1_000.0]])
+    kinds = np.concatenate([[KIND_A], np.where(np.arange(28) % 2 == 0, KIND_V, KIND_H), [KIND_B]])
+    instance = Instance(coordinates, kinds, np.arange(30) % 3 == 1, np.arange(30), PRESETS["gmcm2019-1"],
+                        name="warm-up", turn_radius=radius)
+    radii = np.array([instance.limits.leg_radius(kind) for kind in range(4)])[instance.kinds]
+    chords = np.sqrt(((coordinates[None, :, :] - coordinates[:, None, :]) ** 2).sum(axis=2))
+    usable = (chords <= radii[None, :]) & ~np.eye(30, dtype=bool)
+    usable[:, instance.kinds == KIND_A] = False
+    usable[instance.kinds == KIND_B, :] = False
+    rows, columns = np.nonzero(usable)
+    backward = np.lexsort((rows, columns))
+    indptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=30))]).astype(np.int64)
+    reverse_indptr = np.concatenate([[0], np.cumsum(np.bincount(columns, minlength=30))]).astype(np.int64)
+    legs = CandidateLegs(indptr, columns.astype(np.int64), chords[rows, columns].copy(), reverse_indptr,
+                         rows[backward].astype(np.int64), chords[rows, columns][backward].copy())
+    _legs_cache(instance.coordinates)[(instance.kinds.tobytes(), instance.limits.as_tuple(), "auto")] = legs
+    return instance, field_arrays(instance)
+
+
+# -- warm-ups, one per group ---------------------------------------------------------------------
+
+def _warm_legs() -> None:
+    from ..flight import candidate_legs
+
+    instance, _ = _tiny()
+    candidate_legs(instance, "matrix")
+
+
+def _warm_turns() -> None:
+    from ..flight import flown_legs
+
+    instance, _ = _tiny(200.0)
+    flown_legs(instance, np.array([0, 1, 2, 29]))
+
+
+def _label_options(n: int, track_count: bool = False):
+    from .exact.label_kernel import LabelOptions
+
+    return LabelOptions(bool(track_count), False, False, np.full(n, -1, np.int64), math.inf, int(50_000_000))
+
+
+def _warm_labels() -> None:
+    from .exact.label_kernel import forward_search
+
+    for radius in (0.0, 200.0):
+        instance, field = _tiny(radius)
+        forward_search(field, _label_options(instance.n))
+
+
+def _bound(instance):
+    from .exact.bound import straight_bound
+
+    return straight_bound(instance)
+
+
+def _warm_bound() -> None:
+    _bound(_tiny()[0])
+
+
+def _warm_branch() -> None:
+    from .exact.branch_kernel import branch_and_bound
+
+    instance, field = _tiny(200.0)
+    branch_and_bound(field, _bound(instance).table(), False, int(instance.n + 1), math.inf, int(5_000_000))
+
+
+def _warm_front() -> None:
+    from .exact.front_kernel import reliability_front
+
+    instance, field = _tiny()
+    reliability_front(field, _bound(instance).table(), np.full(instance.n, -1, np.int64), False, int(50_000_000),
+                      int(20_000))
+
+
+def _warm_evolution() -> None:
+    from ..objectives import EVALUATION_DISTRIBUTION, EVALUATION_NOMINAL
+    from .heuristics import construction, encoding, operators
+
+    instance, field = _tiny()
+    rng = np.random.default_rng(0)
+    population = construction.initial_population(field, rng, 4, 0)
+    for mode in (EVALUATION_NOMINAL, EVALUATION_DISTRIBUTION):
+        encoding.evaluate_population(field, mode, 1e7, population)
+    operators.reselect_mutation(field, rng, population[0])
+    route = np.empty(instance.n + 2, np.int64)
+    count = encoding.decode(field, population[1], route)
+    encoding.route_to_genes(field, route[:count].copy(), count, population[1])
+
+
+def _warm_vns() -> None:
+    from ..objectives import EVALUATION_NOMINAL
+    from .heuristics.neighbourhoods import PAPER, shapes
+    from .heuristics.vns import vns_improve
+
+    instance, field = _tiny()
+    route = np.empty(instance.n + 2, np.int64)
+    route[0], route[1] = instance.a_index, instance.b_index
+    vns_improve(field, EVALUATION_NOMINAL, 1e7, route, 2, shapes(PAPER))
+
+
+_EXACT = "uavplan.solvers.exact"
+_HEURISTICS = "uavplan.solvers.heuristics"
+#: The kernel groups, each with what it compiles.
+GROUPS: dict[str, Group] = {
+    "legs": Group(("uavplan.flight:_build_legs",), _warm_legs, 1.0, "candidate legs"),
+    "turns": Group(("uavplan.flight:turn_leg",), _warm_turns, 0.6, "turn-aware legs"),
+    "labels": Group((f"{_EXACT}.label_kernel:forward_search",), _warm_labels, 7.0, "label setting"),
+    "bound": Group((f"{_EXACT}.bound_kernel:backward_search",), _warm_bound, 2.0, "cost-to-go bound"),
+    "branch": Group((f"{_EXACT}.branch_kernel:branch_and_bound",), _warm_branch, 2.0, "turn-aware proof"),
+    "front": Group((f"{_EXACT}.front_kernel:reliability_front",), _warm_front, 3.0, "reliability front"),
+    "evolution": Group((f"{_HEURISTICS}.construction:construct_individual", f"{_HEURISTICS}.encoding:evaluate_population",
+                        f"{_HEURISTICS}.operators:reselect_mutation"), _warm_evolution, 5.0, "GA operators"),
+    "vns": Group((f"{_HEURISTICS}.vns:vns_improve",), _warm_vns, 5.0, "variable neighbourhood search"),
+}
+
+
+def groups_for(algorithm: str, objective: str, turn_aware: bool, generated: bool = False) -> tuple[str, ...]:
+    """The kernel groups a solve of ``algorithm`` for ``objective`` needs (``generated``: the
+    field is drawn by the generator, whose feasibility check runs the label setting)."""
+    from ..objectives import objective as objective_named
+    from .registry import solver
+
+    names = ["legs"]
+    spec = solver(algorithm)
+    if generated:
+        names.append("labels")
+    if spec.exact:
+        if objective_named(objective).front == "reliability":
+            names += ["bound", "front"]
+        else:
+            names.append("labels")
+            if turn_aware:
+                names += ["bound", "branch"]
+    elif spec.builtin:
+        names.append("evolution")
+        if algorithm != "ga":
+            names.append("vns")
+    if turn_aware:
+        names.append("turns")
+    return tuple(dict.fromkeys(names))
+
+
+def _cached(reference: str) -> bool:
+    module, _, name = reference.partition(":")
+    dispatcher = getattr(importlib.import_module(module), name)
+    try:
+        return bool(dispatcher._cache._cache_file._load_index())
+    except Exception:  # a numba without this layout: assume compiled (no announcement, no helper)
+        return True
+
+
+def cold_groups(groups: Iterable[str]) -> list[str]:
+    """The groups whose kernels are not in numba's cache yet (or whose cache is stale)."""
+    return [name for name in groups if not all(_cached(reference) for reference in GROUPS[name].kernels)]
+
+
+def warm(groups: Iterable[str]) -> None:
+    """Compile ``groups`` in this process (loads them from the cache when compiled)."""
+    for name in groups:
+        GROUPS[name].warm()
+
+
+def _split(cold: Sequence[str]) -> tuple[list[str], list[str]]:
+    """Greedy halves of equal estimated cost: (this process, the helper)."""
+    mine, theirs, mine_cost, their_cost = [], [], 0.0, 0.0
+    for name in sorted(cold, key=lambda item: -GROUPS[item].cost):
+        if mine_cost <= their_cost:
+            mine.append(name)
+            mine_cost += GROUPS[name].cost
+        else:
+            theirs.append(name)
+            their_cost += GROUPS[name].cost
+    return mine, theirs
+
+
+def _cores() -> int:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
+def prepare(groups: Iterable[str], announce: Callable[[str], None] | None = None) -> float:
+    """Compile the cold ones of ``groups`` before the real work, two processes at once where
+    two cores are free; ``announce`` gets one line first. Returns the seconds spent."""
+    cold = cold_groups(groups)
+    if not cold:
+        return 0.0
+    start = time.perf_counter()
+    estimate = sum(GROUPS[name].cost for name in cold)
+    parallel = len(cold) > 1 and _cores() > 1
+    if announce is not None:
+        what = ", ".join(GROUPS[name].summary for name in cold)
+        seconds = max(GROUPS[name].cost for name in cold) if parallel else estimate
+        announce(f"first run: compiling the numba kernels for {what} (about {seconds:.0f} s; cached for later runs)")
+    mine, theirs = _split(cold) if parallel else (list(cold), [])
+    helper = None
+    if theirs:
+        try:
+            helper = subprocess.Popen([sys.executable, "-m", "uavplan.solvers.warmup", *theirs],
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        except OSError:
+            mine += theirs  # no helper: compile everything here
+    warm(mine)
+    if helper is not None:
+        helper.wait()
+    return time.perf_counter() - start
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    names = list(sys.argv[1:] if argv is None else argv)
+    unknown = [name for name in names if name not in GROUPS]
+    if unknown:
+        print(f"unknown kernel group {unknown[0]!r} (known: {', '.join(GROUPS)})", file=sys.stderr)
+        return 2
+    warm(names or list(GROUPS))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
