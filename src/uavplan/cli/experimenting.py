@@ -113,6 +113,22 @@ def _prepare_campaign_kernels(spec) -> None:
                         also=("labels",) if spec.exact_reference else ())
 
 
+def _command_campaign_init(args) -> int:
+    from ..experiments.campaign import packaged_campaigns
+    from ..formats.safe_write import check_output, write_bytes
+
+    templates = packaged_campaigns()
+    if args.template not in templates:
+        raise UavplanError(f"unknown example campaign {args.template!r} (known: {', '.join(templates)})")
+    out = Path(args.out or f"{args.template}.toml")
+    check_output(out, "--out")
+    if out.exists() and not args.force:
+        raise UavplanError(f"{out} exists; give another --out or --force to replace it")
+    write_bytes(out, templates[args.template].read_bytes(), what=str(out))
+    print(f"wrote {out} (run it: uavplan campaign run {out} --out runs/{args.template})")
+    return 0
+
+
 def _command_campaign_report(args) -> int:
     from ..experiments.report import write_campaign_report
 
@@ -141,8 +157,8 @@ def add_commands(commands) -> None:
     campaign = add_command(
         commands, "campaign", "run and report campaigns of many runs",
         "Campaigns: algorithms x instances x seeds into an SQLite store, resumable, on local processes or a Dask "
-        "cluster.", ["uavplan campaign run examples/paper-dataset1.toml --out runs/paper",
-                     "uavplan campaign report runs/paper"])
+        "cluster.", ["uavplan campaign init --out my-campaign.toml",
+                     "uavplan campaign run paper-dataset1 --out runs/paper", "uavplan campaign report runs/paper"])
     campaign_commands = campaign.add_subparsers(dest="campaign_command", metavar="SUBCOMMAND")
     campaign_commands.required = True
     run = add_command(
@@ -150,11 +166,12 @@ def add_commands(commands) -> None:
         "Run every (instance, algorithm, seed) of a campaign not yet stored in DIR/results.sqlite. Each run is "
         "stored as it finishes, so an interrupted campaign resumes where it stopped. Seeds are "
         "SeedSequence(root_seed).spawn(seeds): results do not depend on workers or order.",
-        ["uavplan campaign run examples/paper-dataset1.toml --out runs/paper",
+        ["uavplan campaign run paper-dataset1 --out runs/paper",
          "uavplan campaign run --instance gmcm2019-2 --algorithm ga --algorithm gavns --seeds 10 --out runs/ds2",
-         "uavplan campaign run examples/paper-dataset1.toml --out runs/paper --dask tcp://scheduler:8786"],
+         "uavplan campaign run my-campaign.toml --out runs/mine --dask tcp://scheduler:8786"],
         _command_campaign_run)
-    run.add_argument("campaign", nargs="?", metavar="CAMPAIGN.toml", help="campaign file (see examples/)")
+    run.add_argument("campaign", nargs="?", metavar="CAMPAIGN",
+                     help="campaign file, or a packaged example: paper-dataset1, improvements, example")
     run.add_argument("--out", required=True, metavar="DIR", help="campaign folder (results.sqlite, report)")
     run.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
     run.add_argument("--dask", metavar="ADDRESS",
@@ -169,6 +186,17 @@ def add_commands(commands) -> None:
     flags.add_argument("--generations", type=int, help="generations of every metaheuristic")
     flags.add_argument("--population", type=int, help="population of every metaheuristic")
     flags.add_argument("--pool-size", type=int, help="mating pool of every metaheuristic")
+    init = add_command(
+        campaign_commands, "init", "write an example campaign file to start from",
+        "Write a commented campaign file: 'example' (every option explained), 'paper-dataset1' (the paper's GA vs "
+        "GAVNS experiment) or 'improvements' (GAVNS vs gavns+ on both datasets). Those names also work directly: "
+        "uavplan campaign run paper-dataset1 --out runs/paper.",
+        ["uavplan campaign init --out my-campaign.toml", "uavplan campaign init paper-dataset1"],
+        _command_campaign_init)
+    init.add_argument("template", nargs="?", default="example", metavar="NAME",
+                      help="example (default), paper-dataset1 or improvements")
+    init.add_argument("--out", metavar="FILE", help="the file to write (default NAME.toml)")
+    init.add_argument("--force", action="store_true", help="replace --out if it exists")
     report = add_command(
         campaign_commands, "report", "write the HTML report and Markdown summary of a campaign folder",
         "Write DIR/report.html (self-contained, works offline) and DIR/report.md: per instance and algorithm best / "

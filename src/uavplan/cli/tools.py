@@ -61,7 +61,33 @@ def _command_bench(args) -> int:
     return main([*args.suites, "--out", args.out])
 
 
+def _command_datasets(args) -> int:
+    from ..datasets import DATASETS, SOURCE
+    from ..formats import dumps
+    from ..instance import PRESETS
+
+    rows = [{"name": item.name, "points": item.points, "preset": item.preset,
+             "limits": PRESETS[item.preset].as_dict(), "csv": str(item.path("csv")), "xlsx": str(item.path("xlsx")),
+             "contest_file": item.attachment} for item in DATASETS.values()]
+    if args.json:
+        print(dumps({"source": SOURCE, "datasets": rows}))
+        return 0
+    print(f"official datasets ({SOURCE}); use a name wherever a FILE is asked for:")
+    for row in rows:
+        print(f"  {row['name']}  {row['points']} points, limits {PRESETS[row['preset']].describe()}")
+        print(f"    {row['csv']}")
+        print(f"    {row['xlsx']}  (the contest's {row['contest_file']})")
+    return 0
+
+
 def add_commands(commands) -> None:
+    datasets = add_command(
+        commands, "datasets", "list the official datasets shipped with uavplan",
+        "List the two official datasets of the 2019 China Postgraduate Mathematical Contest in Modeling, problem F, "
+        "with their limits and the paths of their CSV and workbook. Their names (gmcm2019-1, gmcm2019-2) work "
+        "wherever a command takes a FILE.", ["uavplan datasets", "uavplan datasets --json", "uavplan solve gmcm2019-2"],
+        _command_datasets)
+    datasets.add_argument("--json", action="store_true", help="print the list as JSON")
     bench = add_command(
         commands, "bench", "run the benchmarks",
         "Run uavplan's benchmarks: core exact-solver speed, GA/GAVNS quality over 30 seeds, scale from 1k to 100k "

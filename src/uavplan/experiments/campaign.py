@@ -7,7 +7,7 @@ A campaign file::
     root_seed = 2019           # seeds are numpy.random.SeedSequence(root_seed).spawn(seeds)
 
     [[instances]]
-    file = "../../shared/data/gmcm2019-f-dataset1.csv"   # relative to this file
+    file = "gmcm2019-1"        # a packaged dataset, or a path relative to this file
     preset = "gmcm2019-1"      # or limits = [a1, a2, b1, b2, theta, delta]
     turn_radius = 0.0          # optional, metres
 
@@ -41,7 +41,8 @@ import numpy as np
 from ..errors import ConfigError
 from ..instance import Instance
 
-__all__ = ["seed_values", "InstanceSpec", "AlgorithmSpec", "CampaignSpec", "load_campaign", "campaign_from_flags", "RunKey"]
+__all__ = ["seed_values", "packaged_campaigns", "InstanceSpec", "AlgorithmSpec", "CampaignSpec", "load_campaign",
+           "campaign_from_flags", "RunKey"]
 
 _INSTANCE_KEYS = {"label", "file", "preset", "limits", "generate", "turn_radius", "approximate_turns",
                   "initial_heading", "p_success", "fail_residual"}
@@ -281,13 +282,43 @@ def _campaign(data: dict, source: str, base: Path) -> CampaignSpec:
                         exact_reference=bool(data.get("exact_reference", True)), source=source)
 
 
+def packaged_campaigns() -> dict[str, Path]:
+    """The example campaigns shipped in the package, by name (``paper-dataset1`` ...)."""
+    from importlib import resources
+
+    folder = Path(str(resources.files("uavplan").joinpath("campaigns")))
+    return {path.stem: path for path in sorted(folder.glob("*.toml"))}
+
+
+#: Largest campaign file read (bytes).
+MAX_CAMPAIGN_BYTES = 1 << 20
+
+
 def load_campaign(path: str | Path) -> CampaignSpec:
-    """Read a campaign TOML file; errors name the file and the entry."""
+    """Read a campaign TOML file, or a packaged example by name; errors name the file and the
+    entry.
+
+    Raises
+    ------
+    ConfigError
+    """
+    packaged = packaged_campaigns()
+    if not Path(path).exists() and str(path) in packaged:
+        path = packaged[str(path)]
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        with open(path, "rb") as handle:
+            raw = handle.read(MAX_CAMPAIGN_BYTES + 1)
+    except IsADirectoryError:
+        raise ConfigError(f"{path}: cannot read campaign file (it is a folder)") from None
     except OSError as error:
         raise ConfigError(f"{path}: cannot read campaign file ({error.strerror or error})") from None
+    if len(raw) > MAX_CAMPAIGN_BYTES:
+        raise ConfigError(f"{path}: larger than {MAX_CAMPAIGN_BYTES:,} bytes, the most a campaign file may hold")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise ConfigError(f"{path}: campaign file is not UTF-8 text (byte {error.start})") from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
