@@ -27,6 +27,11 @@ from .errors import ConfigError
 from .objectives import OBJECTIVES, metaheuristic_objectives
 
 __all__ = [
+    "MAX_SEEDS",
+    "MAX_POINTS",
+    "MAX_POPULATION",
+    "MAX_POPULATION_BYTES",
+    "check_count",
     "OBJECTIVES",
     "ExactConfig",
     "GAConfig",
@@ -86,6 +91,17 @@ def validate(config: Any) -> None:
             raise ConfigError(f"{name}.{item.name} must be <= {high:,}, got {value!r}")
 
 
+def check_count(value, what: str, low: int = 1, high: int | None = None) -> int:
+    """``value`` as an integer in ``[low, high]``, or ConfigError naming ``what`` and the limit."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ConfigError(f"{what} must be an integer, got {value!r}")
+    if value < low:
+        raise ConfigError(f"{what} must be at least {low}, got {value}")
+    if high is not None and value > high:
+        raise ConfigError(f"{what} must be at most {high:,} (the most uavplan allows), got {value:,}")
+    return value
+
+
 class _Validated:
     def __post_init__(self) -> None:
         validate(self)
@@ -132,6 +148,10 @@ class _Validated:
 GAVNS_PLUS_DEFAULTS = {"vns_individuals": 10, "growing_blocks": True, "construction_backtracks": 1000}
 
 #: Upper bounds of the sizes a user may ask for (each refused with one line above it).
+MAX_SEEDS = 100_000
+MAX_POINTS = 2_000_000
+#: Bytes of chromosomes (population x points) a metaheuristic may hold.
+MAX_POPULATION_BYTES = 2 << 30
 MAX_POPULATION = 100_000
 MAX_GENERATIONS = 10_000_000
 MAX_LABELS = 2_000_000_000

@@ -39,7 +39,9 @@ def test_settings_hash_changes_with_settings(small_campaign, tmp_path, data_dir)
 
 
 @pytest.mark.parametrize("text, message", [
-    ("seeds = 0\n[[instances]]\nfile='x'\n[[algorithms]]\nname='ga'", "seeds must be a positive integer"),
+    ("seeds = 0\n[[instances]]\nfile='x'\n[[algorithms]]\nname='ga'", "seeds must be at least 1, got 0"),
+    ("seeds = 1000000000\n[[instances]]\nfile='x'\n[[algorithms]]\nname='ga'", "seeds must be at most 100,000"),
+    ("exact_reference = 'no'\n[[instances]]\nfile='x'\n[[algorithms]]\nname='ga'", "exact_reference must be true or false"),
     ("[[algorithms]]\nname='ga'", "needs at least one [[instances]]"),
     ("[[instances]]\nfile='missing.csv'\n[[algorithms]]\nname='ga'", "not found"),
     ("[[instances]]\ngenerate={points=100}\n[[algorithms]]\nname='tabu'", "unknown algorithm 'tabu'"),

@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError
+from ..formats.files import read_bytes
 from ..instance import Instance
 
 __all__ = ["seed_values", "packaged_campaigns", "InstanceSpec", "AlgorithmSpec", "CampaignSpec", "load_campaign",
@@ -131,13 +132,16 @@ class AlgorithmSpec:
 
 @dataclass(frozen=True)
 class RunKey:
-    """Identity of one run in the store."""
+    """Identity of one run in the store: the instance by label and content digest, the
+    algorithm by label and settings hash, the seed by index and value."""
 
     campaign: str
     instance: str
+    digest: str
     algorithm: str
     settings_hash: str
     seed_index: int
+    seed: int
 
 
 @dataclass(frozen=True)
@@ -257,9 +261,15 @@ def _campaign(data: dict, source: str, base: Path) -> CampaignSpec:
     unknown = set(data) - _CAMPAIGN_KEYS
     if unknown:
         _fail(source, f"unknown key {sorted(unknown)[0]!r} (known: {', '.join(sorted(_CAMPAIGN_KEYS))})")
-    seeds = data.get("seeds", 10)
-    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
-        _fail(source, f"seeds must be a positive integer, got {seeds!r}")
+    from ..config import MAX_SEEDS, check_count
+
+    try:
+        seeds = check_count(data.get("seeds", 10), "seeds", 1, MAX_SEEDS)
+    except ConfigError as error:
+        _fail(source, str(error))
+    reference = data.get("exact_reference", True)
+    if not isinstance(reference, bool):
+        _fail(source, f"exact_reference must be true or false, got {reference!r}")
     root = data.get("root_seed", 2019)
     if isinstance(root, bool) or not isinstance(root, int) or root < 0:
         _fail(source, f"root_seed must be a non-negative integer, got {root!r}")
@@ -279,7 +289,7 @@ def _campaign(data: dict, source: str, base: Path) -> CampaignSpec:
             _fail(source, f"{kind} label {duplicates[0]!r} appears twice; give each a distinct label")
     return CampaignSpec(name=str(data.get("name", Path(source).stem)), seeds=seeds, root_seed=root,
                         instances=instance_specs, algorithms=algorithm_specs,
-                        exact_reference=bool(data.get("exact_reference", True)), source=source)
+                        exact_reference=reference, source=source)
 
 
 def packaged_campaigns() -> dict[str, Path]:
@@ -306,15 +316,7 @@ def load_campaign(path: str | Path) -> CampaignSpec:
     if not Path(path).exists() and str(path) in packaged:
         path = packaged[str(path)]
     path = Path(path)
-    try:
-        with open(path, "rb") as handle:
-            raw = handle.read(MAX_CAMPAIGN_BYTES + 1)
-    except IsADirectoryError:
-        raise ConfigError(f"{path}: cannot read campaign file (it is a folder)") from None
-    except OSError as error:
-        raise ConfigError(f"{path}: cannot read campaign file ({error.strerror or error})") from None
-    if len(raw) > MAX_CAMPAIGN_BYTES:
-        raise ConfigError(f"{path}: larger than {MAX_CAMPAIGN_BYTES:,} bytes, the most a campaign file may hold")
+    raw = read_bytes(path, MAX_CAMPAIGN_BYTES, "campaign file", ConfigError)
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as error:

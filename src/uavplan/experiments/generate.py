@@ -104,8 +104,12 @@ def generate_field(
     max_attempts : int
         Give up (ConfigError) after this many infeasible draws.
     """
-    if points < 3:
+    from ..config import MAX_POINTS, check_count
+
+    if isinstance(points, int) and not isinstance(points, bool) and points < 3:
         raise ConfigError(f"a field needs at least 3 points (A, B and one correction point), got {points}")
+    check_count(points, "points", 3, MAX_POINTS)
+    check_count(seed, "seed", 0)
     if not 0.0 <= unreliable_share <= 1.0:
         raise ConfigError(f"unreliable share must lie in [0, 1], got {unreliable_share}")
     if not 0.0 <= v_share <= 1.0:

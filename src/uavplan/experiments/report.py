@@ -1,31 +1,50 @@
 """The campaign report: one self-contained HTML file (figures embedded, plotly's script inline,
-works offline) and Markdown with its figures in ``figures/``."""
+works offline) and Markdown with its figures in ``figures/``.
+
+A report counts exactly the runs of the campaign as last run: the instances' stored digests
+(a changed file under an old label is another instance), the seeds of its root seed and seed
+count, the algorithms' current settings. The store is only read.
+"""
 
 from __future__ import annotations
 
+import base64
+import hashlib
 import math
+import re
+from dataclasses import dataclass, field
+from html import escape
+from pathlib import Path
 from typing import Iterable, Sequence
 
 from .tables import ROUTE_TABLE_HEADERS, format_cell, markdown_table, route_table
 
-__all__ = ["write_campaign_report"]
+__all__ = ["write_campaign_report", "current_runs"]
 
 
 def _slug(text: str) -> str:
-    import re
+    """A file-name stem for ``text``, unique per text: a short digest follows the readable
+    part (``ds 1`` and ``ds-1`` must not share figure files)."""
+    readable = re.sub(r"[^A-Za-z0-9._-]+", "-", text).strip("-")[:60] or "item"
+    return f"{readable}-{hashlib.sha256(text.encode()).hexdigest()[:6]}"
 
-    return re.sub(r"[^A-Za-z0-9._-]+", "-", text).strip("-") or "item"
+
+def _markdown_text(text: str) -> str:
+    """A label as Markdown text: no raw HTML, no table breaks."""
+    return escape(str(text), quote=False).replace("|", "\\|").replace("*", "\\*").replace("_", "\\_")
 
 
 def _html_table(headers: Sequence[str], rows: Iterable[Sequence], digits: int = 2) -> str:
-    from html import escape
-
     head = "".join(f"<th>{escape(str(h))}</th>" for h in headers)
     body = []
     for row in rows:
         cells = [f"<td>{escape(format_cell(header, cell, digits))}</td>" for header, cell in zip(headers, row)]
         body.append("<tr>" + "".join(cells) + "</tr>")
     return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
+
+
+def _markdown_rows(rows: Iterable[Sequence]) -> list[list]:
+    return [[_markdown_text(cell) if isinstance(cell, str) else cell for cell in row] for row in rows]
 
 
 _STYLE = """
@@ -40,6 +59,102 @@ h2 { border-bottom: 1px solid #ddd; padding-bottom: 0.2rem; margin-top: 2.5rem; 
 """
 
 
+def current_runs(spec: dict, rows: list) -> list:
+    """The rows of ``spec`` as last run: its instances' digests, its seeds, its algorithms'
+    settings (older rows of the same labels stay in the store but are not counted)."""
+    from .campaign import AlgorithmSpec, seed_values
+
+    settings = {}
+    for entry in spec["algorithms"]:
+        values = tuple(sorted((k, v) for k, v in entry.items() if k not in ("name", "label")))
+        settings[entry["label"]] = AlgorithmSpec(entry["label"], entry["name"], values).settings_hash
+    seeds = seed_values(spec["root_seed"], spec["seeds"])
+    digests = spec.get("digests", {})
+    return [row for row in rows
+            if settings.get(row.algorithm) == row.settings_hash and row.seed_index < len(seeds)
+            and row.seed == seeds[row.seed_index] and digests.get(row.instance, row.digest) == row.digest]
+
+
+@dataclass
+class _Document:
+    """The report being written: HTML and Markdown parts, figure files."""
+
+    folder: Path
+    html: list = field(default_factory=list)
+    markdown: list = field(default_factory=list)
+    figures: list = field(default_factory=list)
+    plotly_included: bool = False
+
+    def figure(self, stem: str, figure, caption: str) -> None:
+        from ..plots import save_figure
+
+        path = self.folder / "figures" / f"{stem}.png"
+        path.parent.mkdir(exist_ok=True)
+        save_figure(figure, path)
+        self.figures.append(path)
+        data = base64.b64encode(path.read_bytes()).decode()
+        self.html.append(f"<h3>{escape(caption)}</h3><img alt='{escape(caption)}' src='data:image/png;base64,{data}'>")
+        self.markdown.append(f"\n### {caption}\n\n![{caption}](figures/{path.name})\n")
+
+
+def _summary_sections(document: _Document, name: str, spec: dict, groups: dict, optima: dict, rows: list) -> None:
+    from .statistics import SUMMARY_COLUMNS, WILCOXON_COLUMNS, summaries, wilcoxon_pairs
+
+    summary = summaries(groups, optima)
+    tests = wilcoxon_pairs(groups)
+    failed = sum(1 for row in rows if row.status == "failed")
+    facts = (f"{len(groups)} instance(s), {spec['seeds']} seeds (root seed {spec['root_seed']}), {len(rows)} runs "
+             f"({failed} failed)")
+    document.html.append(f"<p>Campaign <b>{escape(name)}</b>: {escape(facts)}.</p>")
+    document.markdown.append(f"Campaign **{_markdown_text(name)}**: {facts}.\n")
+    document.html.append("<h2>Summary</h2>" + _html_table(SUMMARY_COLUMNS, summary))
+    document.markdown.append("## Summary\n\n" + markdown_table(SUMMARY_COLUMNS, _markdown_rows(summary)))
+    title = "Wilcoxon signed-rank tests (paired seeds, two-sided)"
+    document.html.append(f"<h2>{title}</h2>" + (_html_table(WILCOXON_COLUMNS, tests) if tests
+                                                else "<p class='note'>One algorithm only.</p>"))
+    document.markdown.append(f"\n## {title}\n\n" + (markdown_table(WILCOXON_COLUMNS, _markdown_rows(tests))
+                                                    if tests else "One algorithm only.\n"))
+
+
+def _instance_section(document: _Document, name: str, instance: str, items: list, record: dict | None) -> None:
+    from ..plots import box_plot, convergence_plot, route_figure_plotly, route_plot_3d
+    from .run import rebuild_instance
+
+    optimum = record["optimum_m"] if record else None
+    slug = _slug(f"{name}/{instance}")
+    document.html.append(f"<h2>{escape(instance)}</h2>")
+    document.markdown.append(f"\n## {_markdown_text(instance)}\n")
+    if optimum is not None:
+        proof = "proven" if record["optimum_proven"] else "not proven"
+        document.html.append(f"<p>Exact optimum: {optimum:,.2f} m, {record['optimum_corrections']} corrections "
+                             f"({proof}).</p>")
+        document.markdown.append(f"Exact optimum: {optimum:,.2f} m, {record['optimum_corrections']} corrections.\n")
+    histories = {g.algorithm: g.histories() for g in items}
+    if any(histories.values()):
+        for kind, what in (("best", "best length"), ("mean", "population mean length")):
+            series = {a: [getattr(h, f"{kind}_length") for h in hs] for a, hs in histories.items() if hs}
+            document.figure(f"{slug}-convergence-{kind}", convergence_plot(
+                series, title=f"{what} per generation: {instance}", optimum=optimum), f"convergence: {what}")
+    finals = {g.algorithm: [v for v in g.by_seed().values() if math.isfinite(v)] for g in items}
+    document.figure(f"{slug}-box", box_plot(finals, title=f"final lengths: {instance}", optimum=optimum),
+                    "final lengths")
+    candidates = [row for g in items for row in g.rows if row.status == "done" and row.feasible]
+    best = min(candidates, key=lambda r: (r.length_m, r.algorithm, r.seed_index)) if candidates else None
+    if best is None or record is None:
+        return
+    field_ = rebuild_instance(record)
+    title = f"best route: {best.algorithm}, seed {best.seed_index}, {best.length_m:,.2f} m"
+    document.figure(f"{slug}-route3d", route_plot_3d(field_, best.route, title=title), "best route in 3-D")
+    interactive = route_figure_plotly(field_, best.route, title=title)
+    document.html.append("<h3>best route, interactive 3-D view</h3>" + interactive.to_html(
+        full_html=False, include_plotlyjs=not document.plotly_included, default_width="100%", default_height="600px"))
+    document.plotly_included = True
+    table = route_table(field_, best.route)
+    document.html.append("<h3>best route table</h3>" + _html_table(ROUTE_TABLE_HEADERS, table))
+    document.markdown.append(f"\n### best route ({_markdown_text(best.algorithm)}, seed {best.seed_index})\n\n"
+                             + markdown_table(ROUTE_TABLE_HEADERS, table))
+
+
 def write_campaign_report(folder, campaign: str | None = None) -> list:
     """Write ``report.html`` (self-contained: figures embedded, plotly's script inline) and
     ``report.md`` (with figures in ``figures/``) for the campaign(s) stored in ``folder``.
@@ -49,110 +164,43 @@ def write_campaign_report(folder, campaign: str | None = None) -> list:
     between each pair of algorithms on paired seeds; convergence plots (mean and spread over
     seeds of the best and the population-mean length per generation); box plots of final
     lengths; the best route in 3-D (PNG) and as an interactive view (plotly).
-    """
-    import base64
-    from html import escape
-    from pathlib import Path
 
-    from ..errors import UavplanError
-    from ..formats.safe_write import write_text
-    from ..plots import box_plot, convergence_plot, route_figure_plotly, route_plot_3d, save_figure
-    from .campaign import AlgorithmSpec
-    from .run import rebuild_instance
-    from .statistics import SUMMARY_COLUMNS, WILCOXON_COLUMNS, group_runs, summaries, wilcoxon_pairs
-    from .store import DATABASE_NAME, Store
+    Raises
+    ------
+    ConfigError
+        No store in ``folder``, an unknown ``campaign``, or no runs to report (nothing is
+        written then).
+    """
+    from ..errors import ConfigError
+    from ..formats.safe_write import check_outputs, write_text
+    from .statistics import group_runs
+    from .store import Store
 
     folder = Path(folder)
-    if not (folder / DATABASE_NAME).is_file():
-        raise UavplanError(f"{folder}: no campaign results here ({DATABASE_NAME} not found)")
-    figures = folder / "figures"
-    figures.mkdir(exist_ok=True)
-    written = []
-    with Store(folder) as store:
+    with Store(folder, create=False, readonly=True) as store:
         campaigns = store.campaigns()
         if campaign is not None and campaign not in campaigns:
-            raise UavplanError(f"{folder}: no campaign named {campaign!r} (stored: {', '.join(campaigns)})")
+            raise ConfigError(f"{folder}: no campaign named {campaign!r} (stored: {', '.join(campaigns)})")
         names = [campaign] if campaign else list(campaigns)
-        records = {(r["campaign"], r["instance"]): r for r in store.instances()}
-        all_rows = store.runs()
-    if not all_rows:
-        raise UavplanError(f"{folder}: the store holds no runs yet")
-    html_parts = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>uavplan campaign report</title>"
-                  f"<style>{_STYLE}</style></head><body><h1>uavplan campaign report</h1>"]
-    markdown = ["# uavplan campaign report\n"]
-    plotly_included = False
+        records = {(r["campaign"], r["instance"], r["digest"]): r for r in store.instances()}
+        selected = {name: current_runs(campaigns[name], store.runs(name)) for name in names}
+    if not any(selected.values()):
+        raise ConfigError(f"{folder}: the store holds no runs of {', '.join(names) or 'any campaign'} yet")
+    check_outputs([("report.html", folder / "report.html"), ("report.md", folder / "report.md")])
+    document = _Document(folder)
+    document.html.append(f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>uavplan campaign report</title>"
+                         f"<style>{_STYLE}</style></head><body><h1>uavplan campaign report</h1>")
+    document.markdown.append("# uavplan campaign report\n")
     for name in names:
-        spec = campaigns[name]
-        current = {}
-        for entry in spec["algorithms"]:
-            settings = tuple(sorted((k, v) for k, v in entry.items() if k not in ("name", "label")))
-            current[entry["label"]] = AlgorithmSpec(entry["label"], entry["name"], settings).settings_hash
-        rows = [row for row in all_rows if row.campaign == name]
-        groups = group_runs(rows, current)
-        optima = {instance: records[(name, instance)]["optimum_m"] for instance in groups if (name, instance) in records}
-        summary = summaries(groups, optima)
-        tests = wilcoxon_pairs(groups)
-        failed = sum(1 for row in rows if row.status == "failed")
-        intro = (f"Campaign <b>{escape(name)}</b>: {len(groups)} instance(s), {spec['seeds']} seeds "
-                 f"(root seed {spec['root_seed']}), {len(rows)} stored runs ({failed} failed).")
-        html_parts.append(f"<p>{intro}</p>")
-        markdown.append(f"Campaign **{name}**: {len(groups)} instance(s), {spec['seeds']} seeds "
-                        f"(root seed {spec['root_seed']}), {len(rows)} stored runs ({failed} failed).\n")
-        html_parts.append("<h2>Summary</h2>" + _html_table(SUMMARY_COLUMNS, summary))
-        markdown.append("## Summary\n\n" + markdown_table(SUMMARY_COLUMNS, summary))
-        html_parts.append("<h2>Wilcoxon signed-rank tests (paired seeds, two-sided)</h2>" +
-                          (_html_table(WILCOXON_COLUMNS, tests) if tests else "<p class='note'>One algorithm only.</p>"))
-        markdown.append("\n## Wilcoxon signed-rank tests (paired seeds, two-sided)\n\n" +
-                        (markdown_table(WILCOXON_COLUMNS, tests) if tests else "One algorithm only.\n"))
+        spec, rows = campaigns[name], selected[name]
+        groups = group_runs(rows)
+        digests = {row.instance: row.digest for row in rows}
+        chosen = {instance: records.get((name, instance, digests[instance])) for instance in groups}
+        optima = {instance: record["optimum_m"] for instance, record in chosen.items() if record}
+        _summary_sections(document, name, spec, groups, optima, rows)
         for instance, items in groups.items():
-            record = records.get((name, instance))
-            optimum = optima.get(instance)
-            slug = _slug(f"{name}-{instance}")
-            section_html = [f"<h2>{escape(instance)}</h2>"]
-            section_md = [f"\n## {instance}\n"]
-            if optimum is not None:
-                section_html.append(f"<p>Exact optimum: {optimum:,.2f} m, {record['optimum_corrections']} corrections "
-                                    f"({'proven' if record['optimum_proven'] else 'not proven'}).</p>")
-                section_md.append(f"Exact optimum: {optimum:,.2f} m, {record['optimum_corrections']} corrections.\n")
-            images = []
-            histories = {g.algorithm: g.histories() for g in items}
-            if any(histories.values()):
-                best = convergence_plot({a: [h.best_length for h in hs] for a, hs in histories.items() if hs},
-                                        title=f"best length per generation: {instance}", optimum=optimum)
-                mean = convergence_plot({a: [h.mean_length for h in hs] for a, hs in histories.items() if hs},
-                                        title=f"population mean length per generation: {instance}", optimum=optimum)
-                images += [(f"{slug}-convergence-best.png", best, "convergence: best length"),
-                           (f"{slug}-convergence-mean.png", mean, "convergence: population mean length")]
-            finals = {g.algorithm: [v for v in g.by_seed().values() if math.isfinite(v)] for g in items}
-            images.append((f"{slug}-box.png", box_plot(finals, title=f"final lengths: {instance}", optimum=optimum),
-                           "final lengths"))
-            candidates = [row for g in items for row in g.rows if row.status == "done" and row.feasible]
-            best_row = min(candidates, key=lambda r: (r.length_m, r.algorithm, r.seed_index)) if candidates else None
-            field = rebuild_instance(record) if record is not None else None
-            if best_row is not None and field is not None:
-                title = f"best route: {best_row.algorithm}, seed {best_row.seed_index}, {best_row.length_m:,.2f} m"
-                images.append((f"{slug}-route3d.png", route_plot_3d(field, best_row.route, title=title),
-                               "best route in 3-D"))
-            for file_name, figure, caption in images:
-                save_figure(figure, figures / file_name)
-                written.append(figures / file_name)
-                data = base64.b64encode((figures / file_name).read_bytes()).decode()
-                section_html.append(f"<h3>{escape(caption)}</h3><img alt='{escape(caption)}' "
-                                    f"src='data:image/png;base64,{data}'>")
-                section_md.append(f"\n### {caption}\n\n![{caption}](figures/{file_name})\n")
-            if best_row is not None and field is not None:
-                interactive = route_figure_plotly(field, best_row.route, title=title)
-                section_html.append("<h3>best route, interactive 3-D view</h3>" + interactive.to_html(
-                    full_html=False, include_plotlyjs=not plotly_included, default_width="100%",
-                    default_height="600px"))
-                plotly_included = True
-                rows_table = route_table(field, best_row.route)
-                section_html.append("<h3>best route table</h3>" + _html_table(ROUTE_TABLE_HEADERS, rows_table))
-                section_md.append(f"\n### best route ({best_row.algorithm}, seed {best_row.seed_index})\n\n" +
-                                  markdown_table(ROUTE_TABLE_HEADERS, rows_table))
-            html_parts += section_html
-            markdown += section_md
-    html_parts.append("<p class='note'>Generated by uavplan campaign report.</p></body></html>")
-    write_text(folder / "report.html", "".join(html_parts))
-    write_text(folder / "report.md", "\n".join(markdown))
-    return [folder / "report.html", folder / "report.md", *written]
+            _instance_section(document, name, instance, items, chosen[instance])
+    document.html.append("<p class='note'>Generated by uavplan campaign report.</p></body></html>")
+    write_text(folder / "report.html", "".join(document.html))
+    write_text(folder / "report.md", "\n".join(document.markdown))
+    return [folder / "report.html", folder / "report.md", *document.figures]

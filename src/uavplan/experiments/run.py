@@ -24,12 +24,16 @@ __all__ = ["CampaignOutcome", "run_campaign", "rebuild_instance", "DaskBackend"]
 
 @dataclass(frozen=True)
 class CampaignOutcome:
+    """What a run of a campaign did: runs in the spec, skipped (finished before), done and
+    failed now, and left to another runner working on the same folder at the same time."""
+
     total: int
     skipped: int
     done: int
     failed: int
     folder: Path
     first_error: str | None = None
+    elsewhere: int = 0
 
 
 def _header(instance: Instance) -> dict:
@@ -119,47 +123,67 @@ def run_campaign(spec: CampaignSpec, folder: str | Path, workers: int | None = N
             backend.close()
 
 
-def _run(spec, folder, instances, seeds, workers, backend, on_start, on_done) -> CampaignOutcome:
+def _save_instances(store: Store, spec: CampaignSpec, instances: dict, digests: dict) -> None:
+    """Store every instance of ``spec`` not stored yet under its label and digest, with its
+    exact optimum (a changed instance is a new one: its old runs stay, never merged)."""
     from ..solvers.exact import solve_exact
 
+    for item in spec.instances:
+        if not store.has_instance(spec.name, item.label, digests[item.label]):
+            instance = instances[item.label]
+            reference = solve_exact(instance) if spec.exact_reference else None
+            store.save_instance(spec.name, item.label, digests[item.label],
+                                {**item.as_dict(), "header": _header(instance)}, csv_text(instance), reference)
+
+
+def _pending(spec: CampaignSpec, instances: dict, digests: dict, seeds: list[int], finished: set) -> list[Task]:
+    tasks = []
+    for item in spec.instances:
+        for algorithm in spec.algorithms:
+            for index, seed in enumerate(seeds):
+                key = RunKey(spec.name, item.label, digests[item.label], algorithm.label, algorithm.settings_hash,
+                             index, seed)
+                if (key.instance, key.digest, key.algorithm, key.settings_hash, key.seed_index, key.seed) in finished:
+                    continue
+                tasks.append(Task(key, instances[item.label], algorithm.name, algorithm.config(),
+                                  None if algorithm.name == "exact" else seed))
+    return tasks
+
+
+def _run(spec, folder, instances, seeds, workers, backend, on_start, on_done) -> CampaignOutcome:
+    from .store import instance_digest, owner_token
+
+    digests = {label: instance_digest(instance) for label, instance in instances.items()}
+    owner = owner_token()
     with Store(folder) as store:
-        store.save_campaign(spec.name, spec.as_dict())
-        for item in spec.instances:
-            if not store.has_instance(spec.name, item.label):
-                instance = instances[item.label]
-                reference = solve_exact(instance) if spec.exact_reference else None
-                store.save_instance(spec.name, item.label, {**item.as_dict(), "header": _header(instance)},
-                                    csv_text(instance), reference)
-        finished = store.finished_keys(spec.name)
-        tasks, settings = [], {}
-        for item in spec.instances:
-            for algorithm in spec.algorithms:
-                settings[algorithm.label] = algorithm.settings_json
-                for index, seed in enumerate(seeds):
-                    key = RunKey(spec.name, item.label, algorithm.label, algorithm.settings_hash, index)
-                    if (key.instance, key.algorithm, key.settings_hash, key.seed_index) in finished:
-                        continue
-                    tasks.append(Task(key, instances[item.label], algorithm.name, algorithm.config(),
-                                      None if algorithm.name == "exact" else seed))
+        store.save_campaign(spec.name, {**spec.as_dict(), "digests": digests})
+        _save_instances(store, spec, instances, digests)
+        tasks = _pending(spec, instances, digests, seeds, store.finished_keys(spec.name))
+        settings = {algorithm.label: algorithm.settings_json for algorithm in spec.algorithms}
         total = spec.total_runs
         skipped = total - len(tasks)
         if on_start:
             on_start(total, skipped)
-        done = failed = 0
+        counts = {"done": 0, "failed": 0, "elsewhere": 0}
         first_error = None
 
-        def store_run(key, result, error) -> None:
-            nonlocal done, failed, first_error
-            store.record(key, settings[key.algorithm], seeds[key.seed_index], result, error)
-            if error is None:
-                done += 1
-            else:
-                failed += 1
-                first_error = first_error or error
-            if on_done:
-                on_done(error is not None)
+        def claimed(candidates):
+            # Claimed one at a time, as a worker is free: concurrent runners split the work.
+            for task in candidates:
+                if store.claim(task.key, owner):
+                    yield task
+                else:
+                    counts["elsewhere"] += 1
 
-        stream = (backend.run(tasks) if backend is not None else run_local(tasks, workers)) if tasks else ()
-        for key, result, error in stream:
-            store_run(key, result, error)
-    return CampaignOutcome(total, skipped, done, failed, folder, first_error)
+        try:
+            stream = (backend.run(list(claimed(tasks))) if backend is not None
+                      else run_local(claimed(tasks), workers)) if tasks else ()
+            for key, result, error in stream:
+                store.record(key, settings[key.algorithm], result, error, owner)
+                counts["failed" if error is not None else "done"] += 1
+                first_error = first_error or error
+                if on_done:
+                    on_done(error is not None)
+        finally:
+            store.release(owner)
+    return CampaignOutcome(total, skipped, counts["done"], counts["failed"], folder, first_error, counts["elsewhere"])

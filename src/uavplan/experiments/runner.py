@@ -5,9 +5,11 @@ from __future__ import annotations
 import multiprocessing
 import os
 import traceback
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, as_completed, wait
 from dataclasses import dataclass
 from typing import Any, Iterable, Iterator
+
+from ..processes import die_with_parent
 
 __all__ = ["Task", "execute", "execute_parts", "run_local", "default_workers", "warm_up"]
 
@@ -49,20 +51,36 @@ def default_workers() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
 
 
+def _start_worker(parent: int) -> None:
+    die_with_parent(parent)
+    warm_up()
+
+
 def run_local(tasks: Iterable[Task], workers: int | None = None) -> Iterator[tuple]:
     """Run ``tasks`` in ``workers`` processes (inline with one worker), yielding
-    ``(key, result, error)`` as runs finish (in completion order)."""
-    tasks = list(tasks)
+    ``(key, result, error)`` as runs finish (in completion order).
+
+    Tasks are taken from ``tasks`` only as a worker becomes free (so a task source that claims
+    runs in a shared store splits them with other runners); workers die with this process.
+    """
     workers = default_workers() if workers is None else max(1, int(workers))
-    if workers == 1 or len(tasks) <= 1:
-        for task in tasks:
+    source = iter(tasks)
+    if workers == 1:
+        for task in source:
             yield execute(task)
         return
     context = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=context, initializer=warm_up)
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_start_worker,
+                               initargs=(os.getpid(),))
+    running = set()
     try:
-        futures = [pool.submit(execute, task) for task in tasks]
-        for future in as_completed(futures):
+        for task in source:
+            running.add(pool.submit(execute, task))
+            if len(running) >= workers:
+                finished, running = wait(running, return_when=FIRST_COMPLETED)
+                for future in finished:
+                    yield future.result()
+        for future in as_completed(running):
             yield future.result()
     finally:
         # On an interrupt, drop the runs not started; finished ones are already yielded.

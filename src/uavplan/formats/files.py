@@ -1,27 +1,51 @@
-"""Reading input files with a size limit."""
+"""Reading input files with a size limit, refusing devices."""
 
 from __future__ import annotations
 
+import os
+import stat
 from pathlib import Path
 
-from ..errors import InstanceError
+from ..errors import InstanceError, UavplanError
 
-__all__ = ["read_bytes", "MAX_FILE_BYTES"]
+__all__ = ["read_bytes", "check_readable", "MAX_FILE_BYTES"]
 
 
-#: Largest field file read (bytes): a path to an endless device stops here, not at MemoryError.
+#: Largest field file read (bytes): a path to an endless stream stops here, not at MemoryError.
 MAX_FILE_BYTES = 1 << 30
 
 
-def read_bytes(path: Path, limit: int = MAX_FILE_BYTES) -> bytes:
-    """The bytes of ``path``, refusing more than ``limit``."""
+def check_readable(path: str | os.PathLike, what: str = "field file",
+                   error: type[UavplanError] = InstanceError) -> None:
+    """Refuse a device (``/dev/zero``, a disk) named as an input, or a link to one.
+
+    FIFOs are read (``<(command)``), within the size limit of the reader.
+    """
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return  # the reader reports a missing or unreadable file in its own words
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        raise error(f"{path}: is a device, not a {what}")
+
+
+def read_bytes(path: str | os.PathLike, limit: int = MAX_FILE_BYTES, what: str = "field file",
+               error: type[UavplanError] = InstanceError) -> bytes:
+    """The bytes of ``path``, refusing a device, a folder or more than ``limit`` bytes.
+
+    Raises
+    ------
+    InstanceError (or ``error``)
+    """
+    path = Path(path)
+    check_readable(path, what, error)
     try:
         with open(path, "rb") as handle:
             data = handle.read(limit + 1)
     except IsADirectoryError:
-        raise InstanceError(f"{path}: cannot read file (it is a folder)") from None
-    except OSError as error:
-        raise InstanceError(f"{path}: cannot read file ({error.strerror or error})") from None
+        raise error(f"{path}: cannot read {what} (it is a folder)") from None
+    except OSError as failure:
+        raise error(f"{path}: cannot read {what} ({failure.strerror or failure})") from None
     if len(data) > limit:
-        raise InstanceError(f"{path}: larger than {limit:,} bytes, the most a field file may hold")
+        raise error(f"{path}: larger than {limit:,} bytes, the most a {what} may hold")
     return data

@@ -251,18 +251,32 @@ def prepare(groups: Iterable[str], announce: Callable[[str], None] | None = None
     helper = None
     if theirs:
         try:
-            helper = subprocess.Popen([sys.executable, "-m", "uavplan.solvers.warmup", *theirs],
+            helper = subprocess.Popen([sys.executable, "-m", "uavplan.solvers.warmup", f"--parent={os.getpid()}",
+                                       *theirs],
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         except OSError:
             mine += theirs  # no helper: compile everything here
-    warm(mine)
-    if helper is not None:
-        helper.wait()
+    try:
+        warm(mine)
+        if helper is not None:
+            helper.wait()
+    finally:
+        if helper is not None and helper.poll() is None:  # interrupted: the helper goes too
+            helper.kill()
+            helper.wait()
     return time.perf_counter() - start
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m uavplan.solvers.warmup [--parent=PID] [GROUP...]``: compile kernel groups
+    (all by default); with ``--parent``, end when that process does."""
     names = list(sys.argv[1:] if argv is None else argv)
+    parents = [name for name in names if name.startswith("--parent=")]
+    if parents:
+        from ..processes import die_with_parent
+
+        die_with_parent(int(parents[-1].partition("=")[2]))
+        names = [name for name in names if name not in parents]
     unknown = [name for name in names if name not in GROUPS]
     if unknown:
         print(f"unknown kernel group {unknown[0]!r} (known: {', '.join(GROUPS)})", file=sys.stderr)
