@@ -85,7 +85,7 @@ def test_evaluate_command(capsys, data_dir):
     assert code == 0 and round(data["length_m"], 2) == 105_059.85 and data["feasible"]
     code, out, _ = run(capsys, "evaluate", str(data_dir / "gmcm2019-f-dataset1.csv"), "--route",
                        "0,503,69,28,183,194,450,594,397,612")
-    assert code == 0 and "infeasible: point 28 (H): vertical 22.27 > beta1 20" in out
+    assert code == 1 and "infeasible: point 28 (H): vertical 22.27 > beta1 20" in out
 
 
 def test_default_field_solves(capsys):
@@ -114,9 +114,9 @@ def test_bad_files_exit_2_and_write_nothing(capsys, tmp_path, case):
     (["solve", "--limits", "1,2"], "six numbers"),
     (["solve", "--turn-radius", "-5"], "--turn-radius must be a non-negative"),
     (["solve", "--initial-heading", "1,0"], "--initial-heading needs three numbers"),
-    (["solve", "missing.csv"], "cannot read file"),
+    (["solve", "missing.csv"], "cannot read field file"),
     (["solve", "--json", "/no/such/folder/out.json"], "does not exist"),
-    (["evaluate", "missing.xlsx", "--route", "0,1"], "cannot read file"),
+    (["evaluate", "missing.xlsx", "--route", "0,1"], "cannot read field file"),
 ])
 def test_bad_arguments_exit_2(capsys, arguments, expected):
     code, out, err = run(capsys, *arguments)

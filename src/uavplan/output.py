@@ -11,6 +11,7 @@ module adds the field's context and the per-point rows.
 
 from __future__ import annotations
 
+import math
 from typing import Any, Sequence
 
 from .formats.results import finite_or_none, instance_header
@@ -75,10 +76,15 @@ def evaluation_to_dict(instance: Instance, evaluation: RouteEvaluation, preset_n
 def _console(stream=None):
     from rich.console import Console
 
-    console = Console(file=stream, highlight=False)
+    class _Console(Console):
+        def on_broken_pipe(self) -> None:
+            # rich would exit with status 1; the command line treats a closed pipe (| head) as done.
+            raise BrokenPipeError
+
+    console = _Console(file=stream, highlight=False)
     if not console.is_terminal:
         # Pipes and files get the full table rather than an 80-column squeeze.
-        console = Console(file=stream, highlight=False, width=132)
+        console = _Console(file=stream, highlight=False, width=132)
     return console
 
 
@@ -114,7 +120,10 @@ def print_result(instance: Instance, result: Result, preset_name: str | None = N
     console.print(f"algorithm: {result.algorithm}   objective: {result.objective}" +
                   (f"   seed: {result.seed}" if result.seed is not None else ""))
     if not result.feasible:
-        console.print(f"[bold red]no feasible route[/bold red]: {result.message}")
+        message = result.message or ""
+        reason = message.split(": ", 1)[1] if message.startswith("no feasible route") and ": " in message else message
+        console.print(f"[bold red]no feasible route[/bold red]: {reason}" if reason else
+                      "[bold red]no feasible route[/bold red]")
         console.print(f"time: {result.seconds:.3f} s")
         return
     entries = result.front or (result,)
@@ -156,8 +165,12 @@ def print_evaluation(instance: Instance, evaluation: RouteEvaluation, preset_nam
     console.print(f"limits{limits_from}: {instance.limits.describe()}   flight model: {_model_line(instance)}")
     console.print(f"route: {' -> '.join(map(str, evaluation.route))}")
     status = "[green]feasible[/green]" if evaluation.feasible else f"[red]infeasible[/red]: {evaluation.violation}"
-    line = f"length: {evaluation.length:,.2f} m   corrections: {evaluation.corrections}   {status}"
+    length = f"{evaluation.length:,.2f} m" if math.isfinite(evaluation.length) else "- (a leg cannot be flown)"
+    line = f"length: {length}   corrections: {evaluation.corrections}   {status}"
     if evaluation.success_probability is not None:
         line += f"   success probability: {evaluation.success_probability:.6g}"
     console.print(line)
     console.print(_points_table(evaluation))
+    for row in evaluation.rows:
+        if row.note and row.note.startswith("cannot be flown"):
+            console.print(f"leg into point {row.id} {row.note}")

@@ -225,13 +225,44 @@ def route_figure_plotly(instance, route: Sequence[int], title: str = ""):
     return figure
 
 
-def save_figure(figure, path) -> None:
-    """Save a matplotlib figure atomically and close it."""
+#: Figure file types by extension (matplotlib's writers that need nothing beyond its own dependencies).
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".ps", ".tif", ".tiff")
+
+
+def figure_suffix(path, what: str = "--out") -> str:
+    """The figure type of ``path`` by its extension; a device or FIFO without one gets PNG.
+
+    Raises
+    ------
+    OutputError
+        An extension that is not a figure type.
+    """
+    import os
+    import stat
     from pathlib import Path
 
+    from .errors import OutputError
+
+    suffix = Path(path).suffix.lower()
+    if suffix in FIGURE_SUFFIXES:
+        return suffix
+    try:
+        special = not stat.S_ISREG(os.stat(path).st_mode) and not stat.S_ISDIR(os.stat(path).st_mode)
+    except OSError:
+        special = False
+    if special and not suffix:
+        return ".png"
+    raise OutputError(f"{what}: {path}: not a figure type {suffix or '(no extension)'}; use one of "
+                      f"{', '.join(FIGURE_SUFFIXES)}")
+
+
+def save_figure(figure, path) -> None:
+    """Save a matplotlib figure atomically and close it (the type follows the extension)."""
     from .formats.safe_write import output_file
 
     plt = _pyplot()
-    with output_file(path, suffix=Path(path).suffix) as temporary:
-        figure.savefig(temporary, dpi=130)
-    plt.close(figure)
+    try:
+        with output_file(path, suffix=figure_suffix(path)) as temporary:
+            figure.savefig(temporary, dpi=130)
+    finally:
+        plt.close(figure)

@@ -58,19 +58,25 @@ class PointRow:
     cumulative_length: float
     unreliable: bool = False
     failed: bool = False
+    note: str | None = None
 
     def as_dict(self) -> dict:
-        return {
+        """The row in the JSON contract; a leg that cannot be flown has no lengths (null) and a
+        ``note`` saying why (JSON has no infinity)."""
+        data = {
             "id": self.id,
             "kind": self.kind,
             "vertical_before": self.vertical_before,
             "horizontal_before": self.horizontal_before,
             "vertical_after": self.vertical_after,
             "horizontal_after": self.horizontal_after,
-            "leg_length_m": self.leg_length,
-            "cumulative_length_m": self.cumulative_length,
+            "leg_length_m": self.leg_length if math.isfinite(self.leg_length) else None,
+            "cumulative_length_m": self.cumulative_length if math.isfinite(self.cumulative_length) else None,
             "unreliable": self.unreliable,
         }
+        if self.note:
+            data["note"] = self.note
+        return data
 
 
 @dataclass(frozen=True)
@@ -153,6 +159,7 @@ def evaluate_route(
     cumulative = 0.0
     violation = None
     violation_id = None
+    unflown = None  # the first leg that cannot be flown
     for position, index in enumerate(indices):
         point_id = int(instance.ids[index])
         kind = int(instance.kinds[index])
@@ -174,6 +181,14 @@ def evaluate_route(
                     violation = f"point {point_id} ({KIND_NAMES[kind]}): " + check_message(kind, code, vertical,
                                                                                            horizontal, lim)
                     violation_id = point_id
+        note = None
+        if position > 0 and not math.isfinite(leg):
+            if unflown is None:
+                unflown = point_id
+                note = (f"cannot be flown: point {point_id} lies inside the turning circle (R "
+                        f"{instance.turn_radius:g} m) of the leg from point {int(instance.ids[indices[position - 1]])}")
+            else:
+                note = f"not flown: the leg into point {unflown} cannot be flown"
         failed = point_id in failing and bool(instance.unreliable[index])
         if kind == KIND_V:
             vertical = min(vertical, instance.fail_residual) if failed else 0.0
@@ -182,7 +197,7 @@ def evaluate_route(
         rows.append(PointRow(id=point_id, kind=KIND_NAMES[kind], vertical_before=before[0],
                              horizontal_before=before[1], vertical_after=vertical, horizontal_after=horizontal,
                              leg_length=leg, cumulative_length=cumulative, unreliable=bool(instance.unreliable[index]),
-                             failed=failed))
+                             failed=failed, note=note))
     corrections = int(np.count_nonzero((instance.kinds[indices] == KIND_V) | (instance.kinds[indices] == KIND_H)))
     success = None
     if probability and instance.has_unreliable and not failing:

@@ -72,7 +72,7 @@ def test_unknown_suffix_and_missing_file(tmp_path):
     with pytest.raises(InstanceError, match="unknown file type"):
         (tmp_path / "f.txt").write_text("x")
         load_instance(tmp_path / "f.txt")
-    with pytest.raises(InstanceError, match="cannot read file"):
+    with pytest.raises(InstanceError, match="cannot read field file"):
         load_instance(tmp_path / "absent.csv")
 
 

@@ -9,9 +9,9 @@ from typing import Sequence
 
 from ..errors import UavplanError
 
-__all__ = ["FORMATTER", "add_command", "field_options", "output_options", "metaheuristic_options", "metaheuristic_settings",
-           "parse_triple", "field_options_checked", "load_field", "prepare_kernels", "check_output_paths", "write_outputs",
-           "workbook_routes"]
+__all__ = ["FORMATTER", "add_command", "field_options", "output_options", "metaheuristic_options",
+           "metaheuristic_settings", "parse_triple", "seed_number", "field_options_checked", "load_field",
+           "prepare_kernels", "check_output_paths", "write_outputs", "workbook_routes"]
 
 #: The formatter of every parser: descriptions and epilogs keep their line breaks.
 FORMATTER = argparse.RawDescriptionHelpFormatter
@@ -24,7 +24,7 @@ def add_command(commands, name: str, summary: str, description: str, examples: S
     parser = commands.add_parser(name, help=summary, description=description, epilog=epilog,
                                  formatter_class=FORMATTER)
     if handler is not None:
-        parser.set_defaults(handler=handler)
+        parser.set_defaults(handler=handler, command_parser=parser)
     return parser
 
 
@@ -64,12 +64,23 @@ _METAHEURISTIC_SETTINGS = ("generations", "population", "pool_size", "crossover_
 
 def metaheuristic_options(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("GAVNS / GA (paper defaults)")
-    group.add_argument("--seed", type=int, default=0, help="seed of the run (default 0)")
+    group.add_argument("--seed", type=seed_number, default=0, help="seed of the run (default 0)")
     group.add_argument("--generations", type=int, help="generations (default 500)")
     group.add_argument("--population", type=int, help="population size (default 100)")
     group.add_argument("--pool-size", type=int, help="mating pool size (default 100)")
     group.add_argument("--crossover-probability", type=float, help="Pc (default 0.8)")
     group.add_argument("--mutation-probability", type=float, help="Pm (default 0.25)")
+
+
+def seed_number(text: str) -> int:
+    """An argparse type: a seed, a non-negative integer (numpy's SeedSequence takes no other)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"a seed is a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"a seed is a non-negative integer, got {value}")
+    return value
 
 
 def metaheuristic_settings(args) -> dict:

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from ..errors import UavplanError
 from .common import (add_command, field_options, load_field, metaheuristic_options, metaheuristic_settings,
-                     prepare_kernels)
+                     prepare_kernels, seed_number)
 
 __all__ = ["add_commands"]
 
@@ -19,25 +20,38 @@ def _command_compare(args) -> int:
     from ..experiments.compare import SUMMARY_HEADERS, compare, summary_rows, write_comparison
     from ..experiments.tables import format_number
     from ..progress import run_progress
+    from ..config import MAX_SEEDS, check_count
     from ..solvers import make_config, solver
 
-    if args.seeds < 1:
-        raise UavplanError(f"--seeds must be at least 1, got {args.seeds}")
-    instance, preset_name = load_field(args)
+    check_count(args.seeds, "--seeds", 1, MAX_SEEDS)
+    check_count(args.seed, "--seed", 0)
+    if args.workers is not None:
+        check_count(args.workers, "--workers", 1, 1024)
+    out = Path(args.out) if args.out else None
+    _check_folder(out, "--out")
     options = metaheuristic_settings(args)
     algorithms = [a.strip() for a in args.algorithms.split(",") if a.strip()]
+    if not algorithms:
+        raise UavplanError(f"--algorithms names no algorithm: {args.algorithms!r} (e.g. ga,gavns)")
     for algorithm in algorithms:
         if solver(algorithm).exact:
             raise UavplanError(f"--algorithms: {algorithm} is not a metaheuristic (compare runs ga, gavns, gavns+)")
-        make_config(algorithm, **options)  # settings checked before any run starts
+        make_config(algorithm, **options)  # settings checked before anything is loaded or run
+    instance, preset_name = load_field(args)
+    out = out or Path(f"compare-{instance.name}")
+    _check_folder(out, "--out")
     for algorithm in algorithms:  # the exact optimum too: the label setting
         prepare_kernels(algorithm, "length", instance.turn_aware, also=("labels",))
-    out = Path(args.out or f"compare-{instance.name}")
     seeds = seed_values(args.seed, args.seeds)
     total = len(seeds) * len(algorithms)
     with run_progress(True, f"compare on {instance.name}", total) as bar:
         comparison = compare(instance, seeds, algorithms, options, workers=args.workers,
                              on_done=lambda key, result, error: bar.advance(failed=error is not None))
+    if not any(result is not None for results in comparison.runs.values() for result in results):
+        first = next(error for errors in comparison.errors.values() for error in errors)
+        print(f"uavplan: error: every run failed, nothing written to {out}; the first failure: "
+              f"{first.strip().splitlines()[-1]}", file=sys.stderr)
+        return 1
     written = write_comparison(comparison, out)
     console = Console(width=max(Console().width, 132) if not Console().is_terminal else None)
     console.print(f"[bold]{instance.describe()}[/bold]")
@@ -58,6 +72,23 @@ def _command_compare(args) -> int:
     return 1 if any(comparison.errors.values()) else 0
 
 
+def _check_folder(folder: Path | None, what: str) -> None:
+    """An output folder: a writable folder, or a new one (made with its parents) under one."""
+    import os
+
+    if folder is None:
+        return
+    if folder.exists() and not folder.is_dir():
+        raise UavplanError(f"{what}: {folder} is a file, not a folder")
+    existing = folder.resolve()
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        raise UavplanError(f"{what}: {existing} is a file, not a folder")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise UavplanError(f"{what}: folder {existing} is not writable")
+
+
 def _command_campaign_run(args) -> int:
     from rich.console import Console
 
@@ -74,8 +105,11 @@ def _command_campaign_run(args) -> int:
             raise UavplanError("give a CAMPAIGN.toml, or at least one --instance FILE[:PRESET] and one --algorithm NAME")
         spec = campaign_from_flags(args.name, args.instance, args.algorithm, args.seeds, args.root_seed,
                                    args.turn_radius, metaheuristic_settings(args))
-    if args.workers is not None and args.workers < 1:
-        raise UavplanError(f"--workers must be at least 1, got {args.workers}")
+    from ..config import check_count
+
+    if args.workers is not None:
+        check_count(args.workers, "--workers", 1, 1024)
+    _check_folder(Path(args.out), "--out")
     _prepare_campaign_kernels(spec)
     console = Console(stderr=True)
     state = {}
@@ -96,8 +130,9 @@ def _command_campaign_run(args) -> int:
     finally:
         if "bar" in state:
             state["bar"].__exit__(None, None, None)
-    console.print(f"{outcome.done} run(s) done, {outcome.failed} failed, {outcome.skipped} skipped (finished before); "
-                  f"results in {outcome.folder / 'results.sqlite'}")
+    elsewhere = f", {outcome.elsewhere} left to another runner on this folder" if outcome.elsewhere else ""
+    console.print(f"{outcome.done} run(s) done, {outcome.failed} failed, {outcome.skipped} skipped (finished "
+                  f"before){elsewhere}; results in {outcome.folder / 'results.sqlite'}")
     if outcome.first_error:
         console.print(f"[red]first failure:[/red]\n{outcome.first_error}")
         return 1
@@ -180,7 +215,7 @@ def add_commands(commands) -> None:
     flags.add_argument("--instance", action="append", metavar="FILE[:PRESET]", help="instance (repeatable)")
     flags.add_argument("--algorithm", action="append", metavar="NAME", help="ga, gavns, gavns+ or exact (repeatable)")
     flags.add_argument("--seeds", type=int, default=10, help="seeds per instance and algorithm (default 10)")
-    flags.add_argument("--root-seed", type=int, default=2019, help="root of the seed sequence (default 2019)")
+    flags.add_argument("--root-seed", type=seed_number, default=2019, help="root of the seed sequence (default 2019)")
     flags.add_argument("--name", default="campaign", help="campaign name (default campaign)")
     flags.add_argument("--turn-radius", type=float, default=0.0, help="turning radius of every instance (m)")
     flags.add_argument("--generations", type=int, help="generations of every metaheuristic")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 from .common import (add_command, check_output_paths, field_options, field_options_checked, load_field,
                      metaheuristic_options, metaheuristic_settings, output_options, prepare_kernels, workbook_routes,
                      write_outputs)
@@ -30,7 +32,9 @@ def _command_solve(args) -> int:
     write_outputs(args, instance, data, workbook_routes(result))
     if not quiet:
         print_result(instance, result, preset_name)
-    return 0
+    if args.xlsx and not result.feasible:
+        print(f"uavplan: no feasible route, so {args.xlsx} was not written", file=sys.stderr)
+    return 0 if result.feasible else 1
 
 
 def _command_evaluate(args) -> int:
@@ -46,7 +50,7 @@ def _command_evaluate(args) -> int:
     write_outputs(args, instance, data, [("evaluated route", evaluation.route)])
     if args.json != "-":
         print_evaluation(instance, evaluation, preset_name)
-    return 0
+    return 0 if evaluation.feasible else 1
 
 
 def add_commands(commands) -> None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import UavplanError
-from .common import add_command, field_options, load_field, parse_triple
+from .common import add_command, field_options, load_field, parse_triple, seed_number
 
 __all__ = ["add_commands"]
 
@@ -13,18 +13,22 @@ __all__ = ["add_commands"]
 def _command_plot_route(args) -> int:
     from ..formats import parse_route
     from ..formats.safe_write import check_outputs, write_text
-    from ..plots import route_figure_plotly, route_plot_3d, save_figure
+    from ..plots import figure_suffix, route_figure_plotly, route_plot_3d, save_figure
     from ..route import evaluate_route
 
     route = parse_route(args.route)
-    out = args.out or "route.png"
+    # --html alone writes only the HTML page; neither writes the default route.png.
+    out = args.out or (None if args.html else "route.png")
     check_outputs([("--out", out), ("--html", args.html)], inputs=[args.file])
+    if out is not None:
+        figure_suffix(out)
     instance, _ = load_field(args)
     evaluation = evaluate_route(instance, route, probability=False)  # checks the route first
     title = (f"{instance.name}: {evaluation.length:,.2f} m, {evaluation.corrections} corrections" +
              ("" if evaluation.feasible else f" (infeasible: {evaluation.violation})"))
-    save_figure(route_plot_3d(instance, route, title=title), out)
-    print(f"wrote {out}")
+    if out is not None:
+        save_figure(route_plot_3d(instance, route, title=title), out)
+        print(f"wrote {out}")
     if args.html:
         write_text(args.html, route_figure_plotly(instance, route, title=title).to_html(include_plotlyjs=True))
         print(f"wrote {args.html}")
@@ -107,7 +111,7 @@ def add_commands(commands) -> None:
         ["uavplan generate --points 10000 --seed 1 --out dense-10k.csv",
          "uavplan generate --points 100000 --seed 1 --layout corridor --out long-100k.csv"], _command_generate)
     generate.add_argument("--points", type=int, required=True, help="number of points, A and B included")
-    generate.add_argument("--seed", type=int, required=True, help="seed of the field")
+    generate.add_argument("--seed", type=seed_number, required=True, help="seed of the field")
     generate.add_argument("--box", metavar="L,W,H", help="box in metres (default 100000,100000,10000; corridor: the "
                                                         "length from the density)")
     generate.add_argument("--layout", choices=("box", "corridor"), default="box",
@@ -130,5 +134,6 @@ def add_commands(commands) -> None:
          "--out route.png --html route.html"], _command_plot_route)
     field_options(route, file_required=True)
     route.add_argument("--route", required=True, metavar="IDS", help="point ids from A to B, comma separated")
-    route.add_argument("--out", metavar="PNG", help="PNG file (default route.png)")
+    route.add_argument("--out", metavar="PNG", help="figure file, type by extension: .png, .pdf, .svg, ... "
+                       "(default route.png, unless only --html is given)")
     route.add_argument("--html", metavar="HTML", help="also write an interactive view (plotly, works offline)")

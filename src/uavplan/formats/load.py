@@ -8,7 +8,7 @@ from typing import Sequence
 
 from ..errors import InstanceError
 from ..instance import Instance, Limits
-from .files import read_bytes
+from .files import check_readable, read_bytes
 from .fields import parse_csv_bytes
 from .limits import limits_from
 from .workbook import read_xlsx
@@ -57,9 +57,10 @@ def load_instance(path: str | os.PathLike, limits: Limits | Sequence[float] | No
     if suffix == ".csv":
         return parse_csv_bytes(read_bytes(path), chosen, str(path))
     if suffix in (".xlsx", ".xlsm"):
+        check_readable(path)
         return read_xlsx(path, chosen)
     if not path.exists():
-        raise InstanceError(f"{path}: cannot read file (no such file)")
+        raise InstanceError(f"{path}: cannot read field file (no such file)")
     raise InstanceError(f"{path}: unknown file type {suffix or '(none)'!r} (expected .csv or .xlsx)")
 
 

@@ -52,7 +52,7 @@ def read_json(path: str | os.PathLike, what: str = "JSON file") -> Any:
 
     from .files import read_bytes
 
-    raw = read_bytes(Path(path), MAX_JSON_BYTES)
+    raw = read_bytes(Path(path), MAX_JSON_BYTES, what)
     try:
         return json.loads(raw.decode("utf-8"))
     except UnicodeDecodeError as error:

@@ -58,9 +58,9 @@ def _open_rows(source: str):
         finally:
             workbook.close()
     except FileNotFoundError:
-        raise InstanceError(f"{source}: cannot read file (no such file)") from None
+        raise InstanceError(f"{source}: cannot read field file (no such file)") from None
     except IsADirectoryError:
-        raise InstanceError(f"{source}: cannot read file (it is a folder)") from None
+        raise InstanceError(f"{source}: cannot read field file (it is a folder)") from None
     except InstanceError:
         raise
     except (zipfile.BadZipFile, KeyError, ValueError, TypeError, OSError, IndexError, AttributeError, EOFError) as error:
@@ -68,6 +68,39 @@ def _open_rows(source: str):
     except Exception as error:  # openpyxl raises assorted parser errors on corrupt files
         raise InstanceError(f"{source}: not a readable XLSX workbook ({type(error).__name__})") from None
     return records
+
+
+def _formula_in(source: str, row: int, column: int) -> str | None:
+    """The formula of a cell whose value reads as empty (a formula saved without its value), or None."""
+    import warnings
+
+    import openpyxl
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            workbook = openpyxl.load_workbook(source, read_only=True, data_only=False)
+        try:
+            for cells in workbook.worksheets[0].iter_rows(min_row=row, max_row=row, min_col=column,
+                                                         max_col=column, values_only=True):
+                value = cells[0] if cells else None
+                return value if isinstance(value, str) and value.startswith("=") else None
+        finally:
+            workbook.close()
+    except Exception:  # only used to improve a message; the caller reports the empty cell anyway
+        return None
+    return None
+
+
+def _check_formulas(source: str, row: int, cells: list) -> None:
+    for column, value in enumerate(cells[:5], start=1):
+        if value is None:
+            formula = _formula_in(source, row, column)
+            if formula is not None:
+                letter = "ABCDE"[column - 1]
+                raise InstanceError(f"{source}: row {row}: cell {letter}{row} holds the formula {formula[:40]!r} "
+                                    f"without a saved value; save the workbook in a spreadsheet program "
+                                    f"(which stores the values) or paste values")
 
 
 def _check_header(record: list, source: str, row: int) -> None:
@@ -118,6 +151,8 @@ def read_xlsx(path: str | os.PathLike, limits: Limits | None = None) -> Instance
                 continue
             if len(cells) > 6:
                 raise InstanceError(f"{source}: row {index}: {len(cells)} non-empty columns, expected at most 6")
+            if None in cells[:5]:
+                _check_formulas(source, index, cells)
             yield index, cells
 
     instance = instance_from_rows(data_rows(), limits if limits is not None else preset("gmcm2019-1"), source)

@@ -11,6 +11,7 @@ from typing import Callable
 import numpy as np
 
 from ...config import GAConfig
+from ...errors import ConfigError
 from ...instance import KIND_H, KIND_V, Instance
 from ...objectives import EVALUATION_DISTRIBUTION, objective as objective_named
 from ..field import field_arrays
@@ -134,6 +135,13 @@ def evolve(instance: Instance, config: GAConfig, rng: np.random.Generator, *, re
     parents (jMetal 5's generational GA, the paper's framework, keeps two), then (GAVNS) the
     variable neighbourhood search on the best individual, and (gavns+) ``local_search``.
     """
+    from ...config import MAX_POPULATION_BYTES
+
+    needed = max(config.population, config.pool_size) * instance.n * 3  # population, pool, children
+    if needed > MAX_POPULATION_BYTES:
+        raise ConfigError(f"population {config.population:,} (pool {config.pool_size:,}) x {instance.n:,} points needs "
+                          f"{needed / 2**30:,.1f} GiB of chromosomes; the most is {MAX_POPULATION_BYTES / 2**30:,.0f} "
+                          f"GiB")
     start = time.perf_counter()
     field = field_arrays(instance)
     correction_genes = np.flatnonzero((instance.kinds == KIND_V) | (instance.kinds == KIND_H))
