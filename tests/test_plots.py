@@ -54,7 +54,8 @@ def test_route_plot_straight_and_turning(dataset1):
 def test_plotly_view(dataset1):
     figure = route_figure_plotly(dataset1.with_options(turn_radius=200.0), ROUTE, title="x")
     names = [trace.name for trace in figure.data]
-    assert {"V points", "H points", "A-B line", "straight pieces", "turning arcs", "route points"} <= set(names)
+    assert {"V points", "H points", "A-B line", "straight pieces", "turning arcs", "V correction on route",
+            "H correction on route", "A (start)", "B (end)"} <= set(names)
 
 
 def test_cli_plot_route(tmp_path, data_dir):

@@ -42,11 +42,16 @@ __all__ = [
 
 
 def setting(default: Any, *, low: float | None = None, high: float | None = None, integer: bool = False,
-            choices: tuple | None = None, low_open: bool = False, names: bool = False, help: str = "") -> Any:
-    """A dataclass field with its validation rule (``names``: None or a tuple of names)."""
+            choices: tuple | None = None, low_open: bool = False, names: bool = False, help: str = "",
+            since: str | None = None) -> Any:
+    """A dataclass field with its validation rule (``names``: None or a tuple of names).
+
+    ``since``: the version that added the setting; at its default it stays out of a run's
+    identity (:meth:`_Validated.identity`), so runs stored before it keep their keys.
+    """
     return field(default=default, metadata={
         "low": low, "high": high, "integer": integer, "choices": choices, "low_open": low_open, "names": names,
-        "help": help,
+        "help": help, "since": since,
     })
 
 
@@ -112,6 +117,12 @@ class _Validated:
 
     def as_dict(self) -> dict[str, Any]:
         return {item.name: getattr(self, item.name) for item in fields(self)}
+
+    def identity(self) -> dict[str, Any]:
+        """The settings that tell runs apart (campaign stores key runs by their hash): all of
+        them, except settings added later (``since``) while at their default."""
+        return {item.name: getattr(self, item.name) for item in fields(self)
+                if not (item.metadata.get("since") and getattr(self, item.name) == item.default)}
 
     @classmethod
     def settings(cls) -> tuple[str, ...]:
@@ -191,6 +202,9 @@ class GAConfig(_Validated):
                               help="chromosome gene order for crossover: file (the paper's x_i = point i) or "
                                    "projection on AB")
     objective: str = setting("length", choices=metaheuristic_objectives())
+    time_limit: float = setting(0.0, low=0.0, high=1e9, since="0.2.0",
+                                help="stop after the generation that passes this many seconds (0: no limit); the "
+                                     "result says it stopped on time, and is then not reproducible from its seed")
 
 
 @dataclass(frozen=True)

@@ -39,6 +39,8 @@ __all__ = [
     "candidate_legs",
     "FlownLegs",
     "flown_legs",
+    "LegGeometry",
+    "leg_geometries",
 ]
 
 
@@ -382,3 +384,89 @@ def flown_legs(instance: Instance, indices) -> FlownLegs:
         heading = (hx, hy, hz) if (instance.turn_aware) else heading
         headings[leg + 1] = (hx, hy, hz)
     return FlownLegs(lengths, arcs, headings, normals)
+
+
+@dataclass(frozen=True)
+class LegGeometry:
+    """One leg as flown, for drawing, exporting and checking.
+
+    A turn-aware leg is an arc of radius ``radius`` from ``start`` (heading ``heading_in``),
+    turning by ``turn_angle`` about ``turn_centre`` in the plane of ``heading_in`` and
+    ``normal``, to ``tangent_point``, then a straight piece to ``end`` (heading
+    ``heading_out``). A straight leg has no arc: ``turn_angle`` 0, ``turn_centre`` None and
+    ``tangent_point`` equal to ``start``. ``length`` is the leg's length in the instance's
+    model (with ``approximate_turns``, the paper's Eq. (6): not ``arc_length +
+    straight_length``); an impossible leg has ``length`` inf and no arc.
+    """
+
+    start: np.ndarray
+    end: np.ndarray
+    length: float
+    radius: float
+    turn_angle: float
+    heading_in: np.ndarray | None
+    heading_out: np.ndarray | None
+    normal: np.ndarray | None
+
+    @property
+    def flyable(self) -> bool:
+        return math.isfinite(self.length)
+
+    @property
+    def has_arc(self) -> bool:
+        return self.flyable and self.turn_angle > 0.0 and self.radius > 0.0 and self.heading_in is not None
+
+    @property
+    def turn_centre(self) -> np.ndarray | None:
+        return self.start + self.radius * self.normal if self.has_arc else None
+
+    def arc_point(self, angle: float) -> np.ndarray:
+        """The point ``angle`` radians along the arc."""
+        return (self.start + self.radius * math.sin(angle) * self.heading_in
+                + self.radius * (1.0 - math.cos(angle)) * self.normal)
+
+    @property
+    def tangent_point(self) -> np.ndarray:
+        return self.arc_point(self.turn_angle) if self.has_arc else self.start
+
+    @property
+    def arc_length(self) -> float:
+        return self.radius * self.turn_angle if self.has_arc else 0.0
+
+    @property
+    def straight_length(self) -> float:
+        return float(np.linalg.norm(self.end - self.tangent_point)) if self.flyable else math.inf
+
+    def arc_points(self, max_deviation: float) -> np.ndarray:
+        """Points along the arc, from ``start`` to ``tangent_point`` included, such that no
+        chord between two consecutive ones strays more than ``max_deviation`` metres from the
+        arc (the sagitta ``R (1 - cos(step / 2))``). A leg without an arc gives ``start``."""
+        if not self.has_arc:
+            return self.start[None, :].copy()
+        if not max_deviation > 0:
+            raise ValueError(f"max_deviation must be positive, got {max_deviation!r}")
+        ratio = max(-1.0, 1.0 - max_deviation / self.radius)
+        largest_step = 2.0 * math.acos(ratio)
+        steps = max(1, math.ceil(self.turn_angle / largest_step - 1e-12))
+        return np.array([self.arc_point(angle) for angle in np.linspace(0.0, self.turn_angle, steps + 1)])
+
+
+def leg_geometries(instance: Instance, indices) -> list[LegGeometry]:
+    """The legs of the route given by row ``indices``, as flown (see :class:`LegGeometry`)."""
+    indices = np.asarray(indices, dtype=np.int64)
+    legs = flown_legs(instance, indices)
+    coordinates = instance.coordinates
+    radius = instance.turn_radius if instance.turn_aware else 0.0
+    geometries = []
+    for leg in range(indices.shape[0] - 1):
+        heading = legs.headings[leg]
+        heading_in = heading.copy() if np.all(np.isfinite(heading)) else None
+        outgoing = legs.headings[leg + 1]
+        flyable = math.isfinite(float(legs.lengths[leg]))
+        geometries.append(LegGeometry(
+            start=coordinates[indices[leg]].copy(), end=coordinates[indices[leg + 1]].copy(),
+            length=float(legs.lengths[leg]), radius=float(radius),
+            turn_angle=float(legs.arc_angles[leg]) if flyable else 0.0, heading_in=heading_in,
+            heading_out=outgoing.copy() if flyable and np.all(np.isfinite(outgoing)) else None,
+            normal=legs.normals[leg].copy() if flyable and legs.arc_angles[leg] > 0 else None))
+    return geometries

@@ -1,12 +1,16 @@
 """Presenting results: the JSON contract and the console tables.
 
-JSON keys (a contract users script against; add, never rename): ``route`` (ids), ``length_m``,
-``corrections``, ``feasible``, ``optimal``, ``algorithm``, ``objective``, ``seconds``,
-``points`` (per-point rows), and for the front objectives ``front`` (a list of such results);
-also ``limits``, ``preset``, ``instance``, ``flight_model``, ``unreliable_model``,
-``lower_bound_m``, ``gap``, ``success_probability``, ``message``, ``seed``, ``history``
-(metaheuristics), ``stats``. The result's own keys come from :meth:`Result.to_dict`; this
-module adds the field's context and the per-point rows.
+JSON keys (a contract users script against; add, never rename; documented in full in
+``docs/json.md``): ``route`` (ids), ``length_m``, ``corrections``, ``feasible``, ``optimal``,
+``algorithm``, ``objective``, ``seconds``, ``points`` (per-point rows with ``x``, ``y``,
+``z``), ``legs`` (per-leg geometry: arcs, tangent points, headings), and for the front
+objectives ``front`` (a list of such results); also ``limits``, ``preset``, ``instance``,
+``flight_model``, ``unreliable_model``, ``lower_bound_m``, ``gap``, ``success_probability``,
+``message``, ``seed``, ``history`` (metaheuristics), ``stats``. The result's own keys come
+from :meth:`Result.to_dict`; this module adds the field's context, the rows and the legs.
+
+Console tables never cut a figure: piped or redirected output is as wide as its widest line,
+and a table wider than the terminal is printed as one record per row instead.
 """
 
 from __future__ import annotations
@@ -23,8 +27,12 @@ __all__ = [
     "result_to_dict",
     "evaluation_to_dict",
     "instance_header",
+    "legs_to_dicts",
     "print_result",
     "print_evaluation",
+    "print_table",
+    "make_console",
+    "probability_text",
 ]
 
 
@@ -34,8 +42,41 @@ def _rows(instance: Instance, route: Sequence[int]) -> list[dict]:
     return [row.as_dict() for row in evaluate_route(instance, route, probability=False).rows]
 
 
+def _vector(values) -> list[float] | None:
+    return None if values is None else [float(value) for value in values]
+
+
+def legs_to_dicts(instance: Instance, route: Sequence[int]) -> list[dict]:
+    """The ``legs`` rows of the JSON contract: each leg's ids, its length in the model, and
+    its geometry (turning arc of radius ``radius_m`` about ``turn_centre`` through
+    ``turn_angle_deg`` to ``tangent_point``, then straight; headings as unit vectors)."""
+    if not route:
+        return []
+    from .flight import leg_geometries
+
+    indices = instance.route_indices(route)
+    rows = []
+    for position, leg in enumerate(leg_geometries(instance, indices)):
+        rows.append({
+            "from_id": int(instance.ids[indices[position]]),
+            "to_id": int(instance.ids[indices[position + 1]]),
+            "length_m": finite_or_none(leg.length),
+            "radius_m": leg.radius,
+            "turn_angle_deg": math.degrees(leg.turn_angle),
+            "arc_length_m": leg.arc_length if leg.flyable else None,
+            "straight_length_m": finite_or_none(leg.straight_length),
+            "turn_centre": _vector(leg.turn_centre),
+            "tangent_point": _vector(leg.tangent_point) if leg.has_arc else None,
+            "heading_in": _vector(leg.heading_in),
+            "heading_out": _vector(leg.heading_out),
+            "turn_plane_normal": _vector(leg.normal),
+        })
+    return rows
+
+
 def _with_rows(instance: Instance, data: dict) -> dict:
     data["points"] = _rows(instance, data["route"])
+    data["legs"] = legs_to_dicts(instance, data["route"])
     if data.get("success_probability") is None:
         data["success_probability"] = 1.0 if data["feasible"] else 0.0
     for entry in data.get("front", ()):
@@ -67,13 +108,20 @@ def evaluation_to_dict(instance: Instance, evaluation: RouteEvaluation, preset_n
                                 else (1.0 if evaluation.feasible else 0.0)),
         "seconds": 0.0,
         "points": [row.as_dict() for row in evaluation.rows],
+        "legs": legs_to_dicts(instance, evaluation.route),
     })
     return data
 
 
 # -- console ----------------------------------------------------------------------------------
 
-def _console(stream=None):
+#: Width of output that is not a terminal: wide enough that nothing is ever wrapped or cut.
+PLAIN_WIDTH = 10_000
+
+
+def make_console(stream=None, stderr: bool = False):
+    """A rich console for ``stream`` (stdout, or stderr): the terminal's width on a terminal;
+    elsewhere (files, pipes, notebooks' captured output) plain lines as long as they are."""
     from rich.console import Console
 
     class _Console(Console):
@@ -81,26 +129,78 @@ def _console(stream=None):
             # rich would exit with status 1; the command line treats a closed pipe (| head) as done.
             raise BrokenPipeError
 
-    console = _Console(file=stream, highlight=False)
+    console = _Console(file=stream, stderr=stderr, highlight=False)
     if not console.is_terminal:
-        # Pipes and files get the full table rather than an 80-column squeeze.
-        console = _Console(file=stream, highlight=False, width=132)
+        console = _Console(file=stream, stderr=stderr, highlight=False, width=PLAIN_WIDTH, soft_wrap=True)
     return console
 
 
-def _points_table(evaluation: RouteEvaluation, title: str | None = None):
+def probability_text(probability: float | None) -> str:
+    """A probability as printed everywhere: six decimals (0.512000, 0.107374, 1.000000)."""
+    return "-" if probability is None else f"{probability:.6f}"
+
+
+def _rich_table(headers: Sequence[str], rows: Sequence[Sequence[str]], title: str | None, align: Sequence[str],
+                compact: bool = False):
+    from rich import box
     from rich.table import Table
 
-    table = Table(title=title, show_lines=False, title_justify="left")
-    for column in ("id", "kind", "vertical\nbefore", "horizontal\nbefore", "vertical\nafter", "horizontal\nafter",
-                   "leg\n(m)", "cumulative\n(m)"):
-        table.add_column(column, justify="right" if column not in ("kind",) else "center")
-    for row in evaluation.rows:
-        kind = row.kind + ("*" if row.unreliable else "")
-        table.add_row(str(row.id), kind, f"{row.vertical_before:.2f}", f"{row.horizontal_before:.2f}",
-                      f"{row.vertical_after:.2f}", f"{row.horizontal_after:.2f}", f"{row.leg_length:,.2f}",
-                      f"{row.cumulative_length:,.2f}")
+    table = (Table(title=title, title_justify="left", box=box.SIMPLE_HEAD, padding=(0, 1), pad_edge=False)
+             if compact else Table(title=title, title_justify="left"))
+    for header, justify in zip(headers, align):
+        table.add_column(header, justify=justify, no_wrap=True)
+    for row in rows:
+        table.add_row(*row)
     return table
+
+
+def print_table(console, headers: Sequence[str], rows: Sequence[Sequence[str]], title: str | None = None,
+                align: Sequence[str] | None = None, short_headers: Sequence[str] | None = None) -> None:
+    """Print a table whose cells are never cut, in the first layout that fits the console:
+    the boxed table; a compact one (light rules, ``short_headers``); one record per row
+    (``header value`` pairs, as many to a line as fit)."""
+    from rich.markup import escape
+    from rich.measure import Measurement
+
+    align = align or ["right"] * len(headers)
+    options = console.options.update_width(PLAIN_WIDTH)
+    for compact, names in ((False, headers), (True, short_headers or headers)):
+        table = _rich_table(names, rows, title and escape(title), align, compact)
+        if Measurement.get(console, options, table).maximum <= console.width:
+            console.print(table)
+            return
+    if title:
+        console.print(title, markup=False, soft_wrap=True)
+    names = [" ".join(header.split()) for header in headers]
+    for number, row in enumerate(rows, start=1):
+        lines, line = [], f"[{number}]"
+        for pair in (f"{name} {cell}" for name, cell in zip(names, row)):
+            if len(line) + 3 + len(pair) > console.width and line.strip():
+                lines.append(line)
+                line = "   " + pair
+            else:
+                line += "   " + pair
+        lines.append(line)
+        for text in lines:
+            console.print(text, markup=False, soft_wrap=True)
+
+
+_POINT_HEADERS = ("id", "kind", "vertical\nbefore", "horizontal\nbefore", "vertical\nafter", "horizontal\nafter",
+                  "leg\n(m)", "cumulative\n(m)")
+_POINT_SHORT_HEADERS = ("id", "kind", "vert\nbefore", "horiz\nbefore", "vert\nafter", "horiz\nafter", "leg\n(m)",
+                        "total\n(m)")
+
+
+def _length_text(value: float) -> str:
+    return f"{value:,.2f}" if math.isfinite(value) else "-"
+
+
+def print_points(console, evaluation: RouteEvaluation, title: str | None = None) -> None:
+    rows = [(str(row.id), row.kind + ("*" if row.unreliable else ""), f"{row.vertical_before:.2f}",
+             f"{row.horizontal_before:.2f}", f"{row.vertical_after:.2f}", f"{row.horizontal_after:.2f}",
+             _length_text(row.leg_length), _length_text(row.cumulative_length)) for row in evaluation.rows]
+    align = ["right", "center"] + ["right"] * 6
+    print_table(console, _POINT_HEADERS, rows, title, align, _POINT_SHORT_HEADERS)
 
 
 def _model_line(instance: Instance) -> str:
@@ -112,11 +212,19 @@ def _model_line(instance: Instance) -> str:
     return "straight legs"
 
 
-def print_result(instance: Instance, result: Result, preset_name: str | None = None, stream=None) -> None:
-    console = _console(stream)
+def _header_lines(console, instance: Instance, preset_name: str | None) -> None:
     limits_from = f" ({preset_name})" if preset_name else ""
     console.print(f"[bold]{instance.describe()}[/bold]")
     console.print(f"limits{limits_from}: {instance.limits.describe()}   flight model: {_model_line(instance)}")
+
+
+def print_result(instance: Instance, result: Result, preset_name: str | None = None, stream=None,
+                 verbose: bool = False, console=None) -> None:
+    """The result on the console: the field, limits and model, the route, its length,
+    corrections and optimality, and the per-point table. A front prints one compact row per
+    point (``verbose``: each point's route and table too)."""
+    console = console or make_console(stream)
+    _header_lines(console, instance, preset_name)
     console.print(f"algorithm: {result.algorithm}   objective: {result.objective}" +
                   (f"   seed: {result.seed}" if result.seed is not None else ""))
     if not result.feasible:
@@ -126,12 +234,32 @@ def print_result(instance: Instance, result: Result, preset_name: str | None = N
                       "[bold red]no feasible route[/bold red]")
         console.print(f"time: {result.seconds:.3f} s")
         return
-    entries = result.front or (result,)
-    for number, entry in enumerate(entries, start=1):
-        if result.front:
-            console.print(f"\n[bold]front point {number} of {len(entries)}[/bold]")
-        _print_entry(console, instance, entry)
+    if result.front:
+        _print_front(console, instance, result, verbose)
+    else:
+        _print_entry(console, instance, result)
+    if result.stats.get("stopped") == "time limit":
+        console.print(f"stopped by the time limit (--time-limit) after {result.stats.get('generations', '?')} generations")
     console.print(f"time: {result.seconds:.3f} s")
+
+
+def _print_front(console, instance: Instance, result: Result, verbose: bool) -> None:
+    reliability = any(entry.success_probability is not None for entry in result.front)
+    headers = ["point", "corrections", "length (m)"] + (["success probability"] if reliability else []) + ["optimal"]
+    rows = []
+    for number, entry in enumerate(result.front, start=1):
+        rows.append([str(number), str(entry.corrections), f"{entry.length:,.2f}"]
+                    + ([probability_text(entry.success_probability)] if reliability else [])
+                    + ["yes" if entry.optimal else ("no" if entry.optimal is False else "-")])
+    print_table(console, headers, rows, f"front of {len(result.front)} points ({result.objective})")
+    for number, entry in enumerate(result.front, start=1):
+        if verbose:
+            console.print(f"\n[bold]front point {number} of {len(result.front)}[/bold]")
+            _print_entry(console, instance, entry)
+        else:
+            console.print(f"{number}: {' -> '.join(str(point) for point in entry.route)}", markup=False)
+    if not verbose:
+        console.print("(--verbose prints every front point's table)")
 
 
 def _optimality(entry: Result) -> str:
@@ -146,31 +274,29 @@ def _optimality(entry: Result) -> str:
 
 def _print_entry(console, instance: Instance, entry: Result) -> None:
     route = " -> ".join(str(point) for point in entry.route)
-    console.print(f"route: {route}")
+    console.print(f"route: {route}", markup=False)
     line = f"length: {entry.length:,.2f} m   corrections: {entry.corrections}   {_optimality(entry)}"
     if entry.success_probability is not None:
-        line += f"   success probability: {entry.success_probability:.6g}"
+        line += f"   success probability: {probability_text(entry.success_probability)}"
     console.print(line)
     evaluation = evaluate_route(instance, entry.route, probability=False)
-    console.print(_points_table(evaluation))
+    print_points(console, evaluation)
     if instance.has_unreliable:
         console.print("* unreliable correction point")
 
 
 def print_evaluation(instance: Instance, evaluation: RouteEvaluation, preset_name: str | None = None,
-                     stream=None) -> None:
-    console = _console(stream)
-    limits_from = f" ({preset_name})" if preset_name else ""
-    console.print(f"[bold]{instance.describe()}[/bold]")
-    console.print(f"limits{limits_from}: {instance.limits.describe()}   flight model: {_model_line(instance)}")
-    console.print(f"route: {' -> '.join(map(str, evaluation.route))}")
+                     stream=None, console=None) -> None:
+    console = console or make_console(stream)
+    _header_lines(console, instance, preset_name)
+    console.print(f"route: {' -> '.join(map(str, evaluation.route))}", markup=False)
     status = "[green]feasible[/green]" if evaluation.feasible else f"[red]infeasible[/red]: {evaluation.violation}"
     length = f"{evaluation.length:,.2f} m" if math.isfinite(evaluation.length) else "- (a leg cannot be flown)"
     line = f"length: {length}   corrections: {evaluation.corrections}   {status}"
     if evaluation.success_probability is not None:
-        line += f"   success probability: {evaluation.success_probability:.6g}"
+        line += f"   success probability: {probability_text(evaluation.success_probability)}"
     console.print(line)
-    console.print(_points_table(evaluation))
+    print_points(console, evaluation)
     for row in evaluation.rows:
         if row.note and row.note.startswith("cannot be flown"):
             console.print(f"leg into point {row.id} {row.note}")

@@ -14,10 +14,13 @@ import numpy as np
 
 __all__ = [
     "convergence_plot",
+    "run_convergence_plot",
+    "front_plot",
     "box_plot",
     "route_plot_3d",
     "route_figure_plotly",
     "route_geometry",
+    "arcs_too_small",
     "save_figure",
 ]
 
@@ -98,6 +101,55 @@ def convergence_plot(series: Mapping[str, Sequence[np.ndarray]], title: str = ""
     return figure
 
 
+def run_convergence_plot(best: Sequence[float], mean: Sequence[float] | None = None, title: str = "",
+                         optimum: float | None = None, ax=None):
+    """One run's best length and population mean length per generation (a saved result's
+    ``history``)."""
+    figure, ax = _axes(ax)
+    best = np.asarray(best, dtype=float)
+    generations = np.arange(best.shape[0])
+    ax.plot(generations, np.where(np.isfinite(best), best, np.nan), color=_COLOURS[0], linewidth=1.6,
+            label="best length")
+    if mean is not None:
+        mean = np.asarray(mean, dtype=float)
+        ax.plot(np.arange(mean.shape[0]), np.where(np.isfinite(mean), mean, np.nan), color=_COLOURS[1],
+                linewidth=1.2, label="population mean length")
+    if optimum is not None and math.isfinite(optimum):
+        ax.axhline(optimum, color="black", linestyle="--", linewidth=1.0, label=f"exact optimum {optimum:,.2f} m")
+    ax.set_xlabel("generation")
+    ax.set_ylabel("length (m)")
+    if title:
+        ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper right", fontsize="small")
+    return figure
+
+
+def front_plot(lengths: Sequence[float], values: Sequence[float], kind: str, title: str = "", ax=None):
+    """A front of non-dominated routes: length (m) against corrections (``kind="pareto"``) or
+    against the probability of arriving (``kind="reliability"``), each point numbered."""
+    if kind not in ("pareto", "reliability"):
+        raise ValueError(f"kind must be pareto or reliability, got {kind!r}")
+    figure, ax = _axes(ax)
+    lengths = np.asarray(lengths, dtype=float) / 1000.0
+    values = np.asarray(values, dtype=float)
+    ax.step(lengths, values, where="post", color=_COLOURS[0], alpha=0.5, linewidth=1.0)
+    ax.plot(lengths, values, "o", color=_COLOURS[0], label="non-dominated route")
+    for number, (x, y) in enumerate(zip(lengths, values), start=1):
+        ax.annotate(str(number), (x, y), textcoords="offset points", xytext=(4, 4), fontsize="small")
+    ax.set_xlabel("length (km)")
+    if kind == "pareto":
+        ax.set_ylabel("corrections (count)")
+        ax.yaxis.get_major_locator().set_params(integer=True)
+    else:
+        ax.set_ylabel("probability of arriving (0-1)")
+    if title:
+        ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small")
+    return figure
+
+
 def box_plot(values: Mapping[str, Sequence[float]], title: str = "", ylabel: str = "final length (m)",
              optimum: float | None = None, ax=None):
     """Box plot of final values per algorithm (one box per key)."""
@@ -117,29 +169,19 @@ def box_plot(values: Mapping[str, Sequence[float]], title: str = "", ylabel: str
 
 def route_geometry(instance, route: Sequence[int], samples_per_arc: int = 24):
     """Pieces of a flown route for drawing: a list of ``(kind, points)`` with kind ``"arc"`` or
-    ``"straight"`` and points an (m, 3) array."""
-    from .flight import flown_legs
+    ``"straight"`` and points an (m, 3) array (see :func:`uavplan.flight.leg_geometries`)."""
+    from .flight import leg_geometries
     from .route import route_indices
 
-    indices = route_indices(instance, route)
-    legs = flown_legs(instance, indices)
-    coordinates = instance.coordinates
     pieces = []
-    for leg in range(len(indices) - 1):
-        start = coordinates[indices[leg]]
-        end = coordinates[indices[leg + 1]]
-        angle = float(legs.arc_angles[leg])
-        heading = legs.headings[leg]
-        if instance.turn_radius > 0 and angle > 0 and np.all(np.isfinite(heading)):
-            normal = legs.normals[leg]
-            steps = np.linspace(0.0, angle, max(2, int(samples_per_arc * angle / math.pi) + 2))
-            radius = instance.turn_radius
-            arc = (start[None, :] + radius * np.sin(steps)[:, None] * heading[None, :]
-                   + radius * (1 - np.cos(steps))[:, None] * normal[None, :])
+    for leg in leg_geometries(instance, route_indices(instance, route)):
+        if leg.has_arc:
+            steps = np.linspace(0.0, leg.turn_angle, max(2, int(samples_per_arc * leg.turn_angle / math.pi) + 2))
+            arc = np.array([leg.arc_point(angle) for angle in steps])
             pieces.append(("arc", arc))
-            pieces.append(("straight", np.vstack([arc[-1], end])))
+            pieces.append(("straight", np.vstack([arc[-1], leg.end])))
         else:
-            pieces.append(("straight", np.vstack([start, end])))
+            pieces.append(("straight", np.vstack([leg.start, leg.end])))
     return pieces
 
 
@@ -169,13 +211,17 @@ def route_plot_3d(instance, route: Sequence[int], title: str = "", show_field: b
         drawn.add(kind)
         ax.plot(*(points / 1000.0).T, color=colour, linewidth=2.0 if kind == "arc" else 1.4, label=label)
     on_route = np.array([instance.index_of(point) for point in route])
-    for kind, colour, marker, label in ((KIND_V, "#1f77b4", "^", "V correction on route"),
-                                        (KIND_H, "#ff7f0e", "s", "H correction on route")):
+    for kind, colour, marker, _, label in _route_markers():
         chosen = on_route[kinds[on_route] == kind]
-        ax.scatter(*coordinates[chosen].T, s=36, color=colour, marker=marker, edgecolor="black", depthshade=False,
-                   label=label)
-    ax.scatter(*a, s=80, color="black", marker="o", label="A (start)", depthshade=False)
-    ax.scatter(*b, s=90, color="black", marker="*", label="B (end)", depthshade=False)
+        if kind in (KIND_V, KIND_H):
+            ax.scatter(*coordinates[chosen].T, s=36, color=colour, marker=marker, edgecolor="black",
+                       depthshade=False, label=label)
+        else:
+            ax.scatter(*coordinates[chosen].T, s=80 if marker == "o" else 90, color=colour, marker=marker,
+                       label=label, depthshade=False)
+    if arcs_too_small(instance):
+        ax.text2D(0.0, 0.0, f"turning arcs (R = {instance.turn_radius:g} m) too small to see at this scale",
+                  transform=ax.transAxes, fontsize="x-small", color="#d62728")
     ax.set_xlabel("x (km)")
     ax.set_ylabel("y (km)")
     ax.set_zlabel("z (km)")
@@ -185,8 +231,28 @@ def route_plot_3d(instance, route: Sequence[int], title: str = "", show_field: b
     return figure
 
 
+#: Route points on both views: (kind, colour, PNG marker, plotly marker, label).
+def _route_markers():
+    from .instance import KIND_A, KIND_B, KIND_H, KIND_V
+
+    return ((KIND_V, "#1f77b4", "^", "diamond", "V correction on route"),
+            (KIND_H, "#ff7f0e", "s", "square", "H correction on route"),
+            (KIND_A, "black", "o", "circle", "A (start)"),
+            (KIND_B, "black", "*", "cross", "B (end)"))
+
+
+def arcs_too_small(instance) -> bool:
+    """Whether the turning arcs are under a pixel or so at the scale of the whole field."""
+    if not instance.turn_aware or instance.turn_radius <= 0:
+        return False
+    extent = float(np.max(np.ptp(instance.coordinates, axis=0)))
+    return instance.turn_radius < 0.01 * extent
+
+
 def route_figure_plotly(instance, route: Sequence[int], title: str = ""):
-    """An interactive 3-D view of the route (a plotly Figure)."""
+    """An interactive 3-D view of the route (a plotly Figure), with the PNG's colours and
+    markers; where the turning arcs are too small to see at the field's scale, a note says so
+    (zoom in: they are drawn)."""
     import plotly.graph_objects as go
 
     from .instance import KIND_H, KIND_V
@@ -215,13 +281,24 @@ def route_figure_plotly(instance, route: Sequence[int], title: str = ""):
             traces.append(go.Scatter3d(x=xs, y=ys, z=zs, mode="lines", name="turning arcs" if kind == "arc" else
                                        "straight pieces", line=dict(color="#d62728" if kind == "arc" else "#2ca02c",
                                                                     width=6 if kind == "arc" else 4)))
-    on_route = [instance.index_of(point) for point in route]
-    traces.append(go.Scatter3d(x=coordinates[on_route, 0], y=coordinates[on_route, 1], z=coordinates[on_route, 2],
-                               mode="markers+text", marker=dict(size=4, color="black"), name="route points",
-                               text=[str(point) for point in route], textposition="top center"))
+    on_route = np.array([instance.index_of(point) for point in route])
+    for kind, colour, _, symbol, label in _route_markers():
+        chosen = on_route[kinds[on_route] == kind]
+        if chosen.size:
+            traces.append(go.Scatter3d(
+                x=coordinates[chosen, 0], y=coordinates[chosen, 1], z=coordinates[chosen, 2], mode="markers+text",
+                marker=dict(size=6 if kind in (KIND_V, KIND_H) else 8, color=colour, symbol=symbol,
+                            line=dict(color="black", width=1)),
+                name=label, text=[str(int(instance.ids[index])) for index in chosen], textposition="top center"))
     figure = go.Figure(traces)
     figure.update_layout(title=title, scene=dict(xaxis_title="x (km)", yaxis_title="y (km)", zaxis_title="z (km)"),
-                         margin=dict(l=0, r=0, t=40, b=0))
+                         margin=dict(l=0, r=0, t=40, b=30))
+    if arcs_too_small(instance):
+        figure.add_annotation(
+            text=(f"turning arcs (R = {instance.turn_radius:g} m) are too small to see at this scale: zoom in "
+                  f"(scroll) near a route point to see them"),
+            xref="paper", yref="paper", x=0.0, y=0.0, xanchor="left", yanchor="top", showarrow=False,
+            font=dict(size=12, color="#d62728"))
     return figure
 
 

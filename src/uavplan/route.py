@@ -59,6 +59,9 @@ class PointRow:
     unreliable: bool = False
     failed: bool = False
     note: str | None = None
+    x: float = math.nan
+    y: float = math.nan
+    z: float = math.nan
 
     def as_dict(self) -> dict:
         """The row in the JSON contract; a leg that cannot be flown has no lengths (null) and a
@@ -66,6 +69,9 @@ class PointRow:
         data = {
             "id": self.id,
             "kind": self.kind,
+            "x": self.x,
+            "y": self.y,
+            "z": self.z,
             "vertical_before": self.vertical_before,
             "horizontal_before": self.horizontal_before,
             "vertical_after": self.vertical_after,
@@ -197,7 +203,8 @@ def evaluate_route(
         rows.append(PointRow(id=point_id, kind=KIND_NAMES[kind], vertical_before=before[0],
                              horizontal_before=before[1], vertical_after=vertical, horizontal_after=horizontal,
                              leg_length=leg, cumulative_length=cumulative, unreliable=bool(instance.unreliable[index]),
-                             failed=failed, note=note))
+                             failed=failed, note=note, x=float(instance.coordinates[index, 0]),
+                             y=float(instance.coordinates[index, 1]), z=float(instance.coordinates[index, 2])))
     corrections = int(np.count_nonzero((instance.kinds[indices] == KIND_V) | (instance.kinds[indices] == KIND_H)))
     success = None
     if probability and instance.has_unreliable and not failing:

@@ -1,75 +1,88 @@
-"""Pieces every command shares: option groups, loading the field, writing outputs."""
+"""Pieces every command shares: the flag vocabulary, loading the field, writing and reporting
+outputs.
+
+One vocabulary across commands:
+
+- ``--algorithm NAME``: one for ``solve``; repeatable or comma-separated (``--algorithm
+  ga,gavns``) where a command runs several (``compare``, ``campaign run``);
+- ``--seed S``: the seed of a run (``solve``) or the root of the seed sequence
+  (``compare``, ``campaign run``); ``--seeds N``: how many seeds;
+- ``--out``: where a command's files go (a file or a folder, by command), always with a default
+  shown in the help; ``--json`` and ``--xlsx`` name result files by their format;
+- ``--quiet``: nothing but errors (and what ``--json -`` asks for);
+- FILE: a CSV, an official workbook, a packaged dataset's name, or ``-`` for standard input.
+
+Everything a command says besides its results (notes, "wrote FILE", progress) goes to stderr.
+"""
 
 from __future__ import annotations
 
 import argparse
 import math
 import sys
+import textwrap
 from typing import Sequence
 
 from ..errors import UavplanError
 
-__all__ = ["FORMATTER", "add_command", "field_options", "output_options", "metaheuristic_options",
-           "metaheuristic_settings", "parse_triple", "seed_number", "field_options_checked", "load_field",
-           "prepare_kernels", "check_output_paths", "write_outputs", "workbook_routes"]
+__all__ = ["HelpFormatter", "add_command", "field_options", "output_options", "metaheuristic_options",
+           "metaheuristic_settings", "parse_triple", "seed_number", "count_number", "algorithm_list",
+           "field_options_checked", "load_field", "prepare_kernels", "check_output_paths", "write_outputs",
+           "workbook_routes", "say", "wrote", "deprecated"]
 
-#: The formatter of every parser: descriptions and epilogs keep their line breaks.
-FORMATTER = argparse.RawDescriptionHelpFormatter
+
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Descriptions wrapped to the terminal; indented lines (examples) kept as written."""
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        paragraphs, current = [], []
+        for line in text.splitlines():
+            if not line.strip() or line.startswith(" "):
+                if current:
+                    paragraphs.append(textwrap.fill(" ".join(current), width, initial_indent=indent,
+                                                    subsequent_indent=indent))
+                    current = []
+                paragraphs.append(indent + line if line.strip() else "")
+            else:
+                current.append(line.strip())
+        if current:
+            paragraphs.append(textwrap.fill(" ".join(current), width, initial_indent=indent, subsequent_indent=indent))
+        return "\n".join(paragraphs)
+
+
+#: The formatter of every parser.
+FORMATTER = HelpFormatter
 
 
 def add_command(commands, name: str, summary: str, description: str, examples: Sequence[str] = (),
                 handler=None) -> argparse.ArgumentParser:
-    """A command's parser: its one-line summary, its description, an examples block."""
+    """A command's parser: its one-line summary, its description, an examples block, and
+    ``--quiet``."""
     epilog = "examples:\n" + "\n".join(f"  {line}" for line in examples) if examples else None
     parser = commands.add_parser(name, help=summary, description=description, epilog=epilog,
                                  formatter_class=FORMATTER)
     if handler is not None:
         parser.set_defaults(handler=handler, command_parser=parser)
+        parser.add_argument("-q", "--quiet", action="store_true",
+                            help="print nothing but errors (and what --json - asks for)")
     return parser
 
 
-def field_options(parser: argparse.ArgumentParser, file_required: bool = False) -> None:
-    """FILE and the field-and-model group."""
-    what = "field of points: a .csv, an official .xlsx, or a packaged dataset (gmcm2019-1, gmcm2019-2)"
-    if file_required:
-        parser.add_argument("file", metavar="FILE", help=what)
-    else:
-        parser.add_argument("file", metavar="FILE", nargs="?", help=what + "; default: the embedded generated field")
-    group = parser.add_argument_group("field and model")
-    group.add_argument("--preset", metavar="NAME",
-                       help="limits preset: gmcm2019-1 or gmcm2019-2 (default: the limits written in the file, else "
-                            "the official dataset's, else gmcm2019-1 with a notice)")
-    group.add_argument("--limits", metavar="A1,A2,B1,B2,THETA,DELTA",
-                       help="explicit limits alpha1,alpha2,beta1,beta2,theta,delta (overrides --preset)")
-    group.add_argument("--turn-radius", metavar="R", type=float, default=0.0,
-                       help="minimum turning radius in metres; 0 (default) flies straight legs, the paper uses 200")
-    group.add_argument("--initial-heading", metavar="X,Y,Z",
-                       help="heading at A for the turn-aware model (default: free, first leg straight)")
-    group.add_argument("--approximate-turns", action="store_true",
-                       help="use the paper's Eq. (6) leg length (turn angle taken as w), an approximation")
-    group.add_argument("--p-success", metavar="P", type=float, default=0.8,
-                       help="success probability of an unreliable correction (default 0.8)")
-    group.add_argument("--fail-residual", metavar="E", type=float, default=5.0,
-                       help="error left by a failed correction: min(e, E) (default 5)")
+def say(args, message: str) -> None:
+    """A note on stderr, unless ``--quiet``."""
+    if not getattr(args, "quiet", False):
+        print(f"uavplan: {message}", file=sys.stderr, flush=True)
 
 
-def output_options(parser: argparse.ArgumentParser) -> None:
-    group = parser.add_argument_group("output")
-    group.add_argument("--json", metavar="PATH", help="write the result as JSON to PATH; '-' prints only JSON on stdout")
-    group.add_argument("--xlsx", metavar="PATH", help="write the route table as a workbook in the competition's shape")
+def wrote(args, *paths, what: str = "") -> None:
+    """Report written files, one line (``wrote route.json``)."""
+    if paths and not getattr(args, "quiet", False):
+        names = ", ".join(str(path) for path in paths)
+        print(f"wrote {names}{' (' + what + ')' if what else ''}", file=sys.stderr, flush=True)
 
 
-_METAHEURISTIC_SETTINGS = ("generations", "population", "pool_size", "crossover_probability", "mutation_probability")
-
-
-def metaheuristic_options(parser: argparse.ArgumentParser) -> None:
-    group = parser.add_argument_group("GAVNS / GA (paper defaults)")
-    group.add_argument("--seed", type=seed_number, default=0, help="seed of the run (default 0)")
-    group.add_argument("--generations", type=int, help="generations (default 500)")
-    group.add_argument("--population", type=int, help="population size (default 100)")
-    group.add_argument("--pool-size", type=int, help="mating pool size (default 100)")
-    group.add_argument("--crossover-probability", type=float, help="Pc (default 0.8)")
-    group.add_argument("--mutation-probability", type=float, help="Pm (default 0.25)")
+def deprecated(args, old: str, new: str) -> None:
+    say(args, f"note: {old} is deprecated and will be removed in uavplan 0.3; use {new}")
 
 
 def seed_number(text: str) -> int:
@@ -81,6 +94,90 @@ def seed_number(text: str) -> int:
     if value < 0:
         raise argparse.ArgumentTypeError(f"a seed is a non-negative integer, got {value}")
     return value
+
+
+def count_number(text: str) -> int:
+    """An argparse type: a count, a positive integer (upper limits are checked with the settings)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+def seconds_number(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text!r}")
+    return value
+
+
+def algorithm_list(values: Sequence[str] | None, option: str = "--algorithm") -> list[str]:
+    """Names from a repeatable, comma-separated option, in order, each once."""
+    names = [part.strip() for value in values or () for part in value.split(",") if part.strip()]
+    if values and not names:
+        raise UavplanError(f"{option} names no algorithm: {','.join(values)!r} (e.g. {option} ga,gavns)")
+    return list(dict.fromkeys(names))
+
+
+#: Defaults of the model options (kept None in the parser where a given value must be told from
+#: a default, as when they override a saved result's).
+MODEL_DEFAULTS = {"turn_radius": 0.0, "p_success": 0.8, "fail_residual": 5.0}
+
+
+def field_options(parser: argparse.ArgumentParser, file_required: bool = False, defaults: bool = True) -> None:
+    """FILE and the field-and-model group."""
+    what = ("field of points: a .csv, an official .xlsx, a packaged dataset (gmcm2019-1, gmcm2019-2), or - for "
+            "standard input")
+    if file_required:
+        parser.add_argument("file", metavar="FILE", help=what)
+    else:
+        parser.add_argument("file", metavar="FILE", nargs="?", help=what + "; default: the embedded generated field")
+    group = parser.add_argument_group("field and model")
+    group.add_argument("--preset", metavar="NAME",
+                       help="limits preset: gmcm2019-1 or gmcm2019-2 (default: the limits written in the file, else "
+                            "the official dataset's, else gmcm2019-1 with a notice)")
+    group.add_argument("--limits", metavar="A1,A2,B1,B2,THETA,DELTA",
+                       help="explicit limits alpha1,alpha2,beta1,beta2,theta,delta (overrides --preset)")
+    group.add_argument("--turn-radius", metavar="R", type=float, default=0.0 if defaults else None,
+                       help="minimum turning radius in metres; 0 (default) flies straight legs, the paper uses 200")
+    group.add_argument("--initial-heading", metavar="X,Y,Z",
+                       help="heading at A for the turn-aware model (default: free, first leg straight)")
+    group.add_argument("--approximate-turns", action="store_true",
+                       help="use the paper's Eq. (6) leg length (turn angle taken as w), an approximation")
+    group.add_argument("--p-success", metavar="P", type=float, default=0.8 if defaults else None,
+                       help="success probability of an unreliable correction (default 0.8)")
+    group.add_argument("--fail-residual", metavar="E", type=float, default=5.0 if defaults else None,
+                       help="error left by a failed correction: min(e, E) (default 5)")
+
+
+def output_options(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group("output")
+    group.add_argument("--json", metavar="FILE", help="write the result as JSON to FILE; '-' prints only JSON on stdout")
+    group.add_argument("--xlsx", metavar="FILE", help="write the route table as a workbook in the competition's shape")
+
+
+_METAHEURISTIC_SETTINGS = ("generations", "population", "pool_size", "crossover_probability", "mutation_probability",
+                           "time_limit")
+
+
+def metaheuristic_options(parser: argparse.ArgumentParser, seed_help: str = "seed of the run (default 0)",
+                          seed_default: int | None = 0) -> None:
+    group = parser.add_argument_group("GAVNS / GA (paper defaults; the exact solver ignores them)")
+    group.add_argument("--seed", metavar="S", type=seed_number, default=seed_default, help=seed_help)
+    group.add_argument("--generations", metavar="N", type=int, help="generations (default 500)")
+    group.add_argument("--population", metavar="N", type=int, help="population size (default 100)")
+    group.add_argument("--pool-size", metavar="N", type=int, help="mating pool size (default 100)")
+    group.add_argument("--crossover-probability", metavar="P", type=float, help="Pc (default 0.8)")
+    group.add_argument("--mutation-probability", metavar="P", type=float, help="Pm (default 0.25)")
+    group.add_argument("--time-limit", metavar="SECONDS", type=seconds_number,
+                       help="stop each run after the generation that passes SECONDS (the result says so; a run "
+                            "stopped on time is not reproducible from its seed)")
 
 
 def metaheuristic_settings(args) -> dict:
@@ -116,16 +213,34 @@ def field_options_checked(args):
     """The limits asked for (None: the file's) and the flight-model options, all checked: bad
     options are reported before anything is loaded or compiled."""
     limits = _limits(args)
+    for name, value in MODEL_DEFAULTS.items():
+        if getattr(args, name, None) is None:
+            setattr(args, name, value)
     if not math.isfinite(args.turn_radius) or args.turn_radius < 0:
         raise UavplanError(f"--turn-radius must be a non-negative number of metres, got {args.turn_radius}")
     heading = parse_triple(args.initial_heading, "--initial-heading", "three numbers X,Y,Z")
     return limits, heading
 
 
+def _read_standard_input(limits):
+    from ..formats import load_instance_bytes
+    from ..formats.files import MAX_FILE_BYTES
+
+    if sys.stdin is None or sys.stdin.isatty():
+        raise UavplanError("FILE is -, but standard input is a terminal; pipe a field into it (< field.csv)")
+    data = sys.stdin.buffer.read(MAX_FILE_BYTES + 1)
+    if len(data) > MAX_FILE_BYTES:
+        raise UavplanError(f"<stdin>: larger than {MAX_FILE_BYTES:,} bytes, the most a field file may hold")
+    instance = load_instance_bytes(data, limits, source="<stdin>")
+    return instance.with_options(name="stdin", limits_origin=instance.limits_origin)
+
+
 def load_field(args) -> tuple:
     """The instance named by the arguments, and the name of its limits' preset (or custom)."""
     limits, heading = field_options_checked(args)
-    if args.file:
+    if args.file == "-":
+        instance = _read_standard_input(limits)
+    elif args.file:
         from ..formats import load_instance
 
         instance = load_instance(args.file, limits)
@@ -144,19 +259,19 @@ def load_field(args) -> tuple:
         limits_origin=instance.limits_origin,
     )
     if instance.limits_origin == "assumed":
-        print(f"uavplan: note: {args.file} does not say which limits apply; using {instance.preset} "
-              f"(choose with --preset NAME or --limits A1,A2,B1,B2,THETA,DELTA)", file=sys.stderr)
+        say(args, f"note: {args.file if args.file != '-' else 'standard input'} does not say which limits apply; "
+                  f"using {instance.preset} (choose with --preset NAME or --limits A1,A2,B1,B2,THETA,DELTA)")
     return instance, instance.preset
 
 
 def prepare_kernels(algorithm: str, objective: str, turn_aware: bool, generated: bool = False,
-                    also: Sequence[str] = ()) -> None:
+                    also: Sequence[str] = (), quiet: bool = False) -> None:
     """Compile the kernels a solve needs (and the groups ``also``) if this is their first run,
     saying so in one line."""
     from ..solvers.warmup import groups_for, prepare
 
     groups = tuple(dict.fromkeys(groups_for(algorithm, objective, turn_aware, generated) + tuple(also)))
-    prepare(groups, announce=lambda line: print(f"uavplan: {line}", file=sys.stderr, flush=True))
+    prepare(groups, announce=None if quiet else lambda line: print(f"uavplan: {line}", file=sys.stderr, flush=True))
 
 
 def check_output_paths(args, inputs: Sequence = ()) -> None:
@@ -170,7 +285,7 @@ def check_output_paths(args, inputs: Sequence = ()) -> None:
         raise UavplanError("--xlsx needs a file path")
     if getattr(args, "xlsx", None):
         outputs.append(("--xlsx", args.xlsx))
-    check_outputs(outputs, inputs=[item for item in inputs if item])
+    check_outputs(outputs, inputs=[item for item in inputs if item and item != "-"])
 
 
 def write_outputs(args, instance, data, routes) -> None:
@@ -178,8 +293,10 @@ def write_outputs(args, instance, data, routes) -> None:
 
     if args.json and args.json != "-":
         write_json(args.json, data)
+        wrote(args, args.json)
     if args.xlsx and routes:
         write_route_workbook(args.xlsx, instance, routes)
+        wrote(args, args.xlsx)
     if args.json == "-":
         sys.stdout.write(dumps(data) + "\n")
 

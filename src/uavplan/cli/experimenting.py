@@ -1,50 +1,57 @@
-"""``uavplan compare`` and ``uavplan campaign run|report``."""
+"""``uavplan compare`` and ``uavplan campaign run|report|export|init``."""
 
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
+from typing import Sequence
 
 from ..errors import UavplanError
-from .common import (add_command, field_options, load_field, metaheuristic_options, metaheuristic_settings,
-                     prepare_kernels, seed_number)
+
+from .common import (add_command, algorithm_list, count_number, deprecated, field_options, load_field,
+                     metaheuristic_options, metaheuristic_settings, prepare_kernels, seed_number, wrote)
 
 __all__ = ["add_commands"]
 
 
-def _command_compare(args) -> int:
-    from rich.console import Console
-    from rich.table import Table
+def _algorithms(args, default: Sequence[str] = ()) -> list[str]:
+    names = algorithm_list(args.algorithm)
+    if getattr(args, "algorithms", None) is not None:
+        deprecated(args, "--algorithms", "--algorithm (repeatable, or comma-separated: --algorithm ga,gavns)")
+        names += [name for name in algorithm_list([args.algorithms], "--algorithms") if name not in names]
+    return names or list(default)
 
-    from ..experiments.campaign import seed_values
-    from ..experiments.compare import SUMMARY_HEADERS, compare, summary_rows, write_comparison
-    from ..experiments.tables import format_number
-    from ..progress import run_progress
+
+def _command_compare(args) -> int:
     from ..config import MAX_SEEDS, check_count
+    from ..experiments.campaign import seed_values
+    from ..experiments.compare import (CONSOLE_HEADERS, SUMMARY_HEADERS, compare, summary_rows,
+                                       write_comparison)
+    from ..experiments.tables import format_number
+    from ..output import make_console, print_table
+    from ..progress import run_progress
     from ..solvers import make_config, solver
 
     check_count(args.seeds, "--seeds", 1, MAX_SEEDS)
-    check_count(args.seed, "--seed", 0)
     if args.workers is not None:
         check_count(args.workers, "--workers", 1, 1024)
     out = Path(args.out) if args.out else None
     _check_folder(out, "--out")
     options = metaheuristic_settings(args)
-    algorithms = [a.strip() for a in args.algorithms.split(",") if a.strip()]
-    if not algorithms:
-        raise UavplanError(f"--algorithms names no algorithm: {args.algorithms!r} (e.g. ga,gavns)")
+    algorithms = _algorithms(args, ("ga", "gavns"))
     for algorithm in algorithms:
         if solver(algorithm).exact:
-            raise UavplanError(f"--algorithms: {algorithm} is not a metaheuristic (compare runs ga, gavns, gavns+)")
+            raise UavplanError(f"--algorithm: {algorithm} is not a metaheuristic (compare runs ga, gavns, gavns+)")
         make_config(algorithm, **options)  # settings checked before anything is loaded or run
     instance, preset_name = load_field(args)
     out = out or Path(f"compare-{instance.name}")
     _check_folder(out, "--out")
     for algorithm in algorithms:  # the exact optimum too: the label setting
-        prepare_kernels(algorithm, "length", instance.turn_aware, also=("labels",))
+        prepare_kernels(algorithm, "length", instance.turn_aware, also=("labels",), quiet=args.quiet)
     seeds = seed_values(args.seed, args.seeds)
     total = len(seeds) * len(algorithms)
-    with run_progress(True, f"compare on {instance.name}", total) as bar:
+    with run_progress(not args.quiet, f"compare on {instance.name}", total) as bar:
         comparison = compare(instance, seeds, algorithms, options, workers=args.workers,
                              on_done=lambda key, result, error: bar.advance(failed=error is not None))
     if not any(result is not None for results in comparison.runs.values() for result in results):
@@ -53,22 +60,23 @@ def _command_compare(args) -> int:
               f"{first.strip().splitlines()[-1]}", file=sys.stderr)
         return 1
     written = write_comparison(comparison, out)
-    console = Console(width=max(Console().width, 132) if not Console().is_terminal else None)
-    console.print(f"[bold]{instance.describe()}[/bold]")
-    console.print(f"limits ({preset_name}): {instance.limits.describe()}; {len(seeds)} seeds from root seed "
-                  f"{args.seed} (SeedSequence, as campaigns)")
-    if comparison.optimum.feasible:
-        console.print(f"exact optimum: {comparison.optimum.length:,.2f} m ({comparison.optimum.corrections} corrections)")
-    table = Table(title="paper's comparison (section 4)", title_justify="left")
-    for header in SUMMARY_HEADERS:
-        table.add_column(header, justify="right")
-    for row in summary_rows(comparison):
-        table.add_row(*[format_number(cell, 3 if "%" in header else 2) for cell, header in zip(row, SUMMARY_HEADERS)])
-    console.print(table)
-    for algorithm, errors in comparison.errors.items():
-        if errors:
-            console.print(f"[red]{algorithm}: {len(errors)} run(s) failed[/red]; first error:\n{errors[0]}")
-    console.print("wrote " + ", ".join(str(path) for path in written))
+    if not args.quiet:
+        console = make_console()
+        console.print(f"[bold]{instance.describe()}[/bold]")
+        console.print(f"limits ({preset_name}): {instance.limits.describe()}; {len(seeds)} seeds from root seed "
+                      f"{args.seed} (SeedSequence, as campaigns)")
+        if comparison.optimum.feasible:
+            console.print(f"exact optimum: {comparison.optimum.length:,.2f} m "
+                          f"({comparison.optimum.corrections} corrections)")
+        rows = [[format_number(cell, 3 if "%" in header else 2) for cell, header in zip(row, SUMMARY_HEADERS)]
+                for row in summary_rows(comparison)]
+        print_table(console, SUMMARY_HEADERS, rows, "paper's comparison (section 4)",
+                    ["left"] + ["right"] * (len(SUMMARY_HEADERS) - 1), CONSOLE_HEADERS)
+        for algorithm, errors in comparison.errors.items():
+            if errors:
+                console.print(f"[red]{algorithm}: {len(errors)} run(s) failed[/red]; first error:")
+                console.print(errors[0], markup=False)
+    wrote(args, *written)
     return 1 if any(comparison.errors.values()) else 0
 
 
@@ -89,63 +97,92 @@ def _check_folder(folder: Path | None, what: str) -> None:
         raise UavplanError(f"{what}: folder {existing} is not writable")
 
 
-def _command_campaign_run(args) -> int:
-    from rich.console import Console
-
+def _campaign_spec(args):
+    """The campaign to run: the file's, with the flags given beside it in place of its values;
+    or one made from flags."""
     from ..experiments.campaign import campaign_from_flags, load_campaign
-    from ..experiments.run import run_campaign
-    from ..progress import run_progress
 
+    if args.root_seed is not None:
+        deprecated(args, "--root-seed", "--seed")
+    root_seed = args.seed if args.seed is not None else args.root_seed
+    settings = metaheuristic_settings(args)
     if args.campaign:
         if args.instance or args.algorithm:
-            raise UavplanError("give a CAMPAIGN.toml or --instance/--algorithm flags, not both")
+            raise UavplanError("give a CAMPAIGN.toml or --instance/--algorithm flags, not both (the file lists its "
+                               "instances and algorithms)")
         spec = load_campaign(args.campaign)
-    else:
-        if not args.instance or not args.algorithm:
-            raise UavplanError("give a CAMPAIGN.toml, or at least one --instance FILE[:PRESET] and one --algorithm NAME")
-        spec = campaign_from_flags(args.name, args.instance, args.algorithm, args.seeds, args.root_seed,
-                                   args.turn_radius, metaheuristic_settings(args))
-    from ..config import check_count
+        return spec.with_overrides(seeds=args.seeds, root_seed=root_seed, name=args.name,
+                                   turn_radius=args.turn_radius, settings=settings)
+    if not args.instance or not args.algorithm:
+        raise UavplanError("give a CAMPAIGN.toml, or at least one --instance FILE[:PRESET] and one --algorithm NAME")
+    return campaign_from_flags(args.name or "campaign", args.instance, algorithm_list(args.algorithm),
+                               10 if args.seeds is None else args.seeds, 2019 if root_seed is None else root_seed,
+                               args.turn_radius or 0.0, settings)
 
+
+def _override_text(spec) -> str:
+    parts = []
+    for key, value in spec.overrides:
+        if key == "settings":
+            targets = ", ".join(value["applies_to"])
+            parts += [f"{name.replace('_', '-')} {setting} ({targets})" for name, setting in value.items()
+                      if name != "applies_to"]
+        else:
+            parts.append(f"{key.replace('_', '-')} {value}")
+    return "; from the command line: " + ", ".join(parts) if parts else ""
+
+
+def _command_campaign_run(args) -> int:
+    from ..config import check_count
+    from ..experiments.run import run_campaign
+    from ..output import make_console
+    from ..progress import run_progress
+
+    spec = _campaign_spec(args)
     if args.workers is not None:
         check_count(args.workers, "--workers", 1, 1024)
-    _check_folder(Path(args.out), "--out")
-    _prepare_campaign_kernels(spec)
-    console = Console(stderr=True)
+    out = Path(args.out) if args.out else Path("runs") / spec.name
+    _check_folder(out, "--out")
+    _prepare_campaign_kernels(spec, args.quiet)
+    console = make_console(stderr=True)
     state = {}
 
     def started(total: int, done: int) -> None:
-        state["bar"] = bar_context = run_progress(True, f"campaign {spec.name}", total, done)
+        if not args.quiet:  # before the bar, so that the bar does not draw over it
+            console.print(f"campaign {spec.name}: {total} runs, {done} already finished in {out}, "
+                          f"{total - done} to run on " + (f"Dask at {args.dask}" if args.dask else
+                                                           f"{args.workers or 'all'} local worker(s)")
+                          + _override_text(spec), markup=False)
+        state["bar"] = bar_context = run_progress(not args.quiet, f"campaign {spec.name}", total, done)
         state["bar_object"] = bar_context.__enter__()
-        console.print(f"campaign {spec.name}: {total} runs, {done} already finished in {args.out}, "
-                      f"{total - done} to run on " + (f"Dask at {args.dask}" if args.dask else
-                                                       f"{args.workers or 'all'} local worker(s)"))
 
     def finished(failed: bool) -> None:
         state["bar_object"].advance(failed=failed)
 
     try:
-        outcome = run_campaign(spec, args.out, workers=args.workers, dask=args.dask, on_start=started,
+        outcome = run_campaign(spec, out, workers=args.workers, dask=args.dask, on_start=started,
                                on_done=finished)
     finally:
         if "bar" in state:
             state["bar"].__exit__(None, None, None)
     elsewhere = f", {outcome.elsewhere} left to another runner on this folder" if outcome.elsewhere else ""
-    console.print(f"{outcome.done} run(s) done, {outcome.failed} failed, {outcome.skipped} skipped (finished "
-                  f"before){elsewhere}; results in {outcome.folder / 'results.sqlite'}")
+    if not args.quiet:
+        console.print(f"{outcome.done} run(s) done, {outcome.failed} failed, {outcome.skipped} skipped (finished "
+                      f"before){elsewhere}; results in {outcome.folder / 'results.sqlite'}", markup=False)
     if outcome.first_error:
-        console.print(f"[red]first failure:[/red]\n{outcome.first_error}")
+        print(f"uavplan: error: {outcome.failed} run(s) failed; the first failure:\n{outcome.first_error}",
+              file=sys.stderr)
         return 1
     return 0
 
 
-def _prepare_campaign_kernels(spec) -> None:
+def _prepare_campaign_kernels(spec, quiet: bool = False) -> None:
     turn_aware = any(item.turn_radius > 0 or item.initial_heading is not None for item in spec.instances)
     generated = any(item.generate for item in spec.instances)
     for algorithm in spec.algorithms:
         objective = dict(algorithm.settings).get("objective", "length")
         prepare_kernels(algorithm.name, objective, turn_aware, generated,
-                        also=("labels",) if spec.exact_reference else ())
+                        also=("labels",) if spec.exact_reference else (), quiet=quiet)
 
 
 def _command_campaign_init(args) -> int:
@@ -160,7 +197,7 @@ def _command_campaign_init(args) -> int:
     if out.exists() and not args.force:
         raise UavplanError(f"{out} exists; give another --out or --force to replace it")
     write_bytes(out, templates[args.template].read_bytes(), what=str(out))
-    print(f"wrote {out} (run it: uavplan campaign run {out} --out runs/{args.template})")
+    wrote(args, out, what=f"run it: uavplan campaign run {out}")
     return 0
 
 
@@ -168,7 +205,16 @@ def _command_campaign_report(args) -> int:
     from ..experiments.report import write_campaign_report
 
     written = write_campaign_report(args.folder, args.campaign)
-    print(f"wrote {written[0]} and {written[1]} ({len(written) - 2} figures in {Path(args.folder) / 'figures'})")
+    wrote(args, written[0], written[1], what=f"{len(written) - 2} figures in {Path(args.folder) / 'figures'}")
+    return 0
+
+
+def _command_campaign_export(args) -> int:
+    from ..experiments.export import export_runs
+
+    out = Path(args.out) if args.out else Path(args.folder) / "runs.csv"
+    count = export_runs(args.folder, out, args.format, args.campaign, args.all)
+    wrote(args, out, what=f"{count} runs")
     return 0
 
 
@@ -181,46 +227,54 @@ def add_commands(commands) -> None:
         "as PNG with the mean and spread over seeds, and the best routes' tables in the shape of the paper's "
         "Tables 2 and 3. Run k's seed is SeedSequence(--seed).spawn(--seeds)[k], as in a campaign with that root "
         "seed.",
-        ["uavplan compare gmcm2019-1 --seeds 30 --out compare-ds1"], _command_compare)
+        ["uavplan compare gmcm2019-1 --seeds 30 --out compare-ds1",
+         "uavplan compare gmcm2019-2 --algorithm ga,gavns,gavns+ --seeds 10 --generations 200"], _command_compare)
     field_options(compare)
-    compare.add_argument("--seeds", type=int, default=10, help="number of seeds (default 10)")
-    compare.add_argument("--algorithms", default="ga,gavns", help="comma-separated: ga, gavns, gavns+ (default ga,gavns)")
-    compare.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
-    compare.add_argument("--out", metavar="DIR", help="output folder (default compare-<instance>)")
-    metaheuristic_options(compare)
+    runs = compare.add_argument_group("runs")
+    runs.add_argument("--algorithm", action="append", metavar="NAME",
+                      help="ga, gavns or gavns+; repeatable or comma-separated (default ga,gavns)")
+    runs.add_argument("--algorithms", metavar="NAMES", help=argparse.SUPPRESS)  # deprecated spelling
+    runs.add_argument("--seeds", metavar="N", type=count_number, default=10, help="number of seeds (default 10)")
+    runs.add_argument("--workers", metavar="N", type=int, help="local worker processes (default: one per core)")
+    runs.add_argument("--out", metavar="DIR", help="output folder (default compare-INSTANCE)")
+    metaheuristic_options(compare, seed_help="root of the seed sequence (default 0)")
 
     campaign = add_command(
-        commands, "campaign", "run and report campaigns of many runs",
+        commands, "campaign", "run, report and export campaigns of many runs",
         "Campaigns: algorithms x instances x seeds into an SQLite store, resumable, on local processes or a Dask "
         "cluster.", ["uavplan campaign init --out my-campaign.toml",
-                     "uavplan campaign run paper-dataset1 --out runs/paper", "uavplan campaign report runs/paper"])
+                     "uavplan campaign run paper-dataset1 --out runs/paper", "uavplan campaign report runs/paper",
+                     "uavplan campaign export runs/paper --out runs.csv"])
     campaign_commands = campaign.add_subparsers(dest="campaign_command", metavar="SUBCOMMAND")
     campaign_commands.required = True
     run = add_command(
         campaign_commands, "run", "run a campaign (skips runs already finished in DIR)",
         "Run every (instance, algorithm, seed) of a campaign not yet stored in DIR/results.sqlite. Each run is "
         "stored as it finishes, so an interrupted campaign resumes where it stopped. Seeds are "
-        "SeedSequence(root_seed).spawn(seeds): results do not depend on workers or order.",
+        "SeedSequence(root seed).spawn(seeds): results do not depend on workers or order.\n\n"
+        "Flags given beside a campaign file take the place of its values (seeds, seed, name, turn radius; the "
+        "GA/GAVNS settings for its metaheuristics only); the start message lists them and the store records them.",
         ["uavplan campaign run paper-dataset1 --out runs/paper",
-         "uavplan campaign run --instance gmcm2019-2 --algorithm ga --algorithm gavns --seeds 10 --out runs/ds2",
+         "uavplan campaign run paper-dataset1 --seeds 3 --generations 100 --out runs/quick",
+         "uavplan campaign run --instance gmcm2019-2 --algorithm ga,gavns --seeds 10 --out runs/ds2",
          "uavplan campaign run my-campaign.toml --out runs/mine --dask tcp://scheduler:8786"],
         _command_campaign_run)
     run.add_argument("campaign", nargs="?", metavar="CAMPAIGN",
                      help="campaign file, or a packaged example: paper-dataset1, improvements, example")
-    run.add_argument("--out", required=True, metavar="DIR", help="campaign folder (results.sqlite, report)")
-    run.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
+    run.add_argument("--out", metavar="DIR", help="campaign folder (results.sqlite, report; default runs/NAME)")
+    run.add_argument("--workers", metavar="N", type=int, help="local worker processes (default: one per core)")
     run.add_argument("--dask", metavar="ADDRESS",
                      help="run on the Dask scheduler at ADDRESS (or 'local' for a LocalCluster); needs uavplan[dask]")
-    flags = run.add_argument_group("a campaign from flags (instead of a file)")
-    flags.add_argument("--instance", action="append", metavar="FILE[:PRESET]", help="instance (repeatable)")
-    flags.add_argument("--algorithm", action="append", metavar="NAME", help="ga, gavns, gavns+ or exact (repeatable)")
-    flags.add_argument("--seeds", type=int, default=10, help="seeds per instance and algorithm (default 10)")
-    flags.add_argument("--root-seed", type=seed_number, default=2019, help="root of the seed sequence (default 2019)")
-    flags.add_argument("--name", default="campaign", help="campaign name (default campaign)")
-    flags.add_argument("--turn-radius", type=float, default=0.0, help="turning radius of every instance (m)")
-    flags.add_argument("--generations", type=int, help="generations of every metaheuristic")
-    flags.add_argument("--population", type=int, help="population of every metaheuristic")
-    flags.add_argument("--pool-size", type=int, help="mating pool of every metaheuristic")
+    flags = run.add_argument_group("a campaign from flags, or values in place of the file's")
+    flags.add_argument("--instance", action="append", metavar="FILE[:PRESET]",
+                       help="instance (repeatable; not with a campaign file)")
+    flags.add_argument("--algorithm", action="append", metavar="NAME",
+                       help="ga, gavns, gavns+ or exact; repeatable or comma-separated (not with a campaign file)")
+    flags.add_argument("--seeds", metavar="N", type=count_number, help="seeds per instance and algorithm (default 10)")
+    flags.add_argument("--root-seed", type=seed_number, help=argparse.SUPPRESS)  # deprecated: --seed
+    flags.add_argument("--name", metavar="NAME", help="campaign name (default: the file's, or campaign)")
+    flags.add_argument("--turn-radius", metavar="R", type=float, help="turning radius of every instance (m)")
+    metaheuristic_options(run, seed_help="root of the seed sequence (default: the file's, or 2019)", seed_default=None)
     init = add_command(
         campaign_commands, "init", "write an example campaign file to start from",
         "Write a commented campaign file: 'example' (every option explained), 'paper-dataset1' (the paper's GA vs "
@@ -239,4 +293,20 @@ def add_commands(commands) -> None:
         "signed-rank tests between algorithms on paired seeds; convergence and box plots; the best route in 3-D "
         "(PNG and interactive).", ["uavplan campaign report runs/paper"], _command_campaign_report)
     report.add_argument("folder", metavar="DIR", help="campaign folder given to campaign run --out")
-    report.add_argument("--campaign", help="report this campaign only (a folder may hold several)")
+    report.add_argument("--campaign", metavar="NAME", help="report this campaign only (a folder may hold several)")
+    export = add_command(
+        campaign_commands, "export", "write a campaign's runs as CSV or Parquet (one row per run)",
+        "Write the runs of a campaign folder as a table for pandas, R or a spreadsheet: one row per run with its "
+        "campaign, instance (label and digest), algorithm (label, name, settings), seed, status, length, "
+        "corrections, time, evaluations, route, the instance's exact optimum and the gap to it. By default the runs "
+        "the report counts (each campaign as last run); --all adds the older rows the store keeps. Columns: see "
+        "docs/json.md.",
+        ["uavplan campaign export runs/paper --out runs.csv",
+         "uavplan campaign export runs/paper --out runs.parquet    # needs pyarrow (pip install 'uavplan[parquet]')",
+         "python -c \"import pandas; print(pandas.read_csv('runs.csv').groupby('algorithm').length_m.mean())\""],
+        _command_campaign_export)
+    export.add_argument("folder", metavar="DIR", help="campaign folder given to campaign run --out")
+    export.add_argument("--out", metavar="FILE", help="runs.csv or runs.parquet (default DIR/runs.csv)")
+    export.add_argument("--format", choices=("csv", "parquet"), help="default: by the extension of --out, else csv")
+    export.add_argument("--campaign", metavar="NAME", help="this campaign only")
+    export.add_argument("--all", action="store_true", help="every stored run, also those of older specs")

@@ -1,58 +1,148 @@
-"""``uavplan generate``, ``uavplan plot route`` and ``uavplan bench``."""
+"""``uavplan generate``, ``uavplan plot route|front|convergence``, ``uavplan datasets`` and ``uavplan bench``."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 from ..errors import UavplanError
-from .common import add_command, field_options, load_field, parse_triple, seed_number
+from .common import (add_command, count_number, field_options, field_options_checked, load_field, parse_triple,
+                     seed_number, wrote)
 
 __all__ = ["add_commands"]
 
 
+def _given_model_options(args) -> dict:
+    """The model options given on the command line (their defaults are None in plot route)."""
+    names = ("turn_radius", "p_success", "fail_residual", "initial_heading", "limits", "preset")
+    given = {name: getattr(args, name) for name in names if getattr(args, name, None) is not None}
+    if args.approximate_turns:
+        given["approximate_turns"] = True
+    return given
+
+
+def _route_of(args):
+    """The instance and route to draw: --route on FILE, or a saved result (its field, limits and
+    model; options given on the command line take their place)."""
+    from ..formats import parse_route, read_json
+    from ..formats.results import instance_of_result
+
+    if (args.route is None) == (args.result is None):
+        raise UavplanError("give --route IDS or --result RESULT.json (one of them)")
+    if args.route is not None:
+        if args.file is None:
+            raise UavplanError("--route needs FILE, the field the route runs through")
+        return load_field(args)[0], parse_route(args.route)
+    if args.file == "-":
+        raise UavplanError("with --result, FILE is the field's path (or omitted: the result's own), not -")
+    data = read_json(args.result, "result file")
+    given = _given_model_options(args)
+    instance = instance_of_result(data, args.file, args.result)
+    if given:
+        limits, heading = field_options_checked(args)
+        changes = {name: getattr(args, name) for name in ("turn_radius", "p_success", "fail_residual",
+                                                          "approximate_turns") if name in given}
+        if heading is not None:
+            changes["initial_heading"] = heading
+        if limits is not None:
+            changes["limits"] = limits
+        instance = instance.with_options(**changes)
+    return instance, list(data["route"])
+
+
 def _command_plot_route(args) -> int:
-    from ..formats import parse_route
     from ..formats.safe_write import check_outputs, write_text
     from ..plots import figure_suffix, route_figure_plotly, route_plot_3d, save_figure
     from ..route import evaluate_route
 
-    route = parse_route(args.route)
     # --html alone writes only the HTML page; neither writes the default route.png.
     out = args.out or (None if args.html else "route.png")
-    check_outputs([("--out", out), ("--html", args.html)], inputs=[args.file])
+    check_outputs([("--out", out), ("--html", args.html)], inputs=[args.file, args.result])
     if out is not None:
         figure_suffix(out)
-    instance, _ = load_field(args)
+    instance, route = _route_of(args)
     evaluation = evaluate_route(instance, route, probability=False)  # checks the route first
-    title = (f"{instance.name}: {evaluation.length:,.2f} m, {evaluation.corrections} corrections" +
+    length = f"{evaluation.length:,.2f} m" if evaluation.feasible or evaluation.length < float("inf") else "-"
+    title = (f"{instance.name}: {length}, {evaluation.corrections} corrections" +
              ("" if evaluation.feasible else f" (infeasible: {evaluation.violation})"))
     if out is not None:
         save_figure(route_plot_3d(instance, route, title=title), out)
-        print(f"wrote {out}")
+        wrote(args, out)
     if args.html:
         write_text(args.html, route_figure_plotly(instance, route, title=title).to_html(include_plotlyjs=True))
-        print(f"wrote {args.html}")
+        wrote(args, args.html)
+    return 0
+
+
+def _saved_result(path: str) -> dict:
+    from ..formats import read_json
+
+    data = read_json(path, "result file")
+    if not isinstance(data, dict) or "route" not in data:
+        raise UavplanError(f"{path}: not a uavplan result (write one with uavplan solve --json FILE)")
+    return data
+
+
+def _command_plot_front(args) -> int:
+    from ..formats.safe_write import check_output
+    from ..plots import figure_suffix, front_plot, save_figure
+
+    check_output(args.out, "--out", inputs=[args.result])
+    figure_suffix(args.out)
+    data = _saved_result(args.result)
+    front = data.get("front") or []
+    if not front:
+        raise UavplanError(f"{args.result}: the result has no front (solve with --objective pareto or reliability)")
+    reliability = data.get("objective") == "reliability"
+    lengths = [entry["length_m"] for entry in front]
+    values = [entry["success_probability"] if reliability else entry["corrections"] for entry in front]
+    kind = "reliability" if reliability else "pareto"
+    title = f"{data.get('instance', '')}: {kind} front, {len(front)} routes"
+    save_figure(front_plot(lengths, values, kind, title=title), args.out)
+    wrote(args, args.out)
+    return 0
+
+
+def _command_plot_convergence(args) -> int:
+    from ..formats.safe_write import check_output
+    from ..plots import figure_suffix, run_convergence_plot, save_figure
+
+    check_output(args.out, "--out", inputs=[args.result])
+    figure_suffix(args.out)
+    data = _saved_result(args.result)
+    history = data.get("history") or {}
+    if not history.get("best_length_m"):
+        raise UavplanError(f"{args.result}: the result has no history (only GA, GAVNS and gavns+ runs have one)")
+    title = f"{data.get('instance', '')}: {data.get('algorithm', '')} seed {data.get('seed')}"
+    save_figure(run_convergence_plot(history["best_length_m"], history.get("mean_length_m"), title=title), args.out)
+    wrote(args, args.out)
     return 0
 
 
 def _command_generate(args) -> int:
+    import sys
+
     from ..experiments.generate import generate_field
-    from ..formats import write_csv
+    from ..formats import csv_text, write_csv
     from ..formats.safe_write import check_output
     from ..instance import preset
 
-    out = Path(args.out)
-    if out.suffix.lower() != ".csv":
-        raise UavplanError(f"--out must be a .csv file, got {args.out}")
-    check_output(out, "--out")
+    out = args.out or f"generated-{args.points}-{args.seed}.csv"
+    if out != "-":
+        if Path(out).suffix.lower() != ".csv" and not Path(out).exists():
+            raise UavplanError(f"--out must be a .csv file (or - for standard output), got {out}")
+        check_output(out, "--out")
     box = parse_triple(args.box, "--box", "three positive lengths in metres LENGTH,WIDTH,HEIGHT", positive=True)
     field = generate_field(args.points, args.seed, box=box, unreliable_share=args.unreliable_share,
                            limits=preset(args.preset), layout=args.layout, v_share=args.v_share)
-    write_csv(field.instance, out)
     instance = field.instance
+    if out == "-":
+        sys.stdout.write(csv_text(instance))
+    else:
+        write_csv(instance, out)
     length = instance.coordinates[:, 0].max()
-    print(f"wrote {out}: {instance.n} points ({args.layout}, {length / 1000:,.0f} km long), seed {args.seed}, "
-          f"feasible under {args.preset} (draw {field.attempts})")
+    wrote(args, "standard output" if out == "-" else out,
+          what=f"{instance.n} points, {args.layout}, {length / 1000:,.0f} km long, seed {args.seed}, feasible under "
+               f"{args.preset}, draw {field.attempts}")
     return 0
 
 
@@ -100,7 +190,8 @@ def add_commands(commands) -> None:
         ["uavplan bench core", "uavplan bench startup --out results"], _command_bench)
     bench.add_argument("suites", nargs="*", metavar="SUITE",
                        help="core, ga, scale, unreliable, startup (default: all)")
-    bench.add_argument("--out", default="bench-results", help="folder for the results (default bench-results)")
+    bench.add_argument("--out", metavar="DIR", default="bench-results",
+                       help="folder for the results (default bench-results)")
     generate = add_command(
         commands, "generate", "write a generated competition-like field",
         "Write a competition-like field: A and B at the ends of a box (dense family: the competition's 100 x 100 x "
@@ -110,30 +201,57 @@ def add_commands(commands) -> None:
         "apply them.",
         ["uavplan generate --points 10000 --seed 1 --out dense-10k.csv",
          "uavplan generate --points 100000 --seed 1 --layout corridor --out long-100k.csv"], _command_generate)
-    generate.add_argument("--points", type=int, required=True, help="number of points, A and B included")
-    generate.add_argument("--seed", type=seed_number, required=True, help="seed of the field")
+    generate.add_argument("--points", metavar="N", type=count_number, required=True,
+                          help="number of points, A and B included")
+    generate.add_argument("--seed", metavar="S", type=seed_number, required=True, help="seed of the field")
     generate.add_argument("--box", metavar="L,W,H", help="box in metres (default 100000,100000,10000; corridor: the "
                                                         "length from the density)")
     generate.add_argument("--layout", choices=("box", "corridor"), default="box",
                           help="dense box (default) or long corridor")
-    generate.add_argument("--unreliable-share", type=float, default=0.24,
+    generate.add_argument("--unreliable-share", metavar="SHARE", type=float, default=0.24,
                           help="share of unreliable points (default 0.24)")
-    generate.add_argument("--v-share", type=float, default=0.5, help="share of V points (default 0.5)")
-    generate.add_argument("--preset", default="gmcm2019-1", help="limits the field must be feasible under")
-    generate.add_argument("--out", required=True, metavar="FILE.csv", help="output CSV")
+    generate.add_argument("--v-share", metavar="SHARE", type=float, default=0.5, help="share of V points (default 0.5)")
+    generate.add_argument("--preset", metavar="NAME", default="gmcm2019-1",
+                          help="limits the field must be feasible under, recorded in the file (default gmcm2019-1)")
+    generate.add_argument("--out", metavar="FILE.csv",
+                          help="output CSV, or - for standard output (default generated-N-S.csv)")
 
-    plot = add_command(commands, "plot", "figures", "Figures of routes.",
-                       ["uavplan plot route gmcm2019-1 --route 0,503,200,80,237,170,278,369,214,397,612"])
+    plot = add_command(commands, "plot", "figures of routes, fronts and runs", "Figures of routes (from a route or a "
+                       "saved result), of Pareto and reliability fronts, and of one run's convergence.",
+                       ["uavplan plot route gmcm2019-1 --route 0,503,200,80,237,170,278,369,214,397,612",
+                        "uavplan solve gmcm2019-1 --objective pareto --json front.json && uavplan plot front front.json",
+                        "uavplan solve gmcm2019-1 --algorithm gavns --json run.json && uavplan plot convergence run.json"])
     plot_commands = plot.add_subparsers(dest="plot_command", metavar="SUBCOMMAND")
     plot_commands.required = True
     route = add_command(
         plot_commands, "route", "draw one route in 3-D",
         "Draw a route in 3-D: start and end, V and H points in two colours, straight pieces and turning arcs in two "
-        "colours, and the A-B line.",
+        "colours, and the A-B line; a PNG (or PDF, SVG) and, with --html, an interactive view. The route is --route "
+        "on FILE, or a saved result (--result): its field, limits and flight model, which options given here "
+        "replace.",
         ["uavplan plot route gmcm2019-1 --turn-radius 200 --route 0,503,200,80,237,170,278,369,214,397,612 "
-         "--out route.png --html route.html"], _command_plot_route)
-    field_options(route, file_required=True)
-    route.add_argument("--route", required=True, metavar="IDS", help="point ids from A to B, comma separated")
-    route.add_argument("--out", metavar="PNG", help="figure file, type by extension: .png, .pdf, .svg, ... "
+         "--out route.png --html route.html",
+         "uavplan solve gmcm2019-2 --turn-radius 200 --json run.json && uavplan plot route --result run.json"],
+        _command_plot_route)
+    field_options(route, defaults=False)
+    route.add_argument("--route", metavar="IDS", help="point ids from A to B, comma separated")
+    route.add_argument("--result", metavar="RESULT.json", help="draw the route of a saved result (solve --json)")
+    route.add_argument("--out", metavar="FILE.png", help="figure file, type by extension: .png, .pdf, .svg, ... "
                        "(default route.png, unless only --html is given)")
-    route.add_argument("--html", metavar="HTML", help="also write an interactive view (plotly, works offline)")
+    route.add_argument("--html", metavar="FILE.html", help="also write an interactive view (plotly, works offline)")
+    front = add_command(
+        plot_commands, "front", "draw a Pareto or reliability front from a saved result",
+        "Draw the front of a saved result: length against corrections (--objective pareto) or against the "
+        "probability of arriving (--objective reliability), each route numbered as in the result.",
+        ["uavplan solve gmcm2019-1 --objective reliability --json front.json",
+         "uavplan plot front front.json --out front.png"], _command_plot_front)
+    front.add_argument("result", metavar="RESULT.json", help="a result written by solve --json")
+    front.add_argument("--out", metavar="FILE.png", default="front.png", help="figure file (default front.png)")
+    convergence = add_command(
+        plot_commands, "convergence", "draw one run's convergence from a saved result",
+        "Draw a metaheuristic run's best and population mean length per generation (its history).",
+        ["uavplan solve gmcm2019-1 --algorithm ga --seed 3 --json run.json",
+         "uavplan plot convergence run.json --out convergence.png"], _command_plot_convergence)
+    convergence.add_argument("result", metavar="RESULT.json", help="a GA, GAVNS or gavns+ result written by solve --json")
+    convergence.add_argument("--out", metavar="FILE.png", default="convergence.png",
+                             help="figure file (default convergence.png)")

@@ -123,7 +123,7 @@ class AlgorithmSpec:
     @property
     def settings_json(self) -> str:
         """Every setting of the config (defaults included), canonical JSON."""
-        return json.dumps({"algorithm": self.name, **self.config().as_dict()}, sort_keys=True)
+        return json.dumps({"algorithm": self.name, **self.config().identity()}, sort_keys=True)
 
     @property
     def settings_hash(self) -> str:
@@ -153,6 +153,7 @@ class CampaignSpec:
     algorithms: tuple[AlgorithmSpec, ...]
     exact_reference: bool = True
     source: str | None = None
+    overrides: tuple[tuple[str, Any], ...] = ()
 
     def seed_values(self) -> list[int]:
         """Seed k of every run (see :func:`seed_values`)."""
@@ -162,11 +163,61 @@ class CampaignSpec:
         return {"name": self.name, "seeds": self.seeds, "root_seed": self.root_seed,
                 "exact_reference": self.exact_reference,
                 "instances": [spec.as_dict() for spec in self.instances],
-                "algorithms": [{"label": a.label, "name": a.name, **dict(a.settings)} for a in self.algorithms]}
+                "algorithms": [{"label": a.label, "name": a.name, **dict(a.settings)} for a in self.algorithms],
+                **({"overrides": dict(self.overrides)} if self.overrides else {})}
 
     @property
     def total_runs(self) -> int:
         return self.seeds * len(self.instances) * len(self.algorithms)
+
+    def with_overrides(self, seeds: int | None = None, root_seed: int | None = None, name: str | None = None,
+                       turn_radius: float | None = None, settings: dict | None = None) -> "CampaignSpec":
+        """The campaign with values given beside it (command-line flags) in place of its own:
+        ``settings`` apply to the metaheuristics only. The overrides are recorded (``overrides``
+        in :meth:`as_dict`), so the store says how the campaign was run.
+
+        Raises
+        ------
+        ConfigError
+            A value out of range, or metaheuristic settings for a campaign without one.
+        """
+        from dataclasses import replace
+
+        from ..config import MAX_SEEDS, check_count
+        from ..solvers import solver
+
+        changes, recorded = {}, dict(self.overrides)
+        if seeds is not None:
+            changes["seeds"] = recorded["seeds"] = check_count(seeds, "--seeds", 1, MAX_SEEDS)
+        if root_seed is not None:
+            changes["root_seed"] = recorded["root_seed"] = check_count(root_seed, "--seed", 0)
+        if name is not None:
+            if not name.strip():
+                raise ConfigError("--name is empty")
+            changes["name"] = recorded["name"] = name
+        if turn_radius is not None:
+            if not math.isfinite(turn_radius) or turn_radius < 0:
+                raise ConfigError(f"--turn-radius must be a non-negative number of metres, got {turn_radius}")
+            changes["instances"] = tuple(replace(item, turn_radius=float(turn_radius)) for item in self.instances)
+            recorded["turn_radius"] = float(turn_radius)
+        if settings:
+            targets = [a for a in self.algorithms if not solver(a.name).exact]
+            if not targets:
+                flag = "--" + next(iter(settings)).replace("_", "-")
+                raise ConfigError(f"{flag} sets a metaheuristic, and the campaign runs none (only exact)")
+            algorithms = []
+            for algorithm in self.algorithms:
+                if algorithm in targets:
+                    merged = {**dict(algorithm.settings), **settings}
+                    algorithm = AlgorithmSpec(algorithm.label, algorithm.name, tuple(sorted(merged.items())))
+                    algorithm.config()  # checked now, not in a worker
+                algorithms.append(algorithm)
+            changes["algorithms"] = tuple(algorithms)
+            recorded["settings"] = {**recorded.get("settings", {}), **settings,
+                                    "applies_to": [a.label for a in targets]}
+        if not changes:
+            return self
+        return replace(self, **changes, overrides=tuple(recorded.items()))
 
 
 def _fail(where: str, message: str) -> None:
@@ -339,5 +390,11 @@ def campaign_from_flags(name: str, instances: list[str], algorithms: list[str], 
             entry["preset"] = preset
         items.append(entry)
     data = {"name": name, "seeds": seeds, "root_seed": root_seed, "turn_radius": turn_radius,
-            "instances": items, "algorithms": [{"name": a, **settings} for a in algorithms]}
-    return _campaign(data, "command line", Path.cwd())
+            "instances": items, "algorithms": [{"name": a} for a in algorithms]}
+    spec = _campaign(data, "command line", Path.cwd())
+    if not settings:
+        return spec
+    # Metaheuristic settings go to the metaheuristics only (an exact run among them takes none).
+    overridden = spec.with_overrides(settings=settings)
+    return CampaignSpec(spec.name, spec.seeds, spec.root_seed, spec.instances, overridden.algorithms,
+                        spec.exact_reference, spec.source)

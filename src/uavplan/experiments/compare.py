@@ -8,7 +8,6 @@ tables of the best routes in the shape of Tables 2 and 3.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -16,6 +15,7 @@ from typing import Sequence
 
 import numpy as np
 
+from ..formats.results import dumps
 from ..formats.safe_write import write_text
 from ..instance import Instance
 from ..solvers import make_config
@@ -24,7 +24,8 @@ from .runner import Task, run_local
 from .statistics import run_statistics
 from .tables import ROUTE_TABLE_HEADERS, markdown_table, route_table, table_csv
 
-__all__ = ["Comparison", "compare", "summary_rows", "write_comparison", "SUMMARY_HEADERS"]
+__all__ = ["Comparison", "compare", "summary_rows", "write_comparison", "SUMMARY_HEADERS", "SUMMARY_KEYS",
+           "CONSOLE_HEADERS"]
 
 
 @dataclass
@@ -60,6 +61,13 @@ def compare(instance: Instance, seeds: Sequence[int], algorithms: Sequence[str] 
 
 SUMMARY_HEADERS = ("algorithm", "runs", "best (m)", "mean (m)", "worst (m)", "std (m)", "gap best %", "gap mean %",
                    "gap worst %", "optimum hits", "mean time (s)", "mean best generation")
+#: The same columns as JSON keys (``summary.json``) and as narrow console headers.
+SUMMARY_KEYS = ("algorithm", "runs", "best_m", "mean_m", "worst_m", "std_m", "gap_best_pct", "gap_mean_pct",
+                "gap_worst_pct", "optimum_hits", "mean_seconds", "mean_best_generation")
+CONSOLE_HEADERS = ("algorithm", "runs", "best\n(m)", "mean\n(m)", "worst\n(m)", "std\n(m)", "gap\nbest %",
+                   "gap\nmean %", "gap\nworst %", "optimum\nhits", "mean\ntime (s)", "best\ngeneration")
+#: Keys of summary.json that were renamed (still written, to be removed in 0.3).
+DEPRECATED_SUMMARY_KEYS = SUMMARY_HEADERS[2:]
 
 
 def summary_rows(comparison: Comparison) -> list[list]:
@@ -120,13 +128,16 @@ def write_comparison(comparison: Comparison, out: str | Path) -> list[Path]:
     write_text(out / "summary.md", "\n".join(lines))
     data = {
         "instance": instance.name, "optimum_m": optimum, "seeds": comparison.seeds,
-        "summary": [dict(zip(SUMMARY_HEADERS, row)) for row in summary],
+        # snake_case keys; the old "best (m)" spellings stay beside them until 0.3 (deprecated).
+        "summary": [{**dict(zip(SUMMARY_KEYS, row)), **dict(zip(SUMMARY_HEADERS, row))} for row in summary],
+        "deprecated": {"summary keys": list(DEPRECATED_SUMMARY_KEYS),
+                       "note": "use the snake_case keys (best_m, gap_mean_pct, ...); the spaced keys go in uavplan 0.3"},
         "runs": {a: [None if r is None else {"seed": r.seed, "length_m": r.length if r.feasible else None,
                                              "corrections": r.corrections, "route": list(r.route),
                                              "seconds": r.seconds, "best_generation": r.stats.get("best_generation")}
                      for r in rs] for a, rs in comparison.runs.items()},
         "errors": comparison.errors,
     }
-    write_text(out / "summary.json", json.dumps(data, indent=2, default=float))
+    write_text(out / "summary.json", dumps(data) + "\n")
     written += [out / "summary.md", out / "summary.json"]
     return written

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from .fields import csv_text, instance_from_rows, limits_comment, parse_csv_bytes
 from .limits import ASSUMED_PRESET, limits_from
-from .load import load_instance
+from .load import load_instance, load_instance_bytes
 from .results import dumps, finite_or_none, read_json, write_json
 from .safe_write import check_output, check_outputs, output_file, write_bytes, write_text
 from .text import parse_limits, parse_route
@@ -17,6 +17,7 @@ from .workbook import read_xlsx, write_route_workbook
 
 __all__ = [
     "load_instance",
+    "load_instance_bytes",
     "limits_from",
     "ASSUMED_PRESET",
     "parse_csv_bytes",

@@ -13,7 +13,7 @@ from .fields import parse_csv_bytes
 from .limits import limits_from
 from .workbook import read_xlsx
 
-__all__ = ["load_instance"]
+__all__ = ["load_instance", "load_instance_bytes"]
 
 
 def load_instance(path: str | os.PathLike, limits: Limits | Sequence[float] | None = None,
@@ -71,3 +71,20 @@ def _dataset_or_path(path: str | os.PathLike) -> Path:
     if isinstance(text, str) and text in DATASETS and not Path(text).exists():
         return DATASETS[text].path("csv")
     return Path(text)
+
+
+def load_instance_bytes(data: bytes, limits: Limits | Sequence[float] | None = None, preset: str | None = None,
+                        source: str = "<stdin>") -> Instance:
+    """Read a field from bytes (standard input, say): a workbook when they are a ZIP archive,
+    else CSV; ``source`` names them in messages. Limits as :func:`load_instance`.
+
+    Raises
+    ------
+    InstanceError
+    """
+    import io
+
+    chosen = limits_from(limits, preset)
+    if data[:4] == b"PK\x03\x04":
+        return read_xlsx(io.BytesIO(data), chosen, source=source)
+    return parse_csv_bytes(data, chosen, source)

@@ -10,7 +10,7 @@ from typing import Any
 from ..errors import InstanceError
 from ..instance import Instance
 
-__all__ = ["dumps", "write_json", "read_json", "finite_or_none", "instance_header"]
+__all__ = ["dumps", "write_json", "read_json", "finite_or_none", "instance_header", "instance_of_result"]
 
 
 def finite_or_none(value: float | None) -> float | None:
@@ -22,6 +22,8 @@ def finite_or_none(value: float | None) -> float | None:
 
 
 def _clean(data: Any) -> Any:
+    if type(data).__module__ == "numpy" and hasattr(data, "item"):
+        data = data.item()  # numpy scalars (and 0-d arrays) as Python numbers
     if isinstance(data, float):
         return finite_or_none(data)
     if isinstance(data, dict):
@@ -78,3 +80,49 @@ def instance_header(instance: Instance, preset_name: str | None = None) -> dict[
         },
         "unreliable_model": {"p_success": instance.p_success, "fail_residual": instance.fail_residual},
     }
+
+
+def instance_of_result(data: dict, field: str | os.PathLike | None = None, where: str = "result") -> Instance:
+    """The instance a saved result (``uavplan solve --json``) was computed on: the field from
+    ``field``, else the result's ``source`` file or packaged dataset, with the result's limits,
+    flight model and unreliable model.
+
+    Raises
+    ------
+    InstanceError
+        The result lacks what it takes, or its field cannot be found or read.
+    """
+    from pathlib import Path
+
+    from ..datasets import DATASETS
+    from ..instance import Limits
+    from .load import load_instance
+
+    if not isinstance(data, dict) or "route" not in data or "limits" not in data:
+        raise InstanceError(f"{where}: not a uavplan result (no route and limits; write one with solve --json)")
+    if field is None:
+        source = data.get("source") or ""
+        if source and Path(source).is_file():
+            field = source
+        elif data.get("instance") in DATASETS:
+            field = data["instance"]
+        elif Path(source).name and any(item.path("csv").name == Path(source).name for item in DATASETS.values()):
+            field = next(name for name, item in DATASETS.items() if item.path("csv").name == Path(source).name)
+        else:
+            raise InstanceError(f"{where}: its field {source or data.get('instance')!r} is not here; give FILE")
+    try:
+        limits = Limits(**data["limits"])
+        flight = data.get("flight_model") or {}
+        unreliable = data.get("unreliable_model") or {}
+        heading = flight.get("initial_heading")
+        instance = load_instance(field, limits)
+        return instance.with_options(turn_radius=float(flight.get("turn_radius_m", 0.0)),
+                                     initial_heading=tuple(heading) if heading else None,
+                                     approximate_turns=bool(flight.get("approximate_turns", False)),
+                                     p_success=float(unreliable.get("p_success", instance.p_success)),
+                                     fail_residual=float(unreliable.get("fail_residual", instance.fail_residual)),
+                                     limits_origin="given")
+    except (TypeError, ValueError, KeyError) as error:
+        if isinstance(error, InstanceError):
+            raise
+        raise InstanceError(f"{where}: malformed result ({type(error).__name__}: {error})") from None

@@ -37,7 +37,13 @@ _HEADER_TOKENS = (
 )
 
 
-def _open_rows(source: str):
+def _rewound(target):
+    if hasattr(target, "seek"):
+        target.seek(0)
+    return target
+
+
+def _open_rows(source: str, target):
     import warnings
     import zipfile
 
@@ -46,7 +52,7 @@ def _open_rows(source: str):
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # openpyxl warns about unknown extensions
-            workbook = openpyxl.load_workbook(source, read_only=True, data_only=True)
+            workbook = openpyxl.load_workbook(_rewound(target), read_only=True, data_only=True)
         try:
             sheet = workbook.worksheets[0]
             records = []
@@ -70,7 +76,7 @@ def _open_rows(source: str):
     return records
 
 
-def _formula_in(source: str, row: int, column: int) -> str | None:
+def _formula_in(target, row: int, column: int) -> str | None:
     """The formula of a cell whose value reads as empty (a formula saved without its value), or None."""
     import warnings
 
@@ -79,7 +85,7 @@ def _formula_in(source: str, row: int, column: int) -> str | None:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            workbook = openpyxl.load_workbook(source, read_only=True, data_only=False)
+            workbook = openpyxl.load_workbook(_rewound(target), read_only=True, data_only=False)
         try:
             for cells in workbook.worksheets[0].iter_rows(min_row=row, max_row=row, min_col=column,
                                                          max_col=column, values_only=True):
@@ -92,10 +98,10 @@ def _formula_in(source: str, row: int, column: int) -> str | None:
     return None
 
 
-def _check_formulas(source: str, row: int, cells: list) -> None:
+def _check_formulas(source: str, target, row: int, cells: list) -> None:
     for column, value in enumerate(cells[:5], start=1):
         if value is None:
-            formula = _formula_in(source, row, column)
+            formula = _formula_in(target, row, column)
             if formula is not None:
                 letter = "ABCDE"[column - 1]
                 raise InstanceError(f"{source}: row {row}: cell {letter}{row} holds the formula {formula[:40]!r} "
@@ -118,18 +124,20 @@ def _check_header(record: list, source: str, row: int) -> None:
                                 f"{' / '.join(tokens)}")
 
 
-def read_xlsx(path: str | os.PathLike, limits: Limits | None = None) -> Instance:
+def read_xlsx(path, limits: Limits | None = None, source: str | None = None) -> Instance:
     """Read an official competition workbook (or any sheet in that shape).
 
-    ``limits`` None: the limits of the official dataset the sheet holds (recognised by its
-    content), else ``gmcm2019-1`` is assumed (see :mod:`uavplan.formats.load`).
+    ``path`` is a file path or a binary file object; ``source`` names it in messages (default
+    the path). ``limits`` None: the limits of the official dataset the sheet holds (recognised
+    by its content), else ``gmcm2019-1`` is assumed (see :mod:`uavplan.formats.load`).
 
     Raises
     ------
     InstanceError
     """
-    source = str(path)
-    records = _open_rows(source)
+    target = path if hasattr(path, "read") else str(path)
+    source = source or str(path)
+    records = _open_rows(source, target)
     header_row = None
     for index, record in enumerate(records):
         first = record[0] if record else None
@@ -152,7 +160,7 @@ def read_xlsx(path: str | os.PathLike, limits: Limits | None = None) -> Instance
             if len(cells) > 6:
                 raise InstanceError(f"{source}: row {index}: {len(cells)} non-empty columns, expected at most 6")
             if None in cells[:5]:
-                _check_formulas(source, index, cells)
+                _check_formulas(source, target, index, cells)
             yield index, cells
 
     instance = instance_from_rows(data_rows(), limits if limits is not None else preset("gmcm2019-1"), source)

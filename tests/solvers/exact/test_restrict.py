@@ -59,7 +59,7 @@ def test_dense_field_of_10k_points_uses_a_fraction_of_the_field():
 def test_generate_command_writes_a_feasible_field(tmp_path, capsys, layout):
     out = tmp_path / "field.csv"
     assert main(["generate", "--points", "1200", "--seed", "5", "--layout", layout, "--out", str(out)]) == 0
-    assert "feasible under gmcm2019-1" in capsys.readouterr().out
+    assert "feasible under gmcm2019-1" in capsys.readouterr().err
     instance = load_instance(out)
     assert instance.n == 1200 and solve_exact(instance).feasible
     np.testing.assert_array_equal(instance.coordinates, generate_field(1200, 5, layout=layout).instance.coordinates)

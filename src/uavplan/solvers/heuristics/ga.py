@@ -163,7 +163,7 @@ def evolve(instance: Instance, config: GAConfig, rng: np.random.Generator, *, re
 
     note(0)
     stall_limit = getattr(config, "stall_generations", 0)
-    completed = generations
+    completed, stopped = generations, "generations"
     for generation in range(1, generations + 1):
         children = _vary(field, population, fitness, config, rng, reselect, correction_genes, gene_order)
         child_lengths, child_feasible, child_fitness, child_probabilities = evaluation.evaluate(children)
@@ -178,14 +178,17 @@ def evolve(instance: Instance, config: GAConfig, rng: np.random.Generator, *, re
             evaluations += local_search(field, population, fitness, lengths, feasible)
         note(generation)
         if stall_limit and record.stall >= stall_limit:
-            completed = generation
+            completed, stopped = generation, "stall"
             break
-    return _result(instance, config, algorithm, record, completed, evaluations, time.perf_counter() - start)
+        if config.time_limit and time.perf_counter() - start >= config.time_limit:
+            completed, stopped = generation, "time limit"
+            break
+    return _result(instance, config, algorithm, record, completed, evaluations, time.perf_counter() - start, stopped)
 
 
-def _result(instance, config, algorithm, record: _Record, completed, evaluations, elapsed) -> Result:
+def _result(instance, config, algorithm, record: _Record, completed, evaluations, elapsed, stopped) -> Result:
     history = record.history(completed)
-    stats = {"best_generation": record.best_generation, "generations": completed}
+    stats = {"best_generation": record.best_generation, "generations": completed, "stopped": stopped}
     if not record.best_route.size:
         return Result.infeasible(algorithm, config.objective, "no feasible individual was found", history=history,
                                  evaluations=evaluations, seconds=elapsed, stats=stats)
