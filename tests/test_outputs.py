@@ -488,3 +488,16 @@ def test_no_output_is_written_outside_the_named_files(tmp_path, monkeypatch, cap
     run(capsys, "solve", "gmcm2019-1", "--json", "r.json")
     run(capsys, "plot", "route", "gmcm2019-1", "--route", PAPER_ROUTE, "--html", "v.html")
     assert sorted(os.listdir(tmp_path)) == ["r.json", "v.html"]  # --html alone writes no route.png
+
+
+def test_compare_sets_the_paper_beside_ours(capsys, tmp_path):
+    code, out, _ = run(capsys, "compare", "gmcm2019-1", "--seeds", "2", "--generations", "20", "--workers", "1",
+                       "--out", tmp_path / "ds1")
+    assert code == 0 and "the paper's numbers beside ours" in out and "105,254.10" in out and "105,059.90" in out
+    assert "evaluates to 104,835.46 m, not the 105,254.1 m printed" in out
+    summary = json.loads((tmp_path / "ds1" / "summary.json").read_text())
+    assert [row["algorithm"] for row in summary["paper"]["rows"]] == ["ga", "gavns"]
+    assert "104,835.46" in (tmp_path / "ds1" / "summary.md").read_text()
+    code, out, _ = run(capsys, "compare", "gmcm2019-1", "--turn-radius", "200", "--seeds", "1", "--generations", "5",
+                       "--workers", "1", "--out", tmp_path / "turns")
+    assert code == 0 and "the paper's numbers" not in out  # the paper's runs fly straight legs

@@ -18,17 +18,23 @@ def test_convergence_plot():
                                "gavns": [np.linspace(8, 4, 7)]}, title="t", optimum=4.0)
     ax = figure.axes[0]
     assert matplotlib.get_backend().lower() == "agg"
-    assert [line.get_label() for line in ax.get_lines()][:2] == ["ga (mean of 2 seeds)", "gavns (mean of 1 seeds)"]
+    assert [line.get_label() for line in ax.get_lines()][:2] == ["ga: mean of 2 seeds", "gavns: mean of 1 seeds"]
     assert np.allclose(ax.get_lines()[0].get_ydata(), (np.linspace(10, 5, 11) + np.linspace(9, 6, 11)) / 2)
     # The shorter run is padded with its last value.
     assert ax.get_lines()[1].get_ydata()[-1] == 4.0
     assert len(ax.collections) == 4  # min-max and +-1 sd bands per algorithm
+    # Every band is labelled in the legend.
+    legend = [text.get_text() for text in ax.get_legend().get_texts()]
+    for name in ("ga", "gavns"):
+        assert f"{name}: min-max over seeds" in legend and f"{name}: mean +- 1 std" in legend
     figure.canvas.draw()
 
 
 def test_box_plot():
     figure = box_plot({"a": [1.0, 2.0, 3.0], "b": [2.0, 2.5]}, optimum=1.0)
     assert [t.get_text() for t in figure.axes[0].get_xticklabels()] == ["a", "b"]
+    legend = [text.get_text() for text in figure.axes[0].get_legend().get_texts()]
+    assert legend == ["box: quartiles, whiskers 1.5 IQR", "line: median", "triangle: mean", "exact optimum 1.00 m"]
     figure.canvas.draw()
 
 

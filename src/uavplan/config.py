@@ -43,15 +43,17 @@ __all__ = [
 
 def setting(default: Any, *, low: float | None = None, high: float | None = None, integer: bool = False,
             choices: tuple | None = None, low_open: bool = False, names: bool = False, help: str = "",
-            since: str | None = None) -> Any:
+            since: str | None = None, legacy: Any = None) -> Any:
     """A dataclass field with its validation rule (``names``: None or a tuple of names).
 
-    ``since``: the version that added the setting; at its default it stays out of a run's
-    identity (:meth:`_Validated.identity`), so runs stored before it keep their keys.
+    ``since``: the version that added the setting; ``legacy`` (default: ``default``) the value
+    that behaves as uavplan did before it. At that value the setting stays out of a run's
+    identity (:meth:`_Validated.identity`), so runs stored before it keep their keys; at any
+    other value (a new default included) the identity changes.
     """
     return field(default=default, metadata={
         "low": low, "high": high, "integer": integer, "choices": choices, "low_open": low_open, "names": names,
-        "help": help, "since": since,
+        "help": help, "since": since, "legacy": default if legacy is None else legacy,
     })
 
 
@@ -122,7 +124,7 @@ class _Validated:
         """The settings that tell runs apart (campaign stores key runs by their hash): all of
         them, except settings added later (``since``) while at their default."""
         return {item.name: getattr(self, item.name) for item in fields(self)
-                if not (item.metadata.get("since") and getattr(self, item.name) == item.default)}
+                if not (item.metadata.get("since") and getattr(self, item.name) == item.metadata.get("legacy"))}
 
     @classmethod
     def settings(cls) -> tuple[str, ...]:
@@ -156,7 +158,8 @@ class _Validated:
 
 
 #: What gavns+ changes from GAVNS by default, each measured in benchmarks/ga.py.
-GAVNS_PLUS_DEFAULTS = {"vns_individuals": 10, "growing_blocks": True, "construction_backtracks": 1000}
+GAVNS_PLUS_DEFAULTS = {"vns_individuals": 10, "growing_blocks": True, "construction_backtracks": 1000,
+                       "vns_moves": "best-block"}
 
 #: Upper bounds of the sizes a user may ask for (each refused with one line above it).
 MAX_SEEDS = 100_000
@@ -198,13 +201,26 @@ class GAConfig(_Validated):
     penalty: float = setting(1e7, low=0.0, low_open=True, high=1e300)
     elitism: int = setting(2, low=0, high=MAX_POPULATION, integer=True,
                            help="best parents kept (jMetal 5 generational GA keeps 2)")
-    gene_order: str = setting("file", choices=("file", "projection"),
-                              help="chromosome gene order for crossover: file (the paper's x_i = point i) or "
-                                   "projection on AB")
+    gene_order: str = setting("projection", choices=("file", "projection"),
+                              help="chromosome gene order for crossover: projection (genes in the order the route "
+                                   "visits points, section 3.1's projection order; default) or file (x_i = point i "
+                                   "of the file, uavplan 0.1.0)")
     objective: str = setting("length", choices=metaheuristic_objectives())
     time_limit: float = setting(0.0, low=0.0, high=1e9, since="0.2.0",
                                 help="stop after the generation that passes this many seconds (0: no limit); the "
                                      "result says it stopped on time, and is then not reproducible from its seed")
+    # Readings of what the paper leaves open (docs/paper-reading.md; measured by uavplan bench paper).
+    initial_population: str = setting("feasible", choices=("drawn", "feasible"), since="0.2.0", legacy="drawn",
+                                      help="drawn: each individual constructed once, kept if the construction meets a "
+                                           "dead end; feasible: drawn again until it reaches B (section 3.2's "
+                                           "'initial feasible solutions'), at most 1,000 draws")
+    replacement: str = setting("generational", choices=("generational", "plus"), since="0.2.0",
+                               help="generational: the children and the elitism best parents, best N survive "
+                                    "(jMetal 5's generational GA); plus: parents and children together (mu + lambda)")
+    common_mutation: str = setting("gene", choices=("gene", "route", "bitflip"), since="0.2.0",
+                                   help="gene: flip one random correction gene; route: flip one point of the route "
+                                        "(remove it); bitflip: jMetal's BitFlipMutation, every correction gene "
+                                        "flipped with the mutation probability")
 
 
 @dataclass(frozen=True)
@@ -230,3 +246,16 @@ class GAVNSConfig(GAConfig):
                                          help="gavns+: corridor radius (m) of the exact local search")
     stall_generations: int = setting(0, low=0, high=MAX_GENERATIONS, integer=True,
                                      help="stop after this many generations without improvement (0: never)")
+    vns_moves: str = setting("sampled", choices=("best-block", "sampled"), since="0.2.0", legacy="best-block",
+                             help="best-block: each neighbourhood's best block at the first improving position; "
+                                  "sampled: Algorithm 2 read literally, one random feasible neighbour per "
+                                  "neighbourhood, back to N1 when it improves")
+    vns_attempts: int = setting(50, low=1, high=1_000_000, integer=True, since="0.2.0",
+                                help="sampled VNS: draws to find a feasible neighbour before moving on")
+    vns_result: str = setting("replace", choices=("replace", "add"), since="0.2.0",
+                              help="replace: the improved route takes the searched individual's place; add: it "
+                                   "takes the worst individual's, the searched one stays")
+    reselect_position: str = setting("route", choices=("route", "gene"), since="0.2.0",
+                                     help="reselected mutation's position1: a point of the route (route), or any "
+                                          "correction gene, a point off the route then swapped in for a route point "
+                                          "of its type whose predecessor reaches it (gene)")

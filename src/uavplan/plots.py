@@ -87,9 +87,11 @@ def convergence_plot(series: Mapping[str, Sequence[np.ndarray]], title: str = ""
                 low = np.nanmin(data, axis=0)
                 high = np.nanmax(data, axis=0)
                 deviation = np.nanstd(data, axis=0)
-        ax.plot(generations, mean, color=colour, label=f"{name} (mean of {len(runs)} seeds)", linewidth=1.6)
-        ax.fill_between(generations, low, high, color=colour, alpha=0.12, linewidth=0)
-        ax.fill_between(generations, mean - deviation, mean + deviation, color=colour, alpha=0.22, linewidth=0)
+        ax.plot(generations, mean, color=colour, label=f"{name}: mean of {len(runs)} seeds", linewidth=1.6)
+        ax.fill_between(generations, low, high, color=colour, alpha=0.12, linewidth=0,
+                        label=f"{name}: min-max over seeds")
+        ax.fill_between(generations, mean - deviation, mean + deviation, color=colour, alpha=0.22, linewidth=0,
+                        label=f"{name}: mean +- 1 std")
     if optimum is not None and math.isfinite(optimum):
         ax.axhline(optimum, color="black", linestyle="--", linewidth=1.0, label=f"exact optimum {optimum:,.2f} m")
     ax.set_xlabel("generation")
@@ -156,10 +158,15 @@ def box_plot(values: Mapping[str, Sequence[float]], title: str = "", ylabel: str
     figure, ax = _axes(ax, figsize=(max(4.0, 1.4 * len(values) + 2), 4.2))
     names = list(values)
     data = [np.asarray([v for v in values[name] if v is not None and math.isfinite(v)]) for name in names]
-    ax.boxplot(data, tick_labels=names, showmeans=True)
+    parts = ax.boxplot(data, tick_labels=names, showmeans=True)
+    # Label what the marks mean: the box (quartiles), its line (median), the triangle (mean).
+    handles = [parts["boxes"][0], parts["medians"][0], parts["means"][0]] if parts["boxes"] else []
+    labels = ["box: quartiles, whiskers 1.5 IQR", "line: median", "triangle: mean"][:len(handles)]
     if optimum is not None and math.isfinite(optimum):
-        ax.axhline(optimum, color="black", linestyle="--", linewidth=1.0, label="exact optimum")
-        ax.legend(fontsize="small")
+        handles.append(ax.axhline(optimum, color="black", linestyle="--", linewidth=1.0))
+        labels.append(f"exact optimum {optimum:,.2f} m")
+    if handles:
+        ax.legend(handles, labels, fontsize="small")
     ax.set_ylabel(ylabel)
     if title:
         ax.set_title(title)

@@ -122,7 +122,13 @@ def test_a_version_1_store_is_migrated_and_resumed(tmp_path):
         assert len(rows) == 2 and {row.digest for row in rows} == {expected}
         assert store.instances("version1")[0]["digest"] == expected
     spec_file = tmp_path / "v1.toml"
-    spec_file.write_text('name = "version1"\nseeds = 2\nroot_seed = 3\n[[instances]]\nfile = "gmcm2019-2"\n'
-                         'label = "ds2"\n[[algorithms]]\nname = "ga"\ngenerations = 3\npopulation = 10\npool_size = 10\n')
+    spec = ('name = "version1"\nseeds = 2\nroot_seed = 3\n[[instances]]\nfile = "gmcm2019-2"\nlabel = "ds2"\n'
+            '[[algorithms]]\nname = "ga"\ngenerations = 3\npopulation = 10\npool_size = 10\n')
+    # With 0.1.0's readings of the paper spelled out, the old runs are the same runs: finished.
+    spec_file.write_text(spec + 'gene_order = "file"\ninitial_population = "drawn"\n')
     outcome = run_campaign(load_campaign(spec_file), folder, workers=1)
-    assert (outcome.total, outcome.skipped, outcome.done) == (2, 2, 0)  # the old runs count as finished
+    assert (outcome.total, outcome.skipped, outcome.done) == (2, 2, 0)
+    # Today's defaults read the paper otherwise: other runs, done anew, never merged with the old.
+    spec_file.write_text(spec)
+    outcome = run_campaign(load_campaign(spec_file), folder, workers=1)
+    assert (outcome.total, outcome.skipped, outcome.done) == (2, 0, 2)

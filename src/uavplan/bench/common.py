@@ -51,16 +51,12 @@ def write_rows(path: Path, rows: list[dict]) -> None:
 
 
 def print_rows(title: str, rows: list[dict]) -> None:
-    from rich.console import Console
-    from rich.table import Table
+    """The rows as a table that never cuts a cell (records when the terminal is too narrow)."""
+    from uavplan.output import make_console, print_table
 
-    table = Table(title=title, title_justify="left")
     keys = list(dict.fromkeys(key for row in rows for key in row))
-    for key in keys:
-        table.add_column(key, justify="right")
-    for row in rows:
-        table.add_row(*[_format(row.get(key)) for key in keys])
-    Console(width=200).print(table)
+    print_table(make_console(), keys, [[_format(row.get(key)) for key in keys] for row in rows], title,
+                ["left"] + ["right"] * (len(keys) - 1))
 
 
 def _format(value) -> str:

@@ -48,7 +48,7 @@ def run(seeds: int = SEEDS) -> list[dict]:
         "gavns + vns_individuals=10": {"vns_individuals": 10},
         "gavns + growing_blocks": {"growing_blocks": True},
         "gavns + construction_backtracks=1000": {"construction_backtracks": 1000},
-        "gavns + gene_order=projection": {"gene_order": "projection"},
+        "gavns + vns_moves=best-block": {"vns_moves": "best-block"},
         "gavns+ + exact_local_search": {"exact_local_search": True},
     }
     from uavplan.experiments.runner import Task, run_local

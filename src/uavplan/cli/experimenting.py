@@ -26,8 +26,8 @@ def _algorithms(args, default: Sequence[str] = ()) -> list[str]:
 def _command_compare(args) -> int:
     from ..config import MAX_SEEDS, check_count
     from ..experiments.campaign import seed_values
-    from ..experiments.compare import (CONSOLE_HEADERS, SUMMARY_HEADERS, compare, summary_rows,
-                                       write_comparison)
+    from ..experiments.compare import (CONSOLE_HEADERS, PAPER_HEADERS, PAPER_NOTE, SUMMARY_HEADERS, compare,
+                                       paper_rows, summary_rows, write_comparison)
     from ..experiments.tables import format_number
     from ..output import make_console, print_table
     from ..progress import run_progress
@@ -72,6 +72,12 @@ def _command_compare(args) -> int:
                 for row in summary_rows(comparison)]
         print_table(console, SUMMARY_HEADERS, rows, "paper's comparison (section 4)",
                     ["left"] + ["right"] * (len(SUMMARY_HEADERS) - 1), CONSOLE_HEADERS)
+        paper = paper_rows(comparison)
+        if paper:
+            cells = [[format_number(cell) if isinstance(cell, float) else str(cell) for cell in row] for row in paper]
+            print_table(console, PAPER_HEADERS, cells, "the paper's numbers beside ours (dataset 1, section 4)",
+                        ["left"] + ["right"] * 4 + ["left", "right", "right"])
+            console.print(PAPER_NOTE, markup=False)
         for algorithm, errors in comparison.errors.items():
             if errors:
                 console.print(f"[red]{algorithm}: {len(errors)} run(s) failed[/red]; first error:")

@@ -24,8 +24,8 @@ from .runner import Task, run_local
 from .statistics import run_statistics
 from .tables import ROUTE_TABLE_HEADERS, markdown_table, route_table, table_csv
 
-__all__ = ["Comparison", "compare", "summary_rows", "write_comparison", "SUMMARY_HEADERS", "SUMMARY_KEYS",
-           "CONSOLE_HEADERS"]
+__all__ = ["Comparison", "compare", "summary_rows", "paper_rows", "write_comparison", "SUMMARY_HEADERS", "SUMMARY_KEYS",
+           "CONSOLE_HEADERS", "PAPER_RESULTS", "PAPER_HEADERS", "PAPER_NOTE"]
 
 
 @dataclass
@@ -84,6 +84,48 @@ def summary_rows(comparison: Comparison) -> list[list]:
     return rows
 
 
+#: What the paper reports for dataset 1 (section 4: one run of each, 500 generations, the
+#: paper's parameters, straight legs), set beside a comparison on that field.
+PAPER_RESULTS = {
+    "ga": {"final_best_m": 105_254.1, "route_evaluates_to_m": 104_835.46,
+           "convergence": "still evolving at generation 500"},
+    "gavns": {"final_best_m": 105_059.9, "route_evaluates_to_m": 105_059.85,
+              "convergence": "starts to converge at around generation 100"},
+}
+PAPER_NOTE = ("The paper's GA route (1-based 1, 504, 201, 81, 238, 283, 599, 562, 449, 486, 613) evaluates to "
+              "104,835.46 m, not the 105,254.1 m printed beside it, which makes it shorter than the paper's GAVNS "
+              "route (105,059.85 m); its errors match the paper's Table 3. The paper reports one run of each.")
+PAPER_HEADERS = ("algorithm", "paper: final best (m)", "paper: its route evaluated (m)", "ours: best (m)",
+                 "ours: mean (m)", "paper: convergence", "ours: median generation of the best",
+                 "ours: seeds improving after generation 100")
+
+
+def paper_rows(comparison: Comparison) -> list[list] | None:
+    """The paper's numbers beside ours, when the comparison runs on the paper's field (dataset
+    1 with its limits, straight legs); None otherwise."""
+    from ..datasets import recognise
+    from ..instance import preset
+
+    instance = comparison.instance
+    found = recognise(instance.ids, instance.kinds, instance.coordinates)
+    if found is None or found.name != "gmcm2019-1" or instance.limits != preset("gmcm2019-1") or instance.turn_aware:
+        return None
+    rows = []
+    for algorithm, results in comparison.runs.items():
+        paper = PAPER_RESULTS.get(algorithm)
+        done = [r for r in results if r is not None and r.feasible]
+        if paper is None or not done:
+            continue
+        lengths = np.array([r.length for r in done])
+        generations = [r.stats.get("best_generation", 0) for r in done]
+        improving = [r.history.best_length[-1] < r.history.best_length[min(100, len(r.history) - 1)] - 1e-6
+                     for r in done]
+        rows.append([algorithm, paper["final_best_m"], paper["route_evaluates_to_m"], float(lengths.min()),
+                     float(lengths.mean()), paper["convergence"], float(np.median(generations)),
+                     f"{sum(improving)} of {len(done)}"])
+    return rows
+
+
 def _best(results: list[Result | None]) -> Result | None:
     feasible = [r for r in results if r is not None and r.feasible]
     return min(feasible, key=lambda r: (r.length, r.seed if r.seed is not None else 0)) if feasible else None
@@ -112,6 +154,9 @@ def write_comparison(comparison: Comparison, out: str | Path) -> list[Path]:
              f"seeds {comparison.seeds[0]}..{comparison.seeds[-1]} ({len(comparison.seeds)})\n",
              f"Exact optimum: {optimum:,.2f} m\n" if optimum else "No feasible route exists.\n",
              markdown_table(SUMMARY_HEADERS, summary)]
+    paper = paper_rows(comparison)
+    if paper:
+        lines += ["\n## The paper's numbers beside ours\n", markdown_table(PAPER_HEADERS, paper), f"\n{PAPER_NOTE}\n"]
     for number, (algorithm, results) in enumerate(comparison.runs.items(), start=2):
         best = _best(results)
         if best is None:
@@ -138,6 +183,10 @@ def write_comparison(comparison: Comparison, out: str | Path) -> list[Path]:
                      for r in rs] for a, rs in comparison.runs.items()},
         "errors": comparison.errors,
     }
+    if paper:
+        data["paper"] = {"rows": [dict(zip(("algorithm", "paper_final_best_m", "paper_route_evaluated_m", "best_m",
+                                             "mean_m", "paper_convergence", "median_best_generation",
+                                             "improving_after_100"), row)) for row in paper], "note": PAPER_NOTE}
     write_text(out / "summary.json", dumps(data) + "\n")
     written += [out / "summary.md", out / "summary.json"]
     return written

@@ -16,6 +16,9 @@ follows.
 - *Candidates with K <= 0* (behind the current point along AB) get probability 0 in Eq. 26; if
   the preferred type has no candidate ahead, the other type is tried; if neither has one, the
   construction stops and B is appended (an infeasible individual, penalised).
+- *A dead end* (``initial_population`` setting): ``drawn`` keeps that infeasible individual
+  (about 40 % of draws on dataset 1); ``feasible`` draws the individual again, the reading of
+  the section's title and its "generate quickly initial feasible solutions".
 """
 
 from __future__ import annotations
@@ -205,11 +208,19 @@ def construct_individual(f, rng, genes, backtracks):
     return False
 
 
-def initial_population(f, rng, size, backtracks):
-    """``size`` individuals by :func:`construct_individual`. A Python loop on purpose: the
-    generator's state is shared with numba, so the stream is the same, and one kernel less
-    to compile on a first run."""
+#: Most draws of one individual when the initial population must be feasible.
+FEASIBLE_DRAWS = 1000
+
+
+def initial_population(f, rng, size, backtracks, feasible: bool = False):
+    """``size`` individuals by :func:`construct_individual`; with ``feasible``, each drawn
+    again until it reaches B (at most :data:`FEASIBLE_DRAWS` times, the last draw kept).
+
+    A Python loop on purpose: the generator's state is shared with numba, so the stream is the
+    same, and one kernel less to compile on a first run."""
     population = np.zeros((size, f.coords.shape[0]), np.uint8)
     for individual in range(size):
-        construct_individual(f, rng, population[individual], np.int64(backtracks))
+        for _ in range(FEASIBLE_DRAWS if feasible else 1):
+            if construct_individual(f, rng, population[individual], np.int64(backtracks)):
+                break
     return population

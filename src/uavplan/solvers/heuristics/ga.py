@@ -19,7 +19,7 @@ from ..result import History, Result
 from . import encoding, operators
 from .construction import initial_population
 from .neighbourhoods import neighbourhood_names, shapes
-from .vns import vns_improve
+from .vns import vns_improve, vns_sample
 
 __all__ = ["solve_ga", "evolve", "ProgressCallback"]
 
@@ -35,6 +35,8 @@ class Evaluation:
         self.penalty = float(config.penalty)
         self.mode = objective_named(config.objective).evaluation
         self.shapes = shapes(neighbourhoods)
+        self.sampled = getattr(config, "vns_moves", "best-block") == "sampled"
+        self.attempts = np.int64(getattr(config, "vns_attempts", 1))
 
     @property
     def records_probability(self) -> bool:
@@ -46,8 +48,10 @@ class Evaluation:
         lengths, probabilities, fitness = encoding.evaluate_population(self.field, self.mode, self.penalty, population)
         return lengths, probabilities > 0.0, fitness, probabilities
 
-    def improve(self, route, count):
+    def improve(self, route, count, rng=None):
         """VNS; returns ``(route, count, fitness, evaluations)``."""
+        if self.sampled:
+            return vns_sample(self.field, self.mode, self.penalty, route, count, self.shapes, rng, self.attempts)
         return vns_improve(self.field, self.mode, self.penalty, route, count, self.shapes)
 
 
@@ -105,22 +109,30 @@ def _vary(field, population, fitness, config: GAConfig, rng, reselect: bool, cor
     pool = operators.linear_rank_selection(fitness, config.pool_size, rng)
     children = operators.single_point_crossover(population[pool], config.crossover_probability, rng, gene_order)
     if reselect:
+        any_gene = getattr(config, "reselect_position", "route") == "gene"
         for child in np.flatnonzero(rng.random(children.shape[0]) < config.mutation_probability):
-            operators.reselect_mutation(field, rng, children[child])
+            operators.reselect_mutation(field, rng, children[child], any_gene)
+    elif config.common_mutation == "route":
+        operators.route_point_mutation(field, children, config.mutation_probability, rng)
+    elif config.common_mutation == "bitflip":
+        operators.bit_flip_mutation(children, config.mutation_probability, correction_genes, rng)
     else:
         operators.common_mutation(children, config.mutation_probability, correction_genes, rng)
     return children
 
 
 def _replace(config: GAConfig, population, scores, children, child_scores):
-    """Children plus the ``elitism`` best parents; the best ``population`` of them survive.
-    ``scores`` are ``(fitness, lengths, feasible, probabilities)``."""
+    """The next population: the children plus the ``elitism`` best parents, the best
+    ``population`` of them surviving (``replacement="generational"``, jMetal 5's), or the best
+    of parents and children together (``"plus"``). ``scores`` are ``(fitness, lengths,
+    feasible, probabilities)``."""
     fitness = scores[0]
-    elite = np.argsort(fitness, kind="stable")[: config.elitism]
-    merged_fitness = np.concatenate([child_scores[0], fitness[elite]])
+    kept = (np.arange(fitness.shape[0]) if config.replacement == "plus"
+            else np.argsort(fitness, kind="stable")[: config.elitism])
+    merged_fitness = np.concatenate([child_scores[0], fitness[kept]])
     keep = np.argsort(merged_fitness, kind="stable")[: config.population]
-    survivors = np.vstack([children, population[elite]])[keep]
-    merged = [merged_fitness[keep]] + [np.concatenate([child, parent[elite]])[keep]
+    survivors = np.vstack([children, population[kept]])[keep]
+    merged = [merged_fitness[keep]] + [np.concatenate([child, parent[kept]])[keep]
                                         for child, parent in zip(child_scores[1:], scores[1:])]
     return survivors, merged
 
@@ -147,7 +159,8 @@ def evolve(instance: Instance, config: GAConfig, rng: np.random.Generator, *, re
     correction_genes = np.flatnonzero((instance.kinds == KIND_V) | (instance.kinds == KIND_H))
     gene_order = field.order if config.gene_order == "projection" else None
     evaluation = Evaluation(field, config, neighbourhood_names(config))
-    population = initial_population(field, rng, config.population, getattr(config, "construction_backtracks", 0))
+    population = initial_population(field, rng, config.population, getattr(config, "construction_backtracks", 0),
+                                    config.initial_population == "feasible")
     lengths, feasible, fitness, probabilities = evaluation.evaluate(population)
     evaluations = config.population
     generations = config.generations
@@ -173,7 +186,7 @@ def evolve(instance: Instance, config: GAConfig, rng: np.random.Generator, *, re
             (child_fitness, child_lengths, child_feasible, child_probabilities))
         if vns:
             evaluations += _vns_step(evaluation, population, fitness, lengths, feasible, probabilities, searched,
-                                     config.vns_individuals, route_buffer)
+                                     config, route_buffer, rng)
         if local_search is not None:
             evaluations += local_search(field, population, fitness, lengths, feasible)
         note(generation)
@@ -183,12 +196,16 @@ def evolve(instance: Instance, config: GAConfig, rng: np.random.Generator, *, re
         if config.time_limit and time.perf_counter() - start >= config.time_limit:
             completed, stopped = generation, "time limit"
             break
-    return _result(instance, config, algorithm, record, completed, evaluations, time.perf_counter() - start, stopped)
+    distinct = len({row.tobytes() for row in population}) / population.shape[0]
+    return _result(instance, config, algorithm, record, completed, evaluations, time.perf_counter() - start, stopped,
+                   distinct)
 
 
-def _result(instance, config, algorithm, record: _Record, completed, evaluations, elapsed, stopped) -> Result:
+def _result(instance, config, algorithm, record: _Record, completed, evaluations, elapsed, stopped,
+            distinct) -> Result:
     history = record.history(completed)
-    stats = {"best_generation": record.best_generation, "generations": completed, "stopped": stopped}
+    stats = {"best_generation": record.best_generation, "generations": completed, "stopped": stopped,
+             "distinct_share": distinct}
     if not record.best_route.size:
         return Result.infeasible(algorithm, config.objective, "no feasible individual was found", history=history,
                                  evaluations=evaluations, seconds=elapsed, stats=stats)
@@ -202,30 +219,39 @@ def _result(instance, config, algorithm, record: _Record, completed, evaluations
 
 
 def _vns_step(evaluation: Evaluation, population, fitness, lengths, feasible, probabilities, searched,
-              individuals, route_buffer) -> int:
-    """VNS on the best ``individuals`` feasible individuals not searched before (the paper:
-    the best one); improvements are written back into the population. Returns evaluations."""
+              config, route_buffer, rng) -> int:
+    """VNS on the best ``vns_individuals`` feasible individuals not searched before (the paper:
+    the best one); an improvement takes the searched individual's place (``vns_result=
+    "replace"``) or the worst individual's (``"add"``). Returns evaluations."""
+    individuals = config.vns_individuals
+    adding = config.vns_result == "add"
+    # A sampled VNS draws at random: the same genome may improve on another try.
+    remember = not evaluation.sampled
     evaluations = 0
     done = 0
     for index in np.argsort(fitness, kind="stable"):
         if done >= individuals or not feasible[index]:
             break
         key = population[index].tobytes()
-        if key in searched:
+        if remember and key in searched:
             if individuals == 1:
                 break  # the paper searches the best only: nothing new to do
             continue
         count = encoding.decode(evaluation.field, population[index], route_buffer)
-        route, count, value, used = evaluation.improve(route_buffer, count)
+        route, count, value, used = evaluation.improve(route_buffer, count, rng)
         evaluations += int(used)
-        searched.add(key)
+        if remember:
+            searched.add(key)
         if value < fitness[index]:
-            encoding.route_to_genes(evaluation.field, route, count, population[index])
-            row_lengths, _, row_fitness, row_probabilities = evaluation.evaluate(population[index:index + 1])
-            fitness[index] = row_fitness[0]
-            lengths[index] = row_lengths[0]
-            probabilities[index] = row_probabilities[0]
-            searched.add(population[index].tobytes())
+            target = int(np.argmax(fitness)) if adding else index
+            encoding.route_to_genes(evaluation.field, route, count, population[target])
+            row_lengths, _, row_fitness, row_probabilities = evaluation.evaluate(population[target:target + 1])
+            fitness[target] = row_fitness[0]
+            lengths[target] = row_lengths[0]
+            feasible[target] = row_probabilities[0] > 0.0
+            probabilities[target] = row_probabilities[0]
+            if remember:
+                searched.add(population[target].tobytes())
         done += 1
     return evaluations
 

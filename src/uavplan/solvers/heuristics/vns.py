@@ -16,6 +16,12 @@ neighbourhood after every improvement, until no neighbourhood improves. Its phas
 Values are the objective's fitness ``length + (1 - P) * penalty`` (:mod:`.encoding`), so the
 length objective (every correction succeeding: P is 1 or 0) and the reliability objective
 (the distribution of outcomes) run the same code.
+
+:func:`vns_sample` reads Algorithm 2 literally (``vns_moves="sampled"``): ``Sd' <- N_k(Sd)``
+is one random feasible neighbour of ``N_k``, accepted if better (then back to ``N_1``), else
+the next neighbourhood. Its phases: *draw a position*, *draw a block* (each point uniformly
+among the usable legs of the one before, keeping the projection order), *evaluate*; draws
+that give an infeasible route are repeated, up to ``attempts``.
 """
 
 from __future__ import annotations
@@ -29,7 +35,7 @@ from ...objectives import EVALUATION_DISTRIBUTION
 from ..primitives import chord, leg_from, total_mass
 from .encoding import advance, new_states, route_value, splice, tail_chords
 
-__all__ = ["vns_improve"]
+__all__ = ["vns_improve", "vns_sample"]
 
 #: Workspace levels: 0 the state before the block, 1-4 after each block point, 5-6 ping-pong.
 _LEVELS = np.int64(7)
@@ -232,4 +238,85 @@ def vns_improve(f, mode, penalty, route, count, shapes):
                 found = True
                 break
         k = 0 if found else k + 1
+    return current_route, count, current, evaluations
+
+
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+def _draw_block(f, rng, route, slot, removed, inserted, used, block, options):
+    """Phase 2 of the sampled VNS: ``inserted`` points to replace route[slot:slot+removed], each
+    drawn uniformly among the usable legs of the point before it with a projection between
+    its predecessor's and the successor's. Returns False at a dead end."""
+    successor = route[slot + removed]
+    high = f.projection[successor] if successor != f.b else math.inf
+    previous = route[slot - 1]
+    low = f.projection[previous] if slot > 1 else -math.inf
+    for position in range(inserted):
+        found = 0
+        for edge in range(f.indptr[previous], f.indptr[previous + 1]):
+            q = f.indices[edge]
+            if used[q] or q == f.b:
+                continue
+            projection = f.projection[q]
+            if projection > low and projection < high:
+                options[found] = q
+                found += 1
+        if found == 0:
+            return False
+        q = options[rng.integers(0, found)]
+        block[position] = q
+        used[q] = True
+        previous = q
+        low = f.projection[q]
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def vns_sample(f, mode, penalty, route, count, shapes, rng, attempts):
+    """Algorithm 2 with sampled neighbours: in each neighbourhood of ``shapes`` one random
+    feasible neighbour is drawn (up to ``attempts`` draws); a better one is taken and the
+    search restarts at the first neighbourhood, else it moves to the next.
+
+    Returns ``(route, count, value, evaluations)``; the value is never worse than the input's.
+    """
+    n = f.coords.shape[0]
+    work = new_states(np.int64(2), np.int64(8))
+    _, probability, current, work = route_value(f, mode, penalty, route, count, work)
+    evaluations = np.int64(1)
+    current_route = route[:count].copy()
+    if probability <= 0.0:
+        return current_route, count, current, evaluations
+    used = np.zeros(n, np.bool_)
+    block = np.empty(4, np.int64)
+    options = np.empty(n, np.int64)
+    candidate = np.empty(count + 4, np.int64)
+    k = 0
+    while k < shapes.shape[0]:
+        removed, inserted = shapes[k, 0], shapes[k, 1]
+        improved = False
+        for _ in range(attempts if count - 2 >= removed else 0):
+            # Phase 1: a position (A and B stay).
+            slot = 1 + rng.integers(0, count - 1 - removed)
+            used.fill(False)
+            for position in range(count):
+                used[current_route[position]] = True
+            for offset in range(removed):
+                used[current_route[slot + offset]] = False
+            # Phase 2: the block put in (none for a deletion).
+            if inserted > 0 and not _draw_block(f, rng, current_route, slot, removed, inserted, used, block, options):
+                continue
+            if candidate.shape[0] < count + 4:
+                candidate = np.empty(count + 4, np.int64)
+            new_count = splice(current_route, count, slot, removed, block, inserted, candidate)
+            # Phase 3: the neighbour's value; an infeasible one is drawn again.
+            _, probability, value, work = route_value(f, mode, penalty, candidate, new_count, work)
+            evaluations += 1
+            if probability <= 0.0:
+                continue
+            if value < current:
+                current_route = candidate[:new_count].copy()
+                count = new_count
+                current = value
+                improved = True
+            break
+        k = 0 if improved else k + 1
     return current_route, count, current, evaluations
