@@ -21,7 +21,7 @@ SOURCE = REPOSITORY / "src"
 #: The floors of the house: a module may import only from its own floor or the ones below.
 FLOORS = (
     (0, ("uavplan.errors", "uavplan.version", "uavplan.processes")),
-    (1, ("uavplan.instance", "uavplan.objectives", "uavplan.datasets", "uavplan.config")),
+    (1, ("uavplan.instance", "uavplan.objectives", "uavplan.datasets", "uavplan.config", "uavplan.geodesy")),
     (2, ("uavplan.flight", "uavplan.route", "uavplan.probability", "uavplan.formats")),
     (3, ("uavplan.solvers", "uavplan.plots")),
     (4, ("uavplan.experiments",)),

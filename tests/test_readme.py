@@ -56,6 +56,6 @@ def test_every_readme_example_runs(tmp_path):
         completed = subprocess.run(["bash", "-c", script], cwd=tmp_path, env=environment, capture_output=True,
                                    text=True, timeout=900)
         assert completed.returncode == 0, f"{block}\n{completed.stderr[-2000:]}"
-        for name in re.findall(r"--(?:out|xlsx|html|json) (\S+)", block):
+        for name in re.findall(r"--(?:out|xlsx|html|json|export) (\S+)", block):
             if name != "-":
                 assert (tmp_path / name).exists(), f"{name} was not written by\n{block}"

@@ -27,6 +27,7 @@ from typing import Sequence
 import numpy as np
 
 from .errors import InstanceError, RouteError, known
+from .geodesy import Origin
 
 __all__ = [
     "KIND_A",
@@ -241,6 +242,9 @@ class Instance:
         Where the limits came from: ``given`` (by the caller), ``file`` (written in the file),
         ``dataset`` (the field is an official dataset) or ``assumed`` (nothing said; the
         loader assumed ``gmcm2019-1``).
+    origin : uavplan.geodesy.Origin, optional
+        Where the local (0, 0, 0) lies on the Earth (WGS84), for mission exports. It changes
+        no solve.
 
     Raises
     ------
@@ -262,6 +266,7 @@ class Instance:
     fail_residual: float = 5.0
     source: str | None = None
     limits_origin: str = "given"
+    origin: Origin | None = None
     _index: dict = field(default=None, compare=False)  # id -> row index
 
     def __post_init__(self) -> None:
@@ -290,6 +295,8 @@ class Instance:
                                 f"(use uavplan.instance.preset(name) for a preset)")
         if self.limits_origin not in LIMIT_ORIGINS:
             raise InstanceError(f"limits_origin must be one of {', '.join(LIMIT_ORIGINS)}, got {self.limits_origin!r}")
+        if self.origin is not None and not isinstance(self.origin, Origin):
+            raise InstanceError(f"origin must be a uavplan.geodesy.Origin, got {type(self.origin).__name__}")
         self._check_model_options()
         object.__setattr__(self, "coordinates", _frozen(coordinates))
         object.__setattr__(self, "kinds", _frozen(kinds))

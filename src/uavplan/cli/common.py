@@ -156,6 +156,62 @@ def field_options(parser: argparse.ArgumentParser, file_required: bool = False, 
                        help="error left by a failed correction: min(e, E) (default 5)")
 
 
+def geodetic_options(parser: argparse.ArgumentParser, export: bool = True) -> None:
+    """The field's place on the Earth, and mission exports."""
+    group = parser.add_argument_group("on the Earth (mission exports; see docs/missions.md)")
+    group.add_argument("--origin", metavar="LAT,LON[,ALT]",
+                       help="WGS84 latitude, longitude (degrees) and ellipsoidal height (m, default 0) of the "
+                            "field's local (0, 0, 0); default the field file's '# origin:' comment, and for a "
+                            "lat,lon,alt field its point A")
+    group.add_argument("--altitude", choices=("tangent", "level"),
+                       help="tangent (default): the field is the east-north-up plane at the origin, lengths exact; "
+                            "level: z is held above the origin's level, as relative-altitude autopilots fly")
+    if export:
+        group.add_argument("--export", metavar="FILE", action="append", default=[],
+                           help="write the route as a mission: .plan (QGroundControl), .waypoints (QGC WPL 110), "
+                                ".geojson or .kml, by extension; repeat for several")
+        group.add_argument("--arc-tolerance", metavar="M", type=float, default=1.0,
+                           help="turn-aware arcs become waypoints no chord of which strays more than M metres from "
+                                "the arc, and whose path is at most M metres shorter than the plan (default 1)")
+
+
+def check_exports(args, instance) -> None:
+    """The exports asked for can be made: known types, an origin, a sensible tolerance."""
+    from ..formats.missions import mission_format
+
+    exports = getattr(args, "export", None) or []
+    if not exports:
+        return
+    for path in exports:
+        if path == "-":
+            raise UavplanError("--export needs a file path (its extension names the format)")
+        mission_format(path)
+    tolerance = args.arc_tolerance
+    if not (math.isfinite(tolerance) and tolerance > 0):
+        raise UavplanError(f"--arc-tolerance must be a positive number of metres, got {tolerance}")
+    if instance is not None and instance.origin is None:
+        raise UavplanError("--export needs the field's place on the Earth: give --origin LAT,LON[,ALT] "
+                           "(or a '# origin:' comment in the field file)")
+
+
+def write_exports(args, instance, route) -> None:
+    """Write each --export mission of ``route`` and say what its heights are."""
+    exports = getattr(args, "export", None) or []
+    if not exports:
+        return
+    if not route:
+        say(args, f"the route is not feasible, so {', '.join(exports)} {'was' if len(exports) == 1 else 'were'} "
+                  f"not written (a mission is only written for a route that keeps the errors within bounds)")
+        return
+    from ..formats.missions import build_mission, write_mission
+
+    mission = build_mission(instance, route, instance.origin, args.arc_tolerance)
+    for path in exports:
+        write_mission(path, mission)
+        wrote(args, path)
+    say(args, f"mission: {mission.summary()}")
+
+
 def output_options(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("output")
     group.add_argument("--json", metavar="FILE", help="write the result as JSON to FILE; '-' prints only JSON on stdout")
@@ -222,7 +278,7 @@ def field_options_checked(args):
     return limits, heading
 
 
-def _read_standard_input(limits):
+def _read_standard_input(limits, origin=None, altitude=None):
     from ..formats import load_instance_bytes
     from ..formats.files import MAX_FILE_BYTES
 
@@ -231,25 +287,32 @@ def _read_standard_input(limits):
     data = sys.stdin.buffer.read(MAX_FILE_BYTES + 1)
     if len(data) > MAX_FILE_BYTES:
         raise UavplanError(f"<stdin>: larger than {MAX_FILE_BYTES:,} bytes, the most a field file may hold")
-    instance = load_instance_bytes(data, limits, source="<stdin>")
+    instance = load_instance_bytes(data, limits, source="<stdin>", origin=origin, altitude=altitude)
     return instance.with_options(name="stdin", limits_origin=instance.limits_origin)
 
 
 def load_field(args) -> tuple:
     """The instance named by the arguments, and the name of its limits' preset (or custom)."""
     limits, heading = field_options_checked(args)
+    origin, altitude = getattr(args, "origin", None), getattr(args, "altitude", None)
+    if origin is not None:
+        from ..geodesy import parse_origin
+
+        origin = parse_origin(origin, altitude or "tangent")
     if args.file == "-":
-        instance = _read_standard_input(limits)
+        instance = _read_standard_input(limits, origin, altitude)
     elif args.file:
         from ..formats import load_instance
 
-        instance = load_instance(args.file, limits)
+        instance = load_instance(args.file, limits, origin=origin, altitude=altitude)
     else:
         from ..experiments.generate import default_instance
 
         instance = default_instance()
         if limits is not None:
             instance = instance.with_options(limits=limits)
+        if origin is not None:
+            instance = instance.with_options(origin=origin, limits_origin=instance.limits_origin)
     instance = instance.with_options(
         turn_radius=args.turn_radius,
         initial_heading=heading,
@@ -278,7 +341,7 @@ def check_output_paths(args, inputs: Sequence = ()) -> None:
     """Every output the arguments name can be written (before any work starts)."""
     from ..formats.safe_write import check_outputs
 
-    outputs = []
+    outputs = [("--export", path) for path in getattr(args, "export", None) or [] if path != "-"]
     if getattr(args, "json", None) and args.json != "-":
         outputs.append(("--json", args.json))
     if getattr(args, "xlsx", None) == "-":

@@ -1,10 +1,11 @@
-"""``uavplan solve`` and ``uavplan evaluate``."""
+"""``uavplan solve``, ``uavplan evaluate`` and ``uavplan export``."""
 
 from __future__ import annotations
 
-from .common import (add_command, check_output_paths, field_options, field_options_checked, load_field,
-                     metaheuristic_options, metaheuristic_settings, output_options, prepare_kernels, say,
-                     workbook_routes, write_outputs)
+from ..errors import UavplanError
+from .common import (add_command, check_exports, check_output_paths, field_options, field_options_checked,
+                     geodetic_options, load_field, metaheuristic_options, metaheuristic_settings, output_options,
+                     prepare_kernels, say, workbook_routes, write_exports, write_outputs)
 
 __all__ = ["add_commands"]
 
@@ -15,6 +16,7 @@ def _command_solve(args) -> int:
     from ..solvers import make_config, solve
 
     check_output_paths(args, [args.file])
+    check_exports(args, None)
     config = make_config(args.algorithm, objective=args.objective, **metaheuristic_settings(args))
     quiet = args.quiet or args.json == "-"
     if args.file is None:  # the default field is generated, which runs the label setting
@@ -22,12 +24,14 @@ def _command_solve(args) -> int:
         turn_aware = args.turn_radius > 0 or args.initial_heading is not None
         prepare_kernels(args.algorithm, args.objective, turn_aware, generated=True, quiet=args.quiet)
     instance, preset_name = load_field(args)
+    check_exports(args, instance)
     prepare_kernels(args.algorithm, args.objective, instance.turn_aware, quiet=args.quiet)
     with generation_progress(not quiet and args.algorithm != "exact", f"{args.algorithm} seed {args.seed}") as bar:
         result = solve(args.algorithm, instance, config, seed=None if args.algorithm == "exact" else args.seed,
                        progress=bar)
     data = result_to_dict(instance, result, preset_name)
     write_outputs(args, instance, data, workbook_routes(result))
+    write_exports(args, instance, result.route if result.feasible else None)
     if not quiet:
         print_result(instance, result, preset_name, verbose=args.verbose)
     if args.xlsx and not result.feasible:
@@ -40,15 +44,61 @@ def _command_evaluate(args) -> int:
     from ..output import evaluation_to_dict, print_evaluation
     from ..route import evaluate_route
 
-    check_output_paths(args, [args.file])
-    route = parse_route(args.route)
+    check_output_paths(args, [args.file, args.route_file])
+    check_exports(args, None)
+    if (args.route is None) == (args.route_file is None):
+        raise UavplanError("give --route IDS or --route-file MISSION (one of them)")
+    route = parse_route(args.route) if args.route is not None else None
     instance, preset_name = load_field(args)
+    check_exports(args, instance)
+    if route is None:
+        from ..formats.missions import read_mission_route
+
+        tolerance = args.match_tolerance
+        if not (tolerance > 0 and tolerance < float("inf")):
+            raise UavplanError(f"--match-tolerance must be a positive number of metres, got {tolerance}")
+        route, notes = read_mission_route(args.route_file, instance, instance.origin, tolerance)
+        for note in notes:
+            say(args, f"{args.route_file}: {note}")
     evaluation = evaluate_route(instance, route)
     data = evaluation_to_dict(instance, evaluation, preset_name)
     write_outputs(args, instance, data, [("evaluated route", evaluation.route)])
+    write_exports(args, instance, list(evaluation.route) if evaluation.feasible else None)
     if args.json != "-" and not args.quiet:
         print_evaluation(instance, evaluation, preset_name)
     return 0 if evaluation.feasible else 1
+
+
+def _command_export(args) -> int:
+    from ..formats import read_json
+    from ..formats.missions import mission_format
+    from ..formats.results import instance_of_result
+    from ..geodesy import parse_origin
+
+    outputs = args.out
+    for path in outputs:
+        if path == "-":
+            raise UavplanError("--out needs a file path (its extension names the format)")
+        mission_format(path)
+    args.export = outputs
+    check_output_paths(args, [args.result, args.field])
+    data = read_json(args.result, "result file")
+    instance = instance_of_result(data, args.field, args.result)
+    if args.origin is not None:
+        instance = instance.with_options(origin=parse_origin(args.origin, args.altitude or "tangent"),
+                                         limits_origin=instance.limits_origin)
+    elif args.altitude is not None and instance.origin is not None:
+        instance = instance.with_options(origin=instance.origin.with_mode(args.altitude),
+                                         limits_origin=instance.limits_origin)
+    check_exports(args, instance)
+    route = data.get("route") or None
+    if route is not None and not (isinstance(route, list) and all(isinstance(i, int) and not isinstance(i, bool)
+                                                                  for i in route)):
+        raise UavplanError(f"{args.result}: its route is not a list of point ids")
+    if route is None:
+        raise UavplanError(f"{args.result}: the result has no route (it found no feasible one)")
+    write_exports(args, instance, route)
+    return 0
 
 
 def add_commands(commands) -> None:
@@ -63,7 +113,9 @@ def add_commands(commands) -> None:
          "uavplan solve gmcm2019-1 --objective pareto",
          "uavplan solve gmcm2019-2 --turn-radius 200 --json route.json",
          "uavplan solve gmcm2019-1 --algorithm gavns --seed 3 --time-limit 60",
-         "uavplan generate --points 500 --seed 1 --out - | uavplan solve -"], _command_solve)
+         "uavplan generate --points 500 --seed 1 --out - | uavplan solve -",
+         "uavplan solve gmcm2019-1 --origin 30.5,114.3,50 --export mission.plan --export route.geojson"],
+        _command_solve)
     field_options(solve)
     solve.add_argument("--objective", choices=tuple(OBJECTIVES), default="length",
                        help="length (default), corrections (fewest, then shortest), pareto (both), robust "
@@ -72,13 +124,39 @@ def add_commands(commands) -> None:
                        help="exact (default), gavns, ga, or gavns+ (the improved variant)")
     metaheuristic_options(solve)
     output_options(solve)
+    geodetic_options(solve)
     solve.add_argument("--verbose", action="store_true", help="a front prints every point's route table too")
 
     evaluate = add_command(
         commands, "evaluate", "evaluate a given route",
         "Evaluate a route: each point's errors before and after correction, the length, and the first violated "
         "check if it is infeasible.",
-        ["uavplan evaluate gmcm2019-1 --route 0,503,69,506,28,183,194,450,594,397,612"], _command_evaluate)
+        ["uavplan evaluate gmcm2019-1 --route 0,503,69,506,28,183,194,450,594,397,612",
+         "uavplan evaluate gmcm2019-1 --route-file mission.plan     # an edited mission, before flight"],
+        _command_evaluate)
     field_options(evaluate, file_required=True)
-    evaluate.add_argument("--route", required=True, metavar="IDS", help="point ids from A to B, comma separated")
+    evaluate.add_argument("--route", metavar="IDS", help="point ids from A to B, comma separated")
+    evaluate.add_argument("--route-file", metavar="MISSION",
+                          help="a .plan or .waypoints mission: its waypoints matched to the field's points by "
+                               "position (arc and hand-added waypoints are skipped and counted)")
+    evaluate.add_argument("--match-tolerance", metavar="M", type=float, default=1.0,
+                          help="how near (m) a waypoint must be to a point to be that point (default 1)")
     output_options(evaluate)
+    geodetic_options(evaluate)
+
+    export = add_command(
+        commands, "export", "write a saved result as a mission (.plan, .waypoints, .geojson, .kml)",
+        "Write the route of a saved result (solve --json) as a mission for a flight controller or a map: "
+        "QGroundControl .plan, MAVLink .waypoints (QGC WPL 110), GeoJSON or KML, by the extension of --out. "
+        "Turn-aware arcs become waypoints within --arc-tolerance. Heights: .plan and .waypoints above the "
+        "origin (MAVLink frame 3), GeoJSON and KML above the WGS84 ellipsoid.",
+        ["uavplan solve gmcm2019-1 --json run.json && uavplan export run.json --origin 30.5,114.3,50 --out m.plan",
+         "uavplan export run.json --origin 30.5,114.3 --altitude level --out route.kml --out route.waypoints"],
+        _command_export)
+    export.add_argument("result", metavar="RESULT.json", help="a result written by solve --json")
+    export.add_argument("--field", metavar="FILE", help="the result's field (default: the file or dataset it names)")
+    export.add_argument("--out", metavar="FILE", action="append", required=True,
+                        help="the mission file; its extension names the format; repeat for several")
+    geodetic_options(export, export=False)
+    export.add_argument("--arc-tolerance", metavar="M", type=float, default=1.0,
+                        help="the most (m) a chord may stray from its arc, and the path be shorter (default 1)")

@@ -26,6 +26,7 @@ import numpy as np
 
 from ..errors import InstanceError
 from ..instance import KIND_A, KIND_B, KIND_H, KIND_NAMES, KIND_V, LIMIT_NAMES, Instance, Limits, preset, preset_name
+from ..geodesy import Origin
 from .limits import resolve_limits
 
 __all__ = ["instance_from_rows", "parse_csv_bytes", "csv_text", "limits_comment", "FieldText"]
@@ -93,11 +94,14 @@ def instance_from_rows(
     limits: Limits,
     source: str,
     name: str | None = None,
+    columns: tuple[str, str, str] = ("x", "y", "z"),
 ) -> Instance:
     """Build an :class:`Instance` from ``(row_number, [id, x, y, z, kind, unreliable?])`` rows.
 
     Checks every row and the whole (exactly one A and one B, unique ids), naming the file and
-    row of the first problem.
+    row of the first problem. ``columns`` names the three coordinates in messages; with
+    ``("lat", "lon", "alt")`` the rows hold WGS84 positions, checked for their ranges and left
+    as they are (the caller converts them).
 
     Raises
     ------
@@ -112,11 +116,15 @@ def instance_from_rows(
     for row_number, cells in rows:
         where = f"{source}: row {row_number}"
         if len(cells) < 5:
-            raise InstanceError(f"{where}: expected at least 5 columns (id, x, y, z, kind), got {len(cells)}")
+            raise InstanceError(f"{where}: expected at least 5 columns (id, {', '.join(columns)}, kind), got "
+                                f"{len(cells)}")
         point_id = _parse_id(cells[0], where)
-        x = _parse_number(cells[1], "x", where)
-        y = _parse_number(cells[2], "y", where)
-        z = _parse_number(cells[3], "z", where)
+        x = _parse_number(cells[1], columns[0], where)
+        y = _parse_number(cells[2], columns[1], where)
+        z = _parse_number(cells[3], columns[2], where)
+        if columns[0] == "lat" and not (-90.0 <= x <= 90.0 and -180.0 <= y <= 180.0):
+            bad, value, bound = ("lat", x, "[-90, 90]") if not -90.0 <= x <= 90.0 else ("lon", y, "[-180, 180]")
+            raise InstanceError(f"{where}: {bad} must lie in {bound} degrees, got {value}")
         kind = _parse_kind(cells[4], where)
         flag = _parse_flag(cells[5], where) if len(cells) > 5 else False
         if point_id in first_row_of_id:
@@ -213,16 +221,38 @@ class FieldText:
                 raise InstanceError(f"{self.source}: row {row}: {error}") from None
         return None
 
-    def instance(self, limits: Limits) -> Instance:
-        """Read the table under ``limits``."""
+    def origin(self, mode: str | None = None) -> Origin | None:
+        """The origin written in a ``# origin: latitude=.. longitude=.. altitude=..`` comment."""
+        for row, comment in self.comments:
+            if not comment.lower().startswith("origin:"):
+                continue
+            values = dict(token.partition("=")[::2] for token in comment.split(":", 1)[1].split())
+            try:
+                return Origin(float(values["latitude"]), float(values["longitude"]), float(values.get("altitude", 0)),
+                              mode or values.get("mode", "tangent"))
+            except (KeyError, ValueError) as error:
+                raise InstanceError(f"{self.source}: row {row}: origin comment needs latitude=, longitude= and "
+                                    f"altitude= numbers ({type(error).__name__}: {error})") from None
+            except InstanceError as error:
+                raise InstanceError(f"{self.source}: row {row}: {error}") from None
+        return None
+
+    def instance(self, limits: Limits, origin: Origin | None = None, mode: str | None = None) -> Instance:
+        """Read the table under ``limits``. A table of ``lat,lon,alt`` columns is converted to
+        local metres around ``origin`` (else the file's ``# origin:`` comment, else A's
+        position), with ``mode`` the altitude mode of :mod:`uavplan.geodesy`."""
         source = self.source
         header = [cell.strip().lower() for cell in self.records[self.header_position]]
         header_row = self.header_position + 1
         while header and not header[-1]:
             header.pop()
-        if header[:5] != list(_CSV_COLUMNS[:5]) or len(header) > 6 or (len(header) == 6 and header[5] != "unreliable"):
+        geodetic = [_GEODETIC_NAMES.get(cell, cell) for cell in header[1:4]] == ["lat", "lon", "alt"]
+        expected = ["id", "lat", "lon", "alt", "kind"] if geodetic else list(_CSV_COLUMNS[:5])
+        if ([header[0]] + ([_GEODETIC_NAMES.get(c, c) for c in header[1:4]] if geodetic else header[1:4])
+                + header[4:5] != expected or len(header) > 6 or (len(header) == 6 and header[5] != "unreliable")):
             raise InstanceError(
-                f"{source}: row {header_row}: header must be id,x,y,z,kind[,unreliable], got {','.join(header)[:80]!r}"
+                f"{source}: row {header_row}: header must be id,x,y,z,kind[,unreliable] or "
+                f"id,lat,lon,alt,kind[,unreliable], got {','.join(header)[:80]!r}"
             )
         width = len(header)
 
@@ -237,20 +267,40 @@ class FieldText:
                     raise InstanceError(f"{source}: row {offset}: {len(cells)} columns, header has {width}")
                 yield offset, cells
 
-        return instance_from_rows(data_rows(), limits, source)
+        if not geodetic:
+            instance = instance_from_rows(data_rows(), limits, source)
+            origin = origin or self.origin(mode)
+            return instance if origin is None else instance.with_options(origin=origin,
+                                                                         limits_origin=instance.limits_origin)
+        positions = instance_from_rows(data_rows(), limits, source, columns=("lat", "lon", "alt"))
+        if origin is None:
+            origin = self.origin(mode)
+        if origin is None:  # A's position: A becomes (0, 0, 0)
+            latitude, longitude, height = positions.coordinates[positions.a_index]
+            origin = Origin(float(latitude), float(longitude), float(height), mode or "tangent")
+        from ..geodesy import to_local
+
+        local = to_local(positions.coordinates[:, 0], positions.coordinates[:, 1], positions.coordinates[:, 2], origin)
+        return Instance(coordinates=local, kinds=positions.kinds, unreliable=positions.unreliable, ids=positions.ids,
+                        limits=limits, name=positions.name, source=source, origin=origin)
 
 
-def parse_csv_bytes(raw: bytes, limits: Limits | None, source: str) -> Instance:
+_GEODETIC_NAMES = {"latitude": "lat", "longitude": "lon", "altitude": "alt", "lat": "lat", "lon": "lon", "alt": "alt"}
+
+
+def parse_csv_bytes(raw: bytes, limits: Limits | None, source: str, origin: Origin | None = None,
+                    mode: str | None = None) -> Instance:
     """Parse the bytes of a CSV field; ``source`` names it in errors.
 
     ``limits`` None takes the limits written in the file, else the official preset when the
     field is an official dataset, else assumes ``gmcm2019-1`` (``limits_origin`` says which).
+    ``origin`` places the field on the Earth (see :meth:`FieldText.instance`).
     """
     text = FieldText(raw, source)
     written = text.limits()
-    chosen, origin = (limits, "given") if limits is not None else (written, "file")
-    instance = text.instance(chosen if chosen is not None else preset("gmcm2019-1"))
-    return resolve_limits(instance, chosen, origin)
+    chosen, where = (limits, "given") if limits is not None else (written, "file")
+    instance = text.instance(chosen if chosen is not None else preset("gmcm2019-1"), origin, mode)
+    return resolve_limits(instance, chosen, where)
 
 
 def limits_comment(limits: Limits) -> str:
@@ -266,6 +316,10 @@ def csv_text(instance: Instance, limits: bool = True) -> str:
     lines = []
     if limits:
         lines += [f"# uavplan field: {instance.name}", limits_comment(instance.limits)]
+        if instance.origin is not None:
+            origin = instance.origin
+            lines.append(f"# origin: latitude={origin.latitude!r} longitude={origin.longitude!r} "
+                         f"altitude={origin.altitude!r} mode={origin.mode}")
     lines.append("id,x,y,z,kind,unreliable")
     for k in range(instance.n):
         x, y, z = (repr(float(c)) for c in instance.coordinates[k])

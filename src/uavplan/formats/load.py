@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 from ..errors import InstanceError
 from ..instance import Instance, Limits
@@ -13,11 +13,15 @@ from .fields import parse_csv_bytes
 from .limits import limits_from
 from .workbook import read_xlsx
 
+if TYPE_CHECKING:
+    from ..geodesy import Origin
+
 __all__ = ["load_instance", "load_instance_bytes"]
 
 
 def load_instance(path: str | os.PathLike, limits: Limits | Sequence[float] | None = None,
-                  preset: str | None = None) -> Instance:
+                  preset: str | None = None, origin: "Origin | str | None" = None,
+                  altitude: str | None = None) -> Instance:
     """Read a field from a ``.csv`` or ``.xlsx`` file, or an official dataset by name.
 
     Parameters
@@ -31,6 +35,13 @@ def load_instance(path: str | os.PathLike, limits: Limits | Sequence[float] | No
         A preset name (``gmcm2019-1``, ``gmcm2019-2``). Without ``limits`` and ``preset``, the
         limits come from the file, else from the official dataset it is, else ``gmcm2019-1``
         is assumed (see ``Instance.limits_origin``).
+    origin : uavplan.geodesy.Origin or str, optional
+        The field's place on the Earth (``"LAT,LON[,ALT]"`` or an Origin), for mission exports;
+        default: the file's ``# origin:`` comment, if any. A CSV of ``id,lat,lon,alt,kind``
+        columns is converted to local metres around it (default: around A).
+    altitude : str, optional
+        ``tangent`` or ``level`` (see :mod:`uavplan.geodesy`); default the file's, else
+        ``tangent``.
 
     Returns
     -------
@@ -52,13 +63,14 @@ def load_instance(path: str | os.PathLike, limits: Limits | Sequence[float] | No
     25.0
     """
     chosen = limits_from(limits, preset)
+    origin = _origin(origin, altitude)
     path = _dataset_or_path(path)
     suffix = path.suffix.lower()
     if suffix == ".csv":
-        return parse_csv_bytes(read_bytes(path), chosen, str(path))
+        return parse_csv_bytes(read_bytes(path), chosen, str(path), origin, altitude)
     if suffix in (".xlsx", ".xlsm"):
         check_readable(path)
-        return read_xlsx(path, chosen)
+        return _placed(read_xlsx(path, chosen), origin)
     if not path.exists():
         raise InstanceError(f"{path}: cannot read field file (no such file)")
     raise InstanceError(f"{path}: unknown file type {suffix or '(none)'!r} (expected .csv or .xlsx)")
@@ -74,7 +86,7 @@ def _dataset_or_path(path: str | os.PathLike) -> Path:
 
 
 def load_instance_bytes(data: bytes, limits: Limits | Sequence[float] | None = None, preset: str | None = None,
-                        source: str = "<stdin>") -> Instance:
+                        source: str = "<stdin>", origin=None, altitude: str | None = None) -> Instance:
     """Read a field from bytes (standard input, say): a workbook when they are a ZIP archive,
     else CSV; ``source`` names them in messages. Limits as :func:`load_instance`.
 
@@ -85,6 +97,23 @@ def load_instance_bytes(data: bytes, limits: Limits | Sequence[float] | None = N
     import io
 
     chosen = limits_from(limits, preset)
+    origin = _origin(origin, altitude)
     if data[:4] == b"PK\x03\x04":
-        return read_xlsx(io.BytesIO(data), chosen, source=source)
-    return parse_csv_bytes(data, chosen, source)
+        return _placed(read_xlsx(io.BytesIO(data), chosen, source=source), origin)
+    return parse_csv_bytes(data, chosen, source, origin, altitude)
+
+
+def _origin(origin, altitude: str | None):
+    from ..geodesy import ALTITUDE_MODES, Origin, parse_origin
+
+    if altitude is not None and altitude not in ALTITUDE_MODES:
+        raise InstanceError(f"altitude mode must be one of {', '.join(ALTITUDE_MODES)}, got {altitude!r}")
+    if origin is None or isinstance(origin, Origin):
+        return origin if origin is None or altitude is None else origin.with_mode(altitude)
+    if isinstance(origin, str):
+        return parse_origin(origin, altitude or "tangent", what="origin")
+    raise InstanceError(f"origin must be 'LAT,LON[,ALT]' or a uavplan.geodesy.Origin, got {type(origin).__name__}")
+
+
+def _placed(instance: Instance, origin) -> Instance:
+    return instance if origin is None else instance.with_options(origin=origin, limits_origin=instance.limits_origin)

@@ -79,6 +79,7 @@ def instance_header(instance: Instance, preset_name: str | None = None) -> dict[
             "approximate_turns": instance.approximate_turns,
         },
         "unreliable_model": {"p_success": instance.p_success, "fail_residual": instance.fail_residual},
+        "origin": instance.origin.as_dict() if instance.origin is not None else None,
     }
 
 
@@ -116,6 +117,11 @@ def instance_of_result(data: dict, field: str | os.PathLike | None = None, where
         unreliable = data.get("unreliable_model") or {}
         heading = flight.get("initial_heading")
         instance = load_instance(field, limits)
+        placed = data.get("origin")
+        if isinstance(placed, dict) and instance.origin is None:
+            from ..geodesy import Origin
+
+            instance = instance.with_options(origin=Origin.from_dict(placed), limits_origin="given")
         return instance.with_options(turn_radius=float(flight.get("turn_radius_m", 0.0)),
                                      initial_heading=tuple(heading) if heading else None,
                                      approximate_turns=bool(flight.get("approximate_turns", False)),

@@ -1,0 +1,509 @@
+"""Missions a flight controller loads: a route placed on the Earth and written as a
+QGroundControl ``.plan``, a MAVLink ``QGC WPL 110`` waypoint file, GeoJSON or KML; and the way
+back, from a ``.plan`` or ``.waypoints`` file to a route of the field.
+
+A mission is built from a route in three steps (:func:`build_mission`):
+
+1. **Points.** A first, then each correction point (its id, kind and reliability kept), B
+   last. A turn-aware leg adds its arc as waypoints (see step 2) and its tangent point, so
+   that an autopilot flying straight from waypoint to waypoint flies the planned path.
+2. **Arcs.** Each arc is cut into equal steps, enough that no chord strays more than the
+   arc tolerance from the arc (the sagitta ``R (1 - cos(step / 2))``) *and* that the chords
+   of all arcs together are at most the arc tolerance shorter than the arcs: the
+   discretised path's length stays within the tolerance of the solved length.
+3. **Earth.** Local east-north-up metres become WGS84 positions around the field's origin
+   (:mod:`uavplan.geodesy`; ``tangent`` or ``level`` altitudes).
+
+Heights, per format:
+
+- ``.plan`` and ``.waypoints``: MAVLink frame 3 (``GLOBAL_RELATIVE_ALT``), metres above the
+  home position, which is the origin (its height is written as the planned home's altitude).
+- GeoJSON: ``[longitude, latitude, height]`` with the height above the WGS84 ellipsoid, as
+  RFC 7946 defines it.
+- KML: ``altitudeMode absolute`` with the ellipsoidal height. KML viewers read absolute as
+  above mean sea level; the two differ by the geoid separation at the origin (tens of metres),
+  which uavplan does not model. Give the origin's height above sea level to view it right.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Sequence
+from xml.sax.saxutils import escape
+
+import numpy as np
+
+from ..errors import InstanceError, RouteError
+from ..geodesy import Origin, to_geodetic, to_local
+from ..instance import KIND_A, KIND_B, Instance
+
+__all__ = ["MISSION_FORMATS", "MissionPoint", "Mission", "build_mission", "mission_text", "write_mission",
+           "read_mission_route", "mission_format"]
+
+#: Mission file types by extension.
+MISSION_FORMATS = {
+    ".plan": "QGroundControl plan (JSON)",
+    ".waypoints": "MAVLink waypoint file (QGC WPL 110)",
+    ".geojson": "GeoJSON (RFC 7946)",
+    ".kml": "KML",
+}
+#: MAVLink's MAV_CMD_NAV_WAYPOINT and MAV_FRAME_GLOBAL / GLOBAL_RELATIVE_ALT.
+NAV_WAYPOINT, FRAME_GLOBAL, FRAME_RELATIVE = 16, 0, 3
+#: QGroundControl's MAV_AUTOPILOT_GENERIC and MAV_TYPE_GENERIC: the plan names no vehicle.
+FIRMWARE_GENERIC, VEHICLE_GENERIC = 0, 0
+
+
+@dataclass(frozen=True)
+class MissionPoint:
+    """One waypoint: its local position (m), what it is (``role``: ``A``, ``correction``,
+    ``arc``, ``tangent``, ``B``) and, for a point of the field, its id, kind and reliability."""
+
+    local: tuple[float, float, float]
+    role: str
+    point_id: int | None = None
+    kind: str | None = None
+    unreliable: bool = False
+
+    @property
+    def name(self) -> str:
+        if self.point_id is None:
+            return self.role
+        flag = " unreliable" if self.unreliable else ""
+        return f"{self.kind} {self.point_id}{flag}"
+
+    def as_dict(self) -> dict:
+        data = {"role": self.role}
+        if self.point_id is not None:
+            data.update(id=self.point_id, kind=self.kind, unreliable=self.unreliable)
+        return data
+
+
+@dataclass(frozen=True)
+class Mission:
+    """A route as waypoints on the Earth.
+
+    Attributes
+    ----------
+    points : tuple of MissionPoint
+    latitude, longitude, height : numpy.ndarray
+        WGS84 degrees and metres above the ellipsoid, one per point.
+    origin : Origin
+    evaluation : uavplan.route.RouteEvaluation
+        The route's evaluation in the field (errors, lengths, feasibility).
+    planned_length : float
+        The solved length (m) in the field's model.
+    path_length : float
+        The length of the waypoint polyline in local metres (arcs as chords).
+    earth_length : float
+        The length of the waypoint polyline between the WGS84 positions (straight lines in
+        Earth-centred coordinates): equal to ``path_length`` in ``tangent`` mode, and the
+        curvature's difference in ``level`` mode.
+    arc_tolerance : float
+    """
+
+    points: tuple[MissionPoint, ...]
+    latitude: np.ndarray = field(repr=False)
+    longitude: np.ndarray = field(repr=False)
+    height: np.ndarray = field(repr=False)
+    origin: Origin
+    evaluation: object = field(repr=False)
+    planned_length: float
+    path_length: float
+    earth_length: float
+    arc_tolerance: float
+    name: str = "uavplan route"
+
+    @property
+    def relative_altitude(self) -> np.ndarray:
+        """Heights above the origin's (the home position's), for MAVLink frame 3."""
+        return self.height - self.origin.altitude
+
+    def summary(self) -> str:
+        """One line: what the heights are, and how far the mission's length is from the plan."""
+        arcs = sum(point.role == "arc" for point in self.points)
+        difference = self.earth_length - self.planned_length
+        line = (f"{len(self.points)} waypoints ({arcs} on arcs), origin {self.origin.latitude:.7f}, "
+                f"{self.origin.longitude:.7f}, {self.origin.altitude:g} m; altitude {self.origin.mode}: ")
+        if self.origin.mode == "tangent":
+            line += "heights of the tangent plane, lengths exact on the Earth"
+        else:
+            line += "z above the origin's level everywhere"
+        return line + f"; flown length {self.earth_length:,.3f} m, {difference:+,.3f} m against the plan"
+
+
+def build_mission(instance: Instance, route: Sequence[int], origin: Origin | None = None,
+                  arc_tolerance: float = 1.0) -> Mission:
+    """Place ``route`` on the Earth as waypoints (see the module's Notes).
+
+    Parameters
+    ----------
+    instance : Instance
+    route : sequence of int
+        Point ids from A to B; it must be flyable (an infeasible route is exported, with its
+        evaluation saying why; a leg that cannot be flown is refused).
+    origin : Origin, optional
+        The field's place; default ``instance.origin``.
+    arc_tolerance : float
+        Metres: the most a chord may stray from its arc, and the most the discretised path may
+        be shorter than the planned one.
+
+    Raises
+    ------
+    InstanceError
+        No origin, or a tolerance that is not a positive number.
+    RouteError
+        The route is not a route of the field, or one of its legs cannot be flown.
+
+    Examples
+    --------
+    >>> from uavplan import load_instance
+    >>> from uavplan.geodesy import Origin
+    >>> field = load_instance("gmcm2019-1")
+    >>> mission = build_mission(field, [0, 503, 69, 506, 28, 183, 194, 450, 594, 397, 612],
+    ...                         Origin(30.0, 110.0, 0.0))
+    >>> len(mission.points), abs(mission.earth_length - mission.planned_length) < 1e-6
+    (11, True)
+    >>> mission.points[1].name, round(float(mission.relative_altitude[0]), 1)  # A: z 5000 m, 50 km out
+    ('V 503 unreliable', 5196.6)
+    """
+    from ..flight import leg_geometries
+    from ..route import evaluate_route
+
+    origin = origin if origin is not None else instance.origin
+    if origin is None:
+        raise InstanceError("a mission needs the field's place on the Earth: give --origin LAT,LON[,ALT]")
+    if isinstance(arc_tolerance, bool) or not isinstance(arc_tolerance, (int, float)) or not arc_tolerance > 0 \
+            or not math.isfinite(arc_tolerance):
+        raise InstanceError(f"arc tolerance must be a positive number of metres, got {arc_tolerance!r}")
+    evaluation = evaluate_route(instance, route, probability=False)
+    indices = instance.route_indices(route)
+    legs = leg_geometries(instance, indices)
+    for position, leg in enumerate(legs):
+        if not leg.flyable:
+            raise RouteError(f"leg {route[position]} -> {route[position + 1]} cannot be flown "
+                             f"(inside the turning circle, R {instance.turn_radius:g} m); nothing to export")
+    steps = _arc_steps(legs, float(arc_tolerance))
+    points = [_field_point(instance, indices[0])]
+    for position, leg in enumerate(legs):
+        if leg.has_arc:
+            angles = np.linspace(0.0, leg.turn_angle, steps[position] + 1)[1:-1]
+            points += [MissionPoint(_triple(leg.arc_point(angle)), "arc") for angle in angles]
+            points.append(MissionPoint(_triple(leg.tangent_point), "tangent"))
+        points.append(_field_point(instance, indices[position + 1]))
+    local = np.array([point.local for point in points])
+    latitude, longitude, height = (np.asarray(values, dtype=np.float64) for values in to_geodetic(local, origin))
+    return Mission(points=tuple(points), latitude=latitude, longitude=longitude, height=height, origin=origin,
+                   evaluation=evaluation, planned_length=float(evaluation.length),
+                   path_length=_polyline_length(local), earth_length=_earth_length(latitude, longitude, height),
+                   arc_tolerance=float(arc_tolerance), name=str(instance.name))
+
+
+def _triple(vector) -> tuple[float, float, float]:
+    return (float(vector[0]), float(vector[1]), float(vector[2]))
+
+
+def _field_point(instance: Instance, index: int) -> MissionPoint:
+    kind = int(instance.kinds[index])
+    role = "A" if kind == KIND_A else "B" if kind == KIND_B else "correction"
+    return MissionPoint(_triple(instance.coordinates[index]), role, int(instance.ids[index]), instance.kind_name(index),
+                        bool(instance.unreliable[index]))
+
+
+def _arc_steps(legs, tolerance: float) -> list[int]:
+    """Steps per arc: each chord within ``tolerance`` of its arc, and the chords' total
+    shortfall against the arcs at most ``tolerance`` (shared out by turn angle)."""
+    total_angle = sum(leg.turn_angle for leg in legs if leg.has_arc)
+    steps = []
+    for leg in legs:
+        if not leg.has_arc:
+            steps.append(0)
+            continue
+        radius, angle = leg.radius, leg.turn_angle
+        count = max(1, len(leg.arc_points(tolerance)) - 1)  # the sagitta bound
+        budget = tolerance * angle / total_angle
+
+        def shortfall(k: int) -> float:
+            return radius * angle - 2.0 * radius * k * math.sin(angle / (2.0 * k))
+
+        while shortfall(count) > budget and count < 1_000_000:
+            count *= 2
+        low = max(1, count // 2)  # the least count within budget lies in (count / 2, count]
+        while low < count:
+            middle = (low + count) // 2
+            if shortfall(middle) <= budget:
+                count = middle
+            else:
+                low = middle + 1
+        steps.append(count)
+    return steps
+
+
+def _polyline_length(points: np.ndarray) -> float:
+    return float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
+
+
+def _earth_length(latitude, longitude, height) -> float:
+    import pymap3d
+
+    x, y, z = pymap3d.geodetic2ecef(latitude, longitude, height)
+    return _polyline_length(np.column_stack([x, y, z]))
+
+
+# --- writers ---------------------------------------------------------------------------------
+
+def mission_format(path: str | os.PathLike) -> str:
+    """The mission format of ``path`` by its extension.
+
+    Raises
+    ------
+    InstanceError
+        An extension that is not one of :data:`MISSION_FORMATS`.
+    """
+    suffix = Path(path).suffix.lower()
+    if suffix not in MISSION_FORMATS:
+        raise InstanceError(f"{path}: unknown mission type {suffix or '(none)'!r} "
+                            f"(expected {', '.join(MISSION_FORMATS)})")
+    return suffix
+
+
+def mission_text(mission: Mission, suffix: str) -> str:
+    """The mission as the text of a ``suffix`` file (one of :data:`MISSION_FORMATS`)."""
+    writers = {".plan": _plan_text, ".waypoints": _waypoints_text, ".geojson": _geojson_text, ".kml": _kml_text}
+    return writers[suffix](mission)
+
+
+def write_mission(path: str | os.PathLike, mission: Mission) -> None:
+    """Write ``mission`` to ``path``, the format by its extension, safely (see
+    :func:`uavplan.formats.safe_write.output_file`)."""
+    from .safe_write import write_text
+
+    write_text(path, mission_text(mission, mission_format(path)), what=str(path))
+
+
+def _metadata(mission: Mission) -> dict:
+    from ..version import __version__
+
+    evaluation = mission.evaluation
+    return {"generator": f"uavplan {__version__}", "route": list(evaluation.route),
+            "planned_length_m": mission.planned_length, "flown_length_m": mission.earth_length,
+            "feasible": evaluation.feasible, "violation": evaluation.violation,
+            "origin": mission.origin.as_dict(), "arc_tolerance_m": mission.arc_tolerance,
+            "altitude_reference": "above the origin's height (MAVLink frame 3)"}
+
+
+def _plan_text(mission: Mission) -> str:
+    items = []
+    relative = mission.relative_altitude
+    for number, point in enumerate(mission.points):
+        latitude, longitude, altitude = (float(mission.latitude[number]), float(mission.longitude[number]),
+                                         float(relative[number]))
+        items.append({
+            "AMSLAltAboveTerrain": None, "Altitude": altitude, "AltitudeMode": 1, "autoContinue": True,
+            "command": NAV_WAYPOINT, "doJumpId": number + 1, "frame": FRAME_RELATIVE,
+            "params": [0, 0, 0, None, latitude, longitude, altitude], "type": "SimpleItem",
+            "uavplan": point.as_dict(),
+        })
+    origin = mission.origin
+    plan = {
+        "fileType": "Plan", "version": 1, "groundStation": "uavplan",
+        "mission": {"version": 2, "firmwareType": FIRMWARE_GENERIC, "vehicleType": VEHICLE_GENERIC,
+                    "cruiseSpeed": 15, "hoverSpeed": 5, "globalPlanAltitudeMode": 1,
+                    "plannedHomePosition": [origin.latitude, origin.longitude, origin.altitude], "items": items},
+        "geoFence": {"circles": [], "polygons": [], "version": 2},
+        "rallyPoints": {"points": [], "version": 2},
+        "uavplan": _metadata(mission),
+    }
+    return json.dumps(plan, indent=2) + "\n"
+
+
+def _waypoints_text(mission: Mission) -> str:
+    origin = mission.origin
+    lines = ["QGC WPL 110",
+             "\t".join(["0", "1", str(FRAME_GLOBAL), str(NAV_WAYPOINT), "0", "0", "0", "0", repr(origin.latitude),
+                        repr(origin.longitude), repr(origin.altitude), "1"])]
+    relative = mission.relative_altitude
+    for number in range(len(mission.points)):
+        lines.append("\t".join([str(number + 1), "0", str(FRAME_RELATIVE), str(NAV_WAYPOINT), "0", "0", "0", "0",
+                                repr(float(mission.latitude[number])), repr(float(mission.longitude[number])),
+                                repr(float(relative[number])), "1"]))
+    return "\n".join(lines) + "\n"
+
+
+def _geojson_text(mission: Mission) -> str:
+    coordinates = [[float(mission.longitude[k]), float(mission.latitude[k]), float(mission.height[k])]
+                   for k in range(len(mission.points))]
+    features = [{"type": "Feature", "geometry": {"type": "LineString", "coordinates": coordinates},
+                 "properties": {"name": mission.name, **_metadata(mission),
+                                "altitude_reference": "height above the WGS84 ellipsoid"}}]
+    rows = iter(mission.evaluation.rows)
+    for number, point in enumerate(mission.points):
+        if point.point_id is None:
+            continue
+        row = next(rows)
+        properties = {"name": point.name, **point.as_dict(), "vertical_before": row.vertical_before,
+                      "horizontal_before": row.horizontal_before, "vertical_after": row.vertical_after,
+                      "horizontal_after": row.horizontal_after, "leg_length_m": row.leg_length,
+                      "cumulative_length_m": row.cumulative_length, "failed_check": row.note}
+        features.append({"type": "Feature", "geometry": {"type": "Point", "coordinates": coordinates[number]},
+                         "properties": properties})
+    from .results import dumps
+
+    return dumps({"type": "FeatureCollection", "features": features}) + "\n"
+
+
+def _kml_text(mission: Mission) -> str:
+    def position(k: int) -> str:
+        return f"{float(mission.longitude[k])!r},{float(mission.latitude[k])!r},{float(mission.height[k])!r}"
+
+    path = " ".join(position(k) for k in range(len(mission.points)))
+    description = (f"planned {mission.planned_length:,.3f} m; heights above the WGS84 ellipsoid (KML reads "
+                   f"absolute as above sea level: they differ by the geoid separation)")
+    marks = []
+    rows = iter(mission.evaluation.rows)
+    for number, point in enumerate(mission.points):
+        if point.point_id is None:
+            continue
+        row = next(rows)
+        data = "".join(f'<Data name="{name}"><value>{escape(str(value))}</value></Data>' for name, value in (
+            ("id", point.point_id), ("kind", point.kind), ("unreliable", point.unreliable),
+            ("vertical_before", row.vertical_before), ("horizontal_before", row.horizontal_before),
+            ("leg_length_m", row.leg_length), ("cumulative_length_m", row.cumulative_length)))
+        marks.append(f"<Placemark><name>{escape(point.name)}</name><ExtendedData>{data}</ExtendedData>"
+                     f"<Point><altitudeMode>absolute</altitudeMode><coordinates>{position(number)}</coordinates>"
+                     f"</Point></Placemark>")
+    return ('<?xml version="1.0" encoding="UTF-8"?>\n<kml xmlns="http://www.opengis.net/kml/2.2"><Document>'
+            f"<name>{escape(mission.name)}</name><Placemark><name>route</name>"
+            f"<description>{escape(description)}</description><LineString><altitudeMode>absolute</altitudeMode>"
+            f"<coordinates>{path}</coordinates></LineString></Placemark>{''.join(marks)}</Document></kml>\n")
+
+
+# --- reading a mission back ------------------------------------------------------------------
+
+def read_mission_route(path: str | os.PathLike, instance: Instance, origin: Origin | None = None,
+                       tolerance: float = 1.0) -> tuple[list[int], list[str]]:
+    """The route of ``instance`` that a ``.plan`` or ``.waypoints`` file flies, with notes.
+
+    Each waypoint is taken back to local metres (around ``origin``, else the file's home
+    position) and matched to the field point within ``tolerance`` metres; waypoints that
+    match none (arc points, or points added by hand) are left out of the route and counted in
+    the notes. A waypoint that uavplan wrote as a field point but that has moved away from it
+    is an error.
+
+    Raises
+    ------
+    InstanceError
+        The file is not a mission of this kind, or it lacks an origin.
+    RouteError
+        A moved field point, or a route that does not start at A and end at B.
+    """
+    from .files import read_bytes
+
+    suffix = mission_format(path)
+    if suffix not in (".plan", ".waypoints"):
+        raise InstanceError(f"{path}: a route can be read back from .plan or .waypoints, not {suffix}")
+    raw = read_bytes(Path(path), 64 << 20, "mission file")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise InstanceError(f"{path}: mission file is not UTF-8 text (byte {error.start})") from None
+    home, items, written = (_plan_items if suffix == ".plan" else _waypoint_items)(text, str(path))
+    origin = origin or instance.origin or written
+    if origin is None:
+        if home is None:
+            raise InstanceError(f"{path}: the file has no home position; give --origin LAT,LON[,ALT]")
+        origin = Origin(*home)
+    if not items:
+        raise InstanceError(f"{path}: the mission has no waypoints")
+    latitude, longitude, height, tags = zip(*items)
+    local = to_local(latitude, longitude, height, origin)
+    from scipy.spatial import cKDTree
+
+    tree = cKDTree(instance.coordinates)
+    distances, rows = tree.query(local, k=1)
+    route, unmatched = [], 0
+    for number, (distance, row, tag) in enumerate(zip(distances, rows, tags), 1):
+        point_id = int(instance.ids[row])
+        tagged = isinstance(tag, dict) and isinstance(tag.get("id"), int) and not isinstance(tag.get("id"), bool)
+        if tagged and tag.get("role") in ("A", "B", "correction"):
+            if tag["id"] != point_id or distance > tolerance:
+                wanted = instance.index_of(tag["id"]) if tag["id"] in instance.ids else None
+                away = (f"{float(np.linalg.norm(local[number - 1] - instance.coordinates[wanted])):,.3f} m from it"
+                        if wanted is not None else "not a point of this field")
+                raise RouteError(f"{path}: waypoint {number} was point {tag['id']}, now {away} "
+                                 f"(tolerance {tolerance:g} m)")
+        if distance <= tolerance:
+            if not route or route[-1] != point_id:
+                route.append(point_id)
+        else:
+            unmatched += 1
+    notes = [f"{len(items)} waypoints read, {len(route)} matched to field points within {tolerance:g} m"]
+    if unmatched:
+        notes.append(f"{unmatched} waypoints match no point (arcs, tangent points or points added by hand); "
+                     f"the evaluation flies the model's legs between the matched points")
+    return route, notes
+
+
+def _plan_items(text: str, where: str):
+    try:
+        plan = json.loads(text)
+        if plan.get("fileType") != "Plan":
+            raise ValueError("fileType is not 'Plan'")
+        mission = plan["mission"]
+        home_values = mission.get("plannedHomePosition")
+        home = tuple(float(value) for value in home_values) if home_values else None
+        items = []
+        for item in mission["items"]:
+            if item.get("type") != "SimpleItem" or item.get("command") != NAV_WAYPOINT:
+                continue
+            params, frame = item["params"], item.get("frame", FRAME_RELATIVE)
+            latitude, longitude, altitude = float(params[4]), float(params[5]), float(params[6])
+            items.append(_item(latitude, longitude, altitude, frame, home, where, item.get("uavplan")))
+        written = (plan.get("uavplan") or {}).get("origin")
+        return home, items, Origin.from_dict(written) if isinstance(written, dict) else None
+    except (ValueError, KeyError, TypeError, IndexError, AttributeError) as error:
+        if isinstance(error, InstanceError):
+            raise
+        raise InstanceError(f"{where}: not a QGroundControl plan uavplan can read ({type(error).__name__}: "
+                            f"{error})") from None
+
+
+def _waypoint_items(text: str, where: str):
+    lines = text.splitlines()
+    if not lines or lines[0].strip() != "QGC WPL 110":
+        raise InstanceError(f"{where}: line 1: expected 'QGC WPL 110'")
+    home, items = None, []
+    for number, line in enumerate(lines[1:], 2):
+        if not line.strip() or line.startswith("#"):
+            continue
+        cells = line.split()
+        try:
+            if len(cells) != 12:
+                raise ValueError(f"{len(cells)} columns, expected 12")
+            index, frame, command = int(cells[0]), int(cells[2]), int(cells[3])
+            latitude, longitude, altitude = float(cells[8]), float(cells[9]), float(cells[10])
+        except ValueError as error:
+            raise InstanceError(f"{where}: line {number}: {error}") from None
+        if index == 0 and home is None:
+            home = (latitude, longitude, altitude)
+            continue
+        if command == NAV_WAYPOINT:
+            items.append(_item(latitude, longitude, altitude, frame, home, f"{where}: line {number}", None))
+    return home, items, None
+
+
+def _item(latitude, longitude, altitude, frame, home, where, tag):
+    if frame == FRAME_RELATIVE:
+        if home is None:
+            raise InstanceError(f"{where}: relative altitudes without a home position")
+        height = home[2] + altitude
+    elif frame == FRAME_GLOBAL:
+        height = altitude
+    else:
+        raise InstanceError(f"{where}: frame {frame} is not read (use 0 global or 3 relative altitude)")
+    if not (-90 <= latitude <= 90 and -180 <= longitude <= 180 and math.isfinite(height)):
+        raise InstanceError(f"{where}: position {latitude}, {longitude}, {altitude} is not on the Earth")
+    return latitude, longitude, height, tag
