@@ -27,6 +27,9 @@ from .errors import ConfigError
 from .objectives import OBJECTIVES, metaheuristic_objectives
 
 __all__ = [
+    "Settings",
+    "PluginConfig",
+    "setting",
     "MAX_SEEDS",
     "MAX_POINTS",
     "MAX_POPULATION",
@@ -155,6 +158,18 @@ class _Validated:
         merged = {**dict(data or {}), **changes}
         cls._check_names(merged)
         return cls(**merged)
+
+
+#: The base of every config: frozen dataclasses whose fields are :func:`setting` s, validated
+#: when made. Plug-in solvers build their configs on it.
+Settings = _Validated
+
+
+@dataclass(frozen=True)
+class PluginConfig(_Validated):
+    """The config of a plug-in solver that declares none: the objective only."""
+
+    objective: str = setting("length", choices=("length",), help="length")
 
 
 #: What gavns+ changes from GAVNS by default, each measured in benchmarks/ga.py.

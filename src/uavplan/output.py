@@ -238,6 +238,10 @@ def print_result(instance: Instance, result: Result, preset_name: str | None = N
         _print_front(console, instance, result, verbose)
     else:
         _print_entry(console, instance, result)
+    if result.stats.get("plugin_check"):
+        from rich.markup import escape
+
+        console.print(f"[bold red]checked by uavplan[/bold red]: {escape(result.stats['plugin_check'])}")
     if result.stats.get("stopped") == "time limit":
         console.print(f"stopped by the time limit (--time-limit) after {result.stats.get('generations', '?')} generations")
     console.print(f"time: {result.seconds:.3f} s")

@@ -40,10 +40,14 @@ def _command_compare(args) -> int:
     _check_folder(out, "--out")
     options = metaheuristic_settings(args)
     algorithms = _algorithms(args, ("ga", "gavns"))
+    from ..experiments.compare import settings_per_algorithm
+
     for algorithm in algorithms:
         if solver(algorithm).exact:
-            raise UavplanError(f"--algorithm: {algorithm} is not a metaheuristic (compare runs ga, gavns, gavns+)")
-        make_config(algorithm, **options)  # settings checked before anything is loaded or run
+            raise UavplanError(f"--algorithm: {algorithm} is not a metaheuristic (compare runs ga, gavns, gavns+ "
+                               f"and plug-ins)")
+    for algorithm, settings in settings_per_algorithm(algorithms, options).items():
+        make_config(algorithm, **settings)  # settings checked before anything is loaded or run
     instance, preset_name = load_field(args)
     out = out or Path(f"compare-{instance.name}")
     _check_folder(out, "--out")

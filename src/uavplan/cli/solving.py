@@ -26,9 +26,11 @@ def _command_solve(args) -> int:
     instance, preset_name = load_field(args)
     check_exports(args, instance)
     prepare_kernels(args.algorithm, args.objective, instance.turn_aware, quiet=args.quiet)
-    with generation_progress(not quiet and args.algorithm != "exact", f"{args.algorithm} seed {args.seed}") as bar:
-        result = solve(args.algorithm, instance, config, seed=None if args.algorithm == "exact" else args.seed,
-                       progress=bar)
+    from ..solvers.registry import solver
+
+    spec = solver(args.algorithm)
+    with generation_progress(not quiet and spec.builtin and not spec.exact, f"{args.algorithm} seed {args.seed}") as bar:
+        result = solve(args.algorithm, instance, config, seed=None if spec.exact else args.seed, progress=bar)
     data = result_to_dict(instance, result, preset_name)
     write_outputs(args, instance, data, workbook_routes(result))
     write_exports(args, instance, result.route if result.feasible else None)
@@ -67,6 +69,18 @@ def _command_evaluate(args) -> int:
     if args.json != "-" and not args.quiet:
         print_evaluation(instance, evaluation, preset_name)
     return 0 if evaluation.feasible else 1
+
+
+def _command_solvers(args) -> int:
+    from ..output import make_console, print_table
+    from ..solvers.registry import PLUGIN_ERRORS, solvers
+
+    rows = [[spec.name, "built-in" if spec.builtin else "plug-in", ", ".join(spec.objectives()), spec.summary]
+            for spec in solvers(plugins=True).values()]
+    print_table(make_console(), ("name", "kind", "objectives", "summary"), rows)
+    for name, error in PLUGIN_ERRORS.items():
+        say(args, f"plug-in {name} could not be loaded: {error}")
+    return 0
 
 
 def _command_export(args) -> int:
@@ -120,8 +134,9 @@ def add_commands(commands) -> None:
     solve.add_argument("--objective", choices=tuple(OBJECTIVES), default="length",
                        help="length (default), corrections (fewest, then shortest), pareto (both), robust "
                             "(success probability 1), robust-corrections, reliability (probability/length front)")
-    solve.add_argument("--algorithm", choices=solver_names(), default="exact",
-                       help="exact (default), gavns, ga, or gavns+ (the improved variant)")
+    solve.add_argument("--algorithm", metavar="NAME", default="exact",
+                       help=f"{', '.join(solver_names())} (exact is the default; gavns+ the improved GAVNS), a "
+                            f"plug-in (uavplan solvers lists them) or module:function")
     metaheuristic_options(solve)
     output_options(solve)
     geodetic_options(solve)
@@ -143,6 +158,12 @@ def add_commands(commands) -> None:
                           help="how near (m) a waypoint must be to a point to be that point (default 1)")
     output_options(evaluate)
     geodetic_options(evaluate)
+
+    add_command(
+        commands, "solvers", "list the solvers: built-in and plug-ins",
+        "List every solver --algorithm accepts: the built-in ones and those third-party packages register in the "
+        "'uavplan.solvers' entry-point group (see docs/plugins.md). A solver can also be named as module:function.",
+        ["uavplan solvers", "uavplan solve gmcm2019-1 --algorithm greedy --seed 1"], _command_solvers)
 
     export = add_command(
         commands, "export", "write a saved result as a mission (.plan, .waypoints, .geojson, .kml)",

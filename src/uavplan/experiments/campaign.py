@@ -291,14 +291,15 @@ def _instance_spec(data: dict, where: str, base: Path, default_radius: float) ->
 
 
 def _algorithm_spec(data: dict, where: str) -> AlgorithmSpec:
-    from ..solvers.registry import solver_names
+    from ..solvers.registry import solver, solver_names
 
-    known = solver_names()
     if not isinstance(data, dict) or "name" not in data:
-        _fail(where, f"needs name = one of {', '.join(known)}")
+        _fail(where, f"needs name = one of {', '.join(solver_names(plugins=True))}")
     name = data["name"]
-    if name not in known:
-        _fail(where, f"unknown algorithm {name!r} (known: {', '.join(known)})")
+    try:
+        solver(name)  # built-in, entry-point plug-in or module:function
+    except ConfigError as error:
+        _fail(where, str(error))
     settings = tuple(sorted((key, value) for key, value in data.items() if key not in ("name", "label")))
     spec = AlgorithmSpec(label=str(data.get("label", name)), name=name, settings=settings)
     try:

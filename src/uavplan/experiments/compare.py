@@ -37,14 +37,42 @@ class Comparison:
     errors: dict[str, list[str]] = field(default_factory=dict)
 
 
+def settings_per_algorithm(algorithms: Sequence[str], options: dict) -> dict[str, dict]:
+    """The part of ``options`` each algorithm takes.
+
+    Raises
+    ------
+    ConfigError
+        A setting none of the algorithms takes.
+    """
+    from ..errors import ConfigError
+    from ..solvers.registry import solver
+
+    taken = {algorithm: solver(algorithm).config_class().settings() for algorithm in algorithms}
+    for name in options:
+        if not any(name in settings for settings in taken.values()):
+            raise ConfigError(f"none of {', '.join(algorithms)} takes a {name} setting")
+    return {algorithm: {key: value for key, value in options.items() if key in taken[algorithm]}
+            for algorithm in algorithms}
+
+
 def compare(instance: Instance, seeds: Sequence[int], algorithms: Sequence[str] = ("ga", "gavns"),
             options: dict | None = None, workers: int | None = None, on_done=None) -> Comparison:
-    """Run every algorithm on every seed (parallel local processes) and the exact solver once."""
-    options = options or {}
+    """Run every algorithm on every seed (parallel local processes) and the exact solver once.
+
+    ``options`` are settings given to every algorithm that takes them (a plug-in without a
+    ``generations`` setting runs without it); a setting no algorithm takes is an error.
+
+    Raises
+    ------
+    ConfigError
+    """
     from ..solvers.exact import solve_exact
 
+    configs = {algorithm: make_config(algorithm, **settings) for algorithm, settings in
+               settings_per_algorithm(algorithms, options or {}).items()}
     comparison = Comparison(instance, solve_exact(instance), list(seeds))
-    tasks = [Task((algorithm, position), instance, algorithm, make_config(algorithm, **options), seed)
+    tasks = [Task((algorithm, position), instance, algorithm, configs[algorithm], seed)
              for algorithm in algorithms for position, seed in enumerate(seeds)]
     for algorithm in algorithms:
         comparison.runs[algorithm] = [None] * len(seeds)

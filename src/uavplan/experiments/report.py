@@ -109,6 +109,13 @@ def _summary_sections(document: _Document, name: str, spec: dict, groups: dict, 
     document.markdown.append(f"Campaign **{_markdown_text(name)}**: {facts}.\n")
     document.html.append("<h2>Summary</h2>" + _html_table(SUMMARY_COLUMNS, summary))
     document.markdown.append("## Summary\n\n" + markdown_table(SUMMARY_COLUMNS, _markdown_rows(summary)))
+    checked = [[row.instance, row.algorithm, row.seed_index, row.error] for row in rows
+               if row.status == "done" and row.error]
+    if checked:
+        title = "Plug-in results that uavplan's evaluation contradicts"
+        headers = ("instance", "algorithm", "seed index", "what was claimed, and what uavplan found")
+        document.html.append(f"<h2>{title}</h2>" + _html_table(headers, checked))
+        document.markdown.append(f"\n## {title}\n\n" + markdown_table(headers, _markdown_rows(checked)))
     title = "Wilcoxon signed-rank tests (paired seeds, two-sided)"
     document.html.append(f"<h2>{title}</h2>" + (_html_table(WILCOXON_COLUMNS, tests) if tests
                                                 else "<p class='note'>One algorithm only.</p>"))

@@ -386,7 +386,9 @@ class Store:
 
     def record(self, key, settings: str, result: Result | None, error: str | None, owner: str | None = None) -> None:
         """Write one finished (or failed) run, in one write transaction. A finished run is never
-        overwritten; a failed one is replaced when it later succeeds. The run's claim goes."""
+        overwritten; a failed one is replaced when it later succeeds. The run's claim goes.
+        ``error`` holds a failed run's traceback; for a finished plug-in run, what its claim
+        and uavplan's evaluation disagree on (``stats["plugin_check"]``), if anything."""
         done = result is not None and error is None
         values = (*_key_values(key), settings, "done" if done else "failed",
                   (result.length if result.feasible else None) if done else None,
@@ -394,7 +396,7 @@ class Store:
                   None if not done or result.optimal is None else int(result.optimal),
                   result.seconds if done else None, int(result.evaluations) if done else None,
                   json.dumps(list(result.route)) if done else "[]", encode_history(result.history) if done else None,
-                  error, _now())
+                  (result.stats or {}).get("plugin_check") if done else error, _now())
         where = " AND ".join(f"{column.strip()} = ?" for column in _RUN_KEY.split(","))
         with self._transaction() as connection:
             existing = connection.execute(f"SELECT status FROM runs WHERE {where}", _key_values(key)).fetchone()

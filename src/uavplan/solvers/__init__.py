@@ -123,6 +123,8 @@ def solve(algorithm: str, instance, config: Any = None, seed: int | None = None,
     config = config_for(algorithm, config)
     rng = _generator(seed)
     function = spec.load()
+    if not spec.builtin:
+        return _solve_plugin(spec, function, instance, config, rng, seed)
     if spec.exact:
         result = function(instance, config, rng)
     else:
@@ -133,3 +135,17 @@ def solve(algorithm: str, instance, config: Any = None, seed: int | None = None,
 
         result = result.with_changes(success_probability=success_probability(instance, result.route))
     return result
+
+
+def _solve_plugin(spec, function, instance, config, rng, seed) -> Result:
+    """Run a plug-in and check its answer (:mod:`.plugin_check`); its time is measured here."""
+    import time
+
+    from .plugin_check import check_plugin_result
+
+    started = time.perf_counter()
+    outcome = function(instance, config, rng)
+    seconds = time.perf_counter() - started
+    recorded = int(seed) if seed is not None and not hasattr(seed, "spawn") and not hasattr(seed, "random") else None
+    objective = getattr(config, "objective", "length")
+    return check_plugin_result(instance, outcome, spec.name, objective, seconds).with_changes(seed=recorded)

@@ -15,6 +15,17 @@ Examples
 ('length', 'reliability')
 >>> solver("gavns+").make_config(generations=50).vns_individuals
 10
+
+Plug-ins
+--------
+A package adds a solver through the entry-point group ``uavplan.solvers``: each entry point
+names a :class:`SolverSpec` (its ``builtin`` is set False on loading) or a solver function.
+A solver may also be named on the command line as ``module:function``. A function's config is
+its ``config`` attribute (a frozen dataclass, best built on :class:`uavplan.config.Settings`),
+else :class:`uavplan.config.PluginConfig`; its objectives its ``objectives`` attribute, else
+``("length",)``. Entry points are read once, the first time a name is not a built-in one.
+A plug-in's result is never taken as reported: :func:`uavplan.solvers.solve` evaluates its
+route with uavplan's own evaluation (see :func:`check_plugin_result`).
 """
 
 from __future__ import annotations
@@ -27,7 +38,10 @@ from typing import Any, Callable, Mapping
 from ..config import GAVNS_PLUS_DEFAULTS
 from ..errors import ConfigError, known
 
-__all__ = ["SolverSpec", "register", "solver", "solver_names", "solvers"]
+__all__ = ["SolverSpec", "register", "solver", "solver_names", "solvers", "load_plugins", "ENTRY_POINT_GROUP"]
+
+#: The entry-point group third-party solvers register in.
+ENTRY_POINT_GROUP = "uavplan.solvers"
 
 
 def _resolve(reference: str) -> Any:
@@ -145,23 +159,74 @@ def register(spec: SolverSpec, replace: bool = False) -> SolverSpec:
     return spec
 
 
-def solvers() -> dict[str, SolverSpec]:
-    """Every registered solver by name, in registration order."""
+def solvers(plugins: bool = False) -> dict[str, SolverSpec]:
+    """Every registered solver by name, in registration order (with ``plugins``, the
+    entry-point plug-ins are loaded first)."""
+    if plugins:
+        load_plugins()
     return dict(_REGISTRY)
 
 
-def solver_names() -> tuple[str, ...]:
-    return tuple(_REGISTRY)
+def solver_names(plugins: bool = False) -> tuple[str, ...]:
+    return tuple(solvers(plugins))
+
+
+_PLUGINS_LOADED = False
+#: Entry points that could not be loaded: name -> why (listed by ``uavplan solvers``).
+PLUGIN_ERRORS: dict[str, str] = {}
+
+
+def load_plugins() -> None:
+    """Register every solver of the ``uavplan.solvers`` entry-point group (once). A broken
+    plug-in is recorded in :data:`PLUGIN_ERRORS`, never fatal for the others."""
+    global _PLUGINS_LOADED
+    if _PLUGINS_LOADED:
+        return
+    _PLUGINS_LOADED = True
+    from importlib.metadata import entry_points
+
+    for point in entry_points(group=ENTRY_POINT_GROUP):
+        if point.name in _REGISTRY:
+            continue
+        try:
+            register(_plugin_spec(point.name, point.load(), point.value))
+        except Exception as error:  # a broken plug-in must not break uavplan
+            PLUGIN_ERRORS[point.name] = f"{type(error).__name__}: {error}"
+
+
+def _plugin_spec(name: str, target: Any, reference: str) -> SolverSpec:
+    from dataclasses import replace
+
+    if isinstance(target, SolverSpec):
+        return replace(target, name=name, builtin=False, exact=False)
+    if not callable(target):
+        raise ConfigError(f"plug-in {name!r} ({reference}) is neither a SolverSpec nor a function")
+    config = getattr(target, "config", None)
+    config_reference = (f"{config.__module__}:{config.__qualname__}" if isinstance(config, type)
+                        else "uavplan.config:PluginConfig")
+    module, _, function = reference.partition(":")
+    objectives = getattr(target, "objectives", ("length",))
+    summary = (target.__doc__ or "a plug-in solver").strip().splitlines()[0]
+    return SolverSpec(name, f"{module}:{function}", config_reference, summary, objective_names=tuple(objectives),
+                      builtin=False)
 
 
 def solver(name: str) -> SolverSpec:
-    """The solver registered as ``name``.
+    """The solver registered as ``name``: a built-in, an entry-point plug-in, or a
+    ``module:function`` reference (registered under that name on first use).
 
     Raises
     ------
     ConfigError
-        For an unknown name (the message lists the known ones).
+        For an unknown name (the message lists the known ones), or a reference that cannot
+        be imported.
     """
+    if not isinstance(name, str):
+        raise ConfigError(f"algorithm must be a name, got {type(name).__name__}")
+    if name not in _REGISTRY and ":" in name:
+        return register(_plugin_spec(name, _resolve(name), name))
+    if name not in _REGISTRY:
+        load_plugins()
     return known(_REGISTRY, name, "algorithm")
 
 

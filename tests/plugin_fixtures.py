@@ -1,0 +1,29 @@
+"""Plug-in solvers that misbehave, named as module:function in tests/solvers/test_plugins.py."""
+
+from __future__ import annotations
+
+from uavplan.solvers import Result
+
+PAPER_GA_ROUTE = (0, 503, 200, 80, 237, 282, 598, 561, 448, 485, 612)
+
+
+def solve_mislabelled(instance, config, rng):
+    """On dataset 1, claims the paper's printed GA length for the paper's GA route; elsewhere,
+    claims the optimum 100 m shorter than it is."""
+    if instance.n == 613:
+        return Result(route=PAPER_GA_ROUTE, length=105_254.1, corrections=9, feasible=True, algorithm="mine")
+    from uavplan.solvers.exact import solve_exact
+
+    best = solve_exact(instance)
+    return Result(route=best.route, length=best.length - 100.0, corrections=best.corrections, feasible=True)
+
+
+def solve_infeasible(instance, config, rng):
+    """Claims a direct flight from A to B is feasible."""
+    start, end = int(instance.ids[instance.a_index]), int(instance.ids[instance.b_index])
+    return {"route": [start, end], "length": 1.0, "feasible": True}
+
+
+def solve_not_a_route(instance, config, rng):
+    """Returns ids that are not in the field."""
+    return [0, 99_999, 612]
