@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from uavplan.config import Settings, setting
-from uavplan.instance import KIND_B, KIND_V
+from uavplan.instance import KIND_V
 from uavplan.solvers import Result
 
 __all__ = ["solve_greedy", "GreedyConfig"]
