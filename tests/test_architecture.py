@@ -22,9 +22,9 @@ SOURCE = REPOSITORY / "src"
 FLOORS = (
     (0, ("uavplan.errors", "uavplan.version", "uavplan.processes")),
     (1, ("uavplan.instance", "uavplan.objectives", "uavplan.datasets", "uavplan.config", "uavplan.geodesy")),
-    (2, ("uavplan.flight", "uavplan.route", "uavplan.probability", "uavplan.formats")),
+    (2, ("uavplan.flight", "uavplan.route", "uavplan.probability", "uavplan.formats", "uavplan.verification")),
     (3, ("uavplan.solvers", "uavplan.plots")),
-    (4, ("uavplan.experiments",)),
+    (4, ("uavplan.experiments", "uavplan.library")),
     (5, ("uavplan.output", "uavplan.progress")),
     (6, ("uavplan.cli", "uavplan.bench")),
     (7, ("uavplan.__main__", "uavplan")),

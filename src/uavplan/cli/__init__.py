@@ -26,7 +26,7 @@ import sys
 from typing import Sequence
 
 from ..errors import UavplanError
-from . import experimenting, solving, tools
+from . import experimenting, research, solving, tools
 
 __all__ = ["main", "build_parser", "Parser", "EXIT_OK", "EXIT_NO_ROUTE", "EXIT_INPUT_ERROR", "EXIT_BUG",
            "EXIT_INTERRUPTED"]
@@ -72,7 +72,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"uavplan {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     commands.required = True
-    for module in (solving, experimenting, tools):
+    for module in (solving, experimenting, research, tools):
         module.add_commands(commands)
     return parser
 

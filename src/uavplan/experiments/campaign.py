@@ -205,10 +205,15 @@ class CampaignSpec:
             if not targets:
                 flag = "--" + next(iter(settings)).replace("_", "-")
                 raise ConfigError(f"{flag} sets a metaheuristic, and the campaign runs none (only exact)")
+            taken = {a.name: solver(a.name).config_class().settings() for a in targets}
+            for key in settings:
+                if not any(key in names for names in taken.values()):
+                    raise ConfigError(f"--{key.replace('_', '-')}: none of {', '.join(taken)} takes it")
             algorithms = []
             for algorithm in self.algorithms:
-                if algorithm in targets:
-                    merged = {**dict(algorithm.settings), **settings}
+                if algorithm in targets:  # each takes the settings it has (a plug-in may have none)
+                    own = {key: value for key, value in settings.items() if key in taken[algorithm.name]}
+                    merged = {**dict(algorithm.settings), **own}
                     algorithm = AlgorithmSpec(algorithm.label, algorithm.name, tuple(sorted(merged.items())))
                     algorithm.config()  # checked now, not in a worker
                 algorithms.append(algorithm)

@@ -64,14 +64,24 @@ def current_runs(spec: dict, rows: list) -> list:
     settings (older rows of the same labels stay in the store but are not counted)."""
     from .campaign import AlgorithmSpec, seed_values
 
+    from ..errors import ConfigError
+
     settings = {}
     for entry in spec["algorithms"]:
         values = tuple(sorted((k, v) for k, v in entry.items() if k not in ("name", "label")))
-        settings[entry["label"]] = AlgorithmSpec(entry["label"], entry["name"], values).settings_hash
+        try:
+            settings[entry["label"]] = AlgorithmSpec(entry["label"], entry["name"], values).settings_hash
+        except ConfigError:  # a plug-in not installed here: its stored runs count, whatever their settings
+            settings[entry["label"]] = {row.settings_hash for row in rows if row.algorithm == entry["label"]}
     seeds = seed_values(spec["root_seed"], spec["seeds"])
     digests = spec.get("digests", {})
+
+    def same_settings(row) -> bool:
+        wanted = settings.get(row.algorithm)
+        return row.settings_hash in wanted if isinstance(wanted, set) else wanted == row.settings_hash
+
     return [row for row in rows
-            if settings.get(row.algorithm) == row.settings_hash and row.seed_index < len(seeds)
+            if same_settings(row) and row.seed_index < len(seeds)
             and row.seed == seeds[row.seed_index] and digests.get(row.instance, row.digest) == row.digest]
 
 

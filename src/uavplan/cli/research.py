@@ -1,0 +1,311 @@
+"""``uavplan benchmark`` (the benchmark library with certificates) and ``uavplan verify``."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from ..errors import UavplanError
+from .common import add_command, check_output_paths, field_options, say, wrote
+
+__all__ = ["add_commands"]
+
+
+def _models(args, item) -> list[str]:
+    if args.model:
+        if args.model not in item.models:
+            raise UavplanError(f"{item.name} has no {args.model} certificate (its models: {', '.join(item.models)})")
+        return [args.model]
+    return list(item.models)
+
+
+def _selected(args) -> list:
+    from ..library import library_instance, library_instances
+
+    if args.names:
+        return [library_instance(name) for name in args.names]
+    return library_instances(args.family)
+
+
+def _command_list(args) -> int:
+    from ..library import FAMILIES, library_instances, read_certificate
+    from ..output import make_console, print_table
+
+    rows = []
+    for item in library_instances(args.family):
+        lengths = []
+        for model in item.models:
+            data = read_certificate(item.name, model)
+            entries = data.get("front")
+            lengths.append(f"{model} {data['length_m']:,.3f}" if entries is None else
+                           f"{model} {len(entries)} points")
+        points = item.recipe.get("points") or {"gmcm2019-1": 613, "gmcm2019-2": 327}.get(item.dataset)
+        rows.append([item.name, item.family, str(points), "; ".join(lengths)])
+    if args.json == "-":
+        sys.stdout.write(json.dumps([item.as_dict() for item in library_instances(args.family)], indent=2) + "\n")
+        return 0
+    print_table(make_console(), ("instance", "family", "points", "certified (m)"), rows)
+    if not args.quiet:
+        families = "; ".join(f"{name}: {what}" for name, what in FAMILIES.items())
+        say(args, f"families: {families}")
+    return 0
+
+
+def _command_show(args) -> int:
+    from ..library import library_instance, read_certificate
+
+    item = library_instance(args.name)
+    certificates = {model: read_certificate(item.name, model) for model in _models(args, item)}
+    sys.stdout.write(json.dumps({"instance": item.as_dict(), "certificates": certificates}, indent=2) + "\n")
+    return 0
+
+
+def _command_solve(args) -> int:
+    from ..library import MODELS, library_instance, read_certificate
+    from ..output import print_result
+    from ..solvers import make_config, solve
+    from ..solvers.registry import solver
+
+    item = library_instance(args.name)
+    model = _models(args, item)[0] if args.model else "straight"
+    objective, _ = MODELS[model]
+    spec = solver(args.algorithm)
+    config = make_config(args.algorithm, objective=objective)
+    instance = item.load(model)
+    result = solve(args.algorithm, instance, config, seed=None if spec.exact else args.seed)
+    if not args.quiet:
+        print_result(instance, result, instance.preset)
+    certified = read_certificate(item.name, model)
+    if result.feasible and "length_m" in certified:
+        gap = (result.length / certified["length_m"] - 1.0) * 100.0
+        print(f"certified {model} optimum: {certified['length_m']:,.3f} m ({certified['proof']['status']}); "
+              f"gap {max(gap, 0.0) if gap > -1e-9 else gap:.4f} %")
+    return 0 if result.feasible else 1
+
+
+def _command_verify_library(args) -> int:
+    from ..library.certify import verify_certificate
+
+    failed = 0
+    items = _selected(args)
+    for item in items:
+        for model in _models(args, item):
+            check = verify_certificate(item, model, prove=args.prove)
+            failed += not check.ok
+            if not args.quiet or not check.ok:
+                print(f"{'ok  ' if check.ok else 'FAIL'} {item.name} {model}: {check.detail} ({check.seconds:.2f} s)")
+    if not args.quiet:
+        what = "re-proved" if args.prove else "re-checked"
+        say(args, f"{sum(len(_models(args, item)) for item in items) - failed} certificates {what}, {failed} failed")
+    return 1 if failed else 0
+
+
+def _command_certify(args) -> int:
+    from pathlib import Path
+
+    from ..formats.safe_write import check_output, write_text
+    from ..library import certificate_path
+    from ..library.certify import make_certificate
+
+    folder = Path(args.out)
+    if not folder.is_dir():
+        raise UavplanError(f"--out: {folder} is not a folder")
+    made = []
+    for item in _selected(args):
+        for model in _models(args, item):
+            path = certificate_path(item.name, model, folder)
+            check_output(path, "certificate")
+            made.append((path, make_certificate(item, model)))
+    for path, data in made:
+        write_text(path, json.dumps(data, indent=1) + "\n", what=str(path))
+    wrote(args, *[path for path, _ in made])
+    return 0
+
+
+def _command_campaign(args) -> int:
+    from ..formats.safe_write import write_text
+    from ..library import MODELS, library_instances
+
+    if args.model not in ("straight", "turn200"):
+        raise UavplanError(f"--model {args.model}: campaigns compare lengths (straight or turn200)")
+    check_output_paths(args)
+    from .common import algorithm_list
+
+    algorithms = algorithm_list(args.algorithm) or ["ga", "gavns"]
+    lines = [f"# uavplan benchmark campaign: family {args.family}, model {args.model}",
+             f'name = "{args.family}-{args.model}"', f"seeds = {args.seeds}", ""]
+    radius = MODELS[args.model][1]
+    from ..experiments.generate import COMPETITION_BOX
+
+    for item in library_instances(args.family):
+        lines.append("[[instances]]")
+        lines.append(f'label = "{item.name}.{args.model}"')
+        if item.dataset:
+            lines.append(f'file = "{item.dataset}"')
+        else:
+            recipe = dict(item.recipe)
+            scale = recipe.pop("box_scale", None)
+            parts = [f"{key} = {json.dumps(value)}" for key, value in recipe.items()]
+            if scale is not None:
+                parts.append("box = [" + ", ".join(repr(side * scale) for side in COMPETITION_BOX) + "]")
+            lines.append("generate = { " + ", ".join(parts) + " }")
+        if radius:
+            lines.append(f"turn_radius = {radius!r}")
+        lines.append("")
+    for name in algorithms:
+        lines += ["[[algorithms]]", f'name = "{name}"', ""]
+    write_text(args.out, "\n".join(lines), what=args.out)
+    wrote(args, args.out)
+    say(args, f"run it with: uavplan campaign run {args.out} --out runs/{args.family}-{args.model}; then "
+              f"uavplan benchmark leaderboard runs/{args.family}-{args.model}")
+    return 0
+
+
+def _command_leaderboard(args) -> int:
+    from ..experiments.leaderboard import leaderboard
+    from ..formats.safe_write import check_output, write_text
+
+    out = args.out or f"{args.folder.rstrip('/')}/leaderboard.md"
+    check_output(out, "--out")
+    headers, rows, text = leaderboard(args.folder, html=out.endswith(".html"))
+    write_text(out, text, what=out)
+    if not args.quiet:
+        from ..output import make_console, print_table
+
+        print_table(make_console(), headers, rows)
+    wrote(args, out)
+    return 0
+
+
+def _command_verify(args) -> int:
+    from ..formats.solutions import read_solution
+    from ..verification import verify_solution
+
+    solution = read_solution(args.solution)
+    instance = _verify_instance(args, solution)
+    if args.one_based:
+        from dataclasses import replace
+
+        solution = replace(solution, base=1)
+    verdict = verify_solution(instance, solution)
+    if args.json == "-":
+        sys.stdout.write(json.dumps(verdict.as_dict(), indent=2) + "\n")
+    elif args.json:
+        from ..formats import write_json
+
+        write_json(args.json, verdict.as_dict())
+        wrote(args, args.json)
+    if args.json != "-":
+        print(("ok: " if verdict.ok else "") + verdict.line)
+    return 0 if verdict.ok else 1
+
+
+def _verify_instance(args, solution):
+    from pathlib import Path
+
+    from ..library import names
+
+    radius = args.turn_radius
+    approximate = bool(args.approximate_turns)
+    if solution.model is not None:
+        given_radius, given_approximate = solution.model
+        if radius is not None and (radius != given_radius or approximate != given_approximate):
+            raise UavplanError(f"{args.solution}: its MODEL (R {given_radius:g}) differs from --turn-radius "
+                               f"{radius:g}; give one")
+        radius, approximate = given_radius, given_approximate
+    radius = 0.0 if radius is None else radius
+    if args.file in names() and not Path(args.file).exists():
+        from ..library import library_instance
+
+        model = "turn200" if radius == 200.0 else "straight"
+        instance = library_instance(args.file).load(model)
+    else:
+        from .common import load_field
+
+        args.turn_radius = radius
+        instance, _ = load_field(args)
+    return instance.with_options(turn_radius=radius, approximate_turns=approximate,
+                                 limits_origin=instance.limits_origin)
+
+
+def add_commands(commands) -> None:
+    verify = add_command(
+        commands, "verify", "verify a published route: feasibility, claimed length, model reading",
+        "Verify a solution file (a route; optionally its claimed LENGTH and MODEL) on a field: exit 0 when the "
+        "route is feasible and the claimed length matches within half a unit of its last printed digit plus "
+        "1 mm; otherwise exit 1 and one line naming the first violated check or the length difference, with the "
+        "model reading (integer-rounded distances, the chord-angle turn approximation ...) that explains it where "
+        "one does. 1-based ids, as the paper prints them, are recognised. Solution format: docs/benchmark-library.md.",
+        ["uavplan verify gmcm2019-1 paper-gavns.sol",
+         "printf 'LENGTH: 105254.1\\nROUTE: 1,504,201,81,238,283,599,562,449,486,613\\n' > ga.sol && "
+         "uavplan verify gmcm2019-1 ga.sol",
+         "uavplan verify small-box100-u24-s1 mine.sol --turn-radius 200"], _command_verify)
+    field_options(verify, file_required=True, defaults=False)
+    verify.add_argument("solution", metavar="SOLUTION", help="the solution file (.sol text or JSON)")
+    verify.add_argument("--one-based", action="store_true", help="read the ids as counted from 1 (default: recognised)")
+    verify.add_argument("--json", metavar="FILE", help="write the verdict as JSON ('-': only JSON on stdout)")
+
+    benchmark = add_command(
+        commands, "benchmark", "the benchmark library: instances with certified optima",
+        "A library of named instances in families (official, small, medium, large), each with a certificate per "
+        "model (straight, turn200, robust, reliability): the proven route, its length to the millimetre, how it "
+        "was proven, and the field's digest. Generated fields are shipped as seeds and regenerated "
+        "bit-identically. See docs/benchmark-library.md.",
+        ["uavplan benchmark list", "uavplan benchmark show gmcm2019-1 --model turn200",
+         "uavplan benchmark verify --family small --prove",
+         "uavplan benchmark campaign small --algorithm ga,gavns --seeds 10 --out small.toml"])
+    actions = benchmark.add_subparsers(dest="action", metavar="ACTION")
+    actions.required = True
+    listing = add_command(actions, "list", "the instances, by family", "List the library's instances.",
+                          ["uavplan benchmark list --family medium"], _command_list)
+    listing.add_argument("--family", choices=("official", "small", "medium", "large"))
+    listing.add_argument("--json", metavar="-", choices=("-",), help="'-': the list as JSON on stdout")
+    show = add_command(actions, "show", "one instance's recipe and certificates (JSON)",
+                       "Print an instance's recipe and its certificates as JSON.",
+                       ["uavplan benchmark show gmcm2019-2 --model reliability"], _command_show)
+    show.add_argument("name", metavar="NAME")
+    show.add_argument("--model", choices=("straight", "turn200", "robust", "reliability"))
+    solve = add_command(actions, "solve", "solve a library instance and compare with its certificate",
+                        "Solve a library instance under a model with an algorithm (a built-in or a plug-in) and "
+                        "print the gap to the certified optimum.",
+                        ["uavplan benchmark solve medium-box1000-u24-s1 --algorithm gavns --seed 1"], _command_solve)
+    solve.add_argument("name", metavar="NAME")
+    solve.add_argument("--model", choices=("straight", "turn200", "robust", "reliability"))
+    solve.add_argument("--algorithm", metavar="NAME", default="exact", help="exact (default), ga, gavns, a plug-in")
+    solve.add_argument("--seed", type=int, default=0, metavar="S", help="seed of a metaheuristic run (default 0)")
+    verify_library = add_command(
+        actions, "verify", "re-check (or re-prove) the certificates",
+        "Regenerate each instance, compare the field's SHA-256 with the certificate's, re-evaluate the certified "
+        "routes (feasible, length within 1 mm, corrections, probability within 1e-12) and, with --prove, solve "
+        "again and compare the optimum.",
+        ["uavplan benchmark verify", "uavplan benchmark verify gmcm2019-1 --prove"], _command_verify_library)
+    verify_library.add_argument("names", metavar="NAME", nargs="*", help="instances (default: all, or --family)")
+    verify_library.add_argument("--family", choices=("official", "small", "medium", "large"))
+    verify_library.add_argument("--model", choices=("straight", "turn200", "robust", "reliability"))
+    verify_library.add_argument("--prove", action="store_true", help="solve again with the exact solver")
+    certify = add_command(actions, "certify", "write certificates (for maintainers)",
+                          "Solve instances exactly and write their certificates into a folder.",
+                          ["uavplan benchmark certify --family small --out certificates"], _command_certify)
+    certify.add_argument("names", metavar="NAME", nargs="*")
+    certify.add_argument("--family", choices=("official", "small", "medium", "large"))
+    certify.add_argument("--model", choices=("straight", "turn200", "robust", "reliability"))
+    certify.add_argument("--out", metavar="DIR", required=True, help="folder for the certificate files")
+    campaign = add_command(actions, "campaign", "write a campaign over a family",
+                           "Write a campaign file running algorithms on every instance of a family (labels "
+                           "NAME.MODEL, so the leaderboard finds each certificate).",
+                           ["uavplan benchmark campaign small --algorithm ga,gavns,greedy --seeds 10 --out small.toml"],
+                           _command_campaign)
+    campaign.add_argument("family", choices=("official", "small", "medium", "large"))
+    campaign.add_argument("--model", choices=("straight", "turn200"), default="straight")
+    campaign.add_argument("--algorithm", action="append", metavar="NAME", help="repeatable or comma-separated "
+                                                                               "(default ga,gavns)")
+    campaign.add_argument("--seeds", type=int, default=10, metavar="N")
+    campaign.add_argument("--out", metavar="FILE", required=True, help="the campaign file to write (.toml)")
+    board = add_command(actions, "leaderboard", "algorithms x instances from a campaign, gaps to the certificates",
+                        "A table of algorithms x instances from a campaign folder: best and mean gap to the "
+                        "certified optimum (else the store's exact optimum), success rate and mean time; "
+                        "Markdown, or HTML with --out FILE.html, to paste into a paper.",
+                        ["uavplan benchmark leaderboard runs/small-straight --out leaderboard.md"],
+                        _command_leaderboard)
+    board.add_argument("folder", metavar="FOLDER", help="a campaign folder (results.sqlite)")
+    board.add_argument("--out", metavar="FILE", help="the table (.md or .html; default FOLDER/leaderboard.md)")
