@@ -193,3 +193,31 @@ def test_benchmark_commands(capsys):
     assert code == 2 and "no library instance 'nonesuch'" in err
     code, out, err = run(capsys, "benchmark", "show", "small-box200-u0-s2", "--model", "robust")
     assert code == 2 and "has no robust certificate" in err
+
+
+HOSTILE = [
+    (["verify", "gmcm2019-1", "missing.sol"], "cannot read solution file"),
+    (["verify", "gmcm2019-1", "empty.sol"], "no route"),
+    (["verify", "gmcm2019-1", "model.sol", "--turn-radius", "100"], "differs from --turn-radius"),
+    (["verify", "nonesuch.csv", "ok.sol"], "nonesuch.csv"),
+    (["benchmark", "show", "small-box100"], "did you mean"),
+    (["benchmark", "campaign", "small", "--out", "folder"], "folder"),
+    (["benchmark", "campaign", "small", "--seeds", "0", "--out", "c.toml"], "--seeds must lie in"),
+    (["benchmark", "campaign", "small", "--algorithm", "nonesuch", "--out", "c.toml"], "unknown algorithm 'nonesuch'"),
+    (["benchmark", "certify", "gmcm2019-1", "--out", "missing"], "is not a folder"),
+    (["benchmark", "leaderboard", "folder"], "folder"),
+]
+
+
+@pytest.mark.parametrize("arguments, message", HOSTILE)
+def test_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys, monkeypatch, arguments, message):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "empty.sol").write_text("# nothing\n")
+    (tmp_path / "ok.sol").write_text("ROUTE: 0, 612\n")
+    (tmp_path / "model.sol").write_text("MODEL: turn200\nROUTE: 0, 612\n")
+    (tmp_path / "folder").mkdir()
+    before = sorted(str(path) for path in tmp_path.rglob("*"))
+    code, out, err = run(capsys, *arguments)
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert code == 2 and len(lines) == 1 and lines[0].startswith("uavplan: error:") and message in lines[0], err
+    assert sorted(str(path) for path in tmp_path.rglob("*")) == before

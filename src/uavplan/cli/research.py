@@ -6,7 +6,7 @@ import json
 import sys
 
 from ..errors import UavplanError
-from .common import add_command, check_output_paths, field_options, say, wrote
+from .common import add_command, field_options, say, wrote
 
 __all__ = ["add_commands"]
 
@@ -128,10 +128,18 @@ def _command_campaign(args) -> int:
 
     if args.model not in ("straight", "turn200"):
         raise UavplanError(f"--model {args.model}: campaigns compare lengths (straight or turn200)")
-    check_output_paths(args)
+    from ..formats.safe_write import check_output
     from .common import algorithm_list
 
+    check_output(args.out, "--out")
+    if not 1 <= args.seeds <= 100_000:
+        raise UavplanError(f"--seeds must lie in [1, 100000], got {args.seeds}")
+
     algorithms = algorithm_list(args.algorithm) or ["ga", "gavns"]
+    from ..solvers.registry import solver
+
+    for name in algorithms:
+        solver(name)  # an unknown name is refused now, not when the campaign runs
     lines = [f"# uavplan benchmark campaign: family {args.family}, model {args.model}",
              f'name = "{args.family}-{args.model}"', f"seeds = {args.seeds}", ""]
     radius = MODELS[args.model][1]

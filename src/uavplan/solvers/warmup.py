@@ -159,11 +159,13 @@ _EXACT = "uavplan.solvers.exact"
 _HEURISTICS = "uavplan.solvers.heuristics"
 #: The kernel groups, each with what it compiles.
 GROUPS: dict[str, Group] = {
-    "legs": Group(("uavplan.flight:_build_legs",), _warm_legs, 1.0, "candidate legs"),
-    "turns": Group(("uavplan.flight:turn_leg",), _warm_turns, 0.6, "turn-aware legs"),
-    "labels": Group((f"{_EXACT}.label_kernel:forward_search",), _warm_labels, 7.0, "label setting"),
-    "bound": Group((f"{_EXACT}.bound_kernel:backward_search",), _warm_bound, 2.0, "cost-to-go bound"),
-    "branch": Group((f"{_EXACT}.branch_kernel:branch_and_bound",), _warm_branch, 2.0, "turn-aware proof"),
+    # costs: seconds measured alone in a fresh process with an empty cache (bound includes the
+    # shared primitives, which whichever group comes first compiles)
+    "legs": Group(("uavplan.flight:_build_legs",), _warm_legs, 1.3, "candidate legs"),
+    "turns": Group(("uavplan.flight:turn_leg",), _warm_turns, 0.5, "turn-aware legs"),
+    "labels": Group((f"{_EXACT}.label_kernel:forward_search",), _warm_labels, 5.0, "label setting"),
+    "bound": Group((f"{_EXACT}.bound_kernel:backward_search",), _warm_bound, 2.5, "cost-to-go bound"),
+    "branch": Group((f"{_EXACT}.branch_kernel:branch_and_bound",), _warm_branch, 1.5, "turn-aware proof"),
     "front": Group((f"{_EXACT}.front_kernel:reliability_front",), _warm_front, 3.0, "reliability front"),
     "evolution": Group((f"{_HEURISTICS}.construction:construct_individual", f"{_HEURISTICS}.encoding:evaluate_population",
                         f"{_HEURISTICS}.operators:reselect_mutation"), _warm_evolution, 5.0, "GA operators"),
