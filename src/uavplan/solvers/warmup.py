@@ -14,7 +14,7 @@ Examples
 >>> groups_for("exact", "length", turn_aware=True)
 ('legs', 'labels', 'bound', 'branch', 'turns')
 >>> groups_for("gavns", "length", turn_aware=False)
-('legs', 'evolution', 'vns')
+('legs', 'construction', 'evaluation', 'vns')
 """
 
 from __future__ import annotations
@@ -129,19 +129,27 @@ def _warm_front() -> None:
                       int(20_000))
 
 
-def _warm_evolution() -> None:
-    from ..objectives import EVALUATION_DISTRIBUTION, EVALUATION_NOMINAL
+def _warm_construction() -> None:
     from .heuristics import construction, encoding, operators
 
     instance, field = _tiny()
     rng = np.random.default_rng(0)
     population = construction.initial_population(field, rng, 4, 0)
-    for mode in (EVALUATION_NOMINAL, EVALUATION_DISTRIBUTION):
-        encoding.evaluate_population(field, mode, 1e7, population)
     operators.reselect_mutation(field, rng, population[0])
     route = np.empty(instance.n + 2, np.int64)
     count = encoding.decode(field, population[1], route)
     encoding.route_to_genes(field, route[:count].copy(), count, population[1])
+
+
+def _warm_evaluation() -> None:
+    from ..objectives import EVALUATION_DISTRIBUTION, EVALUATION_NOMINAL
+    from .heuristics import encoding
+
+    instance, field = _tiny()
+    population = np.zeros((4, instance.n), dtype=np.uint8)  # the construction's dtype, without compiling it
+    population[:, instance.a_index] = population[:, instance.b_index] = 1
+    for mode in (EVALUATION_NOMINAL, EVALUATION_DISTRIBUTION):
+        encoding.evaluate_population(field, mode, 1e7, population)
 
 
 def _warm_vns() -> None:
@@ -167,8 +175,12 @@ GROUPS: dict[str, Group] = {
     "bound": Group((f"{_EXACT}.bound_kernel:backward_search",), _warm_bound, 2.5, "cost-to-go bound"),
     "branch": Group((f"{_EXACT}.branch_kernel:branch_and_bound",), _warm_branch, 1.5, "turn-aware proof"),
     "front": Group((f"{_EXACT}.front_kernel:reliability_front",), _warm_front, 3.0, "reliability front"),
-    "evolution": Group((f"{_HEURISTICS}.construction:construct_individual", f"{_HEURISTICS}.encoding:evaluate_population",
-                        f"{_HEURISTICS}.operators:reselect_mutation"), _warm_evolution, 5.0, "GA operators"),
+    # the GA's kernels in two groups that two processes can compile at once: construction and
+    # mutation (7 s), evaluation (2.5 s; vns compiles it too when it comes first: 5 s alone)
+    "construction": Group((f"{_HEURISTICS}.construction:construct_individual",
+                           f"{_HEURISTICS}.operators:reselect_mutation"), _warm_construction, 7.0,
+                          "GA construction and mutation"),
+    "evaluation": Group((f"{_HEURISTICS}.encoding:evaluate_population",), _warm_evaluation, 2.5, "GA evaluation"),
     "vns": Group((f"{_HEURISTICS}.vns:vns_improve",), _warm_vns, 5.0, "variable neighbourhood search"),
 }
 
@@ -191,7 +203,7 @@ def groups_for(algorithm: str, objective: str, turn_aware: bool, generated: bool
             if turn_aware:
                 names += ["bound", "branch"]
     elif spec.builtin:
-        names.append("evolution")
+        names += ["construction", "evaluation"]
         if algorithm != "ga":
             names.append("vns")
     if turn_aware:
