@@ -27,3 +27,8 @@ def solve_infeasible(instance, config, rng):
 def solve_not_a_route(instance, config, rng):
     """Returns ids that are not in the field."""
     return [0, 99_999, 612]
+
+
+def solve_raises(instance, config, rng):
+    """Fails as third-party code may."""
+    raise ZeroDivisionError("the plug-in's own bug")

@@ -10,6 +10,7 @@ The tree::
     ├── InstanceError    a field cannot be read or is not valid (also a ValueError)
     ├── RouteError       a route is malformed (also a ValueError)
     ├── ConfigError      a setting is unknown or out of range (also a ValueError)
+    ├── PluginError      a plug-in solver raised an exception (its message kept)
     └── OutputError      an output cannot be written where it was asked for (also an OSError)
 """
 
@@ -21,6 +22,7 @@ __all__ = [
     "InstanceError",
     "RouteError",
     "ConfigError",
+    "PluginError",
     "OutputError",
 ]
 
@@ -58,6 +60,11 @@ def known(table, name, what: str, error: type = None):
         return table[name]
     except (KeyError, TypeError):
         raise (error or ConfigError)(f"unknown {what} {name!r} (known: {', '.join(table)})") from None
+
+
+class PluginError(UavplanError):
+    """A plug-in solver (not part of uavplan) raised an exception; the message names the
+    plug-in and the exception, ``__cause__`` holds it with its traceback."""
 
 
 class OutputError(UavplanError, OSError):

@@ -13,7 +13,7 @@ import pytest
 
 from paths import REPOSITORY
 from uavplan import load_instance, solve
-from uavplan.errors import ConfigError
+from uavplan.errors import ConfigError, PluginError
 from uavplan.route import evaluate_route
 
 EXAMPLE = REPOSITORY / "examples" / "uavplan-greedy"
@@ -91,7 +91,16 @@ def test_library_solve_checks_a_plugin(monkeypatch):
     assert result.optimal is None and result.seed == 3
     bad = solve(field, algorithm="plugin_fixtures:solve_infeasible")
     assert not bad.feasible and "uavplan finds it infeasible" in bad.message
+    with pytest.raises(PluginError, match="the plug-in plugin_fixtures:solve_raises raised ZeroDivisionError: "
+                                          "the plug-in's own bug at .*plugin_fixtures.py"):
+        solve(field, algorithm="plugin_fixtures:solve_raises")
     with pytest.raises(ConfigError, match="cannot load 'plugin_fixtures:nothing_here'"):
         solve(field, algorithm="plugin_fixtures:nothing_here")
     with pytest.raises(ConfigError, match="unknown algorithm 'nonesuch'"):
         solve(field, algorithm="nonesuch")
+
+
+def test_a_failing_plugin_is_one_line(installed):
+    code, out, err = uavplan(installed, "solve", "gmcm2019-1", "--algorithm", "plugin_fixtures:solve_raises")
+    lines = err.strip().splitlines()
+    assert code == 2 and len(lines) == 1 and "raised ZeroDivisionError" in lines[0] and "Traceback" not in err

@@ -143,8 +143,19 @@ def _solve_plugin(spec, function, instance, config, rng, seed) -> Result:
 
     from .plugin_check import check_plugin_result
 
+    from ..errors import PluginError
+
     started = time.perf_counter()
-    outcome = function(instance, config, rng)
+    try:
+        outcome = function(instance, config, rng)
+    except Exception as error:  # the plug-in's failure, not uavplan's: one line, the cause kept
+        where = ""
+        import traceback
+
+        frames = traceback.extract_tb(error.__traceback__)
+        if frames:
+            where = f" at {frames[-1].filename}:{frames[-1].lineno}"
+        raise PluginError(f"the plug-in {spec.name} raised {type(error).__name__}: {error}{where}") from error
     seconds = time.perf_counter() - started
     recorded = int(seed) if seed is not None and not hasattr(seed, "spawn") and not hasattr(seed, "random") else None
     objective = getattr(config, "objective", "length")
