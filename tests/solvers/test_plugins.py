@@ -41,7 +41,7 @@ def uavplan(environment, *arguments, cwd=None):
 
 def test_the_installed_plugin_is_listed_and_solves(installed, tmp_path):
     code, out, err = uavplan(installed, "solvers")
-    assert code == 0 and "greedy" in out and "plug-in" in out
+    assert code == 0 and "greedy" in out and "plug-in" in out and "restarts, candidates" in out
     code, out, err = uavplan(installed, "solve", "gmcm2019-1", "--algorithm", "greedy", "--seed", "1", "--json", "-")
     assert code == 0, err
     data = json.loads(out)

@@ -75,9 +75,16 @@ def _command_solvers(args) -> int:
     from ..output import make_console, print_table
     from ..solvers.registry import PLUGIN_ERRORS, solvers
 
-    rows = [[spec.name, "built-in" if spec.builtin else "plug-in", ", ".join(spec.objectives()), spec.summary]
-            for spec in solvers(plugins=True).values()]
-    print_table(make_console(), ("name", "kind", "objectives", "summary"), rows)
+    rows, settings = [], []
+    for spec in solvers(plugins=True).values():
+        rows.append([spec.name, "built-in" if spec.builtin else "plug-in", ", ".join(spec.objectives()), spec.summary])
+        config = spec.config_class()
+        names = [name for name in config.settings() if name != "objective"] if hasattr(config, "settings") else []
+        settings.append(f"{spec.name} settings: {', '.join(names) or '(none)'}")
+    console = make_console()
+    print_table(console, ("name", "kind", "objectives", "summary"), rows)
+    for line in settings:
+        print(line)
     for name, error in PLUGIN_ERRORS.items():
         say(args, f"plug-in {name} could not be loaded: {error}")
     return 0
