@@ -12,7 +12,6 @@ from hypothesis import strategies as st
 from oracle import all_routes, small_instance, success_probability_by_enumeration
 from uavplan.cli import main
 from uavplan.config import ExactConfig
-from uavplan.errors import ConfigError
 from uavplan.route import evaluate_route
 from uavplan.solvers import make_config, solve
 from uavplan.solvers.exact import solve_exact
@@ -129,9 +128,51 @@ def test_official_fronts(dataset1, dataset2):
     assert two.success_probability == 1.0 and two.route == two.front[-1].route
 
 
-def test_front_refuses_the_turn_aware_model(dataset1):
-    with pytest.raises(ConfigError, match="exact for straight legs"):
-        solve_exact(dataset1.with_options(turn_radius=200.0), ExactConfig(objective="reliability"))
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 100_000), radius=st.sampled_from([200.0, 2_000.0, 5_000.0]),
+       p=st.sampled_from([0.8, 0.6]))
+def test_turn_aware_front_equals_exhaustive_search(seed, radius, p):
+    instance = small_instance(seed, corrections=8, length=40_000.0, width=12_000.0, height=3_000.0,
+                              unreliable_share=0.6, radius=radius).with_options(p_success=p)
+    expected = _front_by_enumeration(instance)
+    result = solve_exact(instance, ExactConfig(objective="reliability"))
+    got = [(entry.success_probability, entry.length) for entry in result.front] if result.feasible else []
+    assert len(got) == len(expected)
+    for (p_got, l_got), (p_expected, l_expected) in zip(got, expected):
+        assert p_got == pytest.approx(p_expected, abs=1e-12) and l_got == pytest.approx(l_expected, rel=1e-12)
+    if result.feasible:
+        assert result.optimal and all(entry.route[0] == 0 for entry in result.front)
+
+
+def test_turn_aware_fronts_on_the_official_datasets(dataset1, dataset2):
+    for instance, first in ((dataset1, (0.512, 103_563.19)), (dataset2, (0.107374, 109_467.71))):
+        turning = instance.with_options(turn_radius=200.0)
+        front = solve_exact(turning, ExactConfig(objective="reliability"))
+        assert front.optimal and (round(front.front[0].success_probability, 6), round(front.front[0].length, 2)) == first
+        assert front.front[0].length == pytest.approx(solve_exact(turning).length, rel=1e-12)
+        robust = solve_exact(turning, ExactConfig(objective="robust"))
+        assert front.front[-1].success_probability == 1.0
+        assert front.front[-1].length == pytest.approx(robust.length, rel=1e-12)
+        for entry in front.front:  # each point re-evaluated in the turn-aware model
+            assert success_probability(turning, entry.route) == pytest.approx(entry.success_probability, abs=1e-12)
+    assert len(solve_exact(dataset2.with_options(turn_radius=200.0), ExactConfig(objective="reliability")).front) == 17
+
+
+@pytest.mark.parametrize("seed", [3, 11, 29])
+def test_turn_aware_front_at_radius_zero_is_the_straight_front(seed, dataset1):
+    from uavplan.solvers.exact.front import _search, _turn_aware_search
+
+    for instance in (small_instance(seed, corrections=8, length=40_000.0, width=12_000.0, height=3_000.0,
+                                    unreliable_share=0.6), dataset1):
+        config = ExactConfig(objective="reliability")
+        straight = _search(instance, config)
+        branch = _turn_aware_search(instance, config)
+        values = [(float(straight[0]["length"][label]), float(straight[0]["probability"][label]))
+                  for _, label in straight[1]]
+        again = [(float(branch[0]["length"][label]), float(branch[0]["probability"][label])) for _, label in branch[1]]
+        assert len(values) == len(again) and branch[2]
+        for (l1, p1), (l2, p2) in zip(values, again):
+            assert l1 == pytest.approx(l2, rel=1e-12) and p1 == pytest.approx(p2, abs=1e-12)
 
 
 def test_metaheuristics_accept_the_reliability_objective(dataset1):

@@ -1,5 +1,6 @@
 """Unreliable points (issue 6): robust exact planning and the exact (probability, length)
-front on both datasets, in process after warm-up, with the front's points listed."""
+front on both datasets, straight and at R = 200 m (issue 15), in process after warm-up, with
+the front's points listed."""
 
 from __future__ import annotations
 
@@ -20,16 +21,19 @@ def run(repeats: int = 5) -> list[dict]:
                              "median_s": median, "min_s": best, "length_m": result.length,
                              "corrections": result.corrections, "success_probability": result.success_probability,
                              "optimal": result.optimal})
-        instance = dataset(number)
-        median, best, result = timed(lambda: solve_exact(instance, ExactConfig(objective="reliability")), repeats)
-        rows.append({"case": f"dataset {number}, straight, reliability front ({len(result.front)} points)",
-                     "median_s": median, "min_s": best, "length_m": result.length,
-                     "success_probability": result.success_probability, "optimal": result.optimal,
-                     "labels": result.stats["labels_created"]})
-        for rank, entry in enumerate(result.front, start=1):
-            rows.append({"case": f"  dataset {number} front point {rank}", "length_m": entry.length,
-                         "corrections": entry.corrections, "success_probability": entry.success_probability,
-                         "route": " ".join(map(str, entry.route))})
+        for radius in (0.0, 200.0):
+            instance = dataset(number, radius)
+            median, best, result = timed(lambda: solve_exact(instance, ExactConfig(objective="reliability")),
+                                         repeats)
+            model = "R = 200 m" if radius else "straight"
+            rows.append({"case": f"dataset {number}, {model}, reliability front ({len(result.front)} points)",
+                         "median_s": median, "min_s": best, "length_m": result.length,
+                         "success_probability": result.success_probability, "optimal": result.optimal,
+                         "labels": result.stats["labels_created"]})
+            for rank, entry in enumerate(result.front, start=1):
+                rows.append({"case": f"  dataset {number}, {model}, front point {rank}", "length_m": entry.length,
+                             "corrections": entry.corrections, "success_probability": entry.success_probability,
+                             "route": " ".join(map(str, entry.route))})
     return rows
 
 

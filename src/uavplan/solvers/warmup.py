@@ -129,6 +129,13 @@ def _warm_front() -> None:
                       int(20_000))
 
 
+def _warm_turn_front() -> None:
+    from .exact.turn_front_kernel import turn_aware_front
+
+    instance, field = _tiny(200.0)
+    turn_aware_front(field, _bound(instance).table(), int(50_000_000))
+
+
 def _warm_construction() -> None:
     from .heuristics import construction, encoding, operators
 
@@ -175,6 +182,8 @@ GROUPS: dict[str, Group] = {
     "bound": Group((f"{_EXACT}.bound_kernel:backward_search",), _warm_bound, 2.5, "cost-to-go bound"),
     "branch": Group((f"{_EXACT}.branch_kernel:branch_and_bound",), _warm_branch, 1.5, "turn-aware proof"),
     "front": Group((f"{_EXACT}.front_kernel:reliability_front",), _warm_front, 3.0, "reliability front"),
+    "turnfront": Group((f"{_EXACT}.turn_front_kernel:turn_aware_front",), _warm_turn_front, 2.5,
+                       "turn-aware reliability front"),
     # the GA's kernels in two groups that two processes can compile at once: construction and
     # mutation (7 s), evaluation (2.5 s; vns compiles it too when it comes first: 5 s alone)
     "construction": Group((f"{_HEURISTICS}.construction:construct_individual",
@@ -197,7 +206,7 @@ def groups_for(algorithm: str, objective: str, turn_aware: bool, generated: bool
         names.append("labels")
     if spec.exact:
         if objective_named(objective).front == "reliability":
-            names += ["bound", "front"]
+            names += ["bound", "turnfront" if turn_aware else "front"]
         else:
             names.append("labels")
             if turn_aware:

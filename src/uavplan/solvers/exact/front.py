@@ -1,5 +1,6 @@
 """The exact (success probability, length) front: every achievable probability level with the
-shortest route reaching it, in the straight model (kernel: :mod:`.front_kernel`)."""
+shortest route reaching it, with straight legs (kernel: :mod:`.front_kernel`) and with a
+turning radius (kernel: :mod:`.turn_front_kernel`)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,6 @@ import time
 import numpy as np
 
 from ...config import ExactConfig
-from ...errors import ConfigError
 from ...instance import Instance
 from ...objectives import Objective
 from ...probability import success_probability
@@ -59,17 +59,23 @@ def _search(instance: Instance, config: ExactConfig):
     return labels, chosen, complete, stats
 
 
+def _turn_aware_search(instance: Instance, config: ExactConfig):
+    """Run the turn-aware front kernel (a branch and bound over elementary partial routes)."""
+    from .turn_front_kernel import turn_aware_front
+
+    field = field_arrays(instance, config.legs)
+    bound = straight_bound(instance.with_options(turn_radius=0.0, initial_heading=None), config=config).table()
+    labels, front, created, expanded, status = turn_aware_front(field, bound, int(config.max_labels))
+    paths = [path_of(labels["node"], labels["parent"], int(label)) for label in front]
+    stats = {"labels_created": int(created), "labels_expanded": int(expanded), "critical_points": 0}
+    return labels, [(path, int(label)) for path, label in zip(paths, front)], status == STATUS_DONE, stats
+
+
 def solve_reliability_front(instance: Instance, config: ExactConfig, objective: Objective) -> Result:
     """The exact front of (success probability, length).
 
     Returns a result whose ``front`` lists the front in increasing length (and probability);
     the main fields are its most probable entry (maximum probability, then length).
-
-    Raises
-    ------
-    ConfigError
-        With a turning radius (the dominance below compares suffixes flown identically, which
-        holds for straight legs only).
 
     Notes
     -----
@@ -82,13 +88,16 @@ def solve_reliability_front(instance: Instance, config: ExactConfig, objective: 
     least as much mass (then it passes every continuation at least as often). The key is the
     length plus the straight cost-to-go of the label's most permissive state, the bound the
     turn-aware proof uses. Repeated points are made elementary as in the length objective.
+
+    With a turning radius the dominance is unsound (a suffix is flown differently from another
+    heading), so :mod:`.turn_front_kernel` runs the same best-first search over elementary
+    partial routes carrying their heading, without dominance: the key and the probability cut
+    keep it exact, and it stops at the first route of probability 1.
     """
-    if instance.turn_aware and instance.turn_radius > 0:
-        raise ConfigError("the reliability front is exact for straight legs; with a turning radius use "
-                          "--objective robust (success probability 1) or drop --turn-radius")
     start = time.perf_counter()
     name = objective.name
-    labels, chosen, complete, stats = _search(instance, config)
+    turning = instance.turn_aware and instance.turn_radius > 0
+    labels, chosen, complete, stats = (_turn_aware_search if turning else _search)(instance, config)
     elapsed = time.perf_counter() - start
     if not chosen:
         if not complete:
