@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 
@@ -23,10 +24,13 @@ EXAMPLE = REPOSITORY / "examples" / "uavplan-greedy"
 def installed(tmp_path_factory) -> dict:
     """The example plug-in installed with pip into a fresh folder; the environment to run in."""
     target = tmp_path_factory.mktemp("site")
+    # pip builds in the source folder (build/, *.egg-info): build a copy, never the checkout
+    source = tmp_path_factory.mktemp("example") / "uavplan-greedy"
+    shutil.copytree(EXAMPLE, source, ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))
     command = [sys.executable, "-m", "pip", "install", "--no-deps", "--quiet", "--target", str(target)]
-    done = subprocess.run(command + ["--no-build-isolation", str(EXAMPLE)], capture_output=True, text=True)
+    done = subprocess.run(command + ["--no-build-isolation", str(source)], capture_output=True, text=True)
     if done.returncode != 0:  # no setuptools/wheel here: let pip fetch the build backend
-        done = subprocess.run(command + [str(EXAMPLE)], capture_output=True, text=True)
+        done = subprocess.run(command + [str(source)], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr[-2000:]
     assert (target / "uavplan_greedy").is_dir()
     paths = [str(target), str(REPOSITORY / "tests")]
