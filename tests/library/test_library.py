@@ -36,7 +36,7 @@ def test_the_library_is_complete():
     assert {item.family for item in library_instances()} == {"official", "small", "medium", "large"}
     shipped = {path.name for path in CERTIFICATES.glob("*.json")}
     expected = {certificate_path(item.name, model).name for item in library_instances() for model in item.models}
-    assert shipped == expected and len(shipped) == 39
+    assert shipped == expected and len(shipped) == 40
     with_unreliable = [item for item in library_instances() if item.dataset or item.recipe["unreliable_share"]]
     assert all("robust" in item.models for item in with_unreliable)
     assert any(not item.dataset and item.recipe["unreliable_share"] == 0 for item in library_instances())

@@ -34,6 +34,15 @@ def run(repeats: int = 5) -> list[dict]:
                 rows.append({"case": f"  dataset {number}, {model}, front point {rank}", "length_m": entry.length,
                              "corrections": entry.corrections, "success_probability": entry.success_probability,
                              "route": " ".join(map(str, entry.route))})
+    from uavplan.experiments.generate import generate_field
+
+    for layout in ("box", "corridor"):  # issue 15: < 60 s each
+        instance = generate_field(10_000, 1, unreliable_share=0.15, layout=layout).instance
+        median, best, result = timed(lambda: solve_exact(instance, ExactConfig(objective="reliability")), 1)
+        rows.append({"case": f"generated {layout} 10,000 points, 15 % unreliable, reliability front "
+                             f"({len(result.front)} points)", "median_s": median, "min_s": best,
+                     "length_m": result.length, "success_probability": result.success_probability,
+                     "optimal": result.optimal, "labels": result.stats["labels_created"]})
     return rows
 
 

@@ -117,10 +117,7 @@ def _catalogue() -> dict[str, LibraryInstance]:
               _generated("small", "corridor", 200, 0.24), _generated("small", "corridor", 200, 0.0, 2)]
     items += [_generated("medium", "box", 1000, 0.24), _generated("medium", "box", 1000, 0.0, 2),
               _generated("medium", "corridor", 1000, 0.15), _generated("medium", "corridor", 1000, 0.0, 2)]
-    large_long = _generated("large", "corridor", 10000, 0.15)
-    # the long field's reliability front does not close in minutes (see docs/benchmark-library.md)
-    items += [_generated("large", "box", 10000, 0.15),
-              LibraryInstance(large_long.name, "large", large_long.recipe, models=("straight", "turn200", "robust"))]
+    items += [_generated("large", "box", 10000, 0.15), _generated("large", "corridor", 10000, 0.15)]
     return {item.name: item for item in items}
 
 

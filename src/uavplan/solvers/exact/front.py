@@ -26,11 +26,24 @@ __all__ = ["solve_reliability_front"]
 _CYCLE_ABORT = 20_000
 
 
+#: Labels the first, unrestricted run may create before the search turns to elementary points.
+_FIRST_RUN_LABELS = 2_000_000
+
+
 def _search(instance: Instance, config: ExactConfig):
-    """Run the front kernel, making repeated and cycle points elementary until every front
-    route is elementary (or the room for critical points is spent)."""
+    """Run the front kernel: first once with revisits allowed (a relaxation; when every front
+    route it finds is elementary, that is the front), else making repeated and cycle points
+    elementary until every front route is elementary (or the room for critical points is
+    spent)."""
     field = field_arrays(instance, config.legs)
     bound = straight_bound(instance, config=config).table()
+    labels, front, created, expanded, status, _ = reliability_front(
+        field, bound, critical_bits(instance.n, []), False, int(min(config.max_labels, _FIRST_RUN_LABELS)),
+        np.iinfo(np.int64).max)
+    paths = [path_of(labels["node"], labels["parent"], int(label)) for label in front]
+    if status == STATUS_DONE and not any(repeated(path) for path in paths):
+        stats = {"labels_created": int(created), "labels_expanded": int(expanded), "critical_points": 0}
+        return labels, [(path, int(label)) for path, label in zip(paths, front)], True, stats
     critical: list[int] = []
     created_total = expanded_total = 0
     cycle_abort = _CYCLE_ABORT
