@@ -26,7 +26,7 @@ from ...objectives import EVALUATION_DISTRIBUTION
 from ..primitives import STATUS_DONE, STATUS_LIMIT, append, grow, heap_pop, heap_push, propagate, push_label
 from .bound_kernel import bound_lookup
 
-__all__ = ["STATUS_CYCLES", "FRONT_LABEL", "dominates", "reliability_front"]
+__all__ = ["STATUS_CYCLES", "FRONT_LABEL", "dominates", "on_path", "reliability_front"]
 
 _TOLERANCE = 1e-12
 _DISTRIBUTION = np.int64(EVALUATION_DISTRIBUTION)  # typed: a literal argument would compile apart
@@ -96,7 +96,7 @@ def _dominated(labels, label, first_permanent, pool_v, pool_h, pool_m):
 
 
 @numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
-def _on_path(labels, label, point):
+def on_path(labels, label, point):
     """Whether ``point`` lies on the path of ``label``."""
     walker = label
     while walker >= 0:
@@ -181,7 +181,7 @@ def reliability_front(f, bound, critical_bit, use_masks, max_labels, cycle_abort
             bit = critical_bit[q]
             if use_masks and bit >= 0 and (mask >> bit) & 1:
                 continue
-            if q != f.b and not cycle_points[q] and _on_path(labels, label, q):
+            if q != f.b and not cycle_points[q] and on_path(labels, label, q):
                 cycle_points[q] = True
                 cycles_seen = True
             leg = f.chords[edge]

@@ -17,6 +17,9 @@ routes instead, as the turn-aware length proof is:
 
 Phases of :func:`turn_aware_front` for every label it pops: *arrival at B*, *probability cut*,
 *extension* (each leg flown turn-aware, the distribution propagated, revisits skipped).
+
+The extension repeats :mod:`.front_kernel`'s per-leg steps in the body on purpose: moved into
+helpers shared by both kernels (even inlined), they made both fronts 10-25 % slower.
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ from ...instance import KIND_V
 from ...objectives import EVALUATION_DISTRIBUTION
 from ..primitives import STATUS_DONE, STATUS_LIMIT, append, fly, grow, heap_pop, heap_push, propagate, push_label
 from .bound_kernel import bound_lookup
+from .front_kernel import on_path
 
 __all__ = ["TURN_FRONT_LABEL", "turn_aware_front"]
 
@@ -42,17 +46,6 @@ TURN_FRONT_LABEL = np.dtype([
     ("node", np.int64), ("parent", np.int64), ("length", np.float64), ("probability", np.float64),
     ("start", np.int64), ("count", np.int64), ("hx", np.float64), ("hy", np.float64), ("hz", np.float64),
 ])
-
-
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
-def _visited(labels, label, point):
-    """Whether ``point`` lies on the partial route ``label``."""
-    walker = label
-    while walker >= 0:
-        if labels[walker].node == point:
-            return True
-        walker = labels[walker].parent
-    return False
 
 
 @numba.njit(cache=True, nogil=True)
@@ -115,7 +108,7 @@ def turn_aware_front(f, bound, max_labels):
         turning = f.radius > 0.0 and (node != f.a or f.has_heading0)
         for edge in range(f.indptr[node], f.indptr[node + 1]):
             q = np.int64(f.indices[edge])
-            if q != f.b and _visited(labels, label, q):
+            if q != f.b and on_path(labels, label, q):
                 continue
             leg, ax, ay, az = fly(f.coords, node, q, f.chords[edge], hx, hy, hz, turning, f.radius, f.approximate)
             if not leg < math.inf:
