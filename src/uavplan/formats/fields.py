@@ -246,10 +246,10 @@ class FieldText:
         header_row = self.header_position + 1
         while header and not header[-1]:
             header.pop()
-        geodetic = [_GEODETIC_NAMES.get(cell, cell) for cell in header[1:4]] == ["lat", "lon", "alt"]
-        expected = ["id", "lat", "lon", "alt", "kind"] if geodetic else list(_CSV_COLUMNS[:5])
-        if ([header[0]] + ([_GEODETIC_NAMES.get(c, c) for c in header[1:4]] if geodetic else header[1:4])
-                + header[4:5] != expected or len(header) > 6 or (len(header) == 6 and header[5] != "unreliable")):
+        named = [_GEODETIC_NAMES.get(cell, cell) for cell in header[:5]]  # latitude -> lat ...
+        geodetic = named[1:4] == ["lat", "lon", "alt"]
+        if (named not in (list(_CSV_COLUMNS[:5]), ["id", "lat", "lon", "alt", "kind"]) or len(header) > 6
+                or (len(header) == 6 and header[5] != "unreliable")):
             raise InstanceError(
                 f"{source}: row {header_row}: header must be id,x,y,z,kind[,unreliable] or "
                 f"id,lat,lon,alt,kind[,unreliable], got {','.join(header)[:80]!r}"

@@ -128,13 +128,17 @@ def solve(algorithm: str, instance, config: Any = None, seed: int | None = None,
     if spec.exact:
         result = function(instance, config, rng)
     else:
-        recorded = int(seed) if seed is not None and not hasattr(seed, "spawn") and not hasattr(seed, "random") else None
-        result = function(instance, config, rng, progress=progress).with_changes(seed=recorded)
+        result = function(instance, config, rng, progress=progress).with_changes(seed=_recorded_seed(seed))
     if instance.has_unreliable and result.feasible and result.success_probability is None:
         from ..probability import success_probability
 
         result = result.with_changes(success_probability=success_probability(instance, result.route))
     return result
+
+
+def _recorded_seed(seed) -> int | None:
+    """The seed a result records: an integer seed, or None (none, a SeedSequence, a Generator)."""
+    return int(seed) if seed is not None and not hasattr(seed, "spawn") and not hasattr(seed, "random") else None
 
 
 def _solve_plugin(spec, function, instance, config, rng, seed) -> Result:
@@ -157,6 +161,5 @@ def _solve_plugin(spec, function, instance, config, rng, seed) -> Result:
             where = f" at {frames[-1].filename}:{frames[-1].lineno}"
         raise PluginError(f"the plug-in {spec.name} raised {type(error).__name__}: {error}{where}") from error
     seconds = time.perf_counter() - started
-    recorded = int(seed) if seed is not None and not hasattr(seed, "spawn") and not hasattr(seed, "random") else None
     objective = getattr(config, "objective", "length")
-    return check_plugin_result(instance, outcome, spec.name, objective, seconds).with_changes(seed=recorded)
+    return check_plugin_result(instance, outcome, spec.name, objective, seconds).with_changes(seed=_recorded_seed(seed))
