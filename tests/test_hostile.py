@@ -27,7 +27,7 @@ from pathlib import Path
 import openpyxl
 import pytest
 
-from uavplan.cli import main
+from commands import run_cli
 from uavplan.formats.fields import limits_comment
 from uavplan.instance import preset
 
@@ -57,15 +57,6 @@ def snapshot(folder: Path) -> dict:
             else:
                 entries[relative] = (stat.S_IFMT(status.st_mode), status.st_rdev)
     return entries
-
-
-def run_cli(capsys, *arguments) -> tuple[int, str, str]:
-    try:
-        code = main([str(argument) for argument in arguments])
-    except SystemExit as exit_:  # argparse's own exits (--help, usage errors)
-        code = exit_.code
-    captured = capsys.readouterr()
-    return code, captured.out, captured.err
 
 
 def one_line(err: str, message: str = "") -> str:

@@ -19,19 +19,11 @@ import pytest
 from rich.console import Console
 
 from paths import REPOSITORY
-from uavplan.cli import build_parser, main
+from commands import run_cli as run
+from uavplan.cli import build_parser
 from uavplan.output import make_console, print_result, print_table
 
 PAPER_ROUTE = "0,503,69,506,28,183,194,450,594,397,612"
-
-
-def run(capsys, *arguments):
-    try:
-        code = main([str(argument) for argument in arguments])
-    except SystemExit as exit_:
-        code = exit_.code
-    captured = capsys.readouterr()
-    return code, captured.out, captured.err
 
 
 def terminal(width: int) -> tuple[Console, io.StringIO]:

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from uavplan import load_instance, solve
-from uavplan.cli import main
+from commands import run_cli as run
 from uavplan.errors import InstanceError, RouteError
 from uavplan.formats import csv_text
 from uavplan.formats.missions import build_mission, mission_text, read_mission_route, write_mission
@@ -37,15 +37,6 @@ def optimum1():
 def turning1():
     field = load_instance("gmcm2019-1").with_options(turn_radius=200.0)
     return field, list(solve(field).route)
-
-
-def run(capsys, *arguments):
-    try:
-        code = main([str(argument) for argument in arguments])
-    except SystemExit as exit_:
-        code = exit_.code
-    captured = capsys.readouterr()
-    return code, captured.out, captured.err
 
 
 def enu_to_geodetic_by_hand(points: np.ndarray, origin: Origin):

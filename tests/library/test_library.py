@@ -11,7 +11,7 @@ import sys
 
 import pytest
 
-from uavplan.cli import main
+from commands import run_cli as run
 from uavplan.formats.solutions import Solution, parse_solution_text
 from uavplan.library import (CERTIFICATES, certificate_path, field_digest, library_instance, library_instances,
                              names, read_certificate)
@@ -20,15 +20,6 @@ from uavplan.verification import reading_lengths, verify_solution
 
 PAPER_GAVNS = "1 -> 504 -> 70 -> 507 -> 29 -> 184 -> 195 -> 451 -> 595 -> 398 -> 613"
 PAPER_GA = "1, 504, 201, 81, 238, 283, 599, 562, 449, 486, 613"
-
-
-def run(capsys, *arguments):
-    try:
-        code = main([str(argument) for argument in arguments])
-    except SystemExit as exit_:
-        code = exit_.code
-    captured = capsys.readouterr()
-    return code, captured.out, captured.err
 
 
 def test_the_library_is_complete():
