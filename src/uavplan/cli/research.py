@@ -237,6 +237,9 @@ def _verify_instance(args, solution):
 
 
 def add_commands(commands) -> None:
+    from ..library import FAMILIES, MODELS  # small tables; no solver is imported
+
+    families, models = tuple(FAMILIES), tuple(MODELS)
     verify = add_command(
         commands, "verify", "verify a published route: feasibility, claimed length, model reading",
         "Verify a solution file (a route; optionally its claimed LENGTH and MODEL) on a field: exit 0 when the "
@@ -266,19 +269,19 @@ def add_commands(commands) -> None:
     actions.required = True
     listing = add_command(actions, "list", "the instances, by family", "List the library's instances.",
                           ["uavplan benchmark list --family medium"], _command_list)
-    listing.add_argument("--family", choices=("official", "small", "medium", "large"))
+    listing.add_argument("--family", choices=families)
     listing.add_argument("--json", metavar="-", choices=("-",), help="'-': the list as JSON on stdout")
     show = add_command(actions, "show", "one instance's recipe and certificates (JSON)",
                        "Print an instance's recipe and its certificates as JSON.",
                        ["uavplan benchmark show gmcm2019-2 --model reliability"], _command_show)
     show.add_argument("name", metavar="NAME")
-    show.add_argument("--model", choices=("straight", "turn200", "robust", "reliability"))
+    show.add_argument("--model", choices=models)
     solve = add_command(actions, "solve", "solve a library instance and compare with its certificate",
                         "Solve a library instance under a model with an algorithm (a built-in or a plug-in) and "
                         "print the gap to the certified optimum.",
                         ["uavplan benchmark solve medium-box1000-u24-s1 --algorithm gavns --seed 1"], _command_solve)
     solve.add_argument("name", metavar="NAME")
-    solve.add_argument("--model", choices=("straight", "turn200", "robust", "reliability"))
+    solve.add_argument("--model", choices=models)
     solve.add_argument("--algorithm", metavar="NAME", default="exact", help="exact (default), ga, gavns, a plug-in")
     solve.add_argument("--seed", type=int, default=0, metavar="S", help="seed of a metaheuristic run (default 0)")
     verify_library = add_command(
@@ -288,22 +291,22 @@ def add_commands(commands) -> None:
         "again and compare the optimum.",
         ["uavplan benchmark verify", "uavplan benchmark verify gmcm2019-1 --prove"], _command_verify_library)
     verify_library.add_argument("names", metavar="NAME", nargs="*", help="instances (default: all, or --family)")
-    verify_library.add_argument("--family", choices=("official", "small", "medium", "large"))
-    verify_library.add_argument("--model", choices=("straight", "turn200", "robust", "reliability"))
+    verify_library.add_argument("--family", choices=families)
+    verify_library.add_argument("--model", choices=models)
     verify_library.add_argument("--prove", action="store_true", help="solve again with the exact solver")
     certify = add_command(actions, "certify", "write certificates (for maintainers)",
                           "Solve instances exactly and write their certificates into a folder.",
                           ["uavplan benchmark certify --family small --out certificates"], _command_certify)
     certify.add_argument("names", metavar="NAME", nargs="*")
-    certify.add_argument("--family", choices=("official", "small", "medium", "large"))
-    certify.add_argument("--model", choices=("straight", "turn200", "robust", "reliability"))
+    certify.add_argument("--family", choices=families)
+    certify.add_argument("--model", choices=models)
     certify.add_argument("--out", metavar="DIR", required=True, help="folder for the certificate files")
     campaign = add_command(actions, "campaign", "write a campaign over a family",
                            "Write a campaign file running algorithms on every instance of a family (labels "
                            "NAME.MODEL, so the leaderboard finds each certificate).",
                            ["uavplan benchmark campaign small --algorithm ga,gavns,greedy --seeds 10 --out small.toml"],
                            _command_campaign)
-    campaign.add_argument("family", choices=("official", "small", "medium", "large"))
+    campaign.add_argument("family", choices=families)
     campaign.add_argument("--model", choices=("straight", "turn200"), default="straight")
     campaign.add_argument("--algorithm", action="append", metavar="NAME", help="repeatable or comma-separated "
                                                                                "(default ga,gavns)")
