@@ -6,11 +6,17 @@ clean checkout with nothing beside it.
 
 from __future__ import annotations
 
+import os
+import tempfile
 from pathlib import Path
 
 import pytest
 
 from paths import data_directory
+
+# Hypothesis keeps its example database and caches in ./.hypothesis: keep them in a temporary
+# folder, so that the suite writes nothing into the checkout.
+os.environ.setdefault("HYPOTHESIS_STORAGE_DIRECTORY", tempfile.mkdtemp(prefix="uavplan-hypothesis-"))
 
 
 @pytest.fixture(scope="session")

@@ -433,8 +433,12 @@ def _browser():
 def _check_page(path: Path) -> list[dict]:
     chromium, sync_playwright = _browser()
     errors = []
+    home = path.parent / "browser-home"  # Chromium keeps crash reports and dconf under $HOME: the test's folder
+    home.mkdir(exist_ok=True)
+    environment = dict(os.environ, HOME=str(home), XDG_CONFIG_HOME=str(home / "config"),
+                       XDG_CACHE_HOME=str(home / "cache"))
     with sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=chromium, args=[
+        browser = playwright.chromium.launch(executable_path=chromium, env=environment, args=[
             "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
             "--disable-sync", "--no-first-run", "--use-gl=swiftshader", "--enable-unsafe-swiftshader"])
         try:

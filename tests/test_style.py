@@ -9,6 +9,7 @@ from paths import REPOSITORY
 
 
 def test_ruff_finds_nothing():
-    completed = subprocess.run([sys.executable, "-m", "ruff", "check", "src", "tests", "benchmarks", "examples"],
+    completed = subprocess.run([sys.executable, "-m", "ruff", "check", "--no-cache", "src", "tests", "benchmarks",
+                                "examples"],
                                cwd=REPOSITORY, capture_output=True, text=True)
     assert completed.returncode == 0, completed.stdout[-3000:]

@@ -27,7 +27,8 @@ def installed(tmp_path_factory) -> dict:
     # pip builds in the source folder (build/, *.egg-info): build a copy, never the checkout
     source = tmp_path_factory.mktemp("example") / "uavplan-greedy"
     shutil.copytree(EXAMPLE, source, ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))
-    command = [sys.executable, "-m", "pip", "install", "--no-deps", "--quiet", "--target", str(target)]
+    command = [sys.executable, "-m", "pip", "install", "--no-deps", "--no-cache-dir", "--quiet", "--target",
+               str(target)]
     done = subprocess.run(command + ["--no-build-isolation", str(source)], capture_output=True, text=True)
     if done.returncode != 0:  # no setuptools/wheel here: let pip fetch the build backend
         done = subprocess.run(command + [str(source)], capture_output=True, text=True)
