@@ -122,3 +122,51 @@ def success_probability_by_enumeration(instance: Instance, route) -> float:
         if weight > 0 and evaluate_route(instance, route, failures=failures, probability=False).feasible:
             total += weight
     return total
+
+
+def best_policy_by_brute_force(instance: Instance, allow_revisits: bool = False, depth: int | None = None):
+    """The lexicographically best policy value ``(P, W)`` by trying every policy: from every
+    state (point, errors after the outcome, points visited), every next point; W is
+    E[length; arrive]. With ``allow_revisits`` the visited set is ignored and ``depth`` caps
+    the legs of a branch (the best policy of at most that depth)."""
+    coordinates, kinds = instance.coordinates, instance.kinds
+    limits = instance.limits
+    delta, p, residual = limits.delta, instance.p_success, instance.fail_residual
+    n = instance.n
+    memo = {}
+
+    def value(point, vertical, horizontal, visited, left):
+        key = (point, vertical, horizontal, visited if not allow_revisits else left)
+        if key in memo:
+            return memo[key]
+        best = (0.0, 0.0)  # giving up
+        if left > 0:
+            for target in range(n):
+                if kinds[target] == KIND_A or (not allow_revisits and visited >> target & 1):
+                    continue
+                if target == point:
+                    continue
+                distance = float(np.linalg.norm(coordinates[target] - coordinates[point]))
+                v, h = vertical + distance * delta, horizontal + distance * delta
+                if not _passes(kinds[target], v, h, limits):
+                    continue
+                if kinds[target] == KIND_B:
+                    candidate = (1.0, distance)
+                else:
+                    seen = visited | (1 << target)
+                    good_state = (0.0, h) if kinds[target] == KIND_V else (v, 0.0)
+                    good = value(target, *good_state, seen, left - 1)
+                    if instance.unreliable[target]:
+                        bad_state = (min(v, residual), h) if kinds[target] == KIND_V else (v, min(h, residual))
+                        bad = value(target, *bad_state, seen, left - 1)
+                        probability = p * good[0] + (1 - p) * bad[0]
+                        weighted = p * good[1] + (1 - p) * bad[1]
+                    else:
+                        probability, weighted = good
+                    candidate = (probability, weighted + distance * probability)
+                if candidate[0] > best[0] + 1e-12 or (abs(candidate[0] - best[0]) <= 1e-12 and candidate[1] < best[1]):
+                    best = candidate
+        memo[key] = best
+        return best
+
+    return value(instance.a_index, 0.0, 0.0, 1 << instance.a_index, depth if depth is not None else n)

@@ -22,7 +22,8 @@ SOURCE = REPOSITORY / "src"
 FLOORS = (
     (0, ("uavplan.errors", "uavplan.version", "uavplan.processes")),
     (1, ("uavplan.instance", "uavplan.objectives", "uavplan.datasets", "uavplan.config", "uavplan.geodesy")),
-    (2, ("uavplan.flight", "uavplan.route", "uavplan.probability", "uavplan.formats", "uavplan.verification")),
+    (2, ("uavplan.flight", "uavplan.route", "uavplan.probability", "uavplan.policy", "uavplan.formats",
+         "uavplan.verification")),
     (3, ("uavplan.solvers", "uavplan.plots")),
     (4, ("uavplan.experiments", "uavplan.library")),
     (5, ("uavplan.output", "uavplan.progress")),

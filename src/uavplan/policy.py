@@ -1,0 +1,256 @@
+"""Adaptive policies: decision trees that choose the next point after each correction's outcome.
+
+A fixed route is flown whatever happens; a policy reacts. Each node of a policy is a point
+(ids, as in routes); a reliable point has one child, an unreliable point a child after success
+and a child after failure (or none: the flight gives up there), and every leaf is B. The root
+is A. Equal subtrees may be one object, so a policy is a DAG read as a tree.
+
+:func:`evaluate_policy` flies every outcome exactly (straight legs): the probability of
+arriving with every check passed, the expected length given arrival (at probability 1 the
+plain expected length), the worst-case length over arriving outcomes, the route flown when
+every correction succeeds, and whether some branch visits a point twice.
+
+Examples
+--------
+>>> from uavplan import load_instance
+>>> from uavplan.policy import PolicyNode, evaluate_policy, policy_of_route
+>>> field = load_instance("gmcm2019-1")
+>>> policy = policy_of_route(field, [0, 503, 200, 80, 237, 170, 278, 369, 214, 397, 612])
+>>> outcome = evaluate_policy(field, policy)
+>>> round(outcome.probability, 6), round(outcome.expected_length, 2)
+(0.512, 103516.89)
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from .errors import ConfigError, RouteError
+from .instance import KIND_A, KIND_B, KIND_H, KIND_V, Instance, arrival_passes
+
+__all__ = ["PolicyNode", "PolicyEvaluation", "evaluate_policy", "policy_of_route"]
+
+
+@dataclass(frozen=True, eq=False)
+class PolicyNode:
+    """One node: ``point`` (an id), ``success`` (the only child of a reliable point, the child
+    after success at an unreliable one), ``failure`` (the child after failure; None gives up)."""
+
+    point: int
+    success: "PolicyNode | None" = None
+    failure: "PolicyNode | None" = None
+
+
+@dataclass(frozen=True)
+class PolicyEvaluation:
+    """What flying a policy gives, every outcome enumerated (see :func:`evaluate_policy`)."""
+
+    probability: float
+    expected_length: float  # given arrival; inf when the probability is 0
+    worst_case_length: float  # over the arriving outcomes
+    nominal_route: tuple[int, ...]  # every correction succeeding
+    nominal_length: float
+    nodes: int  # distinct nodes of the DAG
+    branches: int  # leaves of the tree it stands for (arrivals and give-ups)
+    revisits: bool  # some branch visits a point twice
+    violation: str | None = None  # the first failed check met, if any
+
+
+def _row(instance: Instance, point: int, where: str) -> int:
+    if isinstance(point, bool) or not isinstance(point, (int, np.integer)):
+        raise RouteError(f"{where}: {point!r} is not an integer point id")
+    try:
+        return int(instance.index_of(int(point)))
+    except KeyError:
+        raise RouteError(f"{where}: point {point} is not in the field") from None
+
+
+def _walk(root: PolicyNode):
+    """Every distinct node once (iterative: policies can be deep)."""
+    seen: dict[int, PolicyNode] = {}
+    stack = [root]
+    while stack:
+        node = stack.pop()
+        if id(node) in seen:
+            continue
+        seen[id(node)] = node
+        stack.extend(child for child in (node.success, node.failure) if child is not None)
+    return list(seen.values())
+
+
+def _validate(instance: Instance, root: PolicyNode) -> dict[int, int]:
+    """Row of each node's point; the shape rules of a policy.
+
+    Raises
+    ------
+    RouteError
+        A root that is not A, a leaf that is not B, a reliable point with a failure child.
+    """
+    rows = {}
+    for node in _walk(root):
+        row = _row(instance, node.point, "policy")
+        rows[id(node)] = row
+        kind = int(instance.kinds[row])
+        if node is root:
+            if kind != KIND_A:
+                raise RouteError(f"policy: the root is point {node.point}, not A")
+        elif kind == KIND_A:
+            raise RouteError("policy: A appears below the root")
+        if kind == KIND_B:
+            if node.success is not None or node.failure is not None:
+                raise RouteError("policy: B has children")
+            continue
+        if node.success is None:
+            raise RouteError(f"policy: point {node.point} has no next point (only B ends a branch)")
+        if node.failure is not None and not bool(instance.unreliable[row]):
+            raise RouteError(f"policy: point {node.point} is reliable but has a failure child")
+    return rows
+
+
+def policy_of_route(instance: Instance, route: Sequence[int]) -> PolicyNode:
+    """The policy that flies ``route`` whatever happens (ids, A to B).
+
+    Raises
+    ------
+    RouteError
+        A malformed route.
+    """
+    indices = instance.route_indices(route)
+    node = None
+    for index in reversed(indices):
+        point = int(instance.ids[index])
+        unreliable = bool(instance.unreliable[index]) and int(instance.kinds[index]) in (KIND_V, KIND_H)
+        node = PolicyNode(point, node, node if unreliable else None)
+    return node
+
+
+def _topological(root: PolicyNode) -> list[PolicyNode]:
+    """Nodes with every parent before its children."""
+    order: list[PolicyNode] = []
+    state: dict[int, int] = {}
+    stack = [(root, False)]
+    while stack:
+        node, done = stack.pop()
+        if done:
+            order.append(node)
+            continue
+        if id(node) in state:
+            continue
+        state[id(node)] = 1
+        stack.append((node, True))
+        stack.extend((child, False) for child in (node.success, node.failure) if child is not None)
+    return order[::-1]
+
+
+def evaluate_policy(instance: Instance, root: PolicyNode) -> PolicyEvaluation:
+    """Fly ``root`` through every outcome, exactly (straight legs).
+
+    Every check is the route check (:func:`uavplan.instance.arrival_passes`); a branch whose
+    check fails, or that gives up after a failure, does not arrive. The outcomes of equal
+    (node, errors) pairs are evaluated once.
+
+    Raises
+    ------
+    RouteError
+        A policy of the wrong shape (see :class:`PolicyNode`) or naming a point not in the field.
+    ConfigError
+        A turning radius: policies are flown with straight legs.
+    """
+    if instance.turn_radius > 0:
+        raise ConfigError("policies are evaluated with straight legs: drop --turn-radius")
+    rows = _validate(instance, root)
+    lim = instance.limits.as_tuple()
+    delta = lim[5]
+    p = float(instance.p_success)
+    residual = float(instance.fail_residual)
+    coordinates = instance.coordinates
+    memo: dict[tuple, tuple[float, float, float]] = {}
+    violations: list[str] = []
+
+    def leg(parent: PolicyNode, child: PolicyNode) -> float:
+        return float(np.linalg.norm(coordinates[rows[id(child)]] - coordinates[rows[id(parent)]]))
+
+    def after(node: PolicyNode, failed: bool, vertical: float, horizontal: float) -> tuple[float, float, float]:
+        """(P, E[remaining length; arrive], worst remaining) after the correction outcome."""
+        key = (id(node), failed, vertical, horizontal)
+        if key in memo:
+            return memo[key]
+        child = node.failure if failed else node.success
+        distance = leg(node, child)
+        memo[key] = arrive(child, vertical + distance * delta, horizontal + distance * delta, distance)
+        return memo[key]
+
+    def arrive(node: PolicyNode, vertical: float, horizontal: float, distance: float):
+        row = rows[id(node)]
+        kind = int(instance.kinds[row])
+        if not arrival_passes(kind, vertical, horizontal, lim):
+            if not violations:
+                violations.append(f"point {node.point}: errors ({vertical:.3f}, {horizontal:.3f}) on arrival")
+            return 0.0, 0.0, -math.inf
+        if kind == KIND_B:
+            return 1.0, distance, distance
+        success_state = (0.0, horizontal) if kind == KIND_V else (vertical, 0.0)
+        good = after(node, False, *success_state)
+        if not bool(instance.unreliable[row]):
+            return good[0], good[1] + distance * good[0], good[2] + distance
+        if node.failure is None:
+            bad = (0.0, 0.0, -math.inf)
+        else:
+            failure_state = (min(vertical, residual), horizontal) if kind == KIND_V else (vertical,
+                                                                                           min(horizontal, residual))
+            bad = after(node, True, *failure_state)
+        probability = p * good[0] + (1.0 - p) * bad[0]
+        weighted = p * good[1] + (1.0 - p) * bad[1]
+        return probability, weighted + distance * probability, max(good[2], bad[2]) + distance
+
+    limit = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(limit, 20_000))
+    try:
+        probability, weighted, worst = after(root, False, 0.0, 0.0)
+    finally:
+        sys.setrecursionlimit(limit)
+    nominal = [root.point]
+    node = root
+    while node.success is not None:
+        node = node.success
+        nominal.append(node.point)
+    nominal_rows = [instance.index_of(point) for point in nominal]
+    nominal_length = float(np.sum(np.linalg.norm(np.diff(coordinates[nominal_rows], axis=0), axis=1)))
+    nodes, branches = _size(instance, root, rows)
+    return PolicyEvaluation(
+        probability=float(min(1.0, probability)),
+        expected_length=weighted / probability if probability > 0 else math.inf,
+        worst_case_length=worst if probability > 0 else math.inf,
+        nominal_route=tuple(nominal), nominal_length=nominal_length, nodes=nodes, branches=branches,
+        revisits=_revisits(root), violation=violations[0] if violations else None,
+    )
+
+
+def _size(instance: Instance, root: PolicyNode, rows: dict[int, int]) -> tuple[int, int]:
+    order = _topological(root)
+    leaves: dict[int, int] = {}
+    for node in reversed(order):
+        if node.success is None:
+            leaves[id(node)] = 1
+            continue
+        count = leaves[id(node.success)]
+        if bool(instance.unreliable[rows[id(node)]]) and int(instance.kinds[rows[id(node)]]) in (KIND_V, KIND_H):
+            count += leaves[id(node.failure)] if node.failure is not None else 1
+        leaves[id(node)] = count
+    return len(order), leaves[id(root)]
+
+
+def _revisits(root: PolicyNode) -> bool:
+    """Whether some branch visits a point twice (from the points below each node)."""
+    below: dict[int, frozenset] = {}
+    for node in reversed(_topological(root)):
+        under = frozenset().union(*(below[id(child)] for child in (node.success, node.failure) if child is not None))
+        if node.point in under:
+            return True
+        below[id(node)] = under | {node.point}
+    return False

@@ -1,0 +1,173 @@
+"""The optimal adaptive policy: brute force over every policy, exact outcome enumeration, the
+official datasets."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from oracle import best_policy_by_brute_force, small_instance
+from uavplan.config import ExactConfig
+from uavplan.errors import ConfigError, RouteError
+from uavplan.policy import PolicyNode, evaluate_policy, policy_of_route
+from uavplan.probability import success_probability
+from uavplan.solvers.exact import solve_exact
+from uavplan.solvers.exact.adaptive import solve_adaptive
+
+
+def _small(seed, p=0.8, residual=5.0, share=0.6, corrections=6, length=40_000.0):
+    return small_instance(seed, corrections=corrections, length=length, width=length * 0.3, height=3_000.0,
+                          unreliable_share=share).with_options(p_success=p, fail_residual=residual)
+
+
+def _enumerate(instance, node, vertical=0.0, horizontal=0.0, mass=1.0, length=0.0, failed=False):
+    """Every outcome of the tree below ``node`` one by one, no merging: (mass, length) of the
+    arrivals (the independent count the acceptance asks for)."""
+    import numpy as np
+
+    from uavplan.instance import KIND_B, KIND_V, arrival_passes
+
+    child = node.failure if failed else node.success
+    row, child_row = instance.index_of(node.point), instance.index_of(child.point)
+    distance = float(np.linalg.norm(instance.coordinates[child_row] - instance.coordinates[row]))
+    v, h = vertical + distance * instance.limits.delta, horizontal + distance * instance.limits.delta
+    kind = int(instance.kinds[child_row])
+    if not arrival_passes(kind, v, h, instance.limits.as_tuple()):
+        return []
+    if kind == KIND_B:
+        return [(mass, length + distance)]
+    good = (0.0, h) if kind == KIND_V else (v, 0.0)
+    if not instance.unreliable[child_row]:
+        return _enumerate(instance, child, *good, mass, length + distance)
+    p, r = instance.p_success, instance.fail_residual
+    out = _enumerate(instance, child, *good, mass * p, length + distance)
+    if child.failure is not None:
+        bad = (min(v, r), h) if kind == KIND_V else (v, min(h, r))
+        out += _enumerate(instance, child, *bad, mass * (1 - p), length + distance, failed=True)
+    return out
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 100_000), p=st.sampled_from([0.8, 0.5]), residual=st.sampled_from([5.0, 1.0, 12.0]),
+       length=st.sampled_from([40_000.0, 30_000.0]))
+def test_policy_equals_brute_force_over_all_policies(seed, p, residual, length):
+    instance = _small(seed, p, residual, length=length)
+    probability, weighted = best_policy_by_brute_force(instance)
+    found = solve_adaptive(instance)
+    if probability == 0.0:
+        assert found.root is None and found.optimal
+        return
+    assert found.optimal and not found.evaluation.revisits
+    assert found.evaluation.probability == pytest.approx(probability, abs=1e-12)
+    assert found.evaluation.expected_length == pytest.approx(weighted / probability, rel=1e-9)
+    outcomes = _enumerate(instance, found.root)
+    assert sum(mass for mass, _ in outcomes) == pytest.approx(found.evaluation.probability, abs=1e-12)
+    assert sum(mass * length for mass, length in outcomes) / probability == pytest.approx(
+        found.evaluation.expected_length, rel=1e-12)
+    assert max(length for _, length in outcomes) == pytest.approx(found.evaluation.worst_case_length, rel=1e-12)
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 100_000), p=st.sampled_from([0.8, 0.5]))
+def test_revisit_policy_against_brute_force_of_bounded_depth(seed, p):
+    instance = _small(seed, p, corrections=5, length=30_000.0)
+    depth = 6
+    probability, weighted = best_policy_by_brute_force(instance, allow_revisits=True, depth=depth)
+    found = solve_adaptive(instance, allow_revisits=True, max_labels=50_000)
+    elementary = solve_adaptive(instance)
+    if not found.optimal:
+        # Where no probability-1 policy exists, retries that give up grow the search.
+        assert "label limit" in found.message
+        assert elementary.evaluation is None or elementary.evaluation.probability < 1.0
+        return
+    if found.root is None:
+        assert probability == 0.0
+        return
+    got = (found.evaluation.probability, found.evaluation.expected_length)
+    # Revisits can only help, and the best policy of bounded depth can only be worse.
+    assert got[0] >= probability - 1e-12
+    if elementary.root is not None:
+        assert got[0] >= elementary.evaluation.probability - 1e-12
+        if got[0] == pytest.approx(elementary.evaluation.probability, abs=1e-12):
+            assert got[1] <= elementary.evaluation.expected_length * (1 + 1e-12)
+    if got[0] == pytest.approx(probability, abs=1e-12) and probability > 0:
+        assert got[1] <= weighted / probability * (1 + 1e-9)
+        if _depth(found.root) <= depth:
+            assert got[1] == pytest.approx(weighted / probability, rel=1e-9)
+
+
+def _depth(node):
+    children = [child for child in (node.success, node.failure) if child is not None]
+    return 1 + max(map(_depth, children)) if children else 0
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 100_000))
+def test_with_every_point_reliable_the_policy_is_the_shortest_route(seed):
+    instance = _small(seed, share=0.0)
+    found = solve_adaptive(instance)
+    shortest = solve_exact(instance)
+    if not shortest.feasible:
+        assert found.root is None
+        return
+    assert found.evaluation.probability == 1.0 and found.evaluation.branches == 1
+    assert found.evaluation.expected_length == pytest.approx(shortest.length, rel=1e-12)
+    assert found.evaluation.worst_case_length == pytest.approx(shortest.length, rel=1e-12)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 100_000))
+def test_probability_one_exactly_when_a_robust_route_exists(seed):
+    instance = _small(seed, share=0.7)
+    found = solve_adaptive(instance)
+    robust = solve_exact(instance, ExactConfig(objective="robust"))
+    assert (found.root is not None and found.evaluation.probability == 1.0) == robust.feasible
+    if robust.feasible:
+        assert found.evaluation.expected_length <= robust.length * (1 + 1e-12)
+
+
+def test_official_datasets(dataset1, dataset2):
+    for instance in (dataset1, dataset2):
+        nominal = solve_exact(instance).length
+        robust = solve_exact(instance, ExactConfig(objective="robust")).length
+        found = solve_adaptive(instance, allow_revisits=True)
+        assert found.optimal and found.evaluation.probability == 1.0 and found.allow_revisits
+        assert nominal <= found.evaluation.expected_length <= robust
+        assert found.evaluation.revisits == (instance is dataset2)
+    # Dataset 1: the relaxation's policy visits no point twice, so it is the optimum of both models.
+    elementary = solve_adaptive(dataset1)
+    assert elementary.optimal and not elementary.evaluation.revisits and not elementary.allow_revisits
+    assert round(elementary.evaluation.expected_length, 2) == 104_019.50
+    assert round(solve_adaptive(dataset2, allow_revisits=True).evaluation.expected_length, 2) == 144_136.64
+
+
+def test_a_search_that_cannot_close_says_so(dataset2):
+    # Without revisits dataset 2 needs critical points whose masks grow the search past its limit.
+    found = solve_adaptive(dataset2, max_labels=100_000)
+    assert not found.optimal and found.root is None and "label limit 100,000 reached" in found.message
+
+
+def test_a_fixed_route_as_a_policy_has_the_route_probability(dataset1):
+    route = [0, 503, 200, 80, 237, 170, 278, 369, 214, 397, 612]
+    outcome = evaluate_policy(dataset1, policy_of_route(dataset1, route))
+    assert outcome.probability == pytest.approx(success_probability(dataset1, route), abs=1e-12)
+    assert outcome.nominal_route == tuple(route) and not outcome.revisits
+
+
+def test_malformed_policies_are_refused(dataset1):
+    b = PolicyNode(612)
+    with pytest.raises(RouteError, match="not A"):
+        evaluate_policy(dataset1, PolicyNode(503, b))
+    with pytest.raises(RouteError, match="not in the field"):
+        evaluate_policy(dataset1, PolicyNode(0, PolicyNode(99_999, b)))
+    with pytest.raises(RouteError, match="no next point"):
+        evaluate_policy(dataset1, PolicyNode(0, PolicyNode(503)))
+    reliable = next(int(i) for i, u, k in zip(dataset1.ids, dataset1.unreliable, dataset1.kinds) if not u and k in (1, 2))
+    with pytest.raises(RouteError, match="reliable"):
+        evaluate_policy(dataset1, PolicyNode(0, PolicyNode(reliable, b, b)))
+    with pytest.raises(ConfigError):
+        solve_adaptive(dataset1.with_options(turn_radius=200.0))
+    assert math.isinf(evaluate_policy(dataset1, PolicyNode(0, b)).expected_length)  # B out of reach
