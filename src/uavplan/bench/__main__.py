@@ -14,6 +14,7 @@ SUITES = {
     "paper": "the paper's experiment under every reading its text allows (ablation over 30 seeds)",
     "scale": "exact and GAVNS on dense and long generated fields of 1k-100k points: time, memory, labels",
     "unreliable": "robust exact planning and the exact probability/length front on both datasets",
+    "adaptive": "the exact optimal adaptive policy on both datasets, without and with revisits",
     "startup": "cold (fresh numba cache) and warm command-line runs, each a separate process",
 }
 

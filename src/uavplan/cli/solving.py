@@ -15,6 +15,12 @@ def _command_solve(args) -> int:
     from ..progress import generation_progress
     from ..solvers import make_config, solve
 
+    if args.policy == "adaptive":
+        from .policies import solve_policy
+
+        return solve_policy(args)
+    if args.allow_revisits:
+        raise UavplanError("--allow-revisits applies to --policy adaptive (a fixed route never revisits a point)")
     check_output_paths(args, [args.file])
     check_exports(args, None)
     config = make_config(args.algorithm, objective=args.objective, **metaheuristic_settings(args))
@@ -46,10 +52,16 @@ def _command_evaluate(args) -> int:
     from ..output import evaluation_to_dict, print_evaluation
     from ..route import evaluate_route
 
+    if args.policy is not None:
+        if args.route is not None or args.route_file is not None:
+            raise UavplanError("give one of --route IDS, --route-file MISSION or --policy FILE")
+        from .policies import evaluate_policy_file
+
+        return evaluate_policy_file(args)
     check_output_paths(args, [args.file, args.route_file])
     check_exports(args, None)
     if (args.route is None) == (args.route_file is None):
-        raise UavplanError("give --route IDS or --route-file MISSION (one of them)")
+        raise UavplanError("give --route IDS, --route-file MISSION or --policy FILE (one of them)")
     route = parse_route(args.route) if args.route is not None else None
     instance, preset_name = load_field(args)
     check_exports(args, instance)
@@ -135,7 +147,8 @@ def add_commands(commands) -> None:
          "uavplan solve gmcm2019-2 --turn-radius 200 --json route.json",
          "uavplan solve gmcm2019-1 --algorithm gavns --seed 3 --time-limit 60",
          "uavplan generate --points 500 --seed 1 --out - | uavplan solve -",
-         "uavplan solve gmcm2019-1 --origin 30.5,114.3,50 --export mission.plan --export route.geojson"],
+         "uavplan solve gmcm2019-1 --origin 30.5,114.3,50 --export mission.plan --export route.geojson",
+         "uavplan solve gmcm2019-2 --policy adaptive --json policy.json   # replan after each outcome"],
         _command_solve)
     field_options(solve)
     solve.add_argument("--objective", choices=tuple(OBJECTIVES), default="length",
@@ -148,19 +161,30 @@ def add_commands(commands) -> None:
     output_options(solve)
     geodetic_options(solve)
     solve.add_argument("--verbose", action="store_true", help="a front prints every point's route table too")
+    policy = solve.add_argument_group("adaptive policy (replanning after each correction's outcome)")
+    policy.add_argument("--policy", choices=("fixed", "adaptive"), default="fixed",
+                        help="fixed (default): one route flown whatever happens; adaptive: the exact optimal "
+                             "decision tree, the next point chosen after each outcome (highest probability of "
+                             "arriving, then least expected length; straight legs)")
+    policy.add_argument("--allow-revisits", action="store_true",
+                        help="let a branch of the policy visit a point again (a failed point retried, each "
+                             "visit's outcome independent); by default every branch visits a point once")
 
     evaluate = add_command(
         commands, "evaluate", "evaluate a given route",
         "Evaluate a route: each point's errors before and after correction, the length, and the first violated "
         "check if it is infeasible.",
         ["uavplan evaluate gmcm2019-1 --route 0,503,69,506,28,183,194,450,594,397,612",
-         "uavplan evaluate gmcm2019-1 --route-file mission.plan     # an edited mission, before flight"],
+         "uavplan evaluate gmcm2019-1 --route-file mission.plan     # an edited mission, before flight",
+         "uavplan evaluate gmcm2019-2 --policy policy.json          # a saved adaptive policy"],
         _command_evaluate)
     field_options(evaluate, file_required=True)
     evaluate.add_argument("--route", metavar="IDS", help="point ids from A to B, comma separated")
     evaluate.add_argument("--route-file", metavar="MISSION",
                           help="a .plan or .waypoints mission: its waypoints matched to the field's points by "
                                "position (arc and hand-added waypoints are skipped and counted)")
+    evaluate.add_argument("--policy", metavar="FILE",
+                          help="an adaptive policy (solve --policy adaptive --json): every outcome flown exactly")
     evaluate.add_argument("--match-tolerance", metavar="M", type=float, default=1.0,
                           help="how near (m) a waypoint must be to a point to be that point (default 1)")
     output_options(evaluate)

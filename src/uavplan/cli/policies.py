@@ -1,0 +1,164 @@
+"""``uavplan solve --policy adaptive`` and ``uavplan evaluate --policy FILE``: adaptive
+policies from the command line (the JSON and console faces of :mod:`uavplan.policy`)."""
+
+from __future__ import annotations
+
+from ..errors import ConfigError, UavplanError
+from .common import check_output_paths, load_field, say, write_outputs
+
+__all__ = ["solve_policy", "evaluate_policy_file"]
+
+
+def _refuse_route_outputs(args) -> None:
+    if getattr(args, "export", None):
+        raise ConfigError("--export writes one route; a policy is a tree of them (its JSON holds it)")
+    if getattr(args, "xlsx", None):
+        raise ConfigError("--xlsx writes route tables; a policy is a tree of routes (write it with --json)")
+    if getattr(args, "turn_radius", 0.0) > 0 or getattr(args, "initial_heading", None) is not None:
+        raise ConfigError("adaptive policies are exact with straight legs only: drop --turn-radius and "
+                          "--initial-heading")
+
+
+def _fixed_route_comparison(instance, probability: float) -> dict:
+    """The shortest fixed route reaching at least ``probability`` (the reliability front's
+    point there; at probability 1 the robust route)."""
+    from ..config import ExactConfig
+    from ..solvers.exact import solve_exact
+
+    if probability >= 1.0:
+        robust = solve_exact(instance, ExactConfig(objective="robust"))
+        entries = [robust] if robust.feasible else []
+    else:
+        front = solve_exact(instance, ExactConfig(objective="reliability"))
+        entries = [entry for entry in front.front if (entry.success_probability or 0.0) >= probability - 1e-12]
+    nominal = solve_exact(instance)
+    out = {"shortest_route_m": nominal.length if nominal.feasible else None}
+    if entries:
+        best = min(entries, key=lambda entry: entry.length)
+        out.update({"fixed_route": list(best.route), "fixed_route_m": best.length,
+                    "fixed_route_probability": best.success_probability if best.success_probability is not None
+                    else 1.0})
+    else:
+        out.update({"fixed_route": None, "fixed_route_m": None, "fixed_route_probability": None})
+    return out
+
+
+def _policy_data(instance, preset_name, root, evaluation, header: dict) -> dict:
+    from ..formats.policies import policy_to_dict
+    from ..formats.results import finite_or_none, instance_header
+
+    data = instance_header(instance, preset_name)
+    data.update(header)
+    data.update({
+        "success_probability": evaluation.probability,
+        "expected_length_m": finite_or_none(evaluation.expected_length),
+        "worst_case_length_m": finite_or_none(evaluation.worst_case_length),
+        "route": list(evaluation.nominal_route),
+        "length_m": evaluation.nominal_length,
+        "feasible": evaluation.probability > 0,
+        "revisits_used": evaluation.revisits,
+        "policy_nodes": evaluation.nodes,
+        "policy_branches": evaluation.branches,
+        "violation": evaluation.violation,
+        "policy": policy_to_dict(root),
+    })
+    return data
+
+
+def _print(args, instance, preset_name, data: dict) -> None:
+    from ..output import make_console
+
+    if args.quiet or args.json == "-":
+        return
+    console = make_console()
+    limits = instance.limits
+    lines = [
+        f"field {instance.name}: {instance.n} points; limits {limits.as_tuple()}; preset {preset_name or instance.preset}",
+        f"policy: adaptive, {data['revisits']}; straight legs; p_success {instance.p_success:g}, "
+        f"fail residual {instance.fail_residual:g}",
+    ]
+    if data.get("optimal") is not None:
+        lines.append("proven optimal" if data["optimal"] else f"not proven optimal ({data.get('message')})")
+    lines += [
+        f"probability of arriving: {data['success_probability']:.6f}",
+        f"expected length (given arrival): {_metres(data['expected_length_m'])}",
+        f"worst-case length: {_metres(data['worst_case_length_m'])}",
+        f"route when every correction succeeds: {','.join(map(str, data['route']))} ({_metres(data['length_m'])})",
+        f"tree: {data['policy_nodes']:,} nodes, {data['policy_branches']:,} branches"
+        + ("; some branch revisits a point" if data["revisits_used"] else ""),
+    ]
+    compared = data.get("compared_with")
+    if compared:
+        if compared.get("fixed_route_m") is not None:
+            lines.append(f"best fixed route at that probability: {_metres(compared['fixed_route_m'])} "
+                         f"(probability {compared['fixed_route_probability']:.6f})")
+        if compared.get("shortest_route_m") is not None:
+            lines.append(f"shortest route (every correction succeeding): {_metres(compared['shortest_route_m'])}")
+    if data.get("violation"):
+        lines.append(f"a branch fails: {data['violation']}")
+    if "seconds" in data:
+        lines.append(f"time: {data['seconds']:.2f} s")
+    for line in lines:
+        console.print(line, highlight=False, markup=False)
+
+
+def _metres(value) -> str:
+    return "none" if value is None else f"{value:,.2f} m"
+
+
+def solve_policy(args) -> int:
+    """``solve --policy adaptive``."""
+    from ..solvers.exact.adaptive import solve_adaptive
+
+    if args.algorithm != "exact":
+        raise ConfigError(f"--policy adaptive is solved exactly; --algorithm {args.algorithm} does not apply")
+    if args.objective != "length":
+        raise ConfigError("--policy adaptive has its own objective (the highest arrival probability, then the "
+                          f"least expected length): drop --objective {args.objective}")
+    _refuse_route_outputs(args)
+    check_output_paths(args, [args.file])
+    instance, preset_name = load_field(args)
+    if not instance.has_unreliable:
+        say(args, "no unreliable points: the policy is the shortest route")
+    found = solve_adaptive(instance, allow_revisits=args.allow_revisits)
+    if found.root is None:
+        if not found.optimal:
+            hint = "" if found.allow_revisits else " (--allow-revisits is the relaxation, often exact much sooner)"
+            say(args, f"no policy proven: {found.message}{hint}")
+            return 1
+        say(args, "no policy arrives: no route reaches B even when every correction succeeds")
+        return 1
+    header = {"algorithm": "exact", "objective": "adaptive", "policy_model": "adaptive",
+              "revisits": "revisits allowed" if found.allow_revisits else "no revisits",
+              "optimal": found.optimal, "message": found.message or None, "seconds": found.seconds,
+              "stats": {"labels_created": found.labels, "label_runs": found.runs, "critical_points": found.critical}}
+    data = _policy_data(instance, preset_name, found.root, found.evaluation, header)
+    data["compared_with"] = _fixed_route_comparison(instance, found.evaluation.probability)
+    write_outputs(args, instance, data, [])
+    _print(args, instance, preset_name, data)
+    return 0
+
+
+def evaluate_policy_file(args) -> int:
+    """``evaluate --policy FILE``."""
+    from ..formats.policies import policy_from_dict
+    from ..formats.results import read_json
+    from ..policy import evaluate_policy
+
+    _refuse_route_outputs(args)
+    check_output_paths(args, [args.file, args.policy])
+    saved = read_json(args.policy, "policy file")
+    root = policy_from_dict(saved.get("policy") if isinstance(saved, dict) and "policy" in saved else saved,
+                            f"{args.policy}")
+    instance, preset_name = load_field(args)
+    try:
+        evaluation = evaluate_policy(instance, root)
+    except UavplanError as error:
+        raise type(error)(f"{args.policy}: {error}") from None
+    header = {"algorithm": "evaluate", "objective": "adaptive", "policy_model": "adaptive",
+              "revisits": "revisits used" if evaluation.revisits else "no revisits", "optimal": None}
+    data = _policy_data(instance, preset_name, root, evaluation, header)
+    write_outputs(args, instance, data, [])
+    _print(args, instance, preset_name, data)
+    return 0 if evaluation.probability > 0 else 1
+

@@ -1,0 +1,126 @@
+"""``solve --policy adaptive`` and ``evaluate --policy``: the JSON contract, round trips and
+refusals (one line, exit 2, nothing written)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from commands import run_cli
+
+
+@pytest.fixture(scope="module")
+def saved(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("policy")
+    path = folder / "policy.json"
+    from uavplan.cli import main
+
+    assert main(["solve", "gmcm2019-1", "--policy", "adaptive", "--json", str(path), "-q"]) == 0
+    return path
+
+
+def test_solve_writes_the_policy_and_evaluate_reads_it_back(saved, capsys, tmp_path):
+    data = json.loads(saved.read_text())
+    assert data["objective"] == "adaptive" and data["revisits"] == "no revisits" and data["optimal"] is True
+    assert data["success_probability"] == 1.0 and round(data["expected_length_m"], 2) == 104_019.50
+    assert data["route"][0] == 0 and data["route"][-1] == 612 and round(data["length_m"], 2) == 103_516.89
+    assert data["compared_with"]["fixed_route_m"] == pytest.approx(104_827.377, abs=1e-3)
+    assert data["policy_nodes"] == len(data["policy"]["nodes"]) == 35 and data["policy_branches"] == 20
+    out = tmp_path / "again.json"
+    code, stdout, _ = run_cli(capsys, "evaluate", "gmcm2019-1", "--policy", saved, "--json", out)
+    assert code == 0 and "104,019.50 m" in stdout
+    again = json.loads(out.read_text())
+    assert again["expected_length_m"] == pytest.approx(data["expected_length_m"], rel=1e-12)
+    assert again["policy"] == data["policy"]
+
+
+def test_the_console_names_the_model(capsys):
+    code, stdout, _ = run_cli(capsys, "solve", "gmcm2019-2", "--policy", "adaptive", "--allow-revisits")
+    assert code == 0
+    assert "revisits allowed" in stdout and "144,136.64 m" in stdout and "proven optimal" in stdout
+    assert "best fixed route at that probability: 161,650.41 m" in stdout
+
+
+def test_a_policy_not_proven_is_exit_1_in_one_line(capsys, monkeypatch):
+    from uavplan.solvers.exact import adaptive
+
+    original = adaptive.solve_adaptive
+    monkeypatch.setattr(adaptive, "solve_adaptive", lambda instance, allow_revisits: original(instance, False, 50_000))
+    code, stdout, stderr = run_cli(capsys, "solve", "gmcm2019-2", "--policy", "adaptive")
+    assert code == 1 and "no policy proven: label limit 50,000 reached" in stderr and "--allow-revisits" in stderr
+
+
+def _edited(saved, tmp_path, change):
+    data = json.loads(saved.read_text())
+    change(data["policy"])
+    path = tmp_path / "edited.json"
+    path.write_text(json.dumps(data))
+    return path
+
+
+def _cycle(policy):
+    policy["nodes"][-1]["success"] = 0
+
+
+def _unknown_point(policy):
+    policy["nodes"][1]["point"] = 99_999
+
+
+def _missing_child(policy):
+    policy["nodes"][1]["success"] = 10_000
+
+
+def _text_point(policy):
+    policy["nodes"][2]["point"] = "503"
+
+
+@pytest.mark.parametrize("change, message", [
+    (_cycle, "own descendant"),
+    (_unknown_point, "not in the field"),
+    (_missing_child, "not in the table"),
+    (_text_point, "not an integer"),
+])
+def test_broken_policy_files_are_one_line(saved, capsys, tmp_path, change, message):
+    path = _edited(saved, tmp_path, change)
+    out = tmp_path / "out.json"
+    code, stdout, stderr = run_cli(capsys, "evaluate", "gmcm2019-1", "--policy", path, "--json", out)
+    assert code == 2 and message in stderr and len(stderr.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_a_policy_from_another_field_fails_its_checks_in_the_open(saved, capsys):
+    # Dataset 1's policy on dataset 2: ids beyond dataset 2's points are refused in one line.
+    code, _, stderr = run_cli(capsys, "evaluate", "gmcm2019-2", "--policy", saved)
+    assert code == 2 and "not in the field" in stderr
+
+
+@pytest.mark.parametrize("arguments, message", [
+    (["--turn-radius", "200"], "straight legs only"),
+    (["--objective", "robust"], "its own objective"),
+    (["--algorithm", "gavns"], "solved exactly"),
+    (["--export", "m.plan", "--origin", "30,114"], "a policy is a tree"),
+    (["--xlsx", "t.xlsx"], "a policy is a tree"),
+])
+def test_solve_policy_refusals(capsys, tmp_path, monkeypatch, arguments, message):
+    monkeypatch.chdir(tmp_path)
+    code, _, stderr = run_cli(capsys, "solve", "gmcm2019-1", "--policy", "adaptive", *arguments)
+    assert code == 2 and message in stderr and len(stderr.strip().splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_allow_revisits_needs_the_adaptive_policy(capsys):
+    code, _, stderr = run_cli(capsys, "solve", "gmcm2019-1", "--allow-revisits")
+    assert code == 2 and "--policy adaptive" in stderr
+
+
+def test_evaluate_takes_one_kind_of_input(saved, capsys):
+    code, _, stderr = run_cli(capsys, "evaluate", "gmcm2019-1", "--policy", saved, "--route", "0,503,612")
+    assert code == 2 and "one of" in stderr
+
+
+def test_a_fixed_route_file_is_not_a_policy(capsys, tmp_path):
+    route = tmp_path / "route.json"
+    assert run_cli(capsys, "solve", "gmcm2019-1", "--json", route, "-q")[0] == 0
+    code, _, stderr = run_cli(capsys, "evaluate", "gmcm2019-1", "--policy", route)
+    assert code == 2 and "not a policy" in stderr
