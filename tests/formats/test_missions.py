@@ -323,7 +323,7 @@ HOSTILE = [
     (["solve", "gmcm2019-1", "--origin", "30,110", "--export", "m.plan", "--export", "m.plan"], "same file"),
     (["evaluate", "gmcm2019-1", "--route-file", "bad.waypoints"], "expected 'QGC WPL 110'"),
     (["evaluate", "gmcm2019-1", "--route-file", "bad.plan"], "not a QGroundControl plan"),
-    (["evaluate", "gmcm2019-1"], "give --route IDS or --route-file MISSION"),
+    (["evaluate", "gmcm2019-1"], "give --route IDS, --route-file MISSION or --policy FILE"),
     (["export", "empty.json", "--origin", "30,110", "--out", "m.plan"], "not a uavplan result"),
 ]
 

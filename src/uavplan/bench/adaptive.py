@@ -6,7 +6,7 @@ from __future__ import annotations
 from .common import dataset, print_rows, timed
 
 
-def run(repeats: int = 3) -> list[dict]:
+def run(repeats: int = 1) -> list[dict]:
     from uavplan.config import ExactConfig
     from uavplan.solvers.exact import solve_exact
     from uavplan.solvers.exact.adaptive import solve_adaptive
@@ -19,6 +19,12 @@ def run(repeats: int = 3) -> list[dict]:
         for revisits in (False, True):
             median, best, found = timed(lambda: solve_adaptive(instance, allow_revisits=revisits), repeats)
             outcome = found.evaluation
+            if outcome is None:  # not proven: the search stopped at its label limit
+                rows.append({"case": f"dataset {number}, adaptive, {'revisits allowed' if revisits else 'no revisits'}",
+                             "median_s": median, "min_s": best, "optimal": found.optimal, "message": found.message,
+                             "labels": found.labels, "critical_points": found.critical,
+                             "robust_route_m": robust.length, "shortest_route_m": shortest.length})
+                continue
             rows.append({"case": f"dataset {number}, adaptive, {'revisits allowed' if revisits else 'no revisits'}",
                          "median_s": median, "min_s": best, "optimal": found.optimal,
                          "success_probability": outcome.probability, "expected_length_m": outcome.expected_length,
