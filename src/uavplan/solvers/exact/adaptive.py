@@ -84,7 +84,7 @@ class PolicySearch:
 # ("end", B), ("one", p, child label at p) or ("pair", p, success label, failure label or -1).
 
 
-def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels: int = 2_000_000,
+def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels: int = 1_200_000,
                    max_critical: int = 60) -> PolicySearch:
     """The optimal adaptive policy of ``instance`` (straight legs).
 
@@ -118,8 +118,11 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
                                     len(critical), False, "too many critical points")
             critical.extend(twice)
         if search.root is not None or not search.complete:
+            reason = search.reason
+            if not search.complete and reason.startswith("label limit"):
+                reason = f"label limit {max_labels:,} reached with {len(critical)} critical points"
             return PolicySearch(search.root, search.probability, search.expected_weighted, total, runs,
-                                len(critical), search.complete, search.reason)
+                                len(critical), search.complete, reason)
     return PolicySearch(None, 0.0, 0.0, total, runs, len(critical), True, "no route reaches B")
 
 
@@ -381,7 +384,7 @@ class AdaptivePolicy:
     message: str = ""
 
 
-def solve_adaptive(instance: Instance, allow_revisits: bool = False, max_labels: int = 2_000_000) -> AdaptivePolicy:
+def solve_adaptive(instance: Instance, allow_revisits: bool = False, max_labels: int = 1_200_000) -> AdaptivePolicy:
     """The optimal adaptive policy of ``instance`` (straight legs), flown through every
     outcome by :func:`uavplan.policy.evaluate_policy` to state its numbers.
 
