@@ -100,6 +100,14 @@ def _front_by_enumeration(instance):
     return front
 
 
+def _assert_front_equals(result, expected):
+    """The result's (probability, length) front is ``expected``, point by point."""
+    got = [(entry.success_probability, entry.length) for entry in result.front] if result.feasible else []
+    assert len(got) == len(expected)
+    for (p_got, l_got), (p_expected, l_expected) in zip(got, expected):
+        assert p_got == pytest.approx(p_expected, abs=1e-12) and l_got == pytest.approx(l_expected, rel=1e-12)
+
+
 @settings(max_examples=80, deadline=None)
 @given(seed=st.integers(0, 100_000), p=st.sampled_from([0.8, 0.6]), residual=st.sampled_from([5.0, 1.0]))
 def test_reliability_front_equals_exhaustive_search(seed, p, residual):
@@ -107,10 +115,7 @@ def test_reliability_front_equals_exhaustive_search(seed, p, residual):
                               unreliable_share=0.6).with_options(p_success=p, fail_residual=residual)
     expected = _front_by_enumeration(instance)
     result = solve_exact(instance, ExactConfig(objective="reliability"))
-    got = [(entry.success_probability, entry.length) for entry in result.front] if result.feasible else []
-    assert len(got) == len(expected)
-    for (p_got, l_got), (p_expected, l_expected) in zip(got, expected):
-        assert p_got == pytest.approx(p_expected, abs=1e-12) and l_got == pytest.approx(l_expected, rel=1e-12)
+    _assert_front_equals(result, expected)
 
 
 def test_official_fronts(dataset1, dataset2):
@@ -136,10 +141,7 @@ def test_turn_aware_front_equals_exhaustive_search(seed, radius, p):
                               unreliable_share=0.6, radius=radius).with_options(p_success=p)
     expected = _front_by_enumeration(instance)
     result = solve_exact(instance, ExactConfig(objective="reliability"))
-    got = [(entry.success_probability, entry.length) for entry in result.front] if result.feasible else []
-    assert len(got) == len(expected)
-    for (p_got, l_got), (p_expected, l_expected) in zip(got, expected):
-        assert p_got == pytest.approx(p_expected, abs=1e-12) and l_got == pytest.approx(l_expected, rel=1e-12)
+    _assert_front_equals(result, expected)
     if result.feasible:
         assert result.optimal and all(entry.route[0] == 0 for entry in result.front)
 

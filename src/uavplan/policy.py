@@ -33,7 +33,7 @@ import numpy as np
 from .errors import ConfigError, RouteError
 from .instance import KIND_A, KIND_B, KIND_H, KIND_V, Instance, arrival_passes
 
-__all__ = ["PolicyNode", "PolicyEvaluation", "evaluate_policy", "policy_of_route"]
+__all__ = ["PolicyNode", "PolicyEvaluation", "evaluate_policy", "policy_of_route", "repeated_points"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -227,7 +227,7 @@ def evaluate_policy(instance: Instance, root: PolicyNode) -> PolicyEvaluation:
         expected_length=weighted / probability if probability > 0 else math.inf,
         worst_case_length=worst if probability > 0 else math.inf,
         nominal_route=tuple(nominal), nominal_length=nominal_length, nodes=nodes, branches=branches,
-        revisits=_revisits(root), violation=violations[0] if violations else None,
+        revisits=bool(repeated_points(root)), violation=violations[0] if violations else None,
     )
 
 
@@ -245,12 +245,14 @@ def _size(instance: Instance, root: PolicyNode, rows: dict[int, int]) -> tuple[i
     return len(order), leaves[id(root)]
 
 
-def _revisits(root: PolicyNode) -> bool:
-    """Whether some branch visits a point twice (from the points below each node)."""
+def repeated_points(root: PolicyNode) -> set[int]:
+    """Points some branch visits twice, from the points below each node (a policy is a DAG,
+    so this never walks the branches one by one)."""
     below: dict[int, frozenset] = {}
+    twice: set[int] = set()
     for node in reversed(_topological(root)):
         under = frozenset().union(*(below[id(child)] for child in (node.success, node.failure) if child is not None))
         if node.point in under:
-            return True
+            twice.add(node.point)
         below[id(node)] = under | {node.point}
-    return False
+    return twice

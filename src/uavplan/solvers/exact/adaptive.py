@@ -56,14 +56,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...instance import KIND_H, KIND_V, Instance
-from ...policy import PolicyEvaluation, PolicyNode, evaluate_policy
+from ...policy import PolicyEvaluation, PolicyNode, evaluate_policy, repeated_points
 from ..field import field_arrays
 
 __all__ = ["AdaptivePolicy", "PolicySearch", "optimal_policy", "solve_adaptive"]
 
-#: Box slacks are compared exactly (no tolerance): a slack ``cap - step`` is at least 0 exactly
-#: when ``step <= cap``, so a leg at a limit is decided as the route check decides it.
-_TOLERANCE = 0.0
+# Box slacks are compared exactly, without a tolerance: a slack ``cap - step`` is at least 0
+# exactly when ``step <= cap``, so a leg at a limit is decided as the route check decides it.
 
 
 @dataclass(frozen=True)
@@ -110,7 +109,7 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
             total += search.labels
             if search.root is None or not search.complete or allow_revisits:
                 break
-            twice = sorted({instance.index_of(point) for point in _repeated_points(search.root)} - set(critical))
+            twice = sorted({instance.index_of(point) for point in repeated_points(search.root)} - set(critical))
             if not twice:
                 break
             if len(critical) + len(twice) > max_critical:
@@ -124,27 +123,6 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
             return PolicySearch(search.root, search.probability, search.expected_weighted, total, runs,
                                 len(critical), search.complete, reason)
     return PolicySearch(None, 0.0, 0.0, total, runs, len(critical), True, "no route reaches B")
-
-
-def _repeated_points(root: PolicyNode) -> set[int]:
-    """Points that some branch of the policy visits twice. The policy is a DAG (equal subtrees
-    are one object), so this works from the points below each node, not from the branches."""
-    below: dict[int, frozenset] = {}
-    twice: set[int] = set()
-
-    def points_below(node: PolicyNode | None) -> frozenset:
-        if node is None:
-            return frozenset()
-        key = id(node)
-        if key not in below:
-            under = points_below(node.success) | points_below(node.failure)
-            if node.point in under:
-                twice.add(node.point)
-            below[key] = under | {node.point}
-        return below[key]
-
-    points_below(root)
-    return twice
 
 
 class _Search:
@@ -189,7 +167,7 @@ class _Search:
         for other_id in kept[node]:
             other = self.labels[other_id]
             if (other[0] >= probability and other[1] <= weighted + 1e-12 * weighted
-                    and min(other[2], cv) >= sv - _TOLERANCE and min(other[3], ch) >= sh - _TOLERANCE
+                    and min(other[2], cv) >= sv and min(other[3], ch) >= sh
                     and (other[4] & ~mask) == 0):
                 return True
         return False
@@ -243,7 +221,7 @@ class _Search:
             d = float(f.reverse_chords[edge])
             step = d * self.delta
             sv, sh = cap_v - step, cap_h - step
-            if sv < -_TOLERANCE or sh < -_TOLERANCE:
+            if sv < 0.0 or sh < 0.0:
                 continue
             # The mask holds the critical points after q (q itself is not in it).
             self.labels.append((probability, weighted + d * probability, sv, sh, mask, q, arrival))
@@ -309,7 +287,6 @@ class _Search:
             return PolicySearch(self._tree(best[2]) if best else None, best[0] if best else 0.0,
                                 best[1] if best else 0.0, len(self.labels), self.max_stages, len(self.bit), False,
                                 f"not settled after {self.max_stages} stages")
-        self.stages = stage + 1
         if best is None:
             return PolicySearch(None, 0.0, 0.0, len(self.labels), 1, len(self.bit), True, "no policy")
         return PolicySearch(self._tree(best[2]), best[0], best[1], len(self.labels), 1, len(self.bit), True)
@@ -344,22 +321,22 @@ def _caps(kind: int, lim, sv_success: float, sh_success: float, residual: float,
     a box (sv_success, sh_success) and whose failure state (``failure`` a label, None for
     giving up or a reliable point) continues with the failure label's box; None if impossible."""
     if kind == KIND_V:
-        if sv_success < -_TOLERANCE:
+        if sv_success < 0.0:
             return None
         cap_v, cap_h = float(lim[0]), min(float(lim[1]), sh_success)
         if failure is not None:
-            if failure[2] < residual - _TOLERANCE:
+            if failure[2] < residual:
                 cap_v = min(cap_v, failure[2])
             cap_h = min(cap_h, failure[3])
     else:
-        if sh_success < -_TOLERANCE:
+        if sh_success < 0.0:
             return None
         cap_v, cap_h = min(float(lim[2]), sv_success), float(lim[3])
         if failure is not None:
-            if failure[3] < residual - _TOLERANCE:
+            if failure[3] < residual:
                 cap_h = min(cap_h, failure[3])
             cap_v = min(cap_v, failure[2])
-    if cap_v < -_TOLERANCE or cap_h < -_TOLERANCE:
+    if cap_v < 0.0 or cap_h < 0.0:
         return None
     return cap_v, cap_h
 
