@@ -6,7 +6,9 @@ clean checkout with nothing beside it.
 
 from __future__ import annotations
 
+import atexit
 import os
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -16,7 +18,10 @@ from paths import data_directory
 
 # Hypothesis keeps its example database and caches in ./.hypothesis: keep them in a temporary
 # folder, so that the suite writes nothing into the checkout.
-os.environ.setdefault("HYPOTHESIS_STORAGE_DIRECTORY", tempfile.mkdtemp(prefix="uavplan-hypothesis-"))
+if "HYPOTHESIS_STORAGE_DIRECTORY" not in os.environ:
+    _HYPOTHESIS_FOLDER = tempfile.mkdtemp(prefix="uavplan-hypothesis-")
+    os.environ["HYPOTHESIS_STORAGE_DIRECTORY"] = _HYPOTHESIS_FOLDER
+    atexit.register(shutil.rmtree, _HYPOTHESIS_FOLDER, ignore_errors=True)  # the process that made it removes it
 
 
 @pytest.fixture(scope="session")
