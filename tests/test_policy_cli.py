@@ -26,7 +26,7 @@ def test_solve_writes_the_policy_and_evaluate_reads_it_back(saved, capsys, tmp_p
     assert data["success_probability"] == 1.0 and round(data["expected_length_m"], 2) == 104_019.50
     assert data["route"][0] == 0 and data["route"][-1] == 612 and round(data["length_m"], 2) == 103_516.89
     assert data["compared_with"]["fixed_route_m"] == pytest.approx(104_827.377, abs=1e-3)
-    assert data["policy_nodes"] == len(data["policy"]["nodes"]) == 35 and data["policy_branches"] == 20
+    assert data["policy_nodes"] == len(data["policy"]["nodes"]) == 27 and data["policy_branches"] == 20
     out = tmp_path / "again.json"
     code, stdout, _ = run_cli(capsys, "evaluate", "gmcm2019-1", "--policy", saved, "--json", out)
     assert code == 0 and "104,019.50 m" in stdout

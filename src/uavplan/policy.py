@@ -245,6 +245,28 @@ def _size(instance: Instance, root: PolicyNode, rows: dict[int, int]) -> tuple[i
     return len(order), leaves[id(root)]
 
 
+def points_inside_cycles(root: PolicyNode) -> dict[int, set[int]]:
+    """For every point that lies strictly between two visits of a point j on some branch, the
+    set of such j (a branch ``j ... x ... j`` puts j in the set of x). Empty exactly when no
+    branch repeats a point."""
+    order = _topological(root)
+    below: dict[int, frozenset] = {}
+    for node in reversed(order):
+        below[id(node)] = frozenset().union(*(below[id(child)] | {child.point}
+                                              for child in (node.success, node.failure) if child is not None))
+    above: dict[int, frozenset] = {id(root): frozenset()}
+    inside: dict[int, set[int]] = {}
+    for node in order:
+        mine = above.get(id(node), frozenset())
+        both = mine & below[id(node)]
+        if both:
+            inside.setdefault(node.point, set()).update(both)
+        for child in (node.success, node.failure):
+            if child is not None:
+                above[id(child)] = above.get(id(child), frozenset()) | mine | {node.point}
+    return inside
+
+
 def repeated_points(root: PolicyNode) -> set[int]:
     """Points some branch visits twice, from the points below each node (a policy is a DAG,
     so this never walks the branches one by one)."""

@@ -106,6 +106,18 @@ def _metres(value) -> str:
     return "none" if value is None else f"{value:,.2f} m"
 
 
+def _bounds(instance, found) -> str:
+    """What is proven when the search stops: a relaxation's value below, the robust route above."""
+    from ..config import ExactConfig
+    from ..solvers.exact import solve_exact
+
+    if found.lower_bound <= 0:
+        return ""
+    robust = solve_exact(instance, ExactConfig(objective="robust"))
+    above = f" and {robust.length:,.2f} m (the robust route)" if robust.feasible else ""
+    return f"; the expected length lies between {found.lower_bound:,.2f} m (a relaxation){above}"
+
+
 def solve_policy(args) -> int:
     """``solve --policy adaptive``."""
     from ..solvers.exact.adaptive import solve_adaptive
@@ -124,7 +136,7 @@ def solve_policy(args) -> int:
     if found.root is None:
         if not found.optimal:
             hint = "" if found.allow_revisits else " (--allow-revisits is the relaxation, often exact much sooner)"
-            say(args, f"no policy proven: {found.message}{hint}")
+            say(args, f"no policy proven: {found.message}{_bounds(instance, found)}{hint}")
             return 1
         say(args, "no policy arrives: no route reaches B even when every correction succeeds")
         return 1

@@ -15,7 +15,8 @@ entering error state inside a box ``v <= Sv, h <= Sh``: each check on each branc
 error, and ``min(e, r)`` after a failure is monotone. A label at q is ``(P, W, Sv, Sh, mask)``
 with ``W = E[length; arrive]``; it dominates another at q when it has no lower P, no higher W,
 a box at least as large (measured on the errors q can leave: 0 or at most ``r`` for the error
-q corrects, at most q's arrival limit for the other) and no more critical points.
+q corrects, at most q's arrival limit for the other) and a mask that is a subset (see
+*Revisits*).
 
 *Backward label correcting.* Labels start at B and grow towards A:
 
@@ -26,21 +27,30 @@ q corrects, at most q's arrival limit for the other) and no more critical points
    and its arrival box is what p's check and both children accept.
 2. *extension to every predecessor q*: the leg's error ``d delta`` shrinks the box, the leg
    adds ``d P`` to W, and a box that no longer holds q's own post-correction state is dropped.
-3. *settling*: a label dominated at its point is dropped; otherwise it is kept and, at an
-   unreliable point, paired with every kept label there in the other role.
+3. *settling*: a label dominated at its point is dropped; otherwise it is kept, and the kept
+   labels it dominates are dropped.
 
-Labels are taken in increasing W. Pairing is not monotone (a pair can be cheaper than its
-dearer child), so this is label correcting, not setting: a kept label may later turn out to be
-dominated, which costs time, never optimality. The best label at A (highest P, then lowest W)
-is the optimal policy: at every node, the best subtree for the state there is a kept label.
+*Stages that carry their labels over.* Labels are taken in increasing W within a stage. A
+label kept at an unreliable point waits for the next stage, which pairs it with every label
+kept there (in both roles) and extends only those new pairs; the search stops when a stage
+keeps nothing new at an unreliable point. Pairing is not monotone (a pair can be cheaper than
+its dearer child), so a kept label may later turn out to be dominated, which costs time, never
+optimality: extension and pairing preserve dominance, so every subtree is dominated by a kept
+one. The best label at A (highest P, then lowest W) is the optimal policy. Stage k holds the
+subtrees with up to k unreliable visits per branch; retry loops (revisit model) settle when
+their gain falls below the 1e-12 relative resolution of the comparison.
 
 *Revisits.* Labels may visit a point again on the same branch (a failed point retried after
 flying away and back, each visit's outcome independent): that is the ``allow_revisits`` model.
-Without it every branch must be elementary. The revisit model is a relaxation of it, so the
-search starts there and, as long as some branch of the answer repeats a point, makes the
-repeated points *critical* (labels record which critical points their subtree visits, a
-predecessor already in the mask cannot be prepended, and dominance needs a subset): decremental
-state-space relaxation over subtrees.
+Without it every branch must be elementary. The search solves relaxations that only forbid
+some repeats, growing them until the answer repeats nothing (decremental state-space
+relaxation): each point q has a *memory* ``N(q)``, and a label at q records the points of
+``N(q)`` its subtree visits (its mask; a remembered point may not be prepended, and dominance
+needs a subset of the mask). This is ng-route memory over subtrees: a branch ``j ... j`` is
+forbidden when j is remembered at every point between its two visits. The first relaxation
+remembers nothing (the revisit model itself); after each, every point strictly inside a
+repeated branch ``j ... x ... j`` of the answer learns j. Each relaxation's value is a lower
+bound of the elementary optimum, and the first answer without a repeat is that optimum.
 
 *Probability first.* When a probability-1 policy exists (exactly when a robust route exists:
 its all-failure branch is one), labels that give up are useless; the search then keeps only
@@ -56,7 +66,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...instance import KIND_H, KIND_V, Instance
-from ...policy import PolicyEvaluation, PolicyNode, evaluate_policy, repeated_points
+from ...policy import PolicyEvaluation, PolicyNode, evaluate_policy, points_inside_cycles
 from ..field import field_arrays
 
 __all__ = ["AdaptivePolicy", "PolicySearch", "optimal_policy", "solve_adaptive"]
@@ -77,6 +87,7 @@ class PolicySearch:
     critical: int
     complete: bool
     reason: str = ""
+    lower_bound: float = 0.0  # at probability 1: no policy of the model is shorter on average
 
 
 # A label: (P, W, Sv, Sh, mask, node, arrival); arrival is what happens at the next point p:
@@ -96,39 +107,48 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
 
     if instance.turn_radius > 0:
         raise ConfigError("the adaptive policy is exact in the straight model only: drop --turn-radius")
-    critical: list[int] = []
+    n = len(instance.kinds)
+    memory = [0] * n  # the revisit model: nothing remembered
     total = runs = 0
+    lower_bound = 0.0
     for give_up in (False, True):
         if give_up and not allow_revisits:
             # Giving up makes retry loops pay a little more probability at every stage, so
-            # the relaxation would grow without settling: unreliable points start critical.
-            critical = sorted(set(critical) | {int(q) for q in np.flatnonzero(instance.unreliable)})
+            # the relaxation would grow without settling: unreliable points are remembered
+            # everywhere from the start.
+            unreliable = sum(1 << int(q) for q in np.flatnonzero(instance.unreliable))
+            memory = [bits | unreliable for bits in memory]
         while True:
-            search = _search(instance, give_up, critical, max_labels - total)
+            search = _search(instance, give_up, memory, max_labels - total)
             runs += 1
             total += search.labels
             if search.root is None or not search.complete or allow_revisits:
                 break
-            twice = sorted({instance.index_of(point) for point in repeated_points(search.root)} - set(critical))
-            if not twice:
+            if not give_up:  # every label has probability 1: a relaxation's value bounds the model's
+                lower_bound = max(lower_bound, search.expected_weighted)
+            inside = points_inside_cycles(search.root)
+            if not inside:
                 break
-            if len(critical) + len(twice) > max_critical:
-                return PolicySearch(search.root, search.probability, search.expected_weighted, total, runs,
-                                    len(critical), False, "too many critical points")
-            critical.extend(twice)
+            # ng-route augmentation: a branch j ... x ... j makes every x remember j.
+            for point, repeated in inside.items():
+                memory[instance.index_of(point)] |= sum(1 << instance.index_of(j) for j in repeated)
+            if _remembered(memory) > max_critical:
+                return PolicySearch(None, 0.0, 0.0, total, runs, _remembered(memory), False,
+                                    f"more than {max_critical} critical points", lower_bound)
         if search.root is not None or not search.complete:
             reason = search.reason
             if not search.complete and reason.startswith("label limit"):
-                reason = f"label limit {max_labels:,} reached with {len(critical)} critical points"
-            return PolicySearch(search.root, search.probability, search.expected_weighted, total, runs,
-                                len(critical), search.complete, reason)
-    return PolicySearch(None, 0.0, 0.0, total, runs, len(critical), True, "no route reaches B")
+                reason = f"label limit {max_labels:,} reached with {_remembered(memory)} critical points"
+            root = search.root if search.complete else None  # an unsettled answer proves nothing
+            return PolicySearch(root, search.probability if root else 0.0, search.expected_weighted if root else 0.0,
+                                total, runs, _remembered(memory), search.complete, reason, lower_bound)
+    return PolicySearch(None, 0.0, 0.0, total, runs, _remembered(memory), True, "no route reaches B")
 
 
 class _Search:
-    """One staged backward search (see the module Notes)."""
+    """One backward search of one relaxation (see the module Notes)."""
 
-    def __init__(self, instance: Instance, give_up: bool, critical: list[int], max_labels: int, max_stages: int):
+    def __init__(self, instance: Instance, give_up: bool, memory: list[int] | None, max_labels: int, max_stages: int):
         f = field_arrays(instance)
         self.f = f
         self.kinds = f.kinds
@@ -138,10 +158,16 @@ class _Search:
         self.p = float(f.p_success)
         self.residual = float(f.fail_residual)
         self.give_up = give_up
-        self.bit = {point: 1 << position for position, point in enumerate(critical)}
+        n = len(f.kinds)
+        # memory[q]: the points (bits by row) a label at q remembers from its subtree; a
+        # remembered point may not be prepended (ng-route memory over subtrees; all zero is
+        # the revisit model, every point remembered everywhere the elementary one).
+        self.memory = list(memory) if memory is not None else [0] * n
+        self.remembered = 0
+        for bits in self.memory:
+            self.remembered |= bits
         self.max_labels = max_labels
         self.max_stages = max_stages
-        n = len(f.kinds)
         # Per point: caps of the post-correction state (what dominance measures).
         self.cap_v = np.zeros(n)
         self.cap_h = np.zeros(n)
@@ -155,68 +181,18 @@ class _Search:
                 self.cap_v[q] = f.lim[2]
                 self.cap_h[q] = min(f.lim[3], self.residual) if unreliable else 0.0
         self.labels: list[tuple] = []
+        self.dead: set[int] = set()
+        self.unsettled = False
         self.nodes: dict[int, PolicyNode] = {}
         self.ids = instance.ids
         self.unreliable_points = [int(q) for q in np.flatnonzero(f.unreliable) if f.kinds[q] in (KIND_V, KIND_H)]
-
-    def _dominated(self, kept, label) -> bool:
-        """Phase 3: whether a kept label at the label's point is at least as good."""
-        probability, weighted, sv, sh, mask, node = label[:6]
-        cv, ch = self.cap_v[node], self.cap_h[node]
-        sv, sh = min(sv, cv), min(sh, ch)
-        for other_id in kept[node]:
-            other = self.labels[other_id]
-            if (other[0] >= probability and other[1] <= weighted + 1e-12 * weighted
-                    and min(other[2], cv) >= sv and min(other[3], ch) >= sh
-                    and (other[4] & ~mask) == 0):
-                return True
-        return False
-
-    def _pairs(self, p: int, kept_p: list[int]):
-        """Phase 1 at an unreliable point p: the arrival structures that pair a success child
-        and a failure child (or giving up) from the previous stage's labels at p."""
-        kind = int(self.kinds[p])
-        own = self.bit.get(p, 0)
-        labels = [self.labels[i] for i in kept_p]
-        order = sorted(range(len(labels)), key=lambda i: labels[i][1])
-        groups: dict[int, list[int]] = {}
-        for i in order:  # the staircase below needs equal masks and probabilities
-            groups.setdefault((labels[i][4], labels[i][0]), []).append(i)
-        carried = 3 if kind == KIND_V else 2  # the error p does not correct: h at a V point
-        failures = list(range(len(labels))) + ([-1] if self.give_up else [])
-        out = []
-        for j in failures:
-            failure = labels[j] if j >= 0 else None
-            limit = failure[carried] if failure is not None else math.inf
-            for members in groups.values():
-                # Success children in increasing W: only a larger carried slack can pay.
-                best = -math.inf
-                for i in members:
-                    success = labels[i]
-                    if success[carried] <= best:
-                        continue
-                    best = success[carried]
-                    mask = success[4] | (failure[4] if failure is not None else 0)
-                    if not mask & own:
-                        caps = _caps(kind, self.lim, success[2], success[3], self.residual, failure)
-                        if caps is not None:
-                            if failure is None:
-                                probability, weighted = self.p * success[0], self.p * success[1]
-                            else:
-                                probability = self.p * success[0] + (1.0 - self.p) * failure[0]
-                                weighted = self.p * success[1] + (1.0 - self.p) * failure[1]
-                            out.append((weighted, probability, caps[0], caps[1], mask | own,
-                                        ("pair", p, kept_p[i], kept_p[j] if j >= 0 else -1)))
-                    if best >= limit:
-                        break
-        return out
 
     def _extend(self, heap, node, probability, weighted, cap_v, cap_h, mask, arrival) -> None:
         """Phase 2: the labels at every predecessor of ``node`` that fly to it next."""
         f = self.f
         for edge in range(f.reverse_indptr[node], f.reverse_indptr[node + 1]):
             q = int(f.reverse_indices[edge])
-            if q == f.b or (mask & self.bit.get(q, 0)):
+            if q == f.b or (mask >> q) & 1:
                 continue
             d = float(f.reverse_chords[edge])
             step = d * self.delta
@@ -224,75 +200,148 @@ class _Search:
             if sv < 0.0 or sh < 0.0:
                 continue
             # The mask holds the critical points after q (q itself is not in it).
-            self.labels.append((probability, weighted + d * probability, sv, sh, mask, q, arrival))
+            self.labels.append((probability, weighted + d * probability, sv, sh, mask & self.memory[q], q, arrival))
             heapq.heappush(heap, (weighted + d * probability, len(self.labels) - 1))
 
-    def _stage(self, previous: list[list[int]] | None) -> list[list[int]]:
-        """One label setting over subtrees with at most one more unreliable visit per branch
-        than ``previous`` (None: none at all)."""
+    def _pair(self, p: int, success_id: int, failure_id: int):
+        """Phase 1 for one pair at unreliable p (``failure_id`` -1: giving up), or None."""
+        success = self.labels[success_id]
+        failure = self.labels[failure_id] if failure_id >= 0 else None
+        own = 1 << p
+        mask = success[4] | (failure[4] if failure is not None else 0)
+        if mask & own:
+            return None
+        caps = _caps(int(self.kinds[p]), self.lim, success[2], success[3], self.residual, failure)
+        if caps is None:
+            return None
+        if failure is None:
+            probability, weighted = self.p * success[0], self.p * success[1]
+        else:
+            probability = self.p * success[0] + (1.0 - self.p) * failure[0]
+            weighted = self.p * success[1] + (1.0 - self.p) * failure[1]
+        return (weighted, probability, caps[0], caps[1], mask | own, ("pair", p, success_id, failure_id))
+
+    def _keep(self, kept, label_id) -> bool:
+        """Phase 3: keep a label unless a kept label at its point is at least as good, and drop
+        the kept labels it is at least as good as."""
+        label = self.labels[label_id]
+        probability, weighted, sv, sh, mask, node = label[:6]
+        cv, ch = self.cap_v[node], self.cap_h[node]
+        sv, sh = min(sv, cv), min(sh, ch)
+        here = kept[node]
+        for other_id in here:
+            other = self.labels[other_id]
+            if (other[0] >= probability and other[1] <= weighted + 1e-12 * weighted
+                    and min(other[2], cv) >= sv and min(other[3], ch) >= sh
+                    and (other[4] & ~mask) == 0):
+                return False
+        survivors = [other_id for other_id in here if not (
+            probability >= self.labels[other_id][0] and weighted <= self.labels[other_id][1]
+            and sv >= min(self.labels[other_id][2], cv) and sh >= min(self.labels[other_id][3], ch)
+            and (mask & ~self.labels[other_id][4]) == 0)]
+        if len(survivors) < len(here):
+            for other_id in set(here) - set(survivors):
+                self.dead.add(other_id)
+            kept[node] = survivors
+        kept[node].append(label_id)
+        return True
+
+    def _pairs(self, p: int, kept_p: list[int], new: set[int]) -> list[tuple]:
+        """Phase 1 at unreliable p for one stage: the pairs with a new label in either role.
+
+        A success child enters its pair only through its probability, W, mask and the error p
+        does not correct (the carried slack), and that slack only up to the failure child's:
+        for each failure child, success children in increasing W that add no carried slack,
+        probability or smaller mask over a cheaper one make dominated pairs and are skipped."""
+        carried = 3 if int(self.kinds[p]) == KIND_V else 2  # h at a V point, v at an H point
+        successes = sorted(kept_p, key=lambda i: self.labels[i][1])
+        failures = list(kept_p) + ([-1] if self.give_up else [])
+        out = []
+        for failure_id in failures:
+            failure = self.labels[failure_id] if failure_id >= 0 else None
+            limit = failure[carried] if failure is not None else math.inf
+            failure_mask = failure[4] if failure is not None else 0
+            failure_new = failure_id in new
+            accepted: list[tuple[float, float, int]] = []
+            for success_id in successes:
+                success = self.labels[success_id]
+                slack, mask = min(success[carried], limit), success[4] | failure_mask
+                if any(probability >= success[0] and kept_slack >= slack and (kept_mask & ~mask) == 0
+                       for probability, kept_slack, kept_mask in accepted):
+                    continue
+                source = self._pair(p, success_id, failure_id)
+                if source is None:
+                    continue
+                accepted.append((success[0], slack, mask))
+                if failure_new or success_id in new:
+                    out.append(source)
+        return out
+
+    def _incremental(self) -> list[list[int]]:
+        """Stages that carry their labels over: each stage pairs, at every unreliable point,
+        the labels the previous stage kept there with every label kept there, and extends
+        only those pairs; it stops when a stage keeps no new label at an unreliable point."""
         f = self.f
         kept: list[list[int]] = [[] for _ in range(len(self.kinds))]
-        heap: list[tuple[float, int]] = []
         theta = math.nextafter(float(self.lim[4]), -math.inf)
         sources = [(0.0, 1.0, theta, theta, 0, ("end", int(f.b)))]
-        if previous is not None:
-            for p in self.unreliable_points:
-                sources.extend(self._pairs(p, previous[p]))
-        # Sources are arrival structures; a negative id marks them in the heap.
-        for position, source in enumerate(sources):
-            heapq.heappush(heap, (source[0], -1 - position))
-        while heap:
-            _, label_id = heapq.heappop(heap)
-            if label_id < 0:
-                weighted, probability, cap_v, cap_h, mask, arrival = sources[-1 - label_id]
-                self._extend(heap, arrival[1], probability, weighted, cap_v, cap_h, mask, arrival)
-                continue
-            label = self.labels[label_id]
-            node = label[5]
-            if self._dominated(kept, label):
-                continue
-            kept[node].append(label_id)
-            if len(self.labels) > self.max_labels:
-                raise MemoryError
-            if node == f.a or self.unreliable[node]:
-                continue  # unreliable points continue only through pairs, in the next stage
-            kind = int(self.kinds[node])
-            if label[4] & self.bit.get(node, 0):
-                continue
-            caps = _caps(kind, self.lim, label[2], label[3], 0.0, None)
-            if caps is not None:
-                self._extend(heap, node, label[0], label[1], caps[0], caps[1], label[4] | self.bit.get(node, 0),
-                             ("one", node, label_id))
+        for stage in range(self.max_stages):
+            heap = [(source[0], -1 - position) for position, source in enumerate(sources)]
+            heapq.heapify(heap)
+            fresh: dict[int, list[int]] = {}
+            while heap:
+                _, label_id = heapq.heappop(heap)
+                if label_id < 0:
+                    weighted, probability, cap_v, cap_h, mask, arrival = sources[-1 - label_id]
+                    self._extend(heap, arrival[1], probability, weighted, cap_v, cap_h, mask, arrival)
+                    continue
+                label = self.labels[label_id]
+                node = label[5]
+                if not self._keep(kept, label_id):
+                    continue
+                if len(self.labels) > self.max_labels:
+                    raise MemoryError
+                if node == f.a:
+                    continue
+                if self.unreliable[node]:
+                    fresh.setdefault(node, []).append(label_id)
+                    continue  # paired in the next stage
+                if (label[4] >> node) & 1:
+                    continue
+                caps = _caps(int(self.kinds[node]), self.lim, label[2], label[3], 0.0, None)
+                if caps is not None:
+                    self._extend(heap, node, label[0], label[1], caps[0], caps[1], label[4] | (1 << node),
+                                 ("one", node, label_id))
+            sources = []
+            for p, new in fresh.items():
+                new_set = {i for i in new if i not in self.dead}
+                if new_set:
+                    sources.extend(self._pairs(p, kept[p], new_set))
+            if not sources:
+                return kept
+        self.unsettled = True
         return kept
 
     def run(self) -> PolicySearch:
         f = self.f
-        previous = None
+        remembered = self.remembered.bit_count()
+        try:
+            kept = self._incremental()
+        except MemoryError:
+            return PolicySearch(None, 0.0, 0.0, len(self.labels), 1, remembered, False,
+                                f"label limit {self.max_labels:,} reached with {remembered} critical points")
         best = None
-        for stage in range(self.max_stages):
-            try:
-                kept = self._stage(previous)
-            except MemoryError:
-                return PolicySearch(None, 0.0, 0.0, len(self.labels), stage + 1, len(self.bit), False,
-                                    f"label limit {self.max_labels:,} reached with {len(self.bit)} critical points")
-            for label_id in kept[int(f.a)]:
-                label = self.labels[label_id]
-                if best is None or (label[0], -label[1]) > (best[0], -best[1]):
-                    best = (label[0], label[1], label_id)
-            if previous is not None and all(self._signature(kept[p]) == self._signature(previous[p])
-                                            for p in self.unreliable_points):
-                break
-            previous = kept
-        else:
-            return PolicySearch(self._tree(best[2]) if best else None, best[0] if best else 0.0,
-                                best[1] if best else 0.0, len(self.labels), self.max_stages, len(self.bit), False,
+        for label_id in kept[int(f.a)]:
+            label = self.labels[label_id]
+            if best is None or (label[0], -label[1]) > (best[0], -best[1]):
+                best = (label[0], label[1], label_id)
+        root = self._tree(best[2]) if best is not None else None
+        probability, weighted = (best[0], best[1]) if best is not None else (0.0, 0.0)
+        if self.unsettled:
+            return PolicySearch(root, probability, weighted, len(self.labels), 1, remembered, False,
                                 f"not settled after {self.max_stages} stages")
-        if best is None:
-            return PolicySearch(None, 0.0, 0.0, len(self.labels), 1, len(self.bit), True, "no policy")
-        return PolicySearch(self._tree(best[2]), best[0], best[1], len(self.labels), 1, len(self.bit), True)
-
-    def _signature(self, kept_p: list[int]):
-        return sorted(self.labels[i][:5] for i in kept_p)
+        return PolicySearch(root, probability, weighted, len(self.labels), 1, remembered, True,
+                            "" if root is not None else "no policy")
 
     def _tree(self, label_id: int) -> PolicyNode:
         """The policy of the root label at A."""
@@ -341,9 +390,17 @@ def _caps(kind: int, lim, sv_success: float, sh_success: float, residual: float,
     return cap_v, cap_h
 
 
-def _search(instance: Instance, give_up: bool, critical: list[int], max_labels: int,
+def _remembered(memory: list[int]) -> int:
+    """How many points some label remembers (the critical points of the relaxation)."""
+    union = 0
+    for bits in memory:
+        union |= bits
+    return union.bit_count()
+
+
+def _search(instance: Instance, give_up: bool, memory: list[int], max_labels: int,
             max_stages: int = 400) -> PolicySearch:
-    return _Search(instance, give_up, critical, max_labels, max_stages).run()
+    return _Search(instance, give_up, memory, max_labels, max_stages).run()
 
 
 @dataclass(frozen=True)
@@ -359,6 +416,7 @@ class AdaptivePolicy:
     critical: int
     seconds: float
     message: str = ""
+    lower_bound: float = 0.0  # at probability 1: proven below every policy's expected length
 
 
 def solve_adaptive(instance: Instance, allow_revisits: bool = False, max_labels: int = 1_200_000) -> AdaptivePolicy:
@@ -384,4 +442,5 @@ def solve_adaptive(instance: Instance, allow_revisits: bool = False, max_labels:
     search = optimal_policy(instance, allow_revisits=allow_revisits, max_labels=max_labels)
     evaluation = evaluate_policy(instance, search.root) if search.root is not None else None
     return AdaptivePolicy(search.root, evaluation, bool(search.complete), bool(allow_revisits), search.labels,
-                          search.runs, search.critical, time.perf_counter() - start, search.reason)
+                          search.runs, search.critical, time.perf_counter() - start, search.reason,
+                          search.lower_bound)
