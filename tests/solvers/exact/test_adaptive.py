@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from oracle import best_policy_by_brute_force, small_instance
 from uavplan.config import ExactConfig
 from uavplan.errors import ConfigError, RouteError
-from uavplan.policy import PolicyNode, evaluate_policy, policy_of_route
+from uavplan.policy import PolicyNode, evaluate_policy, points_inside_cycles, policy_of_route
 from uavplan.probability import success_probability
 from uavplan.solvers.exact import solve_exact
 from uavplan.solvers.exact.adaptive import solve_adaptive
@@ -145,9 +145,45 @@ def test_official_datasets(dataset1, dataset2):
 
 
 def test_a_search_that_cannot_close_says_so(dataset2):
-    # Without revisits dataset 2 needs critical points whose masks grow the search past its limit.
+    # Without revisits dataset 2 needs remembered points whose masks grow the search past its limit.
     found = solve_adaptive(dataset2, max_labels=100_000)
     assert not found.optimal and found.root is None and "label limit 100,000 reached" in found.message
+
+
+def test_a_stopped_search_keeps_the_bound_its_relaxations_proved(dataset2):
+    # The revisit relaxation (144,136.64 m) settles first; the second relaxation, whose memory
+    # forbids the retries the first one flew, settles inside 700,000 labels and proves more.
+    revisits = solve_adaptive(dataset2, allow_revisits=True).evaluation.expected_length
+    robust = solve_exact(dataset2, ExactConfig(objective="robust")).length
+    found = solve_adaptive(dataset2, max_labels=700_000)
+    assert not found.optimal and found.root is None
+    assert revisits * (1 + 1e-9) < found.lower_bound <= robust
+    assert round(found.lower_bound, 2) == 149_475.04
+
+
+def test_points_inside_cycles():
+    b = PolicyNode(9)
+    retry = PolicyNode(3, b, PolicyNode(4, PolicyNode(3, b, None)))  # 3 fails, 4, 3 again
+    assert points_inside_cycles(PolicyNode(0, retry)) == {4: {3}}
+    assert points_inside_cycles(PolicyNode(0, PolicyNode(3, b, PolicyNode(4, b)))) == {}
+    # A point on the branch that comes back is inside; the same point elsewhere is not.
+    shared = PolicyNode(5, b)
+    assert points_inside_cycles(PolicyNode(0, PolicyNode(3, shared, PolicyNode(4, PolicyNode(5, PolicyNode(3, b)))))) \
+        == {4: {3}, 5: {3}}
+
+
+@pytest.mark.parametrize("seed, p, residual", [(192, 0.8, 5.0), (248, 0.8, 12.0), (192, 0.5, 12.0)])
+def test_memory_grown_from_repeated_branches_reaches_the_elementary_optimum(seed, p, residual):
+    # Fields where the revisit relaxation retries a point, so a second run with memory is needed.
+    instance = _small(seed, p, residual)
+    relaxed = solve_adaptive(instance, allow_revisits=True)
+    found = solve_adaptive(instance)
+    assert relaxed.evaluation.revisits and found.runs >= 2 and found.optimal and not found.evaluation.revisits
+    probability, weighted = best_policy_by_brute_force(instance)
+    assert found.evaluation.probability == probability == 1.0
+    assert found.evaluation.expected_length == pytest.approx(weighted, rel=1e-9)
+    assert relaxed.evaluation.expected_length < found.evaluation.expected_length
+    assert found.lower_bound == pytest.approx(found.evaluation.expected_length, rel=1e-9)
 
 
 def test_a_fixed_route_as_a_policy_has_the_route_probability(dataset1):
