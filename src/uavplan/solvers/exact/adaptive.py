@@ -169,17 +169,17 @@ class _Search:
         self.max_labels = max_labels
         self.max_stages = max_stages
         # Per point: caps of the post-correction state (what dominance measures).
-        self.cap_v = np.zeros(n)
-        self.cap_h = np.zeros(n)
+        self.cap_v = [0.0] * n
+        self.cap_h = [0.0] * n
         for q in range(n):
             kind = int(f.kinds[q])
             unreliable = bool(f.unreliable[q])
             if kind == KIND_V:
-                self.cap_v[q] = min(f.lim[0], self.residual) if unreliable else 0.0
-                self.cap_h[q] = f.lim[1]
+                self.cap_v[q] = float(min(f.lim[0], self.residual)) if unreliable else 0.0
+                self.cap_h[q] = float(f.lim[1])
             elif kind == KIND_H:
-                self.cap_v[q] = f.lim[2]
-                self.cap_h[q] = min(f.lim[3], self.residual) if unreliable else 0.0
+                self.cap_v[q] = float(f.lim[2])
+                self.cap_h[q] = float(min(f.lim[3], self.residual)) if unreliable else 0.0
         self.labels: list[tuple] = []
         self.dead: set[int] = set()
         self.unsettled = False
@@ -199,8 +199,10 @@ class _Search:
             sv, sh = cap_v - step, cap_h - step
             if sv < 0.0 or sh < 0.0:
                 continue
-            # The mask holds the critical points after q (q itself is not in it).
-            self.labels.append((probability, weighted + d * probability, sv, sh, mask & self.memory[q], q, arrival))
+            # Boxes are stored capped at what q can leave (all that dominance and pairing read);
+            # the mask holds the remembered points after q (q itself is not in it).
+            self.labels.append((probability, weighted + d * probability, min(sv, self.cap_v[q]),
+                                min(sh, self.cap_h[q]), mask & self.memory[q], q, arrival))
             heapq.heappush(heap, (weighted + d * probability, len(self.labels) - 1))
 
     def _pair(self, p: int, success_id: int, failure_id: int):
@@ -223,27 +225,25 @@ class _Search:
 
     def _keep(self, kept, label_id) -> bool:
         """Phase 3: keep a label unless a kept label at its point is at least as good, and drop
-        the kept labels it is at least as good as."""
-        label = self.labels[label_id]
-        probability, weighted, sv, sh, mask, node = label[:6]
-        cv, ch = self.cap_v[node], self.cap_h[node]
-        sv, sh = min(sv, cv), min(sh, ch)
+        the kept labels it is at least as good as (boxes are stored capped, see ``_extend``)."""
+        labels = self.labels
+        probability, weighted, sv, sh, mask, node = labels[label_id][:6]
         here = kept[node]
-        for other_id in here:
-            other = self.labels[other_id]
-            if (other[0] >= probability and other[1] <= weighted + 1e-12 * weighted
-                    and min(other[2], cv) >= sv and min(other[3], ch) >= sh
-                    and (other[4] & ~mask) == 0):
-                return False
-        survivors = [other_id for other_id in here if not (
-            probability >= self.labels[other_id][0] and weighted <= self.labels[other_id][1]
-            and sv >= min(self.labels[other_id][2], cv) and sh >= min(self.labels[other_id][3], ch)
-            and (mask & ~self.labels[other_id][4]) == 0)]
-        if len(survivors) < len(here):
-            for other_id in set(here) - set(survivors):
-                self.dead.add(other_id)
-            kept[node] = survivors
-        kept[node].append(label_id)
+        tolerance = weighted + 1e-12 * weighted
+        beaten = []
+        for position, other_id in enumerate(here):
+            other = labels[other_id]
+            if other[1] <= tolerance:
+                if other[0] >= probability and other[2] >= sv and other[3] >= sh and (other[4] & ~mask) == 0:
+                    return False
+            if (weighted <= other[1] and probability >= other[0] and sv >= other[2] and sh >= other[3]
+                    and (mask & ~other[4]) == 0):
+                beaten.append(position)
+        if beaten:
+            for position in reversed(beaten):
+                self.dead.add(here[position])
+                del here[position]
+        here.append(label_id)
         return True
 
     def _pairs(self, p: int, kept_p: list[int], new: set[int]) -> list[tuple]:
@@ -254,7 +254,14 @@ class _Search:
         for each failure child, success children in increasing W that add no carried slack,
         probability or smaller mask over a cheaper one make dominated pairs and are skipped."""
         carried = 3 if int(self.kinds[p]) == KIND_V else 2  # h at a V point, v at an H point
-        successes = sorted(kept_p, key=lambda i: self.labels[i][1])
+        successes = []
+        staircase: list[tuple[float, float, int]] = []
+        for success_id in sorted(kept_p, key=lambda i: self.labels[i][1]):  # whatever the failure child
+            success = self.labels[success_id]
+            if not any(probability >= success[0] and slack >= success[carried] and (mask & ~success[4]) == 0
+                       for probability, slack, mask in staircase):
+                staircase.append((success[0], success[carried], success[4]))
+                successes.append(success_id)
         failures = list(kept_p) + ([-1] if self.give_up else [])
         out = []
         for failure_id in failures:
