@@ -134,11 +134,11 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
                 memory[instance.index_of(point)] |= sum(1 << instance.index_of(j) for j in repeated)
             if _remembered(memory) > max_critical:
                 return PolicySearch(None, 0.0, 0.0, total, runs, _remembered(memory), False,
-                                    f"more than {max_critical} critical points", lower_bound)
+                                    f"more than {max_critical} remembered points", lower_bound)
         if search.root is not None or not search.complete:
             reason = search.reason
             if not search.complete and reason.startswith("label limit"):
-                reason = f"label limit {max_labels:,} reached with {_remembered(memory)} critical points"
+                reason = f"label limit {max_labels:,} reached with {_remembered(memory)} remembered points"
             root = search.root if search.complete else None  # an unsettled answer proves nothing
             return PolicySearch(root, search.probability if root else 0.0, search.expected_weighted if root else 0.0,
                                 total, runs, _remembered(memory), search.complete, reason, lower_bound)
@@ -336,7 +336,7 @@ class _Search:
             kept = self._incremental()
         except MemoryError:
             return PolicySearch(None, 0.0, 0.0, len(self.labels), 1, remembered, False,
-                                f"label limit {self.max_labels:,} reached with {remembered} critical points")
+                                f"label limit {self.max_labels:,} reached with {remembered} remembered points")
         best = None
         for label_id in kept[int(f.a)]:
             label = self.labels[label_id]
