@@ -46,9 +46,12 @@ def test_a_policy_not_proven_is_exit_1_in_one_line(capsys, monkeypatch):
     from uavplan.solvers.exact import adaptive
 
     original = adaptive.solve_adaptive
-    monkeypatch.setattr(adaptive, "solve_adaptive", lambda instance, allow_revisits: original(instance, False, 50_000))
+    monkeypatch.setattr(adaptive, "solve_adaptive", lambda instance, allow_revisits: original(instance, False, 100_000))
     code, stdout, stderr = run_cli(capsys, "solve", "gmcm2019-2", "--policy", "adaptive")
-    assert code == 1 and "no policy proven: label limit 50,000 reached" in stderr and "--allow-revisits" in stderr
+    assert code == 1 and "no policy proven: label limit 100,000 reached" in stderr and "--allow-revisits" in stderr
+    # The first relaxation (the revisit model) settled inside the limit: its value is proven.
+    assert "between 144,136.64 m (a relaxation) and 161,650.41 m (the robust route)" in stderr
+    assert stderr.count("\n") == 1 and stdout == ""
 
 
 def _edited(saved, tmp_path, change):
