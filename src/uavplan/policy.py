@@ -33,7 +33,8 @@ import numpy as np
 from .errors import ConfigError, RouteError
 from .instance import KIND_A, KIND_B, KIND_H, KIND_V, Instance, arrival_passes
 
-__all__ = ["PolicyNode", "PolicyEvaluation", "evaluate_policy", "policy_of_route", "repeated_points"]
+__all__ = ["PolicyNode", "PolicyEvaluation", "evaluate_policy", "policy_of_route", "points_inside_cycles",
+           "repeat_mass", "repeated_points"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -265,6 +266,28 @@ def points_inside_cycles(root: PolicyNode) -> dict[int, set[int]]:
             if child is not None:
                 above[id(child)] = above.get(id(child), frozenset()) | mine | {node.point}
     return inside
+
+
+def repeat_mass(instance: Instance, root: PolicyNode) -> dict[int, float]:
+    """For every point some branch visits twice: the probability of reaching a node of it that
+    has another visit below (one pass over the DAG in topological order)."""
+    order = _topological(root)
+    below: dict[int, frozenset] = {}
+    for node in reversed(order):
+        below[id(node)] = frozenset().union(*(below[id(child)] | {child.point}
+                                              for child in (node.success, node.failure) if child is not None))
+    p = float(instance.p_success)
+    reach = {id(root): 1.0}
+    mass: dict[int, float] = {}
+    for node in order:
+        here = reach.get(id(node), 0.0)
+        if node.point in below[id(node)]:
+            mass[node.point] = mass.get(node.point, 0.0) + here
+        unreliable = node is not root and bool(instance.unreliable[instance.index_of(node.point)])
+        for child, share in ((node.success, p if unreliable else 1.0), (node.failure, 1.0 - p)):
+            if child is not None:
+                reach[id(child)] = reach.get(id(child), 0.0) + here * share
+    return mass
 
 
 def repeated_points(root: PolicyNode) -> set[int]:

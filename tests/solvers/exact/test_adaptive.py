@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from oracle import best_policy_by_brute_force, small_instance
 from uavplan.config import ExactConfig
 from uavplan.errors import ConfigError, RouteError
-from uavplan.policy import PolicyNode, evaluate_policy, points_inside_cycles, policy_of_route
+from uavplan.policy import PolicyNode, evaluate_policy, points_inside_cycles, policy_of_route, repeat_mass
 from uavplan.probability import success_probability
 from uavplan.solvers.exact import solve_exact
 from uavplan.solvers.exact.adaptive import solve_adaptive
@@ -151,14 +151,14 @@ def test_a_search_that_cannot_close_says_so(dataset2):
 
 
 def test_a_stopped_search_keeps_the_bound_its_relaxations_proved(dataset2):
-    # The revisit relaxation (144,136.64 m) settles first; the second relaxation, whose memory
-    # forbids the retries the first one flew, settles inside 700,000 labels and proves more.
+    # The revisit relaxation (144,136.64 m) settles first; the next ones, whose memory forbids
+    # the retries of the likeliest repeated point, settle inside 700,000 labels and prove more.
     revisits = solve_adaptive(dataset2, allow_revisits=True).evaluation.expected_length
     robust = solve_exact(dataset2, ExactConfig(objective="robust")).length
     found = solve_adaptive(dataset2, max_labels=700_000)
     assert not found.optimal and found.root is None
     assert revisits * (1 + 1e-9) < found.lower_bound <= robust
-    assert round(found.lower_bound, 2) == 149_475.04
+    assert found.runs >= 3 and round(found.lower_bound, 2) == 150_283.78
 
 
 def test_points_inside_cycles():
@@ -170,6 +170,20 @@ def test_points_inside_cycles():
     shared = PolicyNode(5, b)
     assert points_inside_cycles(PolicyNode(0, PolicyNode(3, shared, PolicyNode(4, PolicyNode(5, PolicyNode(3, b)))))) \
         == {4: {3}, 5: {3}}
+
+
+def test_repeat_mass_is_the_probability_of_reaching_a_visit_that_comes_back(dataset1):
+    unreliable = [int(i) for i, u in zip(dataset1.ids, dataset1.unreliable) if u]
+    reliable = [int(i) for i, u, k in zip(dataset1.ids, dataset1.unreliable, dataset1.kinds) if not u and k in (1, 2)]
+    u, r, other = unreliable[0], reliable[0], reliable[1]
+    b = PolicyNode(612)
+    last = PolicyNode(u, b, PolicyNode(other, b))
+    second = PolicyNode(u, b, PolicyNode(r, last))
+    root = PolicyNode(0, PolicyNode(u, b, PolicyNode(r, second)))
+    # u's first visit (reached with probability 1) and second (after one failure: 0.2) each have
+    # a visit of u below; so has r's first visit (0.2).
+    assert repeat_mass(dataset1, root) == pytest.approx({u: 1.0 + 0.2, r: 0.2})
+    assert repeat_mass(dataset1, PolicyNode(0, PolicyNode(u, b, PolicyNode(r, b)))) == {}
 
 
 @pytest.mark.parametrize("seed, p, residual", [(192, 0.8, 5.0), (248, 0.8, 12.0), (192, 0.5, 12.0)])

@@ -48,9 +48,10 @@ relaxation): each point q has a *memory* ``N(q)``, and a label at q records the 
 ``N(q)`` its subtree visits (its mask; a remembered point may not be prepended, and dominance
 needs a subset of the mask). This is ng-route memory over subtrees: a branch ``j ... j`` is
 forbidden when j is remembered at every point between its two visits. The first relaxation
-remembers nothing (the revisit model itself); after each, every point strictly inside a
-repeated branch ``j ... x ... j`` of the answer learns j. Each relaxation's value is a lower
-bound of the elementary optimum, and the first answer without a repeat is that optimum.
+remembers nothing (the revisit model itself); after each, the point j that the answer repeats
+with the highest probability is learnt by every point strictly inside a branch ``j ... x ...
+j`` of the answer. Each relaxation's value is a lower bound of the elementary optimum, and
+the first answer without a repeat is that optimum.
 
 *Probability first.* When a probability-1 policy exists (exactly when a robust route exists:
 its all-failure branch is one), labels that give up are useless; the search then keeps only
@@ -66,7 +67,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...instance import KIND_H, KIND_V, Instance
-from ...policy import PolicyEvaluation, PolicyNode, evaluate_policy, points_inside_cycles
+from ...policy import PolicyEvaluation, PolicyNode, evaluate_policy, points_inside_cycles, repeat_mass
 from ..field import field_arrays
 
 __all__ = ["AdaptivePolicy", "PolicySearch", "optimal_policy", "solve_adaptive"]
@@ -129,9 +130,7 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
             inside = points_inside_cycles(search.root)
             if not inside:
                 break
-            # ng-route augmentation: a branch j ... x ... j makes every x remember j.
-            for point, repeated in inside.items():
-                memory[instance.index_of(point)] |= sum(1 << instance.index_of(j) for j in repeated)
+            _learn(instance, memory, inside, search.root)
             if _remembered(memory) > max_critical:
                 return PolicySearch(None, 0.0, 0.0, total, runs, _remembered(memory), False,
                                     f"more than {max_critical} remembered points", lower_bound)
@@ -395,6 +394,22 @@ def _caps(kind: int, lim, sv_success: float, sh_success: float, residual: float,
     if cap_v < 0.0 or cap_h < 0.0:
         return None
     return cap_v, cap_h
+
+
+def _learn(instance: Instance, memory: list[int], inside: dict[int, set[int]], root: PolicyNode) -> None:
+    """ng-route augmentation: a branch ``j ... x ... j`` of the answer makes every x remember
+    j, for the one repeated j that the answer reaches most often (measured: learning every
+    repeated point at once makes masks so varied that dominance fails, learning the likeliest
+    first proves higher bounds sooner)."""
+    mass = repeat_mass(instance, root)
+    for point in sorted(mass, key=lambda j: (-mass[j], j)):
+        bit = 1 << instance.index_of(point)
+        rows = [instance.index_of(x) for x, repeated in inside.items() if point in repeated]
+        if any(not memory[row] & bit for row in rows):
+            for row in rows:
+                memory[row] |= bit
+            return
+    raise RuntimeError("a repeated branch whose points all remember the repeated point")  # cannot happen
 
 
 def _remembered(memory: list[int]) -> int:
