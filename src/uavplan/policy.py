@@ -246,15 +246,21 @@ def _size(instance: Instance, root: PolicyNode, rows: dict[int, int]) -> tuple[i
     return len(order), leaves[id(root)]
 
 
+def _points_below(order: list[PolicyNode]) -> dict[int, frozenset]:
+    """The points strictly below every node (by id), from nodes in topological order."""
+    below: dict[int, frozenset] = {}
+    for node in reversed(order):
+        below[id(node)] = frozenset().union(*(below[id(child)] | {child.point}
+                                              for child in (node.success, node.failure) if child is not None))
+    return below
+
+
 def points_inside_cycles(root: PolicyNode) -> dict[int, set[int]]:
     """For every point that lies strictly between two visits of a point j on some branch, the
     set of such j (a branch ``j ... x ... j`` puts j in the set of x). Empty exactly when no
     branch repeats a point."""
     order = _topological(root)
-    below: dict[int, frozenset] = {}
-    for node in reversed(order):
-        below[id(node)] = frozenset().union(*(below[id(child)] | {child.point}
-                                              for child in (node.success, node.failure) if child is not None))
+    below = _points_below(order)
     above: dict[int, frozenset] = {id(root): frozenset()}
     inside: dict[int, set[int]] = {}
     for node in order:
@@ -272,10 +278,7 @@ def repeat_mass(instance: Instance, root: PolicyNode) -> dict[int, float]:
     """For every point some branch visits twice: the probability of reaching a node of it that
     has another visit below (one pass over the DAG in topological order)."""
     order = _topological(root)
-    below: dict[int, frozenset] = {}
-    for node in reversed(order):
-        below[id(node)] = frozenset().union(*(below[id(child)] | {child.point}
-                                              for child in (node.success, node.failure) if child is not None))
+    below = _points_below(order)
     p = float(instance.p_success)
     reach = {id(root): 1.0}
     mass: dict[int, float] = {}
@@ -293,11 +296,6 @@ def repeat_mass(instance: Instance, root: PolicyNode) -> dict[int, float]:
 def repeated_points(root: PolicyNode) -> set[int]:
     """Points some branch visits twice, from the points below each node (a policy is a DAG,
     so this never walks the branches one by one)."""
-    below: dict[int, frozenset] = {}
-    twice: set[int] = set()
-    for node in reversed(_topological(root)):
-        under = frozenset().union(*(below[id(child)] for child in (node.success, node.failure) if child is not None))
-        if node.point in under:
-            twice.add(node.point)
-        below[id(node)] = under | {node.point}
-    return twice
+    order = _topological(root)
+    below = _points_below(order)
+    return {node.point for node in order if node.point in below[id(node)]}
