@@ -42,12 +42,11 @@ def test_the_console_names_the_model(capsys):
     assert "best fixed route at that probability: 161,650.41 m" in stdout
 
 
-def test_a_policy_not_proven_is_exit_1_in_one_line(capsys, monkeypatch):
-    from uavplan.solvers.exact import adaptive
-
-    original = adaptive.solve_adaptive
-    monkeypatch.setattr(adaptive, "solve_adaptive", lambda instance, allow_revisits: original(instance, False, 100_000))
-    code, stdout, stderr = run_cli(capsys, "solve", "gmcm2019-2", "--policy", "adaptive")
+def test_a_policy_not_proven_is_exit_1_in_one_line(capsys, tmp_path):
+    out = tmp_path / "p.json"
+    code, stdout, stderr = run_cli(capsys, "solve", "gmcm2019-2", "--policy", "adaptive", "--max-labels", "100000",
+                                   "--json", out)
+    assert not out.exists()
     assert code == 1 and "no policy proven: label limit 100,000 reached" in stderr and "--allow-revisits" in stderr
     # The first relaxation (the revisit model) settled inside the limit: its value is proven.
     assert "between 144,136.64 m (a relaxation) and 161,650.41 m (the robust route)" in stderr
@@ -104,6 +103,9 @@ def test_a_policy_from_another_field_fails_its_checks_in_the_open(saved, capsys)
     (["--algorithm", "gavns"], "solved exactly"),
     (["--export", "m.plan", "--origin", "30,114"], "a policy is a tree"),
     (["--xlsx", "t.xlsx"], "a policy is a tree"),
+    (["--max-labels", "0"], "positive integer"),
+    (["--max-labels", "many"], "positive integer"),
+    (["--max-labels", "50000001"], "at most 50,000,000"),
 ])
 def test_solve_policy_refusals(capsys, tmp_path, monkeypatch, arguments, message):
     monkeypatch.chdir(tmp_path)
@@ -112,8 +114,9 @@ def test_solve_policy_refusals(capsys, tmp_path, monkeypatch, arguments, message
     assert list(tmp_path.iterdir()) == []
 
 
-def test_allow_revisits_needs_the_adaptive_policy(capsys):
-    code, _, stderr = run_cli(capsys, "solve", "gmcm2019-1", "--allow-revisits")
+@pytest.mark.parametrize("option", [["--allow-revisits"], ["--max-labels", "1000"]])
+def test_policy_options_need_the_adaptive_policy(capsys, option):
+    code, _, stderr = run_cli(capsys, "solve", "gmcm2019-1", *option)
     assert code == 2 and "--policy adaptive" in stderr
 
 

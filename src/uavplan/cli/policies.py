@@ -6,6 +6,8 @@ from __future__ import annotations
 from ..errors import ConfigError, UavplanError
 from .common import check_output_paths, load_field, say, write_outputs
 
+MAX_LABELS = 50_000_000  # about 15 GB of labels
+
 __all__ = ["solve_policy", "evaluate_policy_file"]
 
 
@@ -127,12 +129,15 @@ def solve_policy(args) -> int:
     if args.objective != "length":
         raise ConfigError("--policy adaptive has its own objective (the highest arrival probability, then the "
                           f"least expected length): drop --objective {args.objective}")
+    if args.max_labels is not None and args.max_labels > MAX_LABELS:
+        raise ConfigError(f"--max-labels is at most {MAX_LABELS:,} (about 300 bytes each), got {args.max_labels:,}")
     _refuse_route_outputs(args)
     check_output_paths(args, [args.file])
     instance, preset_name = load_field(args)
     if not instance.has_unreliable:
         say(args, "no unreliable points: the policy is the shortest route")
-    found = solve_adaptive(instance, allow_revisits=args.allow_revisits)
+    limit = {} if args.max_labels is None else {"max_labels": args.max_labels}
+    found = solve_adaptive(instance, allow_revisits=args.allow_revisits, **limit)
     if found.root is None:
         if not found.optimal:
             hint = "" if found.allow_revisits else " (--allow-revisits is the relaxation, often exact much sooner)"

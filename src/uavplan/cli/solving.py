@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..errors import UavplanError
-from .common import (add_command, check_exports, check_output_paths, field_options, field_options_checked,
+from .common import (add_command, check_exports, check_output_paths, count_number, field_options, field_options_checked,
                      geodetic_options, load_field, metaheuristic_options, metaheuristic_settings, output_options,
                      prepare_kernels, say, workbook_routes, write_exports, write_outputs)
 
@@ -21,6 +21,8 @@ def _command_solve(args) -> int:
         return solve_policy(args)
     if args.allow_revisits:
         raise UavplanError("--allow-revisits applies to --policy adaptive (a fixed route never revisits a point)")
+    if args.max_labels is not None:
+        raise UavplanError("--max-labels applies to --policy adaptive (the route solvers size their own searches)")
     check_output_paths(args, [args.file])
     check_exports(args, None)
     config = make_config(args.algorithm, objective=args.objective, **metaheuristic_settings(args))
@@ -169,6 +171,9 @@ def add_commands(commands) -> None:
     policy.add_argument("--allow-revisits", action="store_true",
                         help="let a branch of the policy visit a point again (a failed point retried, each "
                              "visit's outcome independent); by default every branch visits a point once")
+    policy.add_argument("--max-labels", type=count_number, default=None, metavar="N",
+                        help="label limit of the policy search (default 1,200,000, at most 50,000,000; about "
+                             "300 bytes each): a search that reaches it says what it proved and exits 1")
 
     evaluate = add_command(
         commands, "evaluate", "evaluate a given route",

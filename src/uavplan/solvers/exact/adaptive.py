@@ -133,11 +133,11 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
             _learn(instance, memory, inside, search.root)
             if _remembered(memory) > max_critical:
                 return PolicySearch(None, 0.0, 0.0, total, runs, _remembered(memory), False,
-                                    f"more than {max_critical} remembered points", lower_bound)
+                                    f"more than {_points(max_critical)}", lower_bound)
         if search.root is not None or not search.complete:
             reason = search.reason
             if not search.complete and reason.startswith("label limit"):
-                reason = f"label limit {max_labels:,} reached with {_remembered(memory)} remembered points"
+                reason = f"label limit {max_labels:,} reached with {_points(_remembered(memory))}"
             root = search.root if search.complete else None  # an unsettled answer proves nothing
             return PolicySearch(root, search.probability if root else 0.0, search.expected_weighted if root else 0.0,
                                 total, runs, _remembered(memory), search.complete, reason, lower_bound)
@@ -335,7 +335,7 @@ class _Search:
             kept = self._incremental()
         except MemoryError:
             return PolicySearch(None, 0.0, 0.0, len(self.labels), 1, remembered, False,
-                                f"label limit {self.max_labels:,} reached with {remembered} remembered points")
+                                f"label limit {self.max_labels:,} reached with {_points(remembered)}")
         best = None
         for label_id in kept[int(f.a)]:
             label = self.labels[label_id]
@@ -410,6 +410,10 @@ def _learn(instance: Instance, memory: list[int], inside: dict[int, set[int]], r
                 memory[row] |= bit
             return
     raise RuntimeError("a repeated branch whose points all remember the repeated point")  # cannot happen
+
+
+def _points(count: int) -> str:
+    return f"{count} remembered point{'' if count == 1 else 's'}"
 
 
 def _remembered(memory: list[int]) -> int:
