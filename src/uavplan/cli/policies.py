@@ -6,7 +6,7 @@ from __future__ import annotations
 from ..errors import ConfigError, UavplanError
 from .common import check_output_paths, load_field, say, write_outputs
 
-MAX_LABELS = 50_000_000  # about 15 GB of labels
+MAX_LABELS = 50_000_000  # all relaxations together; memory follows the largest one
 
 __all__ = ["solve_policy", "evaluate_policy_file"]
 
@@ -130,7 +130,7 @@ def solve_policy(args) -> int:
         raise ConfigError("--policy adaptive has its own objective (the highest arrival probability, then the "
                           f"least expected length): drop --objective {args.objective}")
     if args.max_labels is not None and args.max_labels > MAX_LABELS:
-        raise ConfigError(f"--max-labels is at most {MAX_LABELS:,} (about 300 bytes each), got {args.max_labels:,}")
+        raise ConfigError(f"--max-labels is at most {MAX_LABELS:,}, got {args.max_labels:,}")
     _refuse_route_outputs(args)
     check_output_paths(args, [args.file])
     instance, preset_name = load_field(args)
