@@ -147,7 +147,7 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
 class _Search:
     """One backward search of one relaxation (see the module Notes)."""
 
-    def __init__(self, instance: Instance, give_up: bool, memory: list[int] | None, max_labels: int, max_stages: int):
+    def __init__(self, instance: Instance, give_up: bool, memory: list[int], max_labels: int, max_stages: int):
         f = field_arrays(instance)
         self.f = f
         self.kinds = f.kinds
@@ -161,10 +161,7 @@ class _Search:
         # memory[q]: the points (bits by row) a label at q remembers from its subtree; a
         # remembered point may not be prepended (ng-route memory over subtrees; all zero is
         # the revisit model, every point remembered everywhere the elementary one).
-        self.memory = list(memory) if memory is not None else [0] * n
-        self.remembered = 0
-        for bits in self.memory:
-            self.remembered |= bits
+        self.memory = list(memory)
         self.max_labels = max_labels
         self.max_stages = max_stages
         # Per point: caps of the post-correction state (what dominance measures).
@@ -184,7 +181,6 @@ class _Search:
         self.unsettled = False
         self.nodes: dict[int, PolicyNode] = {}
         self.ids = instance.ids
-        self.unreliable_points = [int(q) for q in np.flatnonzero(f.unreliable) if f.kinds[q] in (KIND_V, KIND_H)]
 
     def _extend(self, heap, node, probability, weighted, cap_v, cap_h, mask, arrival) -> None:
         """Phase 2: the labels at every predecessor of ``node`` that fly to it next."""
@@ -330,7 +326,7 @@ class _Search:
 
     def run(self) -> PolicySearch:
         f = self.f
-        remembered = self.remembered.bit_count()
+        remembered = _remembered(self.memory)
         try:
             kept = self._incremental()
         except MemoryError:
