@@ -116,9 +116,12 @@ def _warm_bound() -> None:
 
 def _warm_branch() -> None:
     from .exact.branch_kernel import branch_and_bound
+    from .exact.turn_bound import turn_bound
 
     instance, field = _tiny(200.0)
-    branch_and_bound(field, _bound(instance).table(), False, int(instance.n + 1), math.inf, int(5_000_000))
+    bound = _bound(instance)
+    turns = turn_bound(instance, bound, 1e9)
+    branch_and_bound(field, bound.table(), turns.table, False, int(instance.n + 1), math.inf, int(5_000_000))
 
 
 def _warm_front() -> None:
@@ -180,7 +183,8 @@ GROUPS: dict[str, Group] = {
     "turns": Group(("uavplan.flight:turn_leg",), _warm_turns, 0.5, "turn-aware legs"),
     "labels": Group((f"{_EXACT}.label_kernel:forward_search",), _warm_labels, 5.0, "label setting"),
     "bound": Group((f"{_EXACT}.bound_kernel:backward_search",), _warm_bound, 2.5, "cost-to-go bound"),
-    "branch": Group((f"{_EXACT}.branch_kernel:branch_and_bound",), _warm_branch, 1.5, "turn-aware proof"),
+    "branch": Group((f"{_EXACT}.branch_kernel:branch_and_bound", f"{_EXACT}.turn_bound_kernel:turn_search",
+                     f"{_EXACT}.turn_bound_kernel:prefix_search"), _warm_branch, 6.0, "turn-aware proof"),
     "front": Group((f"{_EXACT}.front_kernel:reliability_front",), _warm_front, 3.0, "reliability front"),
     "turnfront": Group((f"{_EXACT}.turn_front_kernel:turn_aware_front",), _warm_turn_front, 2.5,
                        "turn-aware reliability front"),

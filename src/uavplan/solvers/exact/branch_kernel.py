@@ -1,12 +1,13 @@
 """Kernel of the best-first branch and bound over elementary partial routes, which proves
 turn-aware optima (and works in the straight model too).
 
-A partial route ending at p with length L and errors (v, h) gets the key ``L + bound(p,
-residual)``, the straight-model shortest suffix from p that admits its uncorrected error
-(:mod:`.bound_kernel`). Straight suffixes are no longer than turn-aware ones and lower errors
-never hurt, so the key never exceeds the length of any completion: when the smallest key
-reaches the incumbent's length, the incumbent is optimal. No dominance between partial routes
-is used, so nothing depends on headings being comparable.
+A partial route ending at p with length L, errors (v, h) and heading u gets the key ``L +
+bound``: the straight-model shortest suffix from p that admits its uncorrected error
+(:mod:`.bound_kernel`) and, when a turn table is given, the larger turn-aware cost-to-go of
+:mod:`.turn_bound_kernel` (its first leg flown exactly from u, every later turn at its floor).
+Both never exceed the length of any completion, so when the smallest key reaches the
+incumbent's length, the incumbent is optimal. No dominance between partial routes is used,
+so nothing depends on headings being comparable.
 
 Phases of :func:`branch_and_bound` for every partial route it pops: *stop test* (the key
 reached the incumbent: proven; the expansion limit: not proven), *marking* (the points on the
@@ -26,12 +27,26 @@ from ...instance import KIND_B, KIND_V
 from ..primitives import STATUS_DONE, STATUS_LIMIT, arrival_ok, fly, heap_pop, heap_push
 from .bound_kernel import bound_lookup
 from .dominance import append_label, root_label
+from .turn_bound_kernel import turn_lookup
 
-__all__ = ["Bound", "branch_and_bound"]
+__all__ = ["Bound", "TurnTable", "no_turn_table", "branch_and_bound"]
 
 Bound = namedtuple("Bound", ["pointer", "length", "slack", "count", "use_count", "slack_tolerance"])
 Bound.__doc__ = """The cost-to-go table of :func:`bound_lookup`: per point (``pointer``) the
 permanent backward labels sorted by length, with slacks and corrections."""
+
+TurnTable = namedtuple("TurnTable", ["use", "point_start", "group_next", "group_start", "group_end",
+                                     "group_shortest", "length", "slack", "room"])
+TurnTable.__doc__ = """The turn-aware cost-to-go of :func:`.turn_bound_kernel.turn_lookup`: the
+labels of the backward search over legs, grouped by first leg (``group_next``: its end point)
+and the groups of a point (``point_start``) in increasing shortest label; ``use`` False: none."""
+
+
+def no_turn_table(n: int) -> TurnTable:
+    """The table of a search without turn floors (straight model, or the paper's approximation)."""
+    empty = np.zeros(0, np.int64)
+    nothing = np.zeros(0)
+    return TurnTable(False, np.zeros(n + 1, np.int64), empty, empty, empty, nothing, nothing, nothing, nothing)
 
 
 @numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
@@ -62,8 +77,20 @@ def _route(nodes, parent, last):
     return route
 
 
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+def _rest(f, bound, turns, q, hx, hy, hz, residual, corrections_left):
+    """The key's bound of a partial route at q: the larger of the straight and turn cost-to-go."""
+    rest = bound_lookup(bound.pointer, bound.length, bound.slack, bound.count, q, residual, corrections_left,
+                        bound.use_count, bound.slack_tolerance)
+    if turns.use and rest < math.inf:
+        turning = f.radius > 0.0 and (q != f.a or f.has_heading0)
+        rest = max(rest, turn_lookup(turns, f.coords, f.lim[5], f.radius, f.approximate, q, hx, hy, hz, turning,
+                                     residual, bound.slack_tolerance))
+    return rest
+
+
 @numba.njit(cache=True, nogil=True)
-def branch_and_bound(f, bound, robust, max_corrections, upper_bound, max_nodes):
+def branch_and_bound(f, bound, turns, robust, max_corrections, upper_bound, max_nodes):
     """Best-first branch and bound over elementary partial routes in the field's flight model.
 
     Returns
@@ -81,9 +108,7 @@ def branch_and_bound(f, bound, robust, max_corrections, upper_bound, max_nodes):
     heap_keys = np.empty(1024)
     heap_values = np.empty(1024, np.int64)
     created = np.int64(1)
-    pointer, lengths, slacks, counts = bound.pointer, bound.length, bound.slack, bound.count
-    use_count, tolerance = bound.use_count, bound.slack_tolerance
-    root_bound = bound_lookup(pointer, lengths, slacks, counts, f.a, 0.0, max_corrections, use_count, tolerance)
+    root_bound = _rest(f, bound, turns, f.a, f.heading0[0], f.heading0[1], f.heading0[2], 0.0, max_corrections)
     heap_keys, heap_values, heap_size = heap_push(heap_keys, heap_values, np.int64(0), root_bound, np.int64(0))
     ub = upper_bound
     best_parent = np.int64(-1)
@@ -136,8 +161,7 @@ def branch_and_bound(f, bound, robust, max_corrections, upper_bound, max_nodes):
             else:
                 new_h = min(new_h, f.fail_residual) if (robust and f.unreliable[q]) else 0.0
                 residual = new_v
-            rest = bound_lookup(pointer, lengths, slacks, counts, q, residual, max_corrections - new_k, use_count,
-                                tolerance)
+            rest = _rest(f, bound, turns, q, ax, ay, az, residual, max_corrections - new_k)
             if not rest < math.inf:
                 continue
             estimate = new_l + rest * (1.0 - 1e-12) - 1e-9

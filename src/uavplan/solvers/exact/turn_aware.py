@@ -5,9 +5,11 @@ The leg length depends on the heading, which depends on the whole route so far, 
 cannot be compared soundly. A label setting that carries headings but compares labels as if
 straight gives a good route; the straight optimum flown turn-aware gives another. The better
 is the incumbent of a best-first branch and bound over elementary partial routes whose key is
-the flown length plus the exact straight cost-to-go of the last point given its uncorrected
-error. The bound holds in both models, so the search proves optimality when the smallest key
-reaches the incumbent. If the partial-route limit stops it first, ``optimal`` is False and
+the flown length plus a cost-to-go of the last point given its heading and uncorrected error:
+the larger of the exact straight cost-to-go (:mod:`.bound`) and the turn-aware one of
+:mod:`.turn_bound`, which adds a floor on every turn the suffix must fly. Both bounds hold in
+the turn-aware model, so the search proves optimality when the smallest key reaches the
+incumbent. If the partial-route limit stops it first, ``optimal`` is False and
 ``lower_bound`` the proven bound.
 """
 
@@ -24,17 +26,19 @@ from ..result import Result
 from .bound import StraightBound, straight_bound
 from .branch_kernel import branch_and_bound
 from .search import corrections_of, forward, infeasible_reason, repeated, route_result
+from .turn_bound import TurnBound, turn_bound
 
 __all__ = ["solve_turn_aware", "prove"]
 
 
 def prove(instance: Instance, config: ExactConfig, bound: StraightBound, robust: bool, upper_bound: float,
-          max_corrections: int | None = None):
+          max_corrections: int | None = None, turns: TurnBound | None = None):
     """Run the branch and bound; returns ``(route, best, lower, expanded, created, status)``."""
     limit = instance.n + 1 if max_corrections is None else int(max_corrections)
     table = bound.table(use_count=bound.with_count and max_corrections is not None)
-    return branch_and_bound(field_arrays(instance, config.legs), table, bool(robust), limit, float(upper_bound),
-                            int(config.max_partial_routes))
+    turns = turns or turn_bound(instance, bound, math.inf, config)
+    return branch_and_bound(field_arrays(instance, config.legs), table, turns.table, bool(robust), limit,
+                            float(upper_bound), int(config.max_partial_routes))
 
 
 def _flown_length(instance: Instance, path, robust: bool) -> float | None:
@@ -79,9 +83,11 @@ def _shortest(instance: Instance, config: ExactConfig, name: str, robust: bool) 
     stats: dict = {}
     path, upper = _incumbent(instance, config, robust, None, stats)
     bound = straight_bound(instance, upper_bound=_margin(upper), config=config)
-    route, best, lower, expanded, nodes, status = prove(instance, config, bound, robust, upper)
-    stats.update({"bound_labels": bound.labels, "partial_routes_expanded": int(expanded),
-                  "partial_routes_created": int(nodes), "incumbent_m": upper})
+    turns = turn_bound(instance, bound, _margin(upper), config)
+    route, best, lower, expanded, nodes, status = prove(instance, config, bound, robust, upper, turns=turns)
+    stats.update({"bound_labels": bound.labels, "turn_bound_labels": turns.labels,
+                  "partial_routes_expanded": int(expanded), "partial_routes_created": int(nodes),
+                  "incumbent_m": upper})
     if route.size:
         path, upper = list(route), float(best)
     proven = status == STATUS_DONE
@@ -118,6 +124,7 @@ def solve_turn_aware(instance: Instance, config: ExactConfig, objective: Objecti
     needed = [length for _, length in incumbents.values()]
     ceiling = max(needed + [unconstrained.length]) if all(map(math.isfinite, needed)) else math.inf
     bound = straight_bound(instance, with_count=True, upper_bound=_margin(ceiling), config=config)
+    turns = turn_bound(instance, bound, _margin(ceiling), config)
     entries: list[Result] = []
     all_proven = bool(unconstrained.optimal)
     expanded_total = int(unconstrained.stats.get("partial_routes_expanded", 0))
@@ -127,7 +134,8 @@ def solve_turn_aware(instance: Instance, config: ExactConfig, objective: Objecti
         else:
             path, upper = incumbents[budget]
             route, best, lower, expanded, nodes, status = prove(instance, config, bound, robust,
-                                                                upper if path is not None else math.inf, budget)
+                                                                upper if path is not None else math.inf, budget,
+                                                                turns)
             expanded_total += int(expanded)
             if route.size:
                 path, upper = list(route), float(best)
@@ -140,7 +148,7 @@ def solve_turn_aware(instance: Instance, config: ExactConfig, objective: Objecti
             entries.append(entry)
         if objective.prefer == "corrections":
             break
-    stats = {"partial_routes_expanded": expanded_total, "bound_labels": bound.labels}
+    stats = {"partial_routes_expanded": expanded_total, "bound_labels": bound.labels, "turn_bound_labels": turns.labels}
     if objective.prefer == "corrections":
         return entries[0].with_changes(stats=stats)
     front = tuple(sorted((e.with_changes(optimal=all_proven and e.optimal) for e in entries), key=lambda r: r.length))
