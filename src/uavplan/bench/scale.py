@@ -21,7 +21,7 @@ CASES = [
     ("dense", SIZES, "exact", 0.0),
     ("dense", SIZES, "exact", 200.0),
     ("long", SIZES, "exact", 0.0),
-    ("long", (1000, 3000, 10000), "exact", 200.0),
+    ("long", SIZES, "exact", 200.0),
     ("dense", (1000, 3000, 10000), "gavns", 0.0),
     ("long", (1000, 3000, 10000), "gavns", 0.0),
 ]

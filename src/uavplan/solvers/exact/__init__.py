@@ -2,21 +2,23 @@
 branch and bound that proves optimality in the turn-aware model, and the exact reliability
 front.
 
-=================  ==========================================================================
-module             what it holds
-=================  ==========================================================================
-``labels``         the label-setting objectives, straight and turn-aware
-``search``         forward label setting made elementary (DSSR), shared helpers
-``label_kernel``   its numba kernel
-``bound``          the backward label setting: straight cost-to-go of every point
-``bound_kernel``   its numba kernel
-``turn_aware``     incumbent and proof for turning radii
-``branch_kernel``  the branch and bound over partial routes
-``front``          the exact (success probability, length) front
-``front_kernel``   its numba kernel over error-state distributions
-``restrict``       ellipsoids around A-B for large fields
-``dominance``      per-point sets of permanent labels (staircase, scan)
-=================  ==========================================================================
+=======================  ======================================================================
+module                   what it holds
+=======================  ======================================================================
+``labels``               the label-setting objectives, straight and turn-aware
+``search``               forward label setting made elementary (DSSR), shared helpers
+``label_kernel``         its numba kernel
+``bound``                the backward label setting: straight cost-to-go of every point
+``bound_kernel``         its numba kernel
+``turn_aware``           incumbent and proof for turning radii
+``turn_bound``           the turn-aware cost-to-go: the straight one plus a floor on every turn
+``turn_bound_kernel``    its numba kernels (turn floors, prefix search, backward search over legs)
+``branch_kernel``        the branch and bound over partial routes
+``front``                the exact (success probability, length) front
+``front_kernel``         its numba kernel over error-state distributions
+``restrict``             ellipsoids around A-B for large fields
+``dominance``            per-point sets of permanent labels (staircase, scan)
+=======================  ======================================================================
 
 Examples
 --------
@@ -100,7 +102,8 @@ def solve_exact(instance: Instance, config: ExactConfig | None = None, rng: np.r
     until every answer is elementary.
 
     *Turn-aware model.* See :mod:`uavplan.solvers.exact.turn_aware`: an incumbent, then a
-    best-first branch and bound keyed by length plus the straight cost-to-go.
+    best-first branch and bound keyed by length plus the larger of the straight cost-to-go and
+    the turn-aware one of :mod:`uavplan.solvers.exact.turn_bound` (a floor on every turn).
 
     *Unreliable points.* ``robust`` lets every unreliable correction fail (the error becomes
     ``min(e, fail_residual)``): routes feasible so have success probability 1. Both errors are
