@@ -78,11 +78,12 @@ def _route(nodes, parent, last):
 
 
 @numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
-def _rest(f, bound, turns, q, hx, hy, hz, residual, corrections_left):
-    """The key's bound of a partial route at q: the larger of the straight and turn cost-to-go."""
+def _rest(f, bound, turns, q, hx, hy, hz, residual, corrections_left, enough):
+    """The key's bound of a partial route at q: the larger of the straight and turn cost-to-go
+    (the straight one alone when it reaches ``enough``, where the route is cut anyway)."""
     rest = bound_lookup(bound.pointer, bound.length, bound.slack, bound.count, q, residual, corrections_left,
                         bound.use_count, bound.slack_tolerance)
-    if turns.use and rest < math.inf:
+    if turns.use and rest < enough:
         turning = f.radius > 0.0 and (q != f.a or f.has_heading0)
         rest = max(rest, turn_lookup(turns, f.coords, f.lim[5], f.radius, f.approximate, q, hx, hy, hz, turning,
                                      residual, bound.slack_tolerance))
@@ -108,7 +109,8 @@ def branch_and_bound(f, bound, turns, robust, max_corrections, upper_bound, max_
     heap_keys = np.empty(1024)
     heap_values = np.empty(1024, np.int64)
     created = np.int64(1)
-    root_bound = _rest(f, bound, turns, f.a, f.heading0[0], f.heading0[1], f.heading0[2], 0.0, max_corrections)
+    root_bound = _rest(f, bound, turns, f.a, f.heading0[0], f.heading0[1], f.heading0[2], 0.0, max_corrections,
+                       math.inf)
     heap_keys, heap_values, heap_size = heap_push(heap_keys, heap_values, np.int64(0), root_bound, np.int64(0))
     ub = upper_bound
     best_parent = np.int64(-1)
@@ -161,7 +163,7 @@ def branch_and_bound(f, bound, turns, robust, max_corrections, upper_bound, max_
             else:
                 new_h = min(new_h, f.fail_residual) if (robust and f.unreliable[q]) else 0.0
                 residual = new_v
-            rest = _rest(f, bound, turns, q, ax, ay, az, residual, max_corrections - new_k)
+            rest = _rest(f, bound, turns, q, ax, ay, az, residual, max_corrections - new_k, ub - new_l)
             if not rest < math.inf:
                 continue
             estimate = new_l + rest * (1.0 - 1e-12) - 1e-9
