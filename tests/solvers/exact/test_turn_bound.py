@@ -18,6 +18,7 @@ from uavplan.flight import turn_leg
 from uavplan.instance import KIND_V
 from uavplan.solvers.exact import solve_exact
 from uavplan.solvers.exact.bound import SLACK_TOLERANCE, straight_bound
+from uavplan.solvers.exact.turn_aware import QUICK_PROOF
 from uavplan.solvers.exact.turn_bound import turn_bound, uses_turn_floors
 from uavplan.solvers.exact.turn_bound_kernel import (cone_floor, excess_floor, excess_of_turn, four_point_floor,
                                                      turn_lookup)
@@ -163,12 +164,20 @@ def test_the_bound_is_close_to_the_turn_aware_optimum_where_the_straight_one_is_
 
 def test_a_long_corridor_the_straight_bound_could_not_close_is_proven():
     """30,000 points along 4,910 km: with the straight cost-to-go alone the proof stopped at
-    its 5,000,000 partial routes; with the turn floors it needs under 10,000."""
+    its 5,000,000 partial routes; after the quick pass with the straight bound alone, the turn
+    floors close it in under 10,000 more."""
     field = generate_field(30000, 1, layout="corridor").instance.with_options(turn_radius=200.0)
     result = solve_exact(field)
     assert result.optimal and result.lower_bound == result.length
     assert result.length == pytest.approx(5_078_466.732027411, rel=1e-9)
-    assert result.stats["partial_routes_expanded"] < 10_000
+    assert result.stats["turn_bound_labels"] > 0
+    assert result.stats["partial_routes_expanded"] < QUICK_PROOF + 10_000
+
+
+def test_a_proof_that_closes_quickly_builds_no_turn_floors(dataset1):
+    result = solve_exact(dataset1.with_options(turn_radius=200.0))
+    assert result.optimal and result.stats["partial_routes_expanded"] == 10
+    assert result.stats["turn_bound_labels"] == 0
 
 
 def test_the_paper_approximation_keeps_the_straight_bound():

@@ -7,9 +7,10 @@ straight gives a good route; the straight optimum flown turn-aware gives another
 is the incumbent of a best-first branch and bound over elementary partial routes whose key is
 the flown length plus a cost-to-go of the last point given its heading and uncorrected error:
 the larger of the exact straight cost-to-go (:mod:`.bound`) and the turn-aware one of
-:mod:`.turn_bound`, which adds a floor on every turn the suffix must fly. Both bounds hold in
-the turn-aware model, so the search proves optimality when the smallest key reaches the
-incumbent. If the partial-route limit stops it first, ``optimal`` is False and
+:mod:`.turn_bound`, which adds a floor on every turn the suffix must fly (built only when the
+straight bound alone has not closed the proof within :data:`QUICK_PROOF` partial routes). Both
+bounds hold in the turn-aware model, so the search proves optimality when the smallest key
+reaches the incumbent. If the partial-route limit stops it first, ``optimal`` is False and
 ``lower_bound`` the proven bound.
 """
 
@@ -24,21 +25,59 @@ from ..field import field_arrays
 from ..primitives import STATUS_DONE
 from ..result import Result
 from .bound import StraightBound, straight_bound
-from .branch_kernel import branch_and_bound
+from .branch_kernel import branch_and_bound, no_turn_table
 from .search import corrections_of, forward, infeasible_reason, repeated, route_result
 from .turn_bound import TurnBound, turn_bound
 
-__all__ = ["solve_turn_aware", "prove"]
+__all__ = ["solve_turn_aware", "prove", "LazyTurnBound", "QUICK_PROOF"]
+
+
+#: Partial routes the straight bound alone may expand before the turn floors are built: most
+#: proofs close long before (the official datasets after 10 and 13), and the floors' searches
+#: cost more than such a proof.
+QUICK_PROOF = 20_000
+
+
+class LazyTurnBound:
+    """The turn-aware cost-to-go of :func:`.turn_bound.turn_bound`, built on first use."""
+
+    def __init__(self, instance: Instance, bound: StraightBound, cut: float, config: ExactConfig):
+        self._arguments = (instance, bound, cut, config)
+        self._built: TurnBound | None = None
+
+    def get(self) -> TurnBound:
+        if self._built is None:
+            self._built = turn_bound(*self._arguments)
+        return self._built
+
+    @property
+    def labels(self) -> int:
+        """Labels its search created (0 if it was never needed)."""
+        return self._built.labels if self._built is not None else 0
 
 
 def prove(instance: Instance, config: ExactConfig, bound: StraightBound, robust: bool, upper_bound: float,
-          max_corrections: int | None = None, turns: TurnBound | None = None):
-    """Run the branch and bound; returns ``(route, best, lower, expanded, created, status)``."""
+          max_corrections: int | None = None, turns: LazyTurnBound | None = None):
+    """Run the branch and bound; returns ``(route, best, lower, expanded, created, status)``.
+
+    With ``turns``: first with the straight bound alone, up to :data:`QUICK_PROOF` partial
+    routes; if that does not close, again with the turn floors as well.
+    """
     limit = instance.n + 1 if max_corrections is None else int(max_corrections)
     table = bound.table(use_count=bound.with_count and max_corrections is not None)
-    turns = turns or turn_bound(instance, bound, math.inf, config)
-    return branch_and_bound(field_arrays(instance, config.legs), table, turns.table, bool(robust), limit,
-                            float(upper_bound), int(config.max_partial_routes))
+    field = field_arrays(instance, config.legs)
+    cap = int(config.max_partial_routes)
+    straight_only = no_turn_table(instance.n)
+    if turns is None:
+        return branch_and_bound(field, table, straight_only, bool(robust), limit, float(upper_bound), cap)
+    quick = branch_and_bound(field, table, straight_only, bool(robust), limit, float(upper_bound), min(cap, QUICK_PROOF))
+    if quick[5] == STATUS_DONE or cap <= QUICK_PROOF:
+        return quick
+    route, best, lower, expanded, created, status = branch_and_bound(field, table, turns.get().table, bool(robust),
+                                                                     limit, float(quick[1]), cap)
+    if not route.size:  # nothing shorter than what the quick pass found
+        route = quick[0]
+    return route, best, lower, quick[3] + expanded, quick[4] + created, status
 
 
 def _flown_length(instance: Instance, path, robust: bool) -> float | None:
@@ -83,7 +122,7 @@ def _shortest(instance: Instance, config: ExactConfig, name: str, robust: bool) 
     stats: dict = {}
     path, upper = _incumbent(instance, config, robust, None, stats)
     bound = straight_bound(instance, upper_bound=_margin(upper), config=config)
-    turns = turn_bound(instance, bound, _margin(upper), config)
+    turns = LazyTurnBound(instance, bound, _margin(upper), config)
     route, best, lower, expanded, nodes, status = prove(instance, config, bound, robust, upper, turns=turns)
     stats.update({"bound_labels": bound.labels, "turn_bound_labels": turns.labels,
                   "partial_routes_expanded": int(expanded), "partial_routes_created": int(nodes),
@@ -124,7 +163,7 @@ def solve_turn_aware(instance: Instance, config: ExactConfig, objective: Objecti
     needed = [length for _, length in incumbents.values()]
     ceiling = max(needed + [unconstrained.length]) if all(map(math.isfinite, needed)) else math.inf
     bound = straight_bound(instance, with_count=True, upper_bound=_margin(ceiling), config=config)
-    turns = turn_bound(instance, bound, _margin(ceiling), config)
+    turns = LazyTurnBound(instance, bound, _margin(ceiling), config)
     entries: list[Result] = []
     all_proven = bool(unconstrained.optimal)
     expanded_total = int(unconstrained.stats.get("partial_routes_expanded", 0))
