@@ -188,3 +188,26 @@ def test_the_paper_approximation_keeps_the_straight_bound():
     cut = 1e9
     assert not turn_bound(field.with_options(approximate_turns=True), straight_bound(field, upper_bound=cut),
                           cut).table.use
+
+
+@pytest.mark.parametrize("seed", range(8))
+@pytest.mark.parametrize("radius", [200.0, 1e6])
+def test_coincident_points_and_huge_radii_match_brute_force(seed, radius):
+    """Two correction points at one place (no direction between them) and a radius every
+    leg is shorter than twice: the floors stay defined and the proof equals brute force."""
+    from uavplan.instance import Instance
+
+    base = small_instance(seed, corrections=7, length=40_000.0, width=12_000.0, height=3_000.0)
+    coordinates = base.coordinates.copy()
+    coordinates[2] = coordinates[1]
+    coordinates[4] = coordinates[3] + 1e-9
+    field = Instance(coordinates, base.kinds, base.unreliable, base.ids, base.limits, name="coincident",
+                     turn_radius=radius)
+    routes = all_routes(field)
+    result = solve_exact(field)
+    assert result.feasible == bool(routes)
+    if routes:
+        assert result.optimal and result.length == pytest.approx(min(routes)[0], rel=1e-12)
+        cut = min(routes)[0] * (1 + 1e-9) + 1.0
+        bound = turn_bound(field, straight_bound(field, upper_bound=cut), cut)
+        assert _lookup(bound, field, field.a_index, None, 0.0) <= min(routes)[0] + 1e-6
