@@ -340,9 +340,15 @@ def turn_search(f, prefix_pointer, prefix_lengths, prefix_residuals, upper_bound
         if p == f.a:
             continue
         # Extension to every predecessor o.
+        cap_v, cap_h = _caps(f.lim, f.kinds[p], base_slack)
         for edge in range(f.reverse_indptr[p], f.reverse_indptr[p + 1]):
             o = f.reverse_indices[edge]
             chord = f.reverse_chords[edge]
+            # Cheap cuts first: the floors only lengthen the suffix and shrink its slack.
+            slack, room = _leg_into(f.kinds[o], chord * delta, cap_v, cap_h, tolerance)
+            if slack < 0.0 or base_length + chord + prefix_lookup(prefix_pointer, prefix_lengths, prefix_residuals, o,
+                                                                  slack + tolerance) >= upper_bound:
+                continue
             turn_p = pending = turn_m = 0.0
             if m >= 0:
                 turn_p, pending = cone_floor(f.coords, o, p, m, radius)
@@ -352,10 +358,11 @@ def turn_search(f, prefix_pointer, prefix_lengths, prefix_residuals, upper_bound
             growth = turn_p * delta  # the leg p -> m is at least this much longer: both errors grow
             if growth > base_room + tolerance:
                 continue
-            cap_v, cap_h = _caps(f.lim, f.kinds[p], base_slack - growth)
-            slack, room = _leg_into(f.kinds[o], chord * delta, cap_v, cap_h, tolerance)
-            if slack < 0.0:
-                continue
+            if growth > 0.0:
+                grown_v, grown_h = _caps(f.lim, f.kinds[p], base_slack - growth)
+                slack, room = _leg_into(f.kinds[o], chord * delta, grown_v, grown_h, tolerance)
+                if slack < 0.0:
+                    continue
             length = base_length + chord + turn_p + turn_m
             if length + prefix_lookup(prefix_pointer, prefix_lengths, prefix_residuals, o, slack + tolerance) \
                     >= upper_bound:
