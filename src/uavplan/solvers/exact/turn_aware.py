@@ -27,7 +27,7 @@ from ..result import Result
 from .bound import StraightBound, straight_bound
 from .branch_kernel import branch_and_bound, no_turn_table
 from .search import corrections_of, forward, infeasible_reason, repeated, route_result
-from .turn_bound import TurnBound, turn_bound
+from .turn_bound import TurnBound, turn_bound, uses_turn_floors
 
 __all__ = ["solve_turn_aware", "prove", "LazyTurnBound", "QUICK_PROOF"]
 
@@ -44,6 +44,12 @@ class LazyTurnBound:
     def __init__(self, instance: Instance, bound: StraightBound, cut: float, config: ExactConfig):
         self._arguments = (instance, bound, cut, config)
         self._built: TurnBound | None = None
+
+    @property
+    def applies(self) -> bool:
+        """Whether there are floors to build: the exact turn model and a finite cut."""
+        instance, _, cut, _ = self._arguments
+        return uses_turn_floors(instance) and math.isfinite(cut)
 
     def get(self) -> TurnBound:
         if self._built is None:
@@ -68,7 +74,7 @@ def prove(instance: Instance, config: ExactConfig, bound: StraightBound, robust:
     field = field_arrays(instance, config.legs)
     cap = int(config.max_partial_routes)
     straight_only = no_turn_table(instance.n)
-    if turns is None:
+    if turns is None or not turns.applies:  # no floors: one pass, not the quick one twice
         return branch_and_bound(field, table, straight_only, bool(robust), limit, float(upper_bound), cap)
     quick = branch_and_bound(field, table, straight_only, bool(robust), limit, float(upper_bound), min(cap, QUICK_PROOF))
     if quick[5] == STATUS_DONE or cap <= QUICK_PROOF:

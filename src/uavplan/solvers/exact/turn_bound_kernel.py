@@ -34,9 +34,9 @@ import numba
 import numpy as np
 
 from ...flight import turn_leg
-from ...instance import KIND_A, KIND_B, KIND_H, KIND_V
+from ...instance import KIND_B, KIND_H, KIND_V
 from ..primitives import STATUS_DONE, STATUS_LIMIT, append, arrival_ok, grow, heap_pop, heap_push
-from .bound_kernel import bound_lookup
+from .bound_kernel import _arrival_caps, _predecessor_slack, bound_lookup
 
 __all__ = ["TURN_LABEL", "PREFIX_LABEL", "excess_of_turn", "excess_floor", "cone_floor", "four_point_floor",
            "prefix_search", "prefix_lookup", "turn_search", "turn_lookup"]
@@ -155,8 +155,9 @@ def four_point_floor(coords, o, p, m, s, radius):
     theta = _angle(cx, cy, cz, dx, dy, dz)
     # 1. The arc angle at p, and the deviation beta it gives at m.
     eps = _widest_deviation(to_p, radius)
-    turn_low = max(0.0, _angle(ax, ay, az, cx, cy, cz) - eps)
-    turn_high = min(math.pi, _angle(ax, ay, az, cx, cy, cz) + eps) + _widest_deviation(to_m, radius)
+    theta_p = _angle(ax, ay, az, cx, cy, cz)
+    turn_low = max(0.0, theta_p - eps)
+    turn_high = min(math.pi, theta_p + eps) + _widest_deviation(to_m, radius)
     beta_low = _deviation(to_m, turn_low, radius)
     if turn_high >= math.pi:
         beta_high = _widest_deviation(to_m, radius)
@@ -264,28 +265,15 @@ def prefix_lookup(pointer, lengths, residuals, point, slack):
 
 
 @numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
-def _caps(lim, kind, slack):
-    """The errors a point of ``kind`` accepts on arrival when its suffix leaves ``slack``."""
-    if kind == KIND_V:
-        return lim[0], min(lim[1], slack)
-    if kind == KIND_H:
-        return min(lim[2], slack), lim[3]
-    return lim[4], lim[4]
-
-
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
-def _leg_into(kind, step, cap_v, cap_h, tolerance):
+def _leg_into(kind, step, cap_v, cap_h):
     """``(slack, room)`` a point of ``kind`` keeps when a leg of ``step`` error units leads
-    into these caps: what its uncorrected and corrected errors may be; slack -1: impossible."""
-    cap_v += tolerance
-    cap_h += tolerance
-    if kind == KIND_V:
-        return (cap_h - step, cap_v - step) if step <= cap_v else (-1.0, -1.0)
-    if kind == KIND_H:
-        return (cap_v - step, cap_h - step) if step <= cap_h else (-1.0, -1.0)
-    if kind == KIND_A and step <= cap_v and step <= cap_h:
-        return 0.0, min(cap_v, cap_h) - step
-    return -1.0, -1.0
+    into these caps: what its uncorrected (:func:`.bound_kernel._predecessor_slack`) and its
+    corrected error may be; slack -1: impossible."""
+    slack = _predecessor_slack(kind, step, cap_v, cap_h)
+    if slack < 0.0:
+        return -1.0, -1.0
+    corrected = cap_v if kind == KIND_V else (cap_h if kind == KIND_H else min(cap_v, cap_h))
+    return slack, corrected - step
 
 
 @numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
@@ -340,12 +328,14 @@ def turn_search(f, prefix_pointer, prefix_lengths, prefix_residuals, upper_bound
         if p == f.a:
             continue
         # Extension to every predecessor o.
-        cap_v, cap_h = _caps(f.lim, f.kinds[p], base_slack)
+        cap_v, cap_h = _arrival_caps(f.lim, f.kinds[p], base_slack, tolerance)
+        # The cone floor of the turn at m does not depend on o: what the four-point floor adds to it does.
+        cone_m = cone_floor(f.coords, p, m, s, radius)[0] if m >= 0 and s >= 0 else 0.0
         for edge in range(f.reverse_indptr[p], f.reverse_indptr[p + 1]):
             o = f.reverse_indices[edge]
             chord = f.reverse_chords[edge]
             # Cheap cuts first: the floors only lengthen the suffix and shrink its slack.
-            slack, room = _leg_into(f.kinds[o], chord * delta, cap_v, cap_h, tolerance)
+            slack, room = _leg_into(f.kinds[o], chord * delta, cap_v, cap_h)
             if slack < 0.0 or base_length + chord + prefix_lookup(prefix_pointer, prefix_lengths, prefix_residuals, o,
                                                                   slack + tolerance) >= upper_bound:
                 continue
@@ -353,14 +343,13 @@ def turn_search(f, prefix_pointer, prefix_lengths, prefix_residuals, upper_bound
             if m >= 0:
                 turn_p, pending = cone_floor(f.coords, o, p, m, radius)
                 if s >= 0:
-                    cone_m, _ = cone_floor(f.coords, p, m, s, radius)
                     turn_m = max(0.0, four_point_floor(f.coords, o, p, m, s, radius) - cone_m)
             growth = turn_p * delta  # the leg p -> m is at least this much longer: both errors grow
             if growth > base_room + tolerance:
                 continue
             if growth > 0.0:
-                grown_v, grown_h = _caps(f.lim, f.kinds[p], base_slack - growth)
-                slack, room = _leg_into(f.kinds[o], chord * delta, grown_v, grown_h, tolerance)
+                grown_v, grown_h = _arrival_caps(f.lim, f.kinds[p], base_slack - growth, tolerance)
+                slack, room = _leg_into(f.kinds[o], chord * delta, grown_v, grown_h)
                 if slack < 0.0:
                     continue
             length = base_length + chord + turn_p + turn_m
