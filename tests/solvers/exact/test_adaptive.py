@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from oracle import best_policy_by_brute_force, small_instance
@@ -72,6 +72,7 @@ def test_policy_equals_brute_force_over_all_policies(seed, p, residual, length):
 
 @settings(max_examples=25, deadline=None)
 @given(seed=st.integers(0, 100_000), p=st.sampled_from([0.8, 0.5]))
+@example(seed=17279, p=0.5)  # thousands of retry labels: the pairs must stop at the label limit
 def test_revisit_policy_against_brute_force_of_bounded_depth(seed, p):
     instance = _small(seed, p, corrections=5, length=30_000.0)
     depth = 6
@@ -97,6 +98,26 @@ def test_revisit_policy_against_brute_force_of_bounded_depth(seed, p):
         assert got[1] <= weighted / probability * (1 + 1e-9)
         if _depth(found.root) <= depth:
             assert got[1] == pytest.approx(weighted / probability, rel=1e-9)
+
+
+def test_pairs_count_against_the_label_limit(monkeypatch):
+    # Seed 17279 at p = 0.5 keeps thousands of give-up labels at one point; one stage paired
+    # them into 29,637 pairs with a limit of 2,000 labels (and hung at 50,000).
+    from uavplan.solvers.exact import adaptive
+
+    built = []
+    pairs = adaptive._Search._pairs
+
+    def counted(self, *arguments):
+        out = pairs(self, *arguments)
+        built.append(len(out))
+        return out
+
+    monkeypatch.setattr(adaptive._Search, "_pairs", counted)
+    found = solve_adaptive(_small(17279, 0.5, corrections=5, length=30_000.0), allow_revisits=True, max_labels=2_000)
+    assert not found.optimal and "label limit 2,000" in found.message
+    assert found.labels <= 2_000
+    assert built and max(built) <= 2_000
 
 
 def _depth(node):

@@ -241,8 +241,11 @@ class _Search:
         here.append(label_id)
         return True
 
-    def _pairs(self, p: int, kept_p: list[int], new: set[int]) -> list[tuple]:
+    def _pairs(self, p: int, kept_p: list[int], new: set[int], room: int) -> list[tuple]:
         """Phase 1 at unreliable p for one stage: the pairs with a new label in either role.
+        A pair is a label waiting to be extended, so pairs count against the label limit:
+        more than ``room`` of them raises MemoryError (without that, a stage at a point with a
+        few thousand kept labels built millions of pairs before the limit was checked).
 
         A success child enters its pair only through its probability, W, mask and the error p
         does not correct (the carried slack), and that slack only up to the failure child's:
@@ -277,6 +280,8 @@ class _Search:
                 accepted.append((success[0], slack, mask))
                 if failure_new or success_id in new:
                     out.append(source)
+                    if len(out) > room:
+                        raise MemoryError
         return out
 
     def _incremental(self) -> list[list[int]]:
@@ -318,7 +323,7 @@ class _Search:
             for p, new in fresh.items():
                 new_set = {i for i in new if i not in self.dead}
                 if new_set:
-                    sources.extend(self._pairs(p, kept[p], new_set))
+                    sources.extend(self._pairs(p, kept[p], new_set, self.max_labels - len(self.labels) - len(sources)))
             if not sources:
                 return kept
         self.unsettled = True
