@@ -3,6 +3,8 @@ policies from the command line (the JSON and console faces of :mod:`uavplan.poli
 
 from __future__ import annotations
 
+import math
+
 from ..errors import ConfigError, UavplanError
 from .common import check_output_paths, load_field, say, write_outputs
 
@@ -117,6 +119,8 @@ def _bounds(instance, found) -> str:
         return ""
     robust = solve_exact(instance, ExactConfig(objective="robust"))
     above = f" and {robust.length:,.2f} m (the robust route)" if robust.feasible else ""
+    if found.upper_bound < (robust.length if robust.feasible else math.inf):
+        above = f" and {found.upper_bound:,.2f} m (an elementary policy built from its labels)"
     return f"; the expected length lies between {found.lower_bound:,.2f} m (a relaxation){above}"
 
 

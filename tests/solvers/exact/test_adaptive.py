@@ -68,6 +68,11 @@ def test_policy_equals_brute_force_over_all_policies(seed, p, residual, length):
     assert sum(mass * length for mass, length in outcomes) / probability == pytest.approx(
         found.evaluation.expected_length, rel=1e-12)
     assert max(length for _, length in outcomes) == pytest.approx(found.evaluation.worst_case_length, rel=1e-12)
+    if found.upper_policy is not None:
+        repaired = evaluate_policy(instance, found.upper_policy)
+        assert repaired.probability == 1.0 and not repaired.revisits
+        assert repaired.expected_length == pytest.approx(found.upper_bound, rel=1e-12)
+        assert found.upper_bound >= found.evaluation.expected_length * (1 - 1e-12)
 
 
 @settings(max_examples=25, deadline=None)
@@ -180,6 +185,11 @@ def test_a_stopped_search_keeps_the_bound_its_relaxations_proved(dataset2):
     assert not found.optimal and found.root is None
     assert revisits * (1 + 1e-9) < found.lower_bound <= robust
     assert found.runs >= 3 and round(found.lower_bound, 2) == 150_283.78
+    # The revisit relaxation's labels also give an elementary policy, far below the robust route.
+    repaired = evaluate_policy(dataset2, found.upper_policy)
+    assert repaired.probability == 1.0 and not repaired.revisits
+    assert repaired.expected_length == pytest.approx(found.upper_bound, rel=1e-12)
+    assert found.lower_bound < found.upper_bound < robust and round(found.upper_bound, 2) == 151_977.70
 
 
 def test_points_inside_cycles():
@@ -219,6 +229,22 @@ def test_memory_grown_from_repeated_branches_reaches_the_elementary_optimum(seed
     assert found.evaluation.expected_length == pytest.approx(weighted, rel=1e-9)
     assert relaxed.evaluation.expected_length < found.evaluation.expected_length
     assert found.lower_bound == pytest.approx(found.evaluation.expected_length, rel=1e-9)
+
+
+@pytest.mark.parametrize("seed, exact", [(192, True), (784, True), (1274, False), (1939, True), (2590, True)])
+def test_the_policy_repaired_from_the_relaxation_is_elementary_and_above_the_optimum(seed, exact):
+    # Fields whose revisit relaxation retries a point: its labels give an elementary policy,
+    # sometimes the optimum itself (``exact``), never below it.
+    instance = _small(seed)
+    assert solve_adaptive(instance, allow_revisits=True).evaluation.revisits
+    found = solve_adaptive(instance)
+    assert found.optimal and found.upper_policy is not None
+    repaired = evaluate_policy(instance, found.upper_policy)
+    assert repaired.probability == 1.0 and not repaired.revisits
+    assert repaired.expected_length == pytest.approx(found.upper_bound, rel=1e-12)
+    probability, weighted = best_policy_by_brute_force(instance)
+    assert probability == 1.0 and found.upper_bound >= weighted * (1 - 1e-12)
+    assert (found.upper_bound == pytest.approx(weighted, rel=1e-9)) == exact
 
 
 def test_a_fixed_route_as_a_policy_has_the_route_probability(dataset1):

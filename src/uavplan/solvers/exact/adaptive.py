@@ -89,6 +89,8 @@ class PolicySearch:
     complete: bool
     reason: str = ""
     lower_bound: float = 0.0  # at probability 1: no policy of the model is shorter on average
+    upper_root: PolicyNode | None = None  # an elementary probability-1 policy (see _Search.elementary)
+    upper_bound: float = math.inf  # its expected length
 
 
 # A label: (P, W, Sv, Sh, mask, node, arrival); arrival is what happens at the next point p:
@@ -112,6 +114,7 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
     memory = [0] * n  # the revisit model: nothing remembered
     total = runs = 0
     lower_bound = 0.0
+    upper: tuple[PolicyNode | None, float] = (None, math.inf)
     for give_up in (False, True):
         if give_up and not allow_revisits:
             # Giving up makes retry loops pay a little more probability at every stage, so
@@ -120,9 +123,12 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
             unreliable = sum(1 << int(q) for q in np.flatnonzero(instance.unreliable))
             memory = [bits | unreliable for bits in memory]
         while True:
-            search = _search(instance, give_up, memory, max_labels - total)
+            want_upper = not allow_revisits and not give_up and upper[0] is None
+            search = _search(instance, give_up, memory, max_labels - total, upper=want_upper)
             runs += 1
             total += search.labels
+            if search.upper_root is not None:
+                upper = _checked_upper(instance, search.upper_root)
             if search.root is None or not search.complete or allow_revisits:
                 break
             if not give_up:  # every label has probability 1: a relaxation's value bounds the model's
@@ -133,22 +139,24 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
             _learn(instance, memory, inside, search.root)
             if _remembered(memory) > max_critical:
                 return PolicySearch(None, 0.0, 0.0, total, runs, _remembered(memory), False,
-                                    f"more than {_points(max_critical)}", lower_bound)
+                                    f"more than {_points(max_critical)}", lower_bound, *upper)
         if search.root is not None or not search.complete:
             reason = search.reason
             if not search.complete and reason.startswith("label limit"):
                 reason = f"label limit {max_labels:,} reached with {_points(_remembered(memory))}"
             root = search.root if search.complete else None  # an unsettled answer proves nothing
             return PolicySearch(root, search.probability if root else 0.0, search.expected_weighted if root else 0.0,
-                                total, runs, _remembered(memory), search.complete, reason, lower_bound)
+                                total, runs, _remembered(memory), search.complete, reason, lower_bound, *upper)
     return PolicySearch(None, 0.0, 0.0, total, runs, _remembered(memory), True, "no route reaches B")
 
 
 class _Search:
     """One backward search of one relaxation (see the module Notes)."""
 
-    def __init__(self, instance: Instance, give_up: bool, memory: list[int], max_labels: int, max_stages: int):
+    def __init__(self, instance: Instance, give_up: bool, memory: list[int], max_labels: int, max_stages: int,
+                 upper: bool = False):
         f = field_arrays(instance)
+        self.upper = upper
         self.f = f
         self.kinds = f.kinds
         self.unreliable = f.unreliable
@@ -181,6 +189,7 @@ class _Search:
         self.unsettled = False
         self.nodes: dict[int, PolicyNode] = {}
         self.ids = instance.ids
+        self.f_coordinates = np.asarray(instance.coordinates, dtype=float)
 
     def _extend(self, heap, node, probability, weighted, cap_v, cap_h, mask, arrival) -> None:
         """Phase 2: the labels at every predecessor of ``node`` that fly to it next."""
@@ -347,8 +356,120 @@ class _Search:
         if self.unsettled:
             return PolicySearch(root, probability, weighted, len(self.labels), 1, remembered, False,
                                 f"not settled after {self.max_stages} stages")
+        upper_root = self.elementary(best[2]) if self.upper and best is not None and best[0] == 1.0 else None
         return PolicySearch(root, probability, weighted, len(self.labels), 1, remembered, True,
-                            "" if root is not None else "no policy")
+                            "" if root is not None else "no policy", upper_root=upper_root)
+
+    def elementary(self, root_label: int) -> PolicyNode | None:
+        """An elementary probability-1 policy built from this search's labels (an upper bound
+        when the answer repeats points; None where none is found or the answer is elementary).
+
+        Notes
+        -----
+        Every label, kept or dominated, is a subtree whose W holds for every entering state in
+        its box. Walking the answer from A with the flown errors and the points of the branch so
+        far, a label whose points avoid the branch and whose own branches repeat nothing is used
+        as it is. Otherwise there are two candidates: the label repaired further down (the
+        repeats of dataset 2 sit on branches reached with probability about 0.0003), and the
+        cheapest label at the same point, with a box that holds the state, that needs no repair.
+        The cheaper one is taken (W adds up along the walk, so it is known at once).
+        Measured on dataset 2 (no revisits): the revisit relaxation's labels give a policy of
+        151,977.70 m, against 161,650.41 m for the robust route.
+        """
+        labels, f = self.labels, self.f
+        points: dict[int, int] = {}  # label -> bits of the points its subtree visits after its own
+        plain: dict[int, bool] = {}  # label -> no branch of its subtree repeats a point
+        by_point: dict[int, list[int]] = {}  # point -> its probability-1 labels by W, filled below
+
+        def children(label_id):
+            arrival = labels[label_id][6]
+            if arrival[0] == "end":
+                return ()
+            if arrival[0] == "one":
+                return (arrival[2],)
+            return (arrival[2],) if arrival[3] < 0 else (arrival[2], arrival[3])
+
+        def summarise(label_id):  # iterative: subtrees can be deep
+            stack = [label_id]
+            while stack:
+                top = stack[-1]
+                if top in points:
+                    stack.pop()
+                    continue
+                waiting = [child for child in children(top) if child not in points]
+                if waiting:
+                    stack.extend(waiting)
+                    continue
+                stack.pop()
+                below = 0
+                for child in children(top):
+                    below |= points[child]
+                point = labels[top][6][1]
+                plain[top] = all(plain[child] for child in children(top)) and not (below >> point) & 1
+                points[top] = below | (1 << point)
+            return points[label_id], plain[label_id]
+
+        coordinates = self.f_coordinates
+
+        def usable(label_id, visited):
+            bits, elementary = summarise(label_id)
+            return elementary and not bits & visited
+
+        def choose(label_id, point, vertical, horizontal, visited):
+            """(node, W) after ``point`` for the state there, or None."""
+            label = labels[label_id]
+            if usable(label_id, visited):
+                return self._next(label_id), label[1]
+            options = []
+            if label[2] >= vertical and label[3] >= horizontal:
+                repaired = flown(label_id, point, vertical, horizontal, visited)
+                if repaired is not None:
+                    options.append(repaired)
+            for other_id in by_point.get(point, ()):
+                other = labels[other_id]
+                if options and other[1] >= options[0][1]:
+                    break
+                if other[2] >= vertical and other[3] >= horizontal and usable(other_id, visited):
+                    options.append((self._next(other_id), other[1]))
+                    break
+            return min(options, key=lambda option: option[1]) if options else None
+
+        def flown(label_id, point, vertical, horizontal, visited):
+            arrival = labels[label_id][6]
+            nxt = arrival[1]
+            distance = float(np.linalg.norm(coordinates[nxt] - coordinates[point]))
+            if arrival[0] == "end":
+                return PolicyNode(int(self.ids[nxt])), distance
+            if (visited >> nxt) & 1:
+                return None
+            v, h = vertical + distance * self.delta, horizontal + distance * self.delta
+            seen = visited | (1 << nxt)
+            good = (0.0, h) if int(self.kinds[nxt]) == KIND_V else (v, 0.0)
+            success = choose(arrival[2], nxt, *good, seen)
+            if success is None:
+                return None
+            if arrival[0] == "one":
+                return PolicyNode(int(self.ids[nxt]), success[0]), distance + success[1]
+            bad = (min(v, self.residual), h) if int(self.kinds[nxt]) == KIND_V else (v, min(h, self.residual))
+            failure = choose(arrival[3], nxt, *bad, seen) if arrival[3] >= 0 else None
+            if failure is None:
+                return None
+            return (PolicyNode(int(self.ids[nxt]), success[0], failure[0]),
+                    distance + self.p * success[1] + (1.0 - self.p) * failure[1])
+
+        a = int(f.a)
+        if summarise(root_label)[1]:
+            return None  # the answer itself repeats nothing
+        for label_id, label in enumerate(labels):
+            if label[0] == 1.0:
+                by_point.setdefault(label[5], []).append(label_id)
+        for ids in by_point.values():
+            ids.sort(key=lambda label_id: labels[label_id][1])
+        try:
+            found = flown(root_label, a, 0.0, 0.0, 1 << a)
+        except RecursionError:  # a policy deeper than Python's stack: no bound, nothing wrong
+            return None
+        return None if found is None else PolicyNode(int(self.ids[a]), found[0])
 
     def _tree(self, label_id: int) -> PolicyNode:
         """The policy of the root label at A."""
@@ -426,8 +547,17 @@ def _remembered(memory: list[int]) -> int:
 
 
 def _search(instance: Instance, give_up: bool, memory: list[int], max_labels: int,
-            max_stages: int = 400) -> PolicySearch:
-    return _Search(instance, give_up, memory, max_labels, max_stages).run()
+            max_stages: int = 400, upper: bool = False) -> PolicySearch:
+    return _Search(instance, give_up, memory, max_labels, max_stages, upper).run()
+
+
+def _checked_upper(instance: Instance, root: PolicyNode) -> tuple[PolicyNode | None, float]:
+    """The repaired policy and its expected length as flown through every outcome; it is a
+    bound only if it arrives with probability 1 and repeats nothing (never trusted unflown)."""
+    evaluation = evaluate_policy(instance, root)
+    if evaluation.probability < 1.0 - 1e-12 or evaluation.revisits:
+        return None, math.inf
+    return root, evaluation.expected_length
 
 
 @dataclass(frozen=True)
@@ -444,6 +574,10 @@ class AdaptivePolicy:
     seconds: float
     message: str = ""
     lower_bound: float = 0.0  # at probability 1: proven below every policy's expected length
+    # Without revisits, where the first relaxation repeats points: an elementary probability-1
+    # policy built from its labels, and its expected length (above the optimum).
+    upper_policy: PolicyNode | None = None
+    upper_bound: float = math.inf
 
 
 def solve_adaptive(instance: Instance, allow_revisits: bool = False, max_labels: int = 1_200_000) -> AdaptivePolicy:
@@ -470,4 +604,4 @@ def solve_adaptive(instance: Instance, allow_revisits: bool = False, max_labels:
     evaluation = evaluate_policy(instance, search.root) if search.root is not None else None
     return AdaptivePolicy(search.root, evaluation, bool(search.complete), bool(allow_revisits), search.labels,
                           search.runs, search.critical, time.perf_counter() - start, search.reason,
-                          search.lower_bound)
+                          search.lower_bound, search.upper_root, search.upper_bound)
