@@ -156,8 +156,8 @@ class _Search:
     def __init__(self, instance: Instance, give_up: bool, memory: list[int], max_labels: int, max_stages: int,
                  upper: bool = False):
         f = field_arrays(instance)
-        self.upper = upper
         self.f = f
+        self.upper = upper
         self.kinds = f.kinds
         self.unreliable = f.unreliable
         self.lim = f.lim
@@ -189,7 +189,6 @@ class _Search:
         self.unsettled = False
         self.nodes: dict[int, PolicyNode] = {}
         self.ids = instance.ids
-        self.f_coordinates = np.asarray(instance.coordinates, dtype=float)
 
     def _extend(self, heap, node, probability, weighted, cap_v, cap_h, mask, arrival) -> None:
         """Phase 2: the labels at every predecessor of ``node`` that fly to it next."""
@@ -409,7 +408,7 @@ class _Search:
                 points[top] = below | (1 << point)
             return points[label_id], plain[label_id]
 
-        coordinates = self.f_coordinates
+        coordinates = f.coords
 
         def usable(label_id, visited):
             bits, elementary = summarise(label_id)
@@ -574,8 +573,9 @@ class AdaptivePolicy:
     seconds: float
     message: str = ""
     lower_bound: float = 0.0  # at probability 1: proven below every policy's expected length
-    # Without revisits, where the first relaxation repeats points: an elementary probability-1
-    # policy built from its labels, and its expected length (above the optimum).
+    # Without revisits, where a relaxation's answer repeats points: an elementary probability-1
+    # policy built from its labels (the first relaxation that yields one), and its expected
+    # length (above the optimum).
     upper_policy: PolicyNode | None = None
     upper_bound: float = math.inf
 
