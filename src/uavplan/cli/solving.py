@@ -172,7 +172,7 @@ def add_commands(commands) -> None:
                         help="let a branch of the policy visit a point again (a failed point retried, each "
                              "visit's outcome independent); by default every branch visits a point once")
     policy.add_argument("--max-labels", type=count_number, default=None, metavar="N",
-                        help="label limit of the policy search over all its relaxations (default 1,200,000, at "
+                        help="label limit of the policy search over all its relaxations (default 4,000,000, at "
                              "most 50,000,000): a search that reaches it says what it proved and exits 1")
 
     evaluate = add_command(

@@ -110,8 +110,10 @@ def test_pairs_count_against_the_label_limit(monkeypatch):
     # them into 29,637 pairs with a limit of 2,000 labels (and hung at 50,000).
     from uavplan.solvers.exact import adaptive
 
+    instance = _small(17279, 0.5, corrections=5, length=30_000.0)
+    compiled = solve_adaptive(instance, allow_revisits=True, max_labels=2_000)
     built = []
-    pairs = adaptive._Search._pairs
+    pairs, search = adaptive._Search._pairs, adaptive._search
 
     def counted(self, *arguments):
         out = pairs(self, *arguments)
@@ -119,10 +121,59 @@ def test_pairs_count_against_the_label_limit(monkeypatch):
         return out
 
     monkeypatch.setattr(adaptive._Search, "_pairs", counted)
-    found = solve_adaptive(_small(17279, 0.5, corrections=5, length=30_000.0), allow_revisits=True, max_labels=2_000)
+    monkeypatch.setattr(adaptive, "_search", lambda *arguments, **options: search(*arguments, **options,
+                                                                                   compiled=False))
+    found = solve_adaptive(instance, allow_revisits=True, max_labels=2_000)
     assert not found.optimal and "label limit 2,000" in found.message
     assert found.labels <= 2_000
     assert built and max(built) <= 2_000
+    # The kernel stops at the same label (without the limit on pairs it would go on creating labels).
+    assert (compiled.optimal, compiled.message, compiled.labels) == (found.optimal, found.message, found.labels)
+
+
+def _canonical(root, table):
+    """A number per distinct subtree (``table`` shared between the trees compared), so that two
+    policies compare in time linear in their DAGs (children numbered first: a post-order)."""
+    numbers, stack = {}, [(root, False)]
+    while stack:
+        node, expanded = stack.pop()
+        if id(node) in numbers:
+            continue
+        children = [child for child in (node.success, node.failure) if child is not None]
+        if not expanded:
+            stack.append((node, True))
+            stack.extend((child, False) for child in children)
+            continue
+        key = (node.point, numbers.get(id(node.success)), numbers.get(id(node.failure)))
+        numbers[id(node)] = table.setdefault(key, len(table))
+    return numbers[id(root)]
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 100_000), p=st.sampled_from([0.8, 0.5, 0.7]), residual=st.sampled_from([5.0, 1.0, 12.0]),
+       give_up=st.booleans(), learnt=st.integers(0, 3))
+def test_the_compiled_search_is_the_python_search_label_for_label(seed, p, residual, give_up, learnt):
+    from uavplan.solvers.exact import adaptive
+
+    instance = _small(seed, p, residual, corrections=5)
+    memory = [0] * len(instance.kinds)
+    for _ in range(learnt):  # memory as the relaxations grow it
+        answer = adaptive._search(instance, give_up, memory, 50_000, compiled=False)
+        inside = points_inside_cycles(answer.root) if answer.root is not None and answer.complete else {}
+        if not inside:
+            break
+        adaptive._learn(instance, memory, inside, answer.root)
+    for limit in (50_000, 300):
+        compiled = adaptive._search(instance, give_up, memory, limit, upper=True, compiled=True)
+        python = adaptive._search(instance, give_up, memory, limit, upper=True, compiled=False)
+        assert (compiled.labels, compiled.probability, compiled.expected_weighted, compiled.complete,
+                compiled.reason) == (python.labels, python.probability, python.expected_weighted, python.complete,
+                                     python.reason)
+        table = {}
+        for mine, reference in ((compiled.root, python.root), (compiled.upper_root, python.upper_root)):
+            assert (mine is None) == (reference is None)
+            if mine is not None:
+                assert _canonical(mine, table) == _canonical(reference, table)
 
 
 def _depth(node):
@@ -178,18 +229,18 @@ def test_a_search_that_cannot_close_says_so(dataset2):
 
 def test_a_stopped_search_keeps_the_bound_its_relaxations_proved(dataset2):
     # The revisit relaxation (144,136.64 m) settles first; the next ones, whose memory forbids
-    # the retries of the likeliest repeated point, settle inside 700,000 labels and prove more.
+    # the retries of the three likeliest repeated points, settle inside 700,000 labels and prove more.
     revisits = solve_adaptive(dataset2, allow_revisits=True).evaluation.expected_length
     robust = solve_exact(dataset2, ExactConfig(objective="robust")).length
     found = solve_adaptive(dataset2, max_labels=700_000)
     assert not found.optimal and found.root is None
     assert revisits * (1 + 1e-9) < found.lower_bound <= robust
-    assert found.runs >= 3 and round(found.lower_bound, 2) == 150_283.78
+    assert found.runs >= 3 and round(found.lower_bound, 2) == 150_811.24
     # The revisit relaxation's labels also give an elementary policy, far below the robust route.
     repaired = evaluate_policy(dataset2, found.upper_policy)
     assert repaired.probability == 1.0 and not repaired.revisits
     assert repaired.expected_length == pytest.approx(found.upper_bound, rel=1e-12)
-    assert found.lower_bound < found.upper_bound < robust and round(found.upper_bound, 2) == 151_977.70
+    assert found.lower_bound < found.upper_bound < robust and round(found.upper_bound, 2) == 151_986.44
 
 
 def test_points_inside_cycles():

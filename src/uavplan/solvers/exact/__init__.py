@@ -16,6 +16,8 @@ module                   what it holds
 ``branch_kernel``        the branch and bound over partial routes
 ``front``                the exact (success probability, length) front
 ``front_kernel``         its numba kernel over error-state distributions
+``adaptive``             the optimal adaptive policy (backward search over subtrees, DSSR)
+``adaptive_kernel``      its numba kernel at probability 1
 ``restrict``             ellipsoids around A-B for large fields
 ``dominance``            per-point sets of permanent labels (staircase, scan)
 =======================  ======================================================================

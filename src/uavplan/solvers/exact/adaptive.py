@@ -36,9 +36,12 @@ kept there (in both roles) and extends only those new pairs; the search stops wh
 keeps nothing new at an unreliable point. Pairing is not monotone (a pair can be cheaper than
 its dearer child), so a kept label may later turn out to be dominated, which costs time, never
 optimality: extension and pairing preserve dominance, so every subtree is dominated by a kept
-one. The best label at A (highest P, then lowest W) is the optimal policy. Stage k holds the
-subtrees with up to k unreliable visits per branch; retry loops (revisit model) settle when
-their gain falls below the 1e-12 relative resolution of the comparison.
+one. For the same reason a label built from a label since dropped is skipped when it comes
+off the heap: the dropped label's dominator is extended and paired too, and what it gives
+dominates the skipped label (on dataset 2 this halves the labels of a relaxation). The best
+label at A (highest P, then lowest W) is the optimal policy. Stage k holds the subtrees with
+up to k unreliable visits per branch; retry loops (revisit model) settle when their gain falls
+below the 1e-12 relative resolution of the comparison.
 
 *Revisits.* Labels may visit a point again on the same branch (a failed point retried after
 flying away and back, each visit's outcome independent): that is the ``allow_revisits`` model.
@@ -48,9 +51,9 @@ relaxation): each point q has a *memory* ``N(q)``, and a label at q records the 
 ``N(q)`` its subtree visits (its mask; a remembered point may not be prepended, and dominance
 needs a subset of the mask). This is ng-route memory over subtrees: a branch ``j ... j`` is
 forbidden when j is remembered at every point between its two visits. The first relaxation
-remembers nothing (the revisit model itself); after each, the point j that the answer repeats
-with the highest probability is learnt by every point strictly inside a branch ``j ... x ...
-j`` of the answer. Each relaxation's value is a lower bound of the elementary optimum, and
+remembers nothing (the revisit model itself); after each, the three points j that the answer
+repeats with the highest probability are learnt by every point strictly inside a branch ``j
+... x ... j`` of the answer. Each relaxation's value is a lower bound of the elementary optimum, and
 the first answer without a repeat is that optimum.
 
 *Probability first.* When a probability-1 policy exists (exactly when a robust route exists:
@@ -69,6 +72,8 @@ import numpy as np
 from ...instance import KIND_H, KIND_V, Instance
 from ...policy import PolicyEvaluation, PolicyNode, evaluate_policy, points_inside_cycles, repeat_mass
 from ..field import field_arrays
+from ..primitives import STATUS_LIMIT
+from .adaptive_kernel import ARRIVAL_END, ARRIVAL_ONE, ARRIVAL_PAIR, STATUS_UNSETTLED, policy_search
 
 __all__ = ["AdaptivePolicy", "PolicySearch", "optimal_policy", "solve_adaptive"]
 
@@ -97,7 +102,7 @@ class PolicySearch:
 # ("end", B), ("one", p, child label at p) or ("pair", p, success label, failure label or -1).
 
 
-def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels: int = 1_200_000,
+def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels: int = 4_000_000,
                    max_critical: int = 60) -> PolicySearch:
     """The optimal adaptive policy of ``instance`` (straight legs).
 
@@ -154,9 +159,10 @@ class _Search:
     """One backward search of one relaxation (see the module Notes)."""
 
     def __init__(self, instance: Instance, give_up: bool, memory: list[int], max_labels: int, max_stages: int,
-                 upper: bool = False):
+                 upper: bool = False, compiled: bool = True):
         f = field_arrays(instance)
         self.f = f
+        self.compiled = compiled
         self.upper = upper
         self.kinds = f.kinds
         self.unreliable = f.unreliable
@@ -249,6 +255,15 @@ class _Search:
         here.append(label_id)
         return True
 
+    def _orphan(self, arrival) -> bool:
+        """Whether a label was built from a label that has since been dropped as dominated."""
+        dead = self.dead
+        if arrival[0] == "one":
+            return arrival[2] in dead
+        if arrival[0] == "pair":
+            return arrival[2] in dead or arrival[3] in dead
+        return False
+
     def _pairs(self, p: int, kept_p: list[int], new: set[int], room: int) -> list[tuple]:
         """Phase 1 at unreliable p for one stage: the pairs with a new label in either role.
         A pair is a label waiting to be extended, so pairs count against the label limit:
@@ -308,11 +323,12 @@ class _Search:
                 _, label_id = heapq.heappop(heap)
                 if label_id < 0:
                     weighted, probability, cap_v, cap_h, mask, arrival = sources[-1 - label_id]
-                    self._extend(heap, arrival[1], probability, weighted, cap_v, cap_h, mask, arrival)
+                    if not self._orphan(arrival):
+                        self._extend(heap, arrival[1], probability, weighted, cap_v, cap_h, mask, arrival)
                     continue
                 label = self.labels[label_id]
                 node = label[5]
-                if not self._keep(kept, label_id):
+                if self._orphan(label[6]) or not self._keep(kept, label_id):
                     continue
                 if len(self.labels) > self.max_labels:
                     raise MemoryError
@@ -337,11 +353,36 @@ class _Search:
         self.unsettled = True
         return kept
 
+    def _compiled(self) -> dict[int, list[int]]:
+        """The same search in :mod:`.adaptive_kernel`: returns the labels kept at A, and leaves
+        every label in ``self.labels`` as a read-only view."""
+        f = self.f
+        n = len(self.kinds)
+        union = 0
+        for bits in self.memory:
+            union |= bits
+        remembered = [q for q in range(n) if (union >> q) & 1]
+        bit_of = np.full(n, -1, np.int64)
+        bit_of[remembered] = np.arange(len(remembered))
+        memory = np.array([sum(1 << int(bit_of[r]) for r in remembered if (bits >> r) & 1) for bits in self.memory],
+                          np.int64)
+        theta = math.nextafter(float(self.lim[4]), -math.inf)
+        status, records, count, kept_at_a = policy_search(
+            f.reverse_indptr, f.reverse_indices, f.reverse_chords, f.kinds, f.unreliable, f.lim, self.p,
+            self.residual, int(f.a), int(f.b), theta, memory, bit_of, np.array(self.cap_v), np.array(self.cap_h),
+            bool(self.give_up), int(self.max_labels), int(self.max_stages))
+        self.labels = _LabelView(records[:count])
+        if status == STATUS_LIMIT:
+            raise MemoryError
+        self.unsettled = status == STATUS_UNSETTLED
+        return {int(f.a): [int(label_id) for label_id in kept_at_a]}
+
     def run(self) -> PolicySearch:
         f = self.f
         remembered = _remembered(self.memory)
         try:
-            kept = self._incremental()
+            compiled = self.compiled and remembered <= 63  # masks in one int64
+            kept = self._compiled() if compiled else self._incremental()
         except MemoryError:
             return PolicySearch(None, 0.0, 0.0, len(self.labels), 1, remembered, False,
                                 f"label limit {self.max_labels:,} reached with {_points(remembered)}")
@@ -459,11 +500,14 @@ class _Search:
         a = int(f.a)
         if summarise(root_label)[1]:
             return None  # the answer itself repeats nothing
-        for label_id, label in enumerate(labels):
-            if label[0] == 1.0:
-                by_point.setdefault(label[5], []).append(label_id)
-        for ids in by_point.values():
-            ids.sort(key=lambda label_id: labels[label_id][1])
+        if isinstance(labels, _LabelView):
+            by_point.update(labels.probability_one_by_point())
+        else:
+            for label_id, label in enumerate(labels):
+                if label[0] == 1.0:
+                    by_point.setdefault(label[5], []).append(label_id)
+            for ids in by_point.values():
+                ids.sort(key=lambda label_id: labels[label_id][1])
         try:
             found = flown(root_label, a, 0.0, 0.0, 1 << a)
         except RecursionError:  # a policy deeper than Python's stack: no bound, nothing wrong
@@ -492,6 +536,40 @@ class _Search:
         return node
 
 
+class _LabelView:
+    """The compiled search's labels read as the Python search's tuples ``(P, W, Sv, Sh, mask,
+    node, arrival)`` (the mask in the kernel's compact bits)."""
+
+    _KINDS = {ARRIVAL_END: "end", ARRIVAL_ONE: "one", ARRIVAL_PAIR: "pair"}
+
+    def __init__(self, records: np.ndarray):
+        self.records = records
+
+    def __len__(self) -> int:
+        return len(self.records)
+
+    def __getitem__(self, label_id: int) -> tuple:
+        # One tolist per record (1.6 µs): reading its fields one by one costs ten times that.
+        probability, weighted, sv, sh, mask, node, kind, point, first, second = self.records[label_id].tolist()
+        if kind == ARRIVAL_END:
+            arrival = ("end", point)
+        elif kind == ARRIVAL_ONE:
+            arrival = ("one", point, first)
+        else:
+            arrival = ("pair", point, first, second)
+        return probability, weighted, sv, sh, mask, node, arrival
+
+    def probability_one_by_point(self) -> dict[int, list[int]]:
+        """Point -> its probability-1 labels in increasing W (ties by label number)."""
+        records = self.records
+        ids = np.flatnonzero(records["probability"] == 1.0)
+        ids = ids[np.lexsort((ids, records["weighted"][ids], records["node"][ids]))]
+        nodes = records["node"][ids]
+        starts = np.flatnonzero(np.r_[True, nodes[1:] != nodes[:-1]]) if len(ids) else np.zeros(0, np.int64)
+        ends = np.r_[starts[1:], len(ids)]
+        return {int(nodes[start]): ids[start:end].tolist() for start, end in zip(starts, ends)}
+
+
 def _caps(kind: int, lim, sv_success: float, sh_success: float, residual: float, failure):
     """Arrival caps (v, h) at a correction point of ``kind`` whose success state continues with
     a box (sv_success, sh_success) and whose failure state (``failure`` a label, None for
@@ -517,20 +595,29 @@ def _caps(kind: int, lim, sv_success: float, sh_success: float, residual: float,
     return cap_v, cap_h
 
 
-def _learn(instance: Instance, memory: list[int], inside: dict[int, set[int]], root: PolicyNode) -> None:
+def _learn(instance: Instance, memory: list[int], inside: dict[int, set[int]], root: PolicyNode,
+           count: int = 3) -> None:
     """ng-route augmentation: a branch ``j ... x ... j`` of the answer makes every x remember
-    j, for the one repeated j that the answer reaches most often (measured: learning every
-    repeated point at once makes masks so varied that dominance fails, learning the likeliest
-    first proves higher bounds sooner)."""
+    j, for the ``count`` repeated points j that the answer reaches most often (among those
+    some x does not remember yet).
+
+    Measured on dataset 2 (no revisits, compiled search): learning the likeliest point alone
+    proves 151,891.30 m after 23 s and 21 relaxations; three at a time prove 151,912.26 m after
+    6.4 s and 9 relaxations. Learning every repeated point at once makes masks so varied that
+    dominance fails."""
     mass = repeat_mass(instance, root)
+    learnt = 0
     for point in sorted(mass, key=lambda j: (-mass[j], j)):
         bit = 1 << instance.index_of(point)
         rows = [instance.index_of(x) for x, repeated in inside.items() if point in repeated]
         if any(not memory[row] & bit for row in rows):
             for row in rows:
                 memory[row] |= bit
-            return
-    raise RuntimeError("a repeated branch whose points all remember the repeated point")  # cannot happen
+            learnt += 1
+            if learnt == count:
+                return
+    if not learnt:
+        raise RuntimeError("a repeated branch whose points all remember the repeated point")  # cannot happen
 
 
 def _points(count: int) -> str:
@@ -546,8 +633,8 @@ def _remembered(memory: list[int]) -> int:
 
 
 def _search(instance: Instance, give_up: bool, memory: list[int], max_labels: int,
-            max_stages: int = 400, upper: bool = False) -> PolicySearch:
-    return _Search(instance, give_up, memory, max_labels, max_stages, upper).run()
+            max_stages: int = 400, upper: bool = False, compiled: bool = True) -> PolicySearch:
+    return _Search(instance, give_up, memory, max_labels, max_stages, upper, compiled).run()
 
 
 def _checked_upper(instance: Instance, root: PolicyNode) -> tuple[PolicyNode | None, float]:
@@ -580,7 +667,7 @@ class AdaptivePolicy:
     upper_bound: float = math.inf
 
 
-def solve_adaptive(instance: Instance, allow_revisits: bool = False, max_labels: int = 1_200_000) -> AdaptivePolicy:
+def solve_adaptive(instance: Instance, allow_revisits: bool = False, max_labels: int = 4_000_000) -> AdaptivePolicy:
     """The optimal adaptive policy of ``instance`` (straight legs), flown through every
     outcome by :func:`uavplan.policy.evaluate_policy` to state its numbers.
 
