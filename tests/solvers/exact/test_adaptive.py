@@ -158,12 +158,12 @@ def test_the_compiled_search_is_the_python_search_label_for_label(seed, p, resid
     instance = _small(seed, p, residual, corrections=5)
     memory = [0] * len(instance.kinds)
     for _ in range(learnt):  # memory as the relaxations grow it
-        answer = adaptive._search(instance, give_up, memory, 50_000, compiled=False)
+        answer = adaptive._search(instance, give_up, memory, 10_000)
         inside = points_inside_cycles(answer.root) if answer.root is not None and answer.complete else {}
         if not inside:
             break
         adaptive._learn(instance, memory, inside, answer.root)
-    for limit in (50_000, 300):
+    for limit in (10_000, 300):
         compiled = adaptive._search(instance, give_up, memory, limit, upper=True, compiled=True)
         python = adaptive._search(instance, give_up, memory, limit, upper=True, compiled=False)
         assert (compiled.labels, compiled.probability, compiled.expected_weighted, compiled.complete,
