@@ -176,6 +176,104 @@ def test_the_compiled_search_is_the_python_search_label_for_label(seed, p, resid
                 assert _canonical(mine, table) == _canonical(reference, table)
 
 
+def _arrival_minima(instance):
+    """Per point, the least vertical and the least horizontal error on arrival over every
+    elementary flight from A that passes every check (every correction succeeding), by
+    depth-first enumeration: inf where no flight arrives."""
+    import numpy as np
+
+    from uavplan.instance import KIND_B, KIND_V, arrival_passes
+
+    n, limits = instance.n, instance.limits.as_tuple()
+    least = np.full((2, n), math.inf)
+    coordinates, a = instance.coordinates, instance.a_index
+
+    def fly(path, vertical, horizontal):
+        p = path[-1]
+        for q in range(n):
+            if q in path or q == a:
+                continue
+            distance = float(np.linalg.norm(coordinates[q] - coordinates[p]))
+            v, h = vertical + distance * instance.limits.delta, horizontal + distance * instance.limits.delta
+            kind = int(instance.kinds[q])
+            if not arrival_passes(kind, v, h, limits):
+                continue
+            least[0, q], least[1, q] = min(least[0, q], v), min(least[1, q], h)
+            if kind != KIND_B:
+                fly(path + [q], *((0.0, h) if kind == KIND_V else (v, 0.0)))
+
+    least[:, a] = 0.0
+    fly([a], 0.0, 0.0)
+    return least
+
+
+def _one_error_floors(instance):
+    """The floors by Bellman-Ford over every pair of points (not the candidate legs' lists), each
+    error alone on legs no longer than both limits at their end allow: the reference the
+    Dijkstra kernel is checked against."""
+    import numpy as np
+
+    from uavplan.instance import KIND_B, KIND_H, KIND_V
+
+    coordinates, kinds, limits = instance.coordinates, instance.kinds, instance.limits
+    distance = np.linalg.norm(coordinates[:, None, :] - coordinates[None, :, :], axis=2)
+    floors = np.full((2, instance.n), math.inf)
+    for error, reset, own in ((0, KIND_V, (limits.alpha1, limits.beta1)), (1, KIND_H, (limits.alpha2, limits.beta2))):
+        best = floors[error]
+        best[instance.a_index] = 0.0
+        for _ in range(instance.n):
+            for u in range(instance.n):
+                if not math.isfinite(best[u]) or kinds[u] == KIND_B:
+                    continue
+                after = 0.0 if (u == instance.a_index or kinds[u] == reset) else best[u]
+                for w in range(instance.n):
+                    if w == u or w == instance.a_index or distance[u, w] > limits.leg_radius(int(kinds[w])):
+                        continue
+                    limit = limits.theta if kinds[w] == KIND_B else own[0] if kinds[w] == KIND_V else own[1]
+                    arrival = after + distance[u, w] * limits.delta
+                    if arrival <= limit and arrival < best[w]:
+                        best[w] = arrival
+    return floors
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 100_000), length=st.sampled_from([40_000.0, 30_000.0, 20_000.0]))
+def test_arrival_floors_lie_below_every_flight(seed, length):
+    # A label whose box lies below its point's floor is dropped: a floor above some flight's
+    # arrival error would drop a usable subtree, a floor of 0 would drop nothing.
+    import numpy as np
+
+    from uavplan.solvers.exact.adaptive_kernel import arrival_floors
+    from uavplan.solvers.field import field_arrays
+
+    instance = _small(seed, corrections=6, length=length)
+    f = field_arrays(instance)
+    floors = np.array(arrival_floors(f.indptr, f.indices, f.chords, f.kinds, f.lim, f.a))
+    least = _arrival_minima(instance)
+    rows = instance.kinds != 0  # every point but A
+    assert np.all(floors[:, rows] <= least[:, rows] + 1e-9)
+    # ... and they are the one-error shortest flights (inf only where no flight arrives).
+    reference = _one_error_floors(instance)
+    assert np.array_equal(np.isinf(floors), np.isinf(reference))
+    finite = np.isfinite(reference)
+    assert np.allclose(floors[finite], reference[finite], rtol=1e-12, atol=1e-12)
+
+
+def test_the_arrival_floors_drop_labels_not_policies(dataset2, monkeypatch):
+    # The revisit relaxation of dataset 2: the same policy from 25,058 labels instead of 40,661.
+    import numpy as np
+
+    from uavplan.solvers.exact import adaptive
+
+    memory = [0] * dataset2.n
+    with_floors = adaptive._search(dataset2, False, memory, 1_000_000)
+    monkeypatch.setattr(adaptive, "arrival_floors", lambda *arguments: (np.zeros(dataset2.n), np.zeros(dataset2.n)))
+    without = adaptive._search(dataset2, False, memory, 1_000_000)
+    assert with_floors.complete and without.complete
+    assert with_floors.expected_weighted == without.expected_weighted
+    assert (with_floors.labels, without.labels) == (25_058, 40_661)
+
+
 def _depth(node):
     children = [child for child in (node.success, node.failure) if child is not None]
     return 1 + max(map(_depth, children)) if children else 0
@@ -229,13 +327,14 @@ def test_a_search_that_cannot_close_says_so(dataset2):
 
 def test_a_stopped_search_keeps_the_bound_its_relaxations_proved(dataset2):
     # The revisit relaxation (144,136.64 m) settles first; the next ones, whose memory forbids
-    # the retries of the three likeliest repeated points, settle inside 700,000 labels and prove more.
+    # the retries of the likeliest repeated points, settle inside 700,000 labels and prove more
+    # (150,811.24 m before labels below the arrival floors were dropped, 151,142.48 m since).
     revisits = solve_adaptive(dataset2, allow_revisits=True).evaluation.expected_length
     robust = solve_exact(dataset2, ExactConfig(objective="robust")).length
     found = solve_adaptive(dataset2, max_labels=700_000)
     assert not found.optimal and found.root is None
     assert revisits * (1 + 1e-9) < found.lower_bound <= robust
-    assert found.runs >= 3 and round(found.lower_bound, 2) == 150_811.24
+    assert found.runs >= 3 and round(found.lower_bound, 2) == 151_142.48
     # The revisit relaxation's labels also give an elementary policy, far below the robust route.
     repaired = evaluate_policy(dataset2, found.upper_policy)
     assert repaired.probability == 1.0 and not repaired.revisits

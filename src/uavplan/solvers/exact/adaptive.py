@@ -73,7 +73,7 @@ from ...instance import KIND_H, KIND_V, Instance
 from ...policy import PolicyEvaluation, PolicyNode, evaluate_policy, points_inside_cycles, repeat_mass
 from ..field import field_arrays
 from ..primitives import STATUS_LIMIT
-from .adaptive_kernel import ARRIVAL_END, ARRIVAL_ONE, ARRIVAL_PAIR, STATUS_UNSETTLED, policy_search
+from .adaptive_kernel import ARRIVAL_END, ARRIVAL_ONE, ARRIVAL_PAIR, STATUS_UNSETTLED, arrival_floors, policy_search
 
 __all__ = ["AdaptivePolicy", "PolicySearch", "optimal_policy", "solve_adaptive"]
 
@@ -190,6 +190,12 @@ class _Search:
             elif kind == KIND_H:
                 self.cap_v[q] = float(f.lim[2])
                 self.cap_h[q] = float(min(f.lim[3], self.residual)) if unreliable else 0.0
+        # Per point: the least errors any flight leaves it with (a failure leaves at least what a
+        # success does): the error the point corrects is 0, the other one at least its floor.
+        arrival_v, arrival_h = arrival_floors(f.indptr, f.indices, f.chords, f.kinds, f.lim, f.a)
+        arrival_v[f.a] = arrival_h[f.a] = 0.0
+        self.floor_v = np.where(f.kinds == KIND_V, 0.0, arrival_v).tolist()
+        self.floor_h = np.where(f.kinds == KIND_H, 0.0, arrival_h).tolist()
         self.labels: list[tuple] = []
         self.dead: set[int] = set()
         self.unsettled = False
@@ -210,8 +216,10 @@ class _Search:
                 continue
             # Boxes are stored capped at what q can leave (all that dominance and pairing read);
             # the mask holds the remembered points after q (q itself is not in it).
-            self.labels.append((probability, weighted + d * probability, min(sv, self.cap_v[q]),
-                                min(sh, self.cap_h[q]), mask & self.memory[q], q, arrival))
+            sv, sh = min(sv, self.cap_v[q]), min(sh, self.cap_h[q])
+            if sv < self.floor_v[q] or sh < self.floor_h[q]:
+                continue  # no flight leaves q inside the box
+            self.labels.append((probability, weighted + d * probability, sv, sh, mask & self.memory[q], q, arrival))
             heapq.heappush(heap, (weighted + d * probability, len(self.labels) - 1))
 
     def _pair(self, p: int, success_id: int, failure_id: int):
@@ -370,7 +378,7 @@ class _Search:
         status, records, count, kept_at_a = policy_search(
             f.reverse_indptr, f.reverse_indices, f.reverse_chords, f.kinds, f.unreliable, f.lim, self.p,
             self.residual, int(f.a), int(f.b), theta, memory, bit_of, np.array(self.cap_v), np.array(self.cap_h),
-            bool(self.give_up), int(self.max_labels), int(self.max_stages))
+            np.array(self.floor_v), np.array(self.floor_h), bool(self.give_up), int(self.max_labels), int(self.max_stages))
         self.labels = _LabelView(records[:count])
         if status == STATUS_LIMIT:
             raise MemoryError

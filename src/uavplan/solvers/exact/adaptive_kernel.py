@@ -13,7 +13,8 @@ Phases, in the order :func:`policy_search` runs them in every stage:
 2. *settling*: a label dominated by a kept label at its point is dropped; otherwise it is kept
    and the kept labels it dominates are dropped;
 3. *extension*: a kept label at a reliable point is corrected there and extended to every
-   predecessor; one at an unreliable point waits for the stage's end;
+   predecessor whose box still holds a state some flight can leave it with; one at an
+   unreliable point waits for the stage's end;
 4. *pairing*: at every unreliable point that kept a new label, every kept label is paired
    with every other (a new one in at least one role), and with giving up where that is
    allowed; the pairs are the next stage's sources.
@@ -27,10 +28,11 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from ...instance import KIND_V
+from ...instance import KIND_B, KIND_H, KIND_V
 from ..primitives import grow
 
-__all__ = ["ADAPTIVE_LABEL", "ARRIVAL_END", "ARRIVAL_ONE", "ARRIVAL_PAIR", "STATUS_UNSETTLED", "policy_search"]
+__all__ = ["ADAPTIVE_LABEL", "ARRIVAL_END", "ARRIVAL_ONE", "ARRIVAL_PAIR", "STATUS_UNSETTLED", "arrival_floors",
+           "policy_search"]
 
 #: What the label's subtree does at its next point: ends at B, flies on with one child label,
 #: or (unreliable) pairs a success child with a failure child.
@@ -97,6 +99,53 @@ def _pop(keys, ids, size):
     return top, size
 
 
+@numba.njit(cache=True, nogil=True)
+def arrival_floors(indptr, indices, chords, kinds, lim, a):
+    """The least vertical and the least horizontal error with which any flight from A can
+    arrive at each point (inf where none can), each found alone over the legs.
+
+    A failed correction leaves an error at least as large as a successful one, so no branch of
+    any policy arrives with less; and checking one error at a time only lets more flights
+    through, so these are floors. A label whose box lies below its point's floor is useless.
+
+    Label correcting, not Dijkstra: a point that resets the error passes on 0 whatever it was
+    reached with, so a cheap arrival can be found after a dear one was passed on; a point is
+    passed on again whenever its arrival error falls (one that resets, once).
+    """
+    n = kinds.shape[0]
+    delta = lim[5]
+    floors = np.full((2, n), np.inf)
+    for error in range(2):  # 0: vertical, reset at V points; 1: horizontal, reset at H points
+        reset = KIND_V if error == 0 else KIND_H
+        best = floors[error]
+        passed = np.zeros(n, np.uint8)
+        keys = np.empty(64)
+        ids = np.empty(64, np.int64)
+        best[a] = 0.0
+        keys, ids, size = _push(keys, ids, 0, 0.0, a)
+        while size > 0:
+            key = keys[0]
+            u, size = _pop(keys, ids, size)
+            passes_zero = u == a or kinds[u] == reset
+            if key > best[u] or kinds[u] == KIND_B or (passes_zero and passed[u]):
+                continue  # stale, the end, or its 0 already passed on
+            passed[u] = 1
+            after = 0.0 if passes_zero else best[u]
+            for edge in range(indptr[u], indptr[u + 1]):
+                w = indices[edge]
+                arrival = after + chords[edge] * delta
+                if kinds[w] == KIND_B:
+                    limit = lim[4]
+                elif kinds[w] == KIND_V:
+                    limit = lim[0] if error == 0 else lim[1]
+                else:
+                    limit = lim[2] if error == 0 else lim[3]
+                if arrival <= limit and arrival < best[w]:
+                    best[w] = arrival
+                    keys, ids, size = _push(keys, ids, size, arrival, w)
+    return floors[0], floors[1]
+
+
 @numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def _caps(kind, lim, sv_success, sh_success, residual, has_failure, sv_failure, sh_failure):
     """Arrival caps at a correction point (``_caps`` of the Python search); ok False if none."""
@@ -145,8 +194,10 @@ def _orphan(kind, first, second, dead):
 
 @numba.njit(cache=True, nogil=True)
 def policy_search(reverse_indptr, reverse_indices, reverse_chords, kinds, unreliable, lim, p_success, residual,
-                  a, b, theta, memory, bit_of, cap_v, cap_h, give_up, max_labels, max_stages):
+                  a, b, theta, memory, bit_of, cap_v, cap_h, floor_v, floor_h, give_up, max_labels, max_stages):
     """The backward search of one relaxation (``give_up``: a failure may end the subtree).
+    ``cap_*`` and ``floor_*`` bound the errors a label's box is measured on, per point: above,
+    what the point can leave; below, what any flight can leave it with.
 
     Returns ``(status, labels, count, kept_at_a)``: ``labels[:count]`` every label created
     (ADAPTIVE_LABEL records), ``kept_at_a`` the labels kept at A in their kept order.
@@ -267,6 +318,9 @@ def policy_search(reverse_indptr, reverse_indices, reverse_chords, kinds, unreli
                 slack_v, slack_h = box_v - step, box_h - step
                 if slack_v < 0.0 or slack_h < 0.0:
                     continue
+                box_q_v, box_q_h = min(slack_v, cap_v[q]), min(slack_h, cap_h[q])
+                if box_q_v < floor_v[q] or box_q_h < floor_h[q]:
+                    continue  # no flight leaves q inside the box
                 if count == labels.shape[0]:
                     labels = grow(labels, count + 1)
                     dead = grow(dead, count + 1)
@@ -274,8 +328,7 @@ def policy_search(reverse_indptr, reverse_indices, reverse_chords, kinds, unreli
                 new = labels[count]
                 new.probability = probability
                 new.weighted = weighted + d * probability
-                new.sv = min(slack_v, cap_v[q])
-                new.sh = min(slack_h, cap_h[q])
+                new.sv, new.sh = box_q_v, box_q_h
                 new.mask = mask & memory[q]
                 new.node = q
                 new.kind, new.point, new.first, new.second = kind, node, first, second
