@@ -48,8 +48,8 @@ def test_a_policy_not_proven_is_exit_1_in_one_line(capsys, tmp_path):
                                    "--json", out)
     assert not out.exists()
     assert code == 1 and "no policy proven: label limit 100,000 reached" in stderr and "--allow-revisits" in stderr
-    # The first relaxations (the revisit model, then two with memory) settled inside the limit.
-    assert "between 148,541.28 m (a relaxation) and 151,986.44 m (an elementary policy built from its labels)" in stderr
+    # The first relaxations (the revisit model, then some with memory) settled inside the limit.
+    assert "between 149,263.91 m (a relaxation) and 151,986.44 m (an elementary policy built from its labels)" in stderr
     assert stderr.count("\n") == 1 and stdout == ""
 
 

@@ -34,7 +34,7 @@ from .errors import ConfigError, RouteError
 from .instance import KIND_A, KIND_B, KIND_H, KIND_V, Instance, arrival_passes
 
 __all__ = ["PolicyNode", "PolicyEvaluation", "evaluate_policy", "policy_of_route", "points_inside_cycles",
-           "repeat_mass", "repeated_points"]
+           "repeat_mass", "repeated_points", "repeating_branches"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -299,3 +299,93 @@ def repeated_points(root: PolicyNode) -> set[int]:
     order = _topological(root)
     below = _points_below(order)
     return {node.point for node in order if node.point in below[id(node)]}
+
+
+def repeating_branches(instance: Instance, root: PolicyNode) -> dict[int, tuple[float, dict[int, float]]]:
+    """For every point j some branch visits twice: the probability of arriving at a visit of
+    j after an earlier one (summed over such visits), and for every point x
+    strictly between two visits of j on some branch, the probability of such branches.
+
+    Notes
+    -----
+    Branch probabilities multiply along a branch, so both come from two passes over the DAG
+    in topological order, one column per repeated point: downwards, the probability of
+    reaching each node after a visit of j; upwards, the probability that the flight on from
+    each node visits j again. A branch ``j ... x ... j`` of probability q adds q to the
+    product of the two at x. Unlike :func:`repeat_mass`, a visit with a repeat only on some
+    unlikely branch below weighs what that branch weighs.
+
+    Examples
+    --------
+    Point 2 of dataset 1 is unreliable (success 0.8); after a failure the policy flies to
+    point 1 and tries 2 again:
+
+    >>> from uavplan import load_instance
+    >>> from uavplan.policy import PolicyNode, repeating_branches
+    >>> end = PolicyNode(612)
+    >>> retry = PolicyNode(2, end, PolicyNode(1, PolicyNode(2, end)))
+    >>> second, inside = repeating_branches(load_instance("gmcm2019-1"), PolicyNode(0, retry))[2]
+    >>> round(second, 6), {x: round(q, 6) for x, q in inside.items()}
+    (0.2, {1: 0.2})
+    """
+    order = _topological(root)
+    below = _points_below(order)
+    repeated = sorted({node.point for node in order if node.point in below[id(node)]})
+    if not repeated:
+        return {}
+    column = {point: k for k, point in enumerate(repeated)}
+    index = {id(node): i for i, node in enumerate(order)}
+    p = float(instance.p_success)
+    parents, children, shares = [], [], []  # the DAG's edges, parents in topological order
+    for i, node in enumerate(order):
+        unreliable = node is not root and bool(instance.unreliable[instance.index_of(node.point)])
+        for child, share in ((node.success, p if unreliable else 1.0), (node.failure, 1.0 - p)):
+            if child is not None:
+                parents.append(i)
+                children.append(index[id(child)])
+                shares.append(share)
+    # Levels (longest path from the root): a node's parents all lie on lower levels, so each
+    # pass runs level by level, one array operation per level instead of one per edge.
+    level = [0] * len(order)
+    for parent, child in zip(parents, children):
+        level[child] = max(level[child], level[parent] + 1)
+    parents, children, shares, level = np.array(parents), np.array(children), np.array(shares), np.array(level)
+    own = np.array([column.get(node.point, -1) for node in order])
+    # Probabilities, and beside them whether a branch exists at all (a probability of a branch
+    # hundreds of failures deep is 0.0 in floating point, the branch is still there).
+    reach = np.zeros(len(order))
+    reach[0] = 1.0
+    after = np.zeros((len(order), len(repeated)))  # reached after a visit of column j
+    after_any = np.zeros((len(order), len(repeated)), bool)
+    by_parent = np.argsort(level[parents], kind="stable")
+    for group in np.split(by_parent, np.flatnonzero(np.diff(level[parents][by_parent])) + 1):
+        up, down, share = parents[group], children[group], shares[group]
+        passing, passing_any = after[up], after_any[up]  # copies (fancy indexing)
+        visit = np.flatnonzero(own[up] >= 0)
+        passing[visit, own[up][visit]], passing_any[visit, own[up][visit]] = reach[up][visit], True
+        np.add.at(reach, down, share * reach[up])
+        np.add.at(after, down, share[:, None] * passing)
+        np.logical_or.at(after_any, down, passing_any)
+    again = np.zeros((len(order), len(repeated)))  # flies on to a visit of column j
+    again_any = np.zeros((len(order), len(repeated)), bool)
+    by_child = np.argsort(-level[children], kind="stable")
+    for group in np.split(by_child, np.flatnonzero(np.diff(level[children][by_child])) + 1):
+        up, down, share = parents[group], children[group], shares[group]
+        onwards, onwards_any = again[down], again_any[down]
+        visit = np.flatnonzero(own[down] >= 0)
+        onwards[visit, own[down][visit]], onwards_any[visit, own[down][visit]] = 1.0, True
+        np.add.at(again, up, share[:, None] * onwards)
+        np.logical_or.at(again_any, up, onwards_any)
+    between = after * again
+    inside_any = after_any & again_any
+    visits = np.flatnonzero(own >= 0)
+    inside_any[visits, own[visits]] = False  # strictly between
+    second = np.zeros(len(repeated))
+    np.add.at(second, own[visits], after[visits, own[visits]])
+    out: dict[int, tuple[float, dict[int, float]]] = {}
+    for k, point in enumerate(repeated):
+        inside: dict[int, float] = {}
+        for i in np.flatnonzero(inside_any[:, k]):
+            inside[order[i].point] = inside.get(order[i].point, 0.0) + float(between[i, k])
+        out[point] = (float(second[k]), inside)
+    return out

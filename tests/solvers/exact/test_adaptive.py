@@ -12,7 +12,8 @@ from hypothesis import strategies as st
 from oracle import best_policy_by_brute_force, small_instance
 from uavplan.config import ExactConfig
 from uavplan.errors import ConfigError, RouteError
-from uavplan.policy import PolicyNode, evaluate_policy, points_inside_cycles, policy_of_route, repeat_mass
+from uavplan.policy import (PolicyNode, evaluate_policy, points_inside_cycles, policy_of_route, repeat_mass,
+                            repeating_branches)
 from uavplan.probability import success_probability
 from uavplan.solvers.exact import solve_exact
 from uavplan.solvers.exact.adaptive import solve_adaptive
@@ -159,10 +160,10 @@ def test_the_compiled_search_is_the_python_search_label_for_label(seed, p, resid
     memory = [0] * len(instance.kinds)
     for _ in range(learnt):  # memory as the relaxations grow it
         answer = adaptive._search(instance, give_up, memory, 10_000)
-        inside = points_inside_cycles(answer.root) if answer.root is not None and answer.complete else {}
-        if not inside:
+        branches = repeating_branches(instance, answer.root) if answer.root is not None and answer.complete else {}
+        if not branches:
             break
-        adaptive._learn(instance, memory, inside, answer.root)
+        adaptive._learn(instance, memory, branches)
     for limit in (10_000, 300):
         compiled = adaptive._search(instance, give_up, memory, limit, upper=True, compiled=True)
         python = adaptive._search(instance, give_up, memory, limit, upper=True, compiled=False)
@@ -327,14 +328,15 @@ def test_a_search_that_cannot_close_says_so(dataset2):
 
 def test_a_stopped_search_keeps_the_bound_its_relaxations_proved(dataset2):
     # The revisit relaxation (144,136.64 m) settles first; the next ones, whose memory forbids
-    # the retries of the likeliest repeated points, settle inside 700,000 labels and prove more
-    # (150,811.24 m before labels below the arrival floors were dropped, 151,142.48 m since).
+    # the likeliest retries, settle inside 700,000 labels and prove more (150,811.24 m before
+    # labels below the arrival floors were dropped, 151,142.48 m with them, 151,894.17 m since
+    # memory grows only where the likeliest repeating branches pass).
     revisits = solve_adaptive(dataset2, allow_revisits=True).evaluation.expected_length
     robust = solve_exact(dataset2, ExactConfig(objective="robust")).length
     found = solve_adaptive(dataset2, max_labels=700_000)
     assert not found.optimal and found.root is None
     assert revisits * (1 + 1e-9) < found.lower_bound <= robust
-    assert found.runs >= 3 and round(found.lower_bound, 2) == 151_142.48
+    assert found.runs >= 3 and round(found.lower_bound, 2) == 151_894.17
     # The revisit relaxation's labels also give an elementary policy, far below the robust route.
     repaired = evaluate_policy(dataset2, found.upper_policy)
     assert repaired.probability == 1.0 and not repaired.revisits
@@ -365,6 +367,85 @@ def test_repeat_mass_is_the_probability_of_reaching_a_visit_that_comes_back(data
     # a visit of u below; so has r's first visit (0.2).
     assert repeat_mass(dataset1, root) == pytest.approx({u: 1.0 + 0.2, r: 0.2})
     assert repeat_mass(dataset1, PolicyNode(0, PolicyNode(u, b, PolicyNode(r, b)))) == {}
+
+
+def test_repeating_branches_weigh_each_branch(dataset1):
+    unreliable = [int(i) for i, u in zip(dataset1.ids, dataset1.unreliable) if u]
+    reliable = [int(i) for i, u, k in zip(dataset1.ids, dataset1.unreliable, dataset1.kinds) if not u and k in (1, 2)]
+    u, r, other = unreliable[0], reliable[0], reliable[1]
+    b = PolicyNode(612)
+    last = PolicyNode(u, b, PolicyNode(other, b))
+    second = PolicyNode(u, b, PolicyNode(r, last))
+    root = PolicyNode(0, PolicyNode(u, b, PolicyNode(r, second)))
+    # u comes back after one failure (0.2) and after two (0.04), each time through r; r comes
+    # back only after two failures, through u's second visit; 'other' is after the last u.
+    found = repeating_branches(dataset1, root)
+    assert found.keys() == {u, r}
+    assert found[u][0] == pytest.approx(0.24) and found[u][1] == pytest.approx({r: 0.24})
+    assert found[r][0] == pytest.approx(0.04) and found[r][1] == pytest.approx({u: 0.04})
+    assert repeating_branches(dataset1, PolicyNode(0, PolicyNode(u, b, PolicyNode(r, b)))) == {}
+
+
+def _branches(instance, node, probability=1.0, path=(), root=True):
+    """Every branch of a policy one by one (no sharing): (probability, points); a branch that
+    gives up after a failure ends where it gives up."""
+    path = path + (node.point,)
+    unreliable = not root and bool(instance.unreliable[instance.index_of(node.point)])
+    share = instance.p_success if unreliable else 1.0
+    children = [(child, weight) for child, weight in ((node.success, share), (node.failure, 1.0 - instance.p_success))
+                if child is not None]
+    if not children:
+        yield probability, path
+    elif unreliable and node.failure is None:
+        yield probability * (1.0 - instance.p_success), path
+    for child, weight in children:
+        yield from _branches(instance, child, probability * weight, path, False)
+
+
+def _random_policy(instance, seed, depth=7):
+    """A random decision tree over few points (so branches repeat them), sharing some subtrees:
+    only its shape matters here, not whether it can be flown."""
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    middle = [int(i) for i, k in zip(instance.ids, instance.kinds) if k in (1, 2)][:4]
+    end = PolicyNode(int(instance.ids[instance.b_index]))
+    built: list[PolicyNode] = []
+
+    def grow(level):
+        if level == depth or rng.uniform() < 0.15:
+            return end
+        if built and rng.uniform() < 0.2:
+            return built[rng.integers(len(built))]
+        point = middle[rng.integers(len(middle))]
+        if instance.unreliable[instance.index_of(point)]:
+            node = PolicyNode(point, grow(level + 1), grow(level + 1) if rng.uniform() < 0.8 else None)
+        else:
+            node = PolicyNode(point, grow(level + 1))
+        built.append(node)
+        return node
+
+    return PolicyNode(int(instance.ids[instance.a_index]), grow(0))
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 100_000), p=st.sampled_from([0.8, 0.5]))
+def test_repeating_branches_against_the_branches_one_by_one(seed, p):
+    instance = _small(seed, p, share=0.5, corrections=6)
+    root = _random_policy(instance, seed)
+    second: dict[int, float] = {}
+    between: dict[int, dict[int, float]] = {}
+    for probability, path in _branches(instance, root):
+        for position, point in enumerate(path):
+            if point in path[:position]:
+                second[point] = second.get(point, 0.0) + probability
+            for j in set(path[:position]) & set(path[position + 1:]) - {point}:
+                between.setdefault(j, {})[point] = between.get(j, {}).get(point, 0.0) + probability
+    got = repeating_branches(instance, root)
+    assert got.keys() == second.keys()
+    for j in got:
+        assert got[j][0] == pytest.approx(second[j], rel=1e-9)
+        assert got[j][1] == pytest.approx(between.get(j, {}), rel=1e-9)
 
 
 @pytest.mark.parametrize("seed, p, residual", [(192, 0.8, 5.0), (248, 0.8, 12.0), (192, 0.5, 12.0)])

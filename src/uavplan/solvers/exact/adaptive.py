@@ -26,7 +26,9 @@ q corrects, at most q's arrival limit for the other) and a mask that is a subset
    probability 0, no length). The pair's probability and length are the outcome-weighted sums,
    and its arrival box is what p's check and both children accept.
 2. *extension to every predecessor q*: the leg's error ``d delta`` shrinks the box, the leg
-   adds ``d P`` to W, and a box that no longer holds q's own post-correction state is dropped.
+   adds ``d P`` to W, and a box that no longer holds q's own post-correction state is dropped,
+   as is one below q's *floors*: the least error of each kind that any flight from A leaves q
+   with (a failure leaves at least what a success does; :func:`.adaptive_kernel.arrival_floors`).
 3. *settling*: a label dominated at its point is dropped; otherwise it is kept, and the kept
    labels it dominates are dropped.
 
@@ -51,10 +53,10 @@ relaxation): each point q has a *memory* ``N(q)``, and a label at q records the 
 ``N(q)`` its subtree visits (its mask; a remembered point may not be prepended, and dominance
 needs a subset of the mask). This is ng-route memory over subtrees: a branch ``j ... j`` is
 forbidden when j is remembered at every point between its two visits. The first relaxation
-remembers nothing (the revisit model itself); after each, the three points j that the answer
-repeats with the highest probability are learnt by every point strictly inside a branch ``j
-... x ... j`` of the answer. Each relaxation's value is a lower bound of the elementary optimum, and
-the first answer without a repeat is that optimum.
+remembers nothing (the revisit model itself); after each, for the five points j that the
+answer revisits with the highest probability, the point x that the most probable branches ``j
+... x ... j`` pass learns j (see ``_learn``). Each relaxation's value is a lower bound of the
+elementary optimum, and the first answer without a repeat is that optimum.
 
 *Probability first.* When a probability-1 policy exists (exactly when a robust route exists:
 its all-failure branch is one), labels that give up are useless; the search then keeps only
@@ -70,7 +72,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...instance import KIND_H, KIND_V, Instance
-from ...policy import PolicyEvaluation, PolicyNode, evaluate_policy, points_inside_cycles, repeat_mass
+from ...policy import PolicyEvaluation, PolicyNode, evaluate_policy, repeating_branches
 from ..field import field_arrays
 from ..primitives import STATUS_LIMIT
 from .adaptive_kernel import ARRIVAL_END, ARRIVAL_ONE, ARRIVAL_PAIR, STATUS_UNSETTLED, arrival_floors, policy_search
@@ -138,10 +140,10 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
                 break
             if not give_up:  # every label has probability 1: a relaxation's value bounds the model's
                 lower_bound = max(lower_bound, search.expected_weighted)
-            inside = points_inside_cycles(search.root)
-            if not inside:
+            branches = repeating_branches(instance, search.root)
+            if not branches:
                 break
-            _learn(instance, memory, inside, search.root)
+            _learn(instance, memory, branches)
             if _remembered(memory) > max_critical:
                 return PolicySearch(None, 0.0, 0.0, total, runs, _remembered(memory), False,
                                     f"more than {_points(max_critical)}", lower_bound, *upper)
@@ -603,27 +605,32 @@ def _caps(kind: int, lim, sv_success: float, sh_success: float, residual: float,
     return cap_v, cap_h
 
 
-def _learn(instance: Instance, memory: list[int], inside: dict[int, set[int]], root: PolicyNode,
-           count: int = 3) -> None:
-    """ng-route augmentation: a branch ``j ... x ... j`` of the answer makes every x remember
-    j, for the ``count`` repeated points j that the answer reaches most often (among those
-    some x does not remember yet).
+def _learn(instance: Instance, memory: list[int], branches: dict[int, tuple[float, dict[int, float]]],
+           count: int = 5) -> None:
+    """ng-route augmentation, one step at a time: for each of the ``count`` points j that the
+    answer revisits with the highest probability (``branches`` from
+    :func:`uavplan.policy.repeating_branches`), the point x that the most probable branches
+    ``j ... x ... j`` pass (ties all) and that does not remember j yet learns j.
 
-    Measured on dataset 2 (no revisits, compiled search): learning the likeliest point alone
-    proves 151,891.30 m after 23 s and 21 relaxations; three at a time prove 151,912.26 m after
-    6.4 s and 9 relaxations. Learning every repeated point at once makes masks so varied that
-    dominance fails."""
-    mass = repeat_mass(instance, root)
+    Measured on dataset 2 (no revisits, compiled search, 4,000,000 labels in all): learning
+    three points j at every x inside any of their cycles stopped at 151,912.26 m after 9
+    relaxations; learning j where its likeliest cycles pass, five points j per relaxation,
+    reaches 151,932.64 m after 26 relaxations in about the same time (each relaxation is
+    smaller: masks grow only where the answer needs them). Learning j at every x inside at
+    once makes masks so varied that dominance fails sooner."""
     learnt = 0
-    for point in sorted(mass, key=lambda j: (-mass[j], j)):
+    for point in sorted(branches, key=lambda j: (-branches[j][0], j)):
         bit = 1 << instance.index_of(point)
-        rows = [instance.index_of(x) for x, repeated in inside.items() if point in repeated]
-        if any(not memory[row] & bit for row in rows):
-            for row in rows:
-                memory[row] |= bit
-            learnt += 1
-            if learnt == count:
-                return
+        waiting = {x: mass for x, mass in branches[point][1].items() if not memory[instance.index_of(x)] & bit}
+        if not waiting:
+            continue
+        heaviest = max(waiting.values())
+        for x, mass in waiting.items():
+            if mass >= heaviest:
+                memory[instance.index_of(x)] |= bit
+        learnt += 1
+        if learnt == count:
+            return
     if not learnt:
         raise RuntimeError("a repeated branch whose points all remember the repeated point")  # cannot happen
 
