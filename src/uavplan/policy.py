@@ -328,11 +328,10 @@ def repeating_branches(instance: Instance, root: PolicyNode) -> dict[int, tuple[
     >>> round(second, 6), {x: round(q, 6) for x, q in inside.items()}
     (0.2, {1: 0.2})
     """
-    order = _topological(root)
-    below = _points_below(order)
-    repeated = sorted({node.point for node in order if node.point in below[id(node)]})
+    repeated = sorted(repeated_points(root))
     if not repeated:
         return {}
+    order = _topological(root)
     column = {point: k for k, point in enumerate(repeated)}
     index = {id(node): i for i, node in enumerate(order)}
     p = float(instance.p_success)

@@ -355,14 +355,20 @@ def test_points_inside_cycles():
         == {4: {3}, 5: {3}}
 
 
-def test_repeat_mass_is_the_probability_of_reaching_a_visit_that_comes_back(dataset1):
+def _retries(dataset1):
+    """Unreliable u tried three times, through reliable r after each of the first two failures,
+    and 'other' after the third: (root, u, r, B)."""
     unreliable = [int(i) for i, u in zip(dataset1.ids, dataset1.unreliable) if u]
     reliable = [int(i) for i, u, k in zip(dataset1.ids, dataset1.unreliable, dataset1.kinds) if not u and k in (1, 2)]
     u, r, other = unreliable[0], reliable[0], reliable[1]
     b = PolicyNode(612)
     last = PolicyNode(u, b, PolicyNode(other, b))
     second = PolicyNode(u, b, PolicyNode(r, last))
-    root = PolicyNode(0, PolicyNode(u, b, PolicyNode(r, second)))
+    return PolicyNode(0, PolicyNode(u, b, PolicyNode(r, second))), u, r, b
+
+
+def test_repeat_mass_is_the_probability_of_reaching_a_visit_that_comes_back(dataset1):
+    root, u, r, b = _retries(dataset1)
     # u's first visit (reached with probability 1) and second (after one failure: 0.2) each have
     # a visit of u below; so has r's first visit (0.2).
     assert repeat_mass(dataset1, root) == pytest.approx({u: 1.0 + 0.2, r: 0.2})
@@ -370,13 +376,7 @@ def test_repeat_mass_is_the_probability_of_reaching_a_visit_that_comes_back(data
 
 
 def test_repeating_branches_weigh_each_branch(dataset1):
-    unreliable = [int(i) for i, u in zip(dataset1.ids, dataset1.unreliable) if u]
-    reliable = [int(i) for i, u, k in zip(dataset1.ids, dataset1.unreliable, dataset1.kinds) if not u and k in (1, 2)]
-    u, r, other = unreliable[0], reliable[0], reliable[1]
-    b = PolicyNode(612)
-    last = PolicyNode(u, b, PolicyNode(other, b))
-    second = PolicyNode(u, b, PolicyNode(r, last))
-    root = PolicyNode(0, PolicyNode(u, b, PolicyNode(r, second)))
+    root, u, r, b = _retries(dataset1)
     # u comes back after one failure (0.2) and after two (0.04), each time through r; r comes
     # back only after two failures, through u's second visit; 'other' is after the last u.
     found = repeating_branches(dataset1, root)

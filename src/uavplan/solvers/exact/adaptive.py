@@ -195,7 +195,6 @@ class _Search:
         # Per point: the least errors any flight leaves it with (a failure leaves at least what a
         # success does): the error the point corrects is 0, the other one at least its floor.
         arrival_v, arrival_h = arrival_floors(f.indptr, f.indices, f.chords, f.kinds, f.lim, f.a)
-        arrival_v[f.a] = arrival_h[f.a] = 0.0
         self.floor_v = np.where(f.kinds == KIND_V, 0.0, arrival_v).tolist()
         self.floor_h = np.where(f.kinds == KIND_H, 0.0, arrival_h).tolist()
         self.labels: list[tuple] = []
