@@ -23,7 +23,7 @@ def run(repeats: int = 1) -> list[dict]:
                 rows.append({"case": f"dataset {number}, adaptive, {'revisits allowed' if revisits else 'no revisits'}",
                              "median_s": median, "min_s": best, "optimal": found.optimal, "message": found.message,
                              "labels": found.labels, "critical_points": found.critical,
-                             "proven_lower_bound_m": found.lower_bound,
+                             "proven_lower_bound_m": found.lower_bound, "upper_bound_m": found.upper_bound,
                              "robust_route_m": robust.length, "shortest_route_m": shortest.length})
                 continue
             rows.append({"case": f"dataset {number}, adaptive, {'revisits allowed' if revisits else 'no revisits'}",

@@ -114,7 +114,7 @@ def test_pairs_count_against_the_label_limit(monkeypatch):
     instance = _small(17279, 0.5, corrections=5, length=30_000.0)
     compiled = solve_adaptive(instance, allow_revisits=True, max_labels=2_000)
     built = []
-    pairs, search = adaptive._Search._pairs, adaptive._search
+    pairs, searcher = adaptive._Search._pairs, adaptive._searcher
 
     def counted(self, *arguments):
         out = pairs(self, *arguments)
@@ -122,8 +122,8 @@ def test_pairs_count_against_the_label_limit(monkeypatch):
         return out
 
     monkeypatch.setattr(adaptive._Search, "_pairs", counted)
-    monkeypatch.setattr(adaptive, "_search", lambda *arguments, **options: search(*arguments, **options,
-                                                                                   compiled=False))
+    monkeypatch.setattr(adaptive, "_searcher", lambda *arguments, **options: searcher(*arguments, **options,
+                                                                                       compiled=False))
     found = solve_adaptive(instance, allow_revisits=True, max_labels=2_000)
     assert not found.optimal and "label limit 2,000" in found.message
     assert found.labels <= 2_000
@@ -342,6 +342,57 @@ def test_a_stopped_search_keeps_the_bound_its_relaxations_proved(dataset2):
     assert repaired.probability == 1.0 and not repaired.revisits
     assert repaired.expected_length == pytest.approx(found.upper_bound, rel=1e-12)
     assert found.lower_bound < found.upper_bound < robust and round(found.upper_bound, 2) == 151_986.44
+
+
+def test_a_stopped_search_repairs_the_last_settled_relaxation(dataset2):
+    # At the default limit 26 relaxations settle; the first one's labels repair to 151,986.44 m,
+    # the last one's, whose memory forbids more repeats, to 151,946.86 m.
+    found = solve_adaptive(dataset2)
+    assert not found.optimal and found.root is None and found.runs == 27
+    repaired = evaluate_policy(dataset2, found.upper_policy)
+    assert repaired.probability == 1.0 and not repaired.revisits
+    assert repaired.expected_length == pytest.approx(found.upper_bound, rel=1e-12)
+    assert round(found.lower_bound, 2) == 151_932.64 and round(found.upper_bound, 2) == 151_946.86
+
+
+def _summaries(kind, point, first, second):
+    """Per label, by recursion over its children: the set of points its subtree flies to and
+    whether some branch repeats one (the reference for subtree_points)."""
+    from uavplan.solvers.exact.adaptive_kernel import ARRIVAL_END, ARRIVAL_ONE
+
+    def branches(label):  # every branch of the subtree as the list of its points
+        if kind[label] == ARRIVAL_END:
+            return [[point[label]]]
+        children = [first[label]] if kind[label] == ARRIVAL_ONE or second[label] < 0 else [first[label], second[label]]
+        return [[point[label]] + branch for child in children for branch in branches(child)]
+
+    out = []
+    for label in range(len(kind)):
+        every = branches(label)
+        out.append(({q for branch in every for q in branch}, all(len(set(b)) == len(b) for b in every)))
+    return out
+
+
+@settings(max_examples=80, deadline=None)
+@given(data=st.data(), n=st.integers(2, 130))
+def test_subtree_points_against_the_branches_one_by_one(data, n):
+    import numpy as np
+
+    from uavplan.solvers.exact.adaptive_kernel import ARRIVAL_END, ARRIVAL_ONE, ARRIVAL_PAIR, subtree_points
+
+    count = data.draw(st.integers(1, 30))
+    kind, point, first, second = [], [], [], []
+    for label in range(count):
+        arrival = ARRIVAL_END if label == 0 else data.draw(st.sampled_from([ARRIVAL_END, ARRIVAL_ONE, ARRIVAL_PAIR]))
+        kind.append(arrival)
+        point.append(data.draw(st.integers(0, n - 1)))
+        first.append(-1 if arrival == ARRIVAL_END else data.draw(st.integers(0, label - 1)))
+        second.append(data.draw(st.integers(-1, label - 1)) if arrival == ARRIVAL_PAIR else -1)
+    arrays = [np.array(column, np.int64) for column in (kind, point, first, second)]
+    points, plain = subtree_points(*arrays, n)
+    for label, (visited, elementary) in enumerate(_summaries(kind, point, first, second)):
+        got = {q for q in range(n) if (int(points[label, q // 64]) >> (q % 64)) & 1}
+        assert got == visited and bool(plain[label]) == elementary
 
 
 def test_points_inside_cycles():

@@ -75,7 +75,8 @@ from ...instance import KIND_H, KIND_V, Instance
 from ...policy import PolicyEvaluation, PolicyNode, evaluate_policy, repeating_branches
 from ..field import field_arrays
 from ..primitives import STATUS_LIMIT
-from .adaptive_kernel import ARRIVAL_END, ARRIVAL_ONE, ARRIVAL_PAIR, STATUS_UNSETTLED, arrival_floors, policy_search
+from .adaptive_kernel import (ADAPTIVE_LABEL, ARRIVAL_END, ARRIVAL_ONE, ARRIVAL_PAIR, STATUS_UNSETTLED, arrival_floors,
+                              policy_search, subtree_points)
 
 __all__ = ["AdaptivePolicy", "PolicySearch", "optimal_policy", "solve_adaptive"]
 
@@ -129,15 +130,20 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
             # everywhere from the start.
             unreliable = sum(1 << int(q) for q in np.flatnonzero(instance.unreliable))
             memory = [bits | unreliable for bits in memory]
+        last_complete = None  # the last relaxation that settled, while its answer repeats points
         while True:
             want_upper = not allow_revisits and not give_up and upper[0] is None
-            search = _search(instance, give_up, memory, max_labels - total, upper=want_upper)
+            searcher = _searcher(instance, give_up, memory, max_labels - total, upper=want_upper)
+            search = searcher.run()
             runs += 1
             total += search.labels
             if search.upper_root is not None:
                 upper = _checked_upper(instance, search.upper_root)
             if search.root is None or not search.complete or allow_revisits:
+                if last_complete is not None and not search.complete:
+                    upper = min(upper, _repaired(instance, last_complete), key=lambda bound: bound[1])
                 break
+            last_complete = searcher if not give_up and runs > 1 else None
             if not give_up:  # every label has probability 1: a relaxation's value bounds the model's
                 lower_bound = max(lower_bound, search.expected_weighted)
             branches = repeating_branches(instance, search.root)
@@ -145,6 +151,8 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
                 break
             _learn(instance, memory, branches)
             if _remembered(memory) > max_critical:
+                if last_complete is not None:
+                    upper = min(upper, _repaired(instance, last_complete), key=lambda bound: bound[1])
                 return PolicySearch(None, 0.0, 0.0, total, runs, _remembered(memory), False,
                                     f"more than {_points(max_critical)}", lower_bound, *upper)
         if search.root is not None or not search.complete:
@@ -202,6 +210,7 @@ class _Search:
         self.unsettled = False
         self.nodes: dict[int, PolicyNode] = {}
         self.ids = instance.ids
+        self.answer: int | None = None  # the answer's label at A, once settled at probability 1
 
     def _extend(self, heap, node, probability, weighted, cap_v, cap_h, mask, arrival) -> None:
         """Phase 2: the labels at every predecessor of ``node`` that fly to it next."""
@@ -400,6 +409,7 @@ class _Search:
             label = self.labels[label_id]
             if best is None or (label[0], -label[1]) > (best[0], -best[1]):
                 best = (label[0], label[1], label_id)
+        self.answer = best[2] if best is not None and best[0] == 1.0 and not self.unsettled else None
         root = self._tree(best[2]) if best is not None else None
         probability, weighted = (best[0], best[1]) if best is not None else (0.0, 0.0)
         if self.unsettled:
@@ -422,103 +432,91 @@ class _Search:
         repeats of dataset 2 sit on branches reached with probability about 0.0003), and the
         cheapest label at the same point, with a box that holds the state, that needs no repair.
         The cheaper one is taken (W adds up along the walk, so it is known at once).
-        Measured on dataset 2 (no revisits): the revisit relaxation's labels give a policy of
-        151,977.70 m, against 161,650.41 m for the robust route.
+
+        Each label's points and whether it repeats one come from one pass of
+        :func:`.adaptive_kernel.subtree_points`; the cheapest usable label at a point is found
+        by a numpy scan of that point's labels in increasing W. Measured on dataset 2 (no
+        revisits): the revisit relaxation's labels give a policy of 151,986.44 m, against
+        161,650.41 m for the robust route.
         """
-        labels, f = self.labels, self.f
-        points: dict[int, int] = {}  # label -> bits of the points its subtree visits after its own
-        plain: dict[int, bool] = {}  # label -> no branch of its subtree repeats a point
-        by_point: dict[int, list[int]] = {}  # point -> its probability-1 labels by W, filled below
-
-        def children(label_id):
-            arrival = labels[label_id][6]
-            if arrival[0] == "end":
-                return ()
-            if arrival[0] == "one":
-                return (arrival[2],)
-            return (arrival[2],) if arrival[3] < 0 else (arrival[2], arrival[3])
-
-        def summarise(label_id):  # iterative: subtrees can be deep
-            stack = [label_id]
-            while stack:
-                top = stack[-1]
-                if top in points:
-                    stack.pop()
-                    continue
-                waiting = [child for child in children(top) if child not in points]
-                if waiting:
-                    stack.extend(waiting)
-                    continue
-                stack.pop()
-                below = 0
-                for child in children(top):
-                    below |= points[child]
-                point = labels[top][6][1]
-                plain[top] = all(plain[child] for child in children(top)) and not (below >> point) & 1
-                points[top] = below | (1 << point)
-            return points[label_id], plain[label_id]
-
+        f = self.f
+        records = self.labels.records if isinstance(self.labels, _LabelView) else _records(self.labels)
+        points, plain = subtree_points(records["kind"], records["point"], records["first"], records["second"],
+                                       len(self.kinds))
+        if plain[root_label]:
+            return None  # the answer itself repeats nothing
+        weighted, box_v, box_h = records["weighted"], records["sv"], records["sh"]
+        # Per point: its probability-1 labels in increasing W (ties by label number), with the
+        # columns the scan reads.
+        ids = np.flatnonzero(records["probability"] == 1.0)
+        ids = ids[np.lexsort((ids, weighted[ids], records["node"][ids]))]
+        nodes = records["node"][ids]
+        starts = np.searchsorted(nodes, np.arange(len(self.kinds) + 1))
+        scan = (ids, weighted[ids], box_v[ids], box_h[ids], plain[ids], points[ids])
         coordinates = f.coords
+        words = points.shape[1]
 
         def usable(label_id, visited):
-            bits, elementary = summarise(label_id)
-            return elementary and not bits & visited
+            return plain[label_id] and not (points[label_id] & visited).any()
+
+        def cheapest(point, vertical, horizontal, visited, below):
+            """The first usable label at ``point`` in increasing W whose box holds the state
+            and whose W is below ``below``, or -1."""
+            lo, hi = starts[point], starts[point + 1]
+            label_ids, w, sv, sh, elementary, bits = (column[lo:hi] for column in scan)
+            candidates = np.flatnonzero((sv >= vertical) & (sh >= horizontal) & elementary & (w < below))
+            for chunk in range(0, len(candidates), 256):
+                some = candidates[chunk:chunk + 256]
+                clear = ~(bits[some] & visited).any(axis=1)
+                if clear.any():
+                    return int(label_ids[some[np.argmax(clear)]])
+            return -1
 
         def choose(label_id, point, vertical, horizontal, visited):
             """(node, W) after ``point`` for the state there, or None."""
-            label = labels[label_id]
             if usable(label_id, visited):
-                return self._next(label_id), label[1]
+                return self._next(label_id), float(weighted[label_id])
             options = []
-            if label[2] >= vertical and label[3] >= horizontal:
+            if box_v[label_id] >= vertical and box_h[label_id] >= horizontal:
                 repaired = flown(label_id, point, vertical, horizontal, visited)
                 if repaired is not None:
                     options.append(repaired)
-            for other_id in by_point.get(point, ()):
-                other = labels[other_id]
-                if options and other[1] >= options[0][1]:
-                    break
-                if other[2] >= vertical and other[3] >= horizontal and usable(other_id, visited):
-                    options.append((self._next(other_id), other[1]))
-                    break
+            other_id = cheapest(point, vertical, horizontal, visited, options[0][1] if options else math.inf)
+            if other_id >= 0:
+                options.append((self._next(other_id), float(weighted[other_id])))
             return min(options, key=lambda option: option[1]) if options else None
 
         def flown(label_id, point, vertical, horizontal, visited):
-            arrival = labels[label_id][6]
-            nxt = arrival[1]
+            record = records[label_id]
+            kind, nxt = int(record["kind"]), int(record["point"])
             distance = float(np.linalg.norm(coordinates[nxt] - coordinates[point]))
-            if arrival[0] == "end":
+            if kind == ARRIVAL_END:
                 return PolicyNode(int(self.ids[nxt])), distance
-            if (visited >> nxt) & 1:
+            word, bit = divmod(nxt, 64)
+            if (int(visited[word]) >> bit) & 1:
                 return None
             v, h = vertical + distance * self.delta, horizontal + distance * self.delta
-            seen = visited | (1 << nxt)
+            seen = visited.copy()
+            seen[word] |= np.uint64(1 << bit)
             good = (0.0, h) if int(self.kinds[nxt]) == KIND_V else (v, 0.0)
-            success = choose(arrival[2], nxt, *good, seen)
+            success = choose(int(record["first"]), nxt, *good, seen)
             if success is None:
                 return None
-            if arrival[0] == "one":
+            if kind == ARRIVAL_ONE:
                 return PolicyNode(int(self.ids[nxt]), success[0]), distance + success[1]
             bad = (min(v, self.residual), h) if int(self.kinds[nxt]) == KIND_V else (v, min(h, self.residual))
-            failure = choose(arrival[3], nxt, *bad, seen) if arrival[3] >= 0 else None
+            second = int(record["second"])
+            failure = choose(second, nxt, *bad, seen) if second >= 0 else None
             if failure is None:
                 return None
             return (PolicyNode(int(self.ids[nxt]), success[0], failure[0]),
                     distance + self.p * success[1] + (1.0 - self.p) * failure[1])
 
         a = int(f.a)
-        if summarise(root_label)[1]:
-            return None  # the answer itself repeats nothing
-        if isinstance(labels, _LabelView):
-            by_point.update(labels.probability_one_by_point())
-        else:
-            for label_id, label in enumerate(labels):
-                if label[0] == 1.0:
-                    by_point.setdefault(label[5], []).append(label_id)
-            for ids in by_point.values():
-                ids.sort(key=lambda label_id: labels[label_id][1])
+        start = np.zeros(words, np.uint64)
+        start[a // 64] = np.uint64(1 << (a % 64))
         try:
-            found = flown(root_label, a, 0.0, 0.0, 1 << a)
+            found = flown(root_label, a, 0.0, 0.0, start)
         except RecursionError:  # a policy deeper than Python's stack: no bound, nothing wrong
             return None
         return None if found is None else PolicyNode(int(self.ids[a]), found[0])
@@ -568,15 +566,16 @@ class _LabelView:
             arrival = ("pair", point, first, second)
         return probability, weighted, sv, sh, mask, node, arrival
 
-    def probability_one_by_point(self) -> dict[int, list[int]]:
-        """Point -> its probability-1 labels in increasing W (ties by label number)."""
-        records = self.records
-        ids = np.flatnonzero(records["probability"] == 1.0)
-        ids = ids[np.lexsort((ids, records["weighted"][ids], records["node"][ids]))]
-        nodes = records["node"][ids]
-        starts = np.flatnonzero(np.r_[True, nodes[1:] != nodes[:-1]]) if len(ids) else np.zeros(0, np.int64)
-        ends = np.r_[starts[1:], len(ids)]
-        return {int(nodes[start]): ids[start:end].tolist() for start, end in zip(starts, ends)}
+
+def _records(labels: list[tuple]) -> np.ndarray:
+    """The Python search's labels as kernel records (masks left 0: the repair reads no mask)."""
+    records = np.zeros(len(labels), ADAPTIVE_LABEL)
+    codes = {"end": ARRIVAL_END, "one": ARRIVAL_ONE, "pair": ARRIVAL_PAIR}
+    for label_id, (probability, weighted, sv, sh, _, node, arrival) in enumerate(labels):
+        first = arrival[2] if len(arrival) > 2 else -1
+        second = arrival[3] if len(arrival) > 3 else -1
+        records[label_id] = (probability, weighted, sv, sh, 0, node, codes[arrival[0]], arrival[1], first, second)
+    return records
 
 
 def _caps(kind: int, lim, sv_success: float, sh_success: float, residual: float, failure):
@@ -646,9 +645,26 @@ def _remembered(memory: list[int]) -> int:
     return union.bit_count()
 
 
+def _searcher(instance: Instance, give_up: bool, memory: list[int], max_labels: int,
+              max_stages: int = 400, upper: bool = False, compiled: bool = True) -> _Search:
+    return _Search(instance, give_up, memory, max_labels, max_stages, upper, compiled)
+
+
 def _search(instance: Instance, give_up: bool, memory: list[int], max_labels: int,
             max_stages: int = 400, upper: bool = False, compiled: bool = True) -> PolicySearch:
-    return _Search(instance, give_up, memory, max_labels, max_stages, upper, compiled).run()
+    return _searcher(instance, give_up, memory, max_labels, max_stages, upper, compiled).run()
+
+
+def _repaired(instance: Instance, searcher: _Search) -> tuple[PolicyNode | None, float]:
+    """The elementary policy repaired from a settled relaxation's labels, checked (the first
+    relaxation's is repaired as it runs; where the search stops, the last settled one's is
+    repaired too, and the better of the two is the upper bound). Measured on dataset 2 at
+    4,000,000 labels: relaxation 26's labels give 151,946.86 m in 0.5 s, the first
+    relaxation's 151,986.44 m."""
+    if searcher.answer is None:
+        return None, math.inf
+    root = searcher.elementary(searcher.answer)
+    return _checked_upper(instance, root) if root is not None else (None, math.inf)
 
 
 def _checked_upper(instance: Instance, root: PolicyNode) -> tuple[PolicyNode | None, float]:

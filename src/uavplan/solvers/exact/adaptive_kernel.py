@@ -32,7 +32,7 @@ from ...instance import KIND_B, KIND_H, KIND_V
 from ..primitives import grow
 
 __all__ = ["ADAPTIVE_LABEL", "ARRIVAL_END", "ARRIVAL_ONE", "ARRIVAL_PAIR", "STATUS_UNSETTLED", "arrival_floors",
-           "policy_search"]
+           "policy_search", "subtree_points"]
 
 #: What the label's subtree does at its next point: ends at B, flies on with one child label,
 #: or (unreliable) pairs a success child with a failure child.
@@ -443,3 +443,34 @@ def _pairs(labels, kept_p, kept_stage, stage, p, kind, own, lim, p_success, resi
                 if source_count - start > room:
                     return _LIMIT, sources, source_count
     return _DONE, sources, source_count
+
+
+@numba.njit(cache=True, nogil=True)
+def subtree_points(kind, point, first, second, n):
+    """Per label: the points its subtree flies to (bits by row, ``ceil(n / 64)`` words), and
+    whether no branch of it repeats a point (``plain``).
+
+    One pass in label order: a label is built from labels made before it, so its children are
+    summarised when it is reached (a label whose child comes later is marked not plain, which
+    only keeps it out of the repair that reads these arrays)."""
+    count = kind.shape[0]
+    words = (n + 63) // 64
+    points = np.zeros((count, words), np.uint64)
+    plain = np.zeros(count, np.bool_)
+    for label in range(count):
+        elementary = True
+        children = 0 if kind[label] == ARRIVAL_END else (1 if kind[label] == ARRIVAL_ONE or second[label] < 0 else 2)
+        for index in range(children):
+            child = first[label] if index == 0 else second[label]
+            if child >= label:
+                elementary = False
+                continue
+            elementary = elementary and plain[child]
+            for word in range(words):
+                points[label, word] |= points[child, word]
+        word, bit = point[label] // 64, np.uint64(point[label] % 64)
+        if (points[label, word] >> bit) & np.uint64(1):
+            elementary = False
+        points[label, word] |= np.uint64(1) << bit
+        plain[label] = elementary
+    return points, plain
