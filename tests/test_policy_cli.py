@@ -48,8 +48,11 @@ def test_a_policy_not_proven_is_exit_1_in_one_line(capsys, tmp_path):
                                    "--json", out)
     assert not out.exists()
     assert code == 1 and "no policy proven: label limit 100,000 reached" in stderr and "--allow-revisits" in stderr
-    # The first relaxations (the revisit model, then some with memory) settled inside the limit.
-    assert "between 149,263.91 m (a relaxation) and 151,986.44 m (an elementary policy built from its labels)" in stderr
+    # The first relaxations (the revisit model, then some with memory) settled inside the limit,
+    # and the tree searches from them (stopped at 500,000 states) raised the lower bound.
+    assert "the tree search stopped at its limit of 500,000 states" in stderr
+    assert ("between 151,795.15 m (a proven lower bound) and 151,986.44 m (an elementary policy built from its "
+            "labels)") in stderr
     assert stderr.count("\n") == 1 and stdout == ""
 
 

@@ -22,7 +22,7 @@ def run(repeats: int = 1) -> list[dict]:
             if outcome is None:  # not proven: the search stopped at its label limit
                 rows.append({"case": f"dataset {number}, adaptive, {'revisits allowed' if revisits else 'no revisits'}",
                              "median_s": median, "min_s": best, "optimal": found.optimal, "message": found.message,
-                             "labels": found.labels, "critical_points": found.critical,
+                             "labels": found.labels, "critical_points": found.critical, "tree_states": found.tree_states,
                              "proven_lower_bound_m": found.lower_bound, "upper_bound_m": found.upper_bound,
                              "robust_route_m": robust.length, "shortest_route_m": shortest.length})
                 continue
@@ -32,6 +32,7 @@ def run(repeats: int = 1) -> list[dict]:
                          "worst_case_length_m": outcome.worst_case_length,
                          "all_success_length_m": outcome.nominal_length, "nodes": outcome.nodes,
                          "branches": outcome.branches, "labels": found.labels, "critical_points": found.critical,
+                         "tree_states": found.tree_states,
                          "robust_route_m": robust.length, "shortest_route_m": shortest.length,
                          "saving_vs_robust_m": robust.length - outcome.expected_length})
     return rows

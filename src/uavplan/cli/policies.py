@@ -111,7 +111,8 @@ def _metres(value) -> str:
 
 
 def _bounds(instance, found) -> str:
-    """What is proven when the search stops: a relaxation's value below, the robust route above."""
+    """What is proven when the search stops: a relaxation's or the tree search's bound below,
+    a repaired policy or the robust route above."""
     from ..config import ExactConfig
     from ..solvers.exact import solve_exact
 
@@ -121,7 +122,7 @@ def _bounds(instance, found) -> str:
     above = f" and {robust.length:,.2f} m (the robust route)" if robust.feasible else ""
     if found.upper_bound < (robust.length if robust.feasible else math.inf):
         above = f" and {found.upper_bound:,.2f} m (an elementary policy built from its labels)"
-    return f"; the expected length lies between {found.lower_bound:,.2f} m (a relaxation){above}"
+    return f"; the expected length lies between {found.lower_bound:,.2f} m (a proven lower bound){above}"
 
 
 def solve_policy(args) -> int:
@@ -152,7 +153,8 @@ def solve_policy(args) -> int:
     header = {"algorithm": "exact", "objective": "adaptive", "policy_model": "adaptive",
               "revisits": "revisits allowed" if found.allow_revisits else "no revisits",
               "optimal": found.optimal, "message": found.message or None, "seconds": found.seconds,
-              "stats": {"labels_created": found.labels, "label_runs": found.runs, "critical_points": found.critical}}
+              "stats": {"labels_created": found.labels, "label_runs": found.runs, "critical_points": found.critical,
+                        "tree_states": found.tree_states}}
     data = _policy_data(instance, preset_name, found.root, found.evaluation, header)
     data["compared_with"] = _fixed_route_comparison(instance, found.evaluation.probability)
     write_outputs(args, instance, data, [])

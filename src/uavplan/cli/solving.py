@@ -173,7 +173,8 @@ def add_commands(commands) -> None:
                              "visit's outcome independent); by default every branch visits a point once")
     policy.add_argument("--max-labels", type=count_number, default=None, metavar="N",
                         help="label limit of the policy search over all its relaxations (default 4,000,000, at "
-                             "most 50,000,000): a search that reaches it says what it proved and exits 1")
+                             "most 50,000,000; the tree search that closes them may use five states per label, "
+                             "at most 60,000,000): a search that reaches it says what it proved and exits 1")
 
     evaluate = add_command(
         commands, "evaluate", "evaluate a given route",

@@ -16,7 +16,7 @@ from uavplan.policy import (PolicyNode, evaluate_policy, points_inside_cycles, p
                             repeating_branches)
 from uavplan.probability import success_probability
 from uavplan.solvers.exact import solve_exact
-from uavplan.solvers.exact.adaptive import solve_adaptive
+from uavplan.solvers.exact.adaptive import optimal_policy, solve_adaptive
 
 
 def _small(seed, p=0.8, residual=5.0, share=0.6, corrections=6, length=40_000.0):
@@ -321,22 +321,25 @@ def test_official_datasets(dataset1, dataset2):
 
 
 def test_a_search_that_cannot_close_says_so(dataset2):
-    # Without revisits dataset 2 needs remembered points whose masks grow the search past its limit.
+    # Without revisits dataset 2 needs remembered points whose masks grow the search past its
+    # limit, and a tree search (five states per label) that the early relaxations do not close.
     found = solve_adaptive(dataset2, max_labels=100_000)
     assert not found.optimal and found.root is None and "label limit 100,000 reached" in found.message
+    assert "the tree search stopped at its limit of 500,000 states" in found.message
 
 
 def test_a_stopped_search_keeps_the_bound_its_relaxations_proved(dataset2):
     # The revisit relaxation (144,136.64 m) settles first; the next ones, whose memory forbids
     # the likeliest retries, settle inside 700,000 labels and prove more (150,811.24 m before
     # labels below the arrival floors were dropped, 151,142.48 m with them, 151,894.17 m since
-    # memory grows only where the likeliest repeating branches pass).
+    # memory grows only where the likeliest repeating branches pass), and the tree searches
+    # from them, stopped at 3,500,000 states, more again (151,943.28 m).
     revisits = solve_adaptive(dataset2, allow_revisits=True).evaluation.expected_length
     robust = solve_exact(dataset2, ExactConfig(objective="robust")).length
     found = solve_adaptive(dataset2, max_labels=700_000)
-    assert not found.optimal and found.root is None
+    assert not found.optimal and found.root is None and found.tree_states > 3_500_000
     assert revisits * (1 + 1e-9) < found.lower_bound <= robust
-    assert found.runs >= 3 and round(found.lower_bound, 2) == 151_894.17
+    assert found.runs >= 3 and round(found.lower_bound, 2) == 151_943.28
     # The revisit relaxation's labels also give an elementary policy, far below the robust route.
     repaired = evaluate_policy(dataset2, found.upper_policy)
     assert repaired.probability == 1.0 and not repaired.revisits
@@ -345,14 +348,73 @@ def test_a_stopped_search_keeps_the_bound_its_relaxations_proved(dataset2):
 
 
 def test_a_stopped_search_repairs_the_last_settled_relaxation(dataset2):
-    # At the default limit 26 relaxations settle; the first one's labels repair to 151,986.44 m,
-    # the last one's, whose memory forbids more repeats, to 151,946.86 m.
-    found = solve_adaptive(dataset2)
-    assert not found.optimal and found.root is None and found.runs == 27
-    repaired = evaluate_policy(dataset2, found.upper_policy)
+    # With no room for the tree search, 26 relaxations settle within the label limit; the first
+    # one's labels repair to 151,986.44 m, the last one's, whose memory forbids more repeats, to
+    # 151,946.86 m.
+    found = optimal_policy(dataset2, max_states=1)
+    assert not found.complete and found.root is None and found.runs == 27
+    repaired = evaluate_policy(dataset2, found.upper_root)
     assert repaired.probability == 1.0 and not repaired.revisits
     assert repaired.expected_length == pytest.approx(found.upper_bound, rel=1e-12)
     assert round(found.lower_bound, 2) == 151_932.64 and round(found.upper_bound, 2) == 151_946.86
+
+
+def test_dataset_2_without_revisits_is_proven_by_the_tree_search(dataset2):
+    # Relaxations until 2,000,000 labels (22 of them, 151,930.44 m), then the tree search closes
+    # the last one: 151,944.71 m, between the shortest route and the robust one, every outcome
+    # counted one by one.
+    found = solve_adaptive(dataset2)
+    assert found.optimal and found.root is not None and not found.allow_revisits and found.tree_states > 0
+    outcome = found.evaluation
+    assert outcome.probability == 1.0 and not outcome.revisits
+    assert round(outcome.expected_length, 2) == 151_944.71
+    assert found.lower_bound == pytest.approx(outcome.expected_length, rel=1e-12)
+    outcomes = _enumerate(dataset2, found.root)
+    assert math.fsum(mass for mass, _ in outcomes) == pytest.approx(1.0, abs=1e-12)
+    assert math.fsum(mass * length for mass, length in outcomes) == pytest.approx(outcome.expected_length, rel=1e-12)
+    nominal = solve_exact(dataset2).length
+    robust = solve_exact(dataset2, ExactConfig(objective="robust")).length
+    revisits = solve_adaptive(dataset2, allow_revisits=True).evaluation.expected_length
+    assert nominal < revisits < outcome.expected_length < robust
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+@pytest.mark.parametrize("seed, p, residual", [(192, 0.8, 5.0), (248, 0.8, 12.0), (192, 0.5, 12.0), (784, 0.8, 5.0),
+                                               (1274, 0.8, 5.0), (1939, 0.8, 5.0), (2590, 0.8, 5.0)])
+def test_the_tree_search_reaches_the_elementary_optimum(seed, p, residual, compiled, monkeypatch):
+    # Fields whose revisit relaxation retries a point: the tree search run right after it
+    # (tree_after 0) gives the brute-force optimum, from the kernel's labels and from the
+    # Python search's (whose masks it does not read).
+    from uavplan.solvers.exact import adaptive
+
+    searcher = adaptive._searcher
+    monkeypatch.setattr(adaptive, "_searcher", lambda *arguments, **options: searcher(*arguments, **options,
+                                                                                       compiled=compiled))
+    instance = _small(seed, p, residual)
+    found = optimal_policy(instance, tree_after=0)
+    assert found.complete and found.tree_states > 0 and found.runs == 1
+    outcome = evaluate_policy(instance, found.root)
+    probability, weighted = best_policy_by_brute_force(instance)
+    assert outcome.probability == probability == 1.0 and not outcome.revisits
+    assert outcome.expected_length == pytest.approx(weighted, rel=1e-9)
+    assert found.lower_bound == pytest.approx(weighted, rel=1e-9)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 100_000), p=st.sampled_from([0.8, 0.5]), residual=st.sampled_from([5.0, 1.0, 12.0]),
+       states=st.sampled_from([1, 5, 40, 20_000]))
+@example(seed=192, p=0.8, residual=5.0, states=5)
+@example(seed=1274, p=0.8, residual=5.0, states=40)
+def test_a_tree_search_stopped_or_not_never_bounds_above_the_optimum(seed, p, residual, states):
+    instance = _small(seed, p, residual)
+    found = optimal_policy(instance, tree_after=0, max_states=states)
+    probability, weighted = best_policy_by_brute_force(instance)
+    if probability < 1.0:
+        return  # the tree search runs where a probability-1 policy exists
+    assert found.lower_bound <= weighted * (1 + 1e-9)
+    if found.complete:
+        outcome = evaluate_policy(instance, found.root)
+        assert not outcome.revisits and outcome.expected_length == pytest.approx(weighted, rel=1e-9)
 
 
 def _summaries(kind, point, first, second):

@@ -58,6 +58,18 @@ answer revisits with the highest probability, the point x that the most probable
 ... x ... j`` pass learns j (see ``_learn``). Each relaxation's value is a lower bound of the
 elementary optimum, and the first answer without a repeat is that optimum.
 
+*Closing a relaxation: the tree search.* Growing memory alone stalls where the repeats left
+sit on branches reached with probability 1e-4 (dataset 2: 151,940 m after 35M labels). So,
+once the relaxations have created half the label limit (or stop), a best-first search over the
+decision tree itself (AO*, :mod:`.policy_tree_kernel`) closes the last settled one: a state is
+a point just corrected, its errors and its branch's points; its bound is the least W of the
+relaxation's kept labels there whose box holds the errors and whose mask avoids the branch (an
+elementary continuation is a subtree of the relaxation, so a label that dominates it is among
+them); the state is solved when one of the least such labels repeats nothing and avoids the
+branch. The search expands the unsolved tips of the best partial policy until A's state is
+solved: its value is then the elementary optimum, proven. On dataset 2 it closes relaxation 22
+(151,930.44 m) in 5.3M states: 151,944.71 m.
+
 *Probability first.* When a probability-1 policy exists (exactly when a robust route exists:
 its all-failure branch is one), labels that give up are useless; the search then keeps only
 probability-1 labels, which is much smaller. Otherwise it runs with giving up allowed.
@@ -77,6 +89,7 @@ from ..field import field_arrays
 from ..primitives import STATUS_LIMIT
 from .adaptive_kernel import (ADAPTIVE_LABEL, ARRIVAL_END, ARRIVAL_ONE, ARRIVAL_PAIR, STATUS_UNSETTLED, arrival_floors,
                               policy_search, subtree_points)
+from .policy_tree_kernel import TREE_DONE, tree_search
 
 __all__ = ["AdaptivePolicy", "PolicySearch", "optimal_policy", "solve_adaptive"]
 
@@ -99,6 +112,7 @@ class PolicySearch:
     lower_bound: float = 0.0  # at probability 1: no policy of the model is shorter on average
     upper_root: PolicyNode | None = None  # an elementary probability-1 policy (see _Search.elementary)
     upper_bound: float = math.inf  # its expected length
+    tree_states: int = 0  # states of the tree search that closes a relaxation (0: none ran)
 
 
 # A label: (P, W, Sv, Sh, mask, node, arrival); arrival is what happens at the next point p:
@@ -106,8 +120,14 @@ class PolicySearch:
 
 
 def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels: int = 4_000_000,
-                   max_critical: int = 60) -> PolicySearch:
+                   max_critical: int = 60, tree_after: int | None = None,
+                   max_states: int | None = None) -> PolicySearch:
     """The optimal adaptive policy of ``instance`` (straight legs).
+
+    Without revisits, once the relaxations have created ``tree_after`` labels (half of
+    ``max_labels`` by default) or stop, the tree search (:func:`_tree_search`) closes the
+    last settled one, with at most ``max_states`` states (by default five per label of
+    ``max_labels``, at most 60,000,000: 20,000,000 at the default limit, about 1.5 GB).
 
     Raises
     ------
@@ -119,10 +139,39 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
     if instance.turn_radius > 0:
         raise ConfigError("the adaptive policy is exact in the straight model only: drop --turn-radius")
     n = len(instance.kinds)
+    tree_after = max_labels // 2 if tree_after is None else tree_after
+    # Five states per label, at most 60,000,000 (about 4 GB); state numbers are int32.
+    max_states = min(5 * max_labels, 60_000_000) if max_states is None else min(max_states, 2**31 - 1)
     memory = [0] * n  # the revisit model: nothing remembered
-    total = runs = 0
+    total = runs = tree_states = 0
     lower_bound = 0.0
     upper: tuple[PolicyNode | None, float] = (None, math.inf)
+    settled, settled_run, tree_run = None, 0, 0  # the last settled relaxation whose answer repeats points
+    tree_note = ""
+
+    def close(final: bool) -> PolicySearch | None:
+        """The tree search from the last settled relaxation (and, where the search stops, its
+        repair): the proven policy, or None with the bounds improved."""
+        nonlocal lower_bound, upper, tree_states, tree_run, tree_note
+        if settled is None:
+            return None
+        if final and settled_run > 1:
+            upper = min(upper, _repaired(instance, settled), key=lambda bound: bound[1])
+        if tree_run == settled_run:
+            return None
+        tree_run = settled_run
+        root, bound, states = _tree_search(instance, settled, max_states)
+        tree_states += states
+        lower_bound = max(lower_bound, bound)
+        if root is None:
+            tree_note = f"; the tree search stopped at its limit of {max_states:,} state{'' if max_states == 1 else 's'}"
+            return None
+        value = evaluate_policy(instance, root)
+        if value.probability < 1.0 - 1e-12 or value.revisits:
+            raise RuntimeError("the tree search built a policy that repeats a point or may fail")  # cannot happen
+        return PolicySearch(root, 1.0, bound, total, runs, _remembered(memory), True, "", bound, root,
+                            value.expected_length, tree_states)
+
     for give_up in (False, True):
         if give_up and not allow_revisits:
             # Giving up makes retry loops pay a little more probability at every stage, so
@@ -130,7 +179,6 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
             # everywhere from the start.
             unreliable = sum(1 << int(q) for q in np.flatnonzero(instance.unreliable))
             memory = [bits | unreliable for bits in memory]
-        last_complete = None  # the last relaxation that settled, while its answer repeats points
         while True:
             want_upper = not allow_revisits and not give_up and upper[0] is None
             searcher = _searcher(instance, give_up, memory, max_labels - total, upper=want_upper)
@@ -140,29 +188,90 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
             if search.upper_root is not None:
                 upper = _checked_upper(instance, search.upper_root)
             if search.root is None or not search.complete or allow_revisits:
-                if last_complete is not None and not search.complete:
-                    upper = min(upper, _repaired(instance, last_complete), key=lambda bound: bound[1])
+                if not search.complete and (proven := close(final=True)) is not None:
+                    return proven
                 break
-            last_complete = searcher if not give_up and runs > 1 else None
             if not give_up:  # every label has probability 1: a relaxation's value bounds the model's
                 lower_bound = max(lower_bound, search.expected_weighted)
             branches = repeating_branches(instance, search.root)
             if not branches:
                 break
+            if not give_up:
+                settled, settled_run = searcher, runs
+                if total >= tree_after and tree_run == 0 and (proven := close(final=False)) is not None:
+                    return proven
             _learn(instance, memory, branches)
             if _remembered(memory) > max_critical:
-                if last_complete is not None:
-                    upper = min(upper, _repaired(instance, last_complete), key=lambda bound: bound[1])
+                if not give_up and (proven := close(final=True)) is not None:
+                    return proven
                 return PolicySearch(None, 0.0, 0.0, total, runs, _remembered(memory), False,
-                                    f"more than {_points(max_critical)}", lower_bound, *upper)
+                                    f"more than {_points(max_critical)}{tree_note}", lower_bound, *upper, tree_states)
         if search.root is not None or not search.complete:
             reason = search.reason
             if not search.complete and reason.startswith("label limit"):
-                reason = f"label limit {max_labels:,} reached with {_points(_remembered(memory))}"
+                reason = f"label limit {max_labels:,} reached with {_points(_remembered(memory))}{tree_note}"
             root = search.root if search.complete else None  # an unsettled answer proves nothing
             return PolicySearch(root, search.probability if root else 0.0, search.expected_weighted if root else 0.0,
-                                total, runs, _remembered(memory), search.complete, reason, lower_bound, *upper)
+                                total, runs, _remembered(memory), search.complete, reason, lower_bound, *upper,
+                                tree_states)
     return PolicySearch(None, 0.0, 0.0, total, runs, _remembered(memory), True, "no route reaches B")
+
+
+def _tree_search(instance: Instance, searcher: "_Search", max_states: int) -> tuple[PolicyNode | None, float, int]:
+    """The optimal elementary policy, by the best-first search over its decision tree
+    (:mod:`.policy_tree_kernel`) bounded by a settled relaxation's labels: ``(policy, lower
+    bound, states)``, the policy None where ``max_states`` states did not close it.
+
+    Notes
+    -----
+    Only the labels kept when the relaxation settled bound the states (every subtree of the
+    relaxation is dominated by one of them): on dataset 2 that is 1,438 of 465,600 labels. A
+    tip that one of its least labels solves continues as that label's subtree.
+    """
+    f = searcher.f
+    n = len(f.kinds)
+    compact = isinstance(searcher.labels, _LabelView)
+    records = searcher.labels.records if compact else _records(searcher.labels)
+    points, plain = subtree_points(records["kind"], records["point"], records["first"], records["second"], n)
+    ids = np.flatnonzero((records["probability"] == 1.0) & (searcher.kept == 1))
+    ids = ids[np.lexsort((ids, records["weighted"][ids], records["node"][ids]))]
+    starts = np.searchsorted(records["node"][ids], np.arange(n + 1))
+    # Per point, the points it remembers with their compact bits (the Python search's masks
+    # are not compact: left out, which only weakens the bounds).
+    remembered = [q for q in range(n) if (_union(searcher.memory) >> q) & 1] if compact else []
+    memory_indptr, memory_point, memory_bit = [0], [], []
+    for q in range(n):
+        for bit, point in enumerate(remembered):
+            if (searcher.memory[q] >> point) & 1:
+                memory_point.append(point)
+                memory_bit.append(bit)
+        memory_indptr.append(len(memory_point))
+    column = lambda values: np.ascontiguousarray(values[ids])  # noqa: E731
+    status, states, count, actions = tree_search(
+        f.indptr, f.indices, f.chords, f.kinds, f.unreliable, f.lim, searcher.p, searcher.residual, int(f.a),
+        starts, column(records["weighted"]), column(records["sv"]), column(records["sh"]), column(records["mask"]),
+        column(plain), column(points), np.array(memory_indptr, np.int64), np.array(memory_point, np.int64),
+        np.array(memory_bit, np.int64), int(max_states))
+    bound = float(states[0]["bound"])
+    if status != TREE_DONE:
+        return None, bound, int(count)
+
+    def node(state: int) -> PolicyNode:
+        """The node of the point the policy flies to after ``state``, with its subtree."""
+        record = states[state]
+        if not record["expanded"]:
+            return searcher._next(int(ids[record["label"]]))
+        action = actions[record["best"]]
+        point = int(instance.ids[action["point"]])
+        if action["success"] < 0:
+            return PolicyNode(point)
+        failure = node(int(action["failure"])) if action["failure"] >= 0 else None
+        return PolicyNode(point, node(int(action["success"])), failure)
+
+    try:
+        return PolicyNode(int(instance.ids[f.a]), node(0)), bound, int(count)
+    except RecursionError:  # a policy deeper than Python's stack: no proof here, nothing wrong
+        return None, bound, int(count)
 
 
 class _Search:
@@ -211,6 +320,7 @@ class _Search:
         self.nodes: dict[int, PolicyNode] = {}
         self.ids = instance.ids
         self.answer: int | None = None  # the answer's label at A, once settled at probability 1
+        self.kept: np.ndarray | None = None  # 1 for every label kept when the search settled
 
     def _extend(self, heap, node, probability, weighted, cap_v, cap_h, mask, arrival) -> None:
         """Phase 2: the labels at every predecessor of ``node`` that fly to it next."""
@@ -385,7 +495,7 @@ class _Search:
         memory = np.array([sum(1 << int(bit_of[r]) for r in remembered if (bits >> r) & 1) for bits in self.memory],
                           np.int64)
         theta = math.nextafter(float(self.lim[4]), -math.inf)
-        status, records, count, kept_at_a = policy_search(
+        status, records, count, kept_at_a, self.kept = policy_search(
             f.reverse_indptr, f.reverse_indices, f.reverse_chords, f.kinds, f.unreliable, f.lim, self.p,
             self.residual, int(f.a), int(f.b), theta, memory, bit_of, np.array(self.cap_v), np.array(self.cap_h),
             np.array(self.floor_v), np.array(self.floor_h), bool(self.give_up), int(self.max_labels), int(self.max_stages))
@@ -400,7 +510,13 @@ class _Search:
         remembered = _remembered(self.memory)
         try:
             compiled = self.compiled and remembered <= 63  # masks in one int64
-            kept = self._compiled() if compiled else self._incremental()
+            if compiled:
+                kept = self._compiled()
+            else:
+                kept = self._incremental()
+                self.kept = np.zeros(len(self.labels), np.uint8)
+                for ids in kept:
+                    self.kept[ids] = 1
         except MemoryError:
             return PolicySearch(None, 0.0, 0.0, len(self.labels), 1, remembered, False,
                                 f"label limit {self.max_labels:,} reached with {_points(remembered)}")
@@ -637,12 +753,17 @@ def _points(count: int) -> str:
     return f"{count} remembered point{'' if count == 1 else 's'}"
 
 
-def _remembered(memory: list[int]) -> int:
-    """How many points some label remembers (the critical points of the relaxation)."""
+def _union(memory: list[int]) -> int:
+    """The points some label remembers, as bits by row."""
     union = 0
     for bits in memory:
         union |= bits
-    return union.bit_count()
+    return union
+
+
+def _remembered(memory: list[int]) -> int:
+    """How many points some label remembers (the critical points of the relaxation)."""
+    return _union(memory).bit_count()
 
 
 def _searcher(instance: Instance, give_up: bool, memory: list[int], max_labels: int,
@@ -695,6 +816,7 @@ class AdaptivePolicy:
     # length (above the optimum).
     upper_policy: PolicyNode | None = None
     upper_bound: float = math.inf
+    tree_states: int = 0  # states of the tree search that closed (or tried to close) a relaxation
 
 
 def solve_adaptive(instance: Instance, allow_revisits: bool = False, max_labels: int = 4_000_000) -> AdaptivePolicy:
@@ -721,4 +843,4 @@ def solve_adaptive(instance: Instance, allow_revisits: bool = False, max_labels:
     evaluation = evaluate_policy(instance, search.root) if search.root is not None else None
     return AdaptivePolicy(search.root, evaluation, bool(search.complete), bool(allow_revisits), search.labels,
                           search.runs, search.critical, time.perf_counter() - start, search.reason,
-                          search.lower_bound, search.upper_root, search.upper_bound)
+                          search.lower_bound, search.upper_root, search.upper_bound, search.tree_states)

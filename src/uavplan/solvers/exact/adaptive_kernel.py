@@ -199,8 +199,9 @@ def policy_search(reverse_indptr, reverse_indices, reverse_chords, kinds, unreli
     ``cap_*`` and ``floor_*`` bound the errors a label's box is measured on, per point: above,
     what the point can leave; below, what any flight can leave it with.
 
-    Returns ``(status, labels, count, kept_at_a)``: ``labels[:count]`` every label created
-    (ADAPTIVE_LABEL records), ``kept_at_a`` the labels kept at A in their kept order.
+    Returns ``(status, labels, count, kept_at_a, kept)``: ``labels[:count]`` every label created
+    (ADAPTIVE_LABEL records), ``kept_at_a`` the labels kept at A in their kept order, ``kept``
+    1 for every label kept at the end (empty where the limit stopped the search).
     """
     n = kinds.shape[0]
     delta = lim[5]
@@ -287,7 +288,7 @@ def policy_search(reverse_indptr, reverse_indices, reverse_chords, kinds, unreli
                 kept_size[node] += 1
                 kept_stage[label_id] = stage
                 if count > max_labels:
-                    return _LIMIT, labels, count, empty
+                    return _LIMIT, labels, count, empty, np.zeros(0, np.uint8)
                 if node == a:
                     continue
                 if unreliable[node]:
@@ -350,10 +351,20 @@ def policy_search(reverse_indptr, reverse_indices, reverse_chords, kinds, unreli
                                                    bit_of[p], lim, p_success, residual, give_up, sources,
                                                    source_count, room)
             if status != _DONE:
-                return status, labels, count, empty
+                return status, labels, count, empty, np.zeros(0, np.uint8)
         if source_count == 0:
-            return _DONE, labels, count, kept[a, :kept_size[a]].copy()
-    return STATUS_UNSETTLED, labels, count, kept[a, :kept_size[a]].copy()
+            return _DONE, labels, count, kept[a, :kept_size[a]].copy(), _kept_flags(kept, kept_size, count)
+    return STATUS_UNSETTLED, labels, count, kept[a, :kept_size[a]].copy(), _kept_flags(kept, kept_size, count)
+
+
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+def _kept_flags(kept, kept_size, count):
+    """1 for every label kept at the end (at any point), 0 for the labels dropped or skipped."""
+    flags = np.zeros(count, np.uint8)
+    for node in range(kept.shape[0]):
+        for position in range(kept_size[node]):
+            flags[kept[node, position]] = 1
+    return flags
 
 
 @numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
