@@ -359,6 +359,17 @@ def test_a_stopped_search_repairs_the_last_settled_relaxation(dataset2):
     assert round(found.lower_bound, 2) == 151_932.64 and round(found.upper_bound, 2) == 151_946.86
 
 
+def test_a_tree_search_that_finds_no_elementary_policy_always_arriving_leaves_it_to_giving_up():
+    # Seed 17 at p = 0.5, residual 1: retrying failed points always arrives, but no policy that
+    # visits every point at most once arrives at all; the tree search from the revisit
+    # relaxation finds every state's bound infinite, and the search goes on.
+    instance = _small(17, 0.5, 1.0)
+    assert solve_adaptive(instance, allow_revisits=True).evaluation.probability == 1.0
+    assert best_policy_by_brute_force(instance)[0] == 0.0
+    found = optimal_policy(instance, tree_after=0)
+    assert found.complete and found.root is None and found.tree_states > 0 and found.reason == "no route reaches B"
+
+
 def test_dataset_2_without_revisits_is_proven_by_the_tree_search(dataset2):
     # Relaxations until 2,000,000 labels (22 of them, 151,930.44 m), then the tree search closes
     # the last one: 151,944.71 m, between the shortest route and the robust one, every outcome
@@ -405,16 +416,24 @@ def test_the_tree_search_reaches_the_elementary_optimum(seed, p, residual, compi
        states=st.sampled_from([1, 5, 40, 20_000]))
 @example(seed=192, p=0.8, residual=5.0, states=5)
 @example(seed=1274, p=0.8, residual=5.0, states=40)
+@example(seed=17, p=0.5, residual=1.0, states=20_000)  # retries arrive always, no elementary policy arrives
 def test_a_tree_search_stopped_or_not_never_bounds_above_the_optimum(seed, p, residual, states):
+    # With the tree search tried after every relaxation's first settling (tree_after 0), and
+    # stopped at a few states or not: the answer is still the brute-force optimum (where no
+    # policy always arrives, the tree search of the probability-1 relaxation finds nothing and
+    # the search goes on with giving up), and the bound never lies above it.
     instance = _small(seed, p, residual)
     found = optimal_policy(instance, tree_after=0, max_states=states)
     probability, weighted = best_policy_by_brute_force(instance)
-    if probability < 1.0:
-        return  # the tree search runs where a probability-1 policy exists
-    assert found.lower_bound <= weighted * (1 + 1e-9)
-    if found.complete:
-        outcome = evaluate_policy(instance, found.root)
-        assert not outcome.revisits and outcome.expected_length == pytest.approx(weighted, rel=1e-9)
+    assert found.complete and found.lower_bound < math.inf
+    if probability == 0.0:
+        assert found.root is None
+        return
+    outcome = evaluate_policy(instance, found.root)
+    assert not outcome.revisits and outcome.probability == pytest.approx(probability, abs=1e-12)
+    assert outcome.expected_length == pytest.approx(weighted / probability, rel=1e-9)
+    if probability == 1.0:
+        assert found.lower_bound <= weighted * (1 + 1e-9)
 
 
 def _summaries(kind, point, first, second):

@@ -162,6 +162,8 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
         tree_run = settled_run
         root, bound, states = _tree_search(instance, settled, max_states)
         tree_states += states
+        if bound == math.inf:  # no elementary policy always arrives: the model's value is another
+            return None
         lower_bound = max(lower_bound, bound)
         if root is None:
             tree_note = f"; the tree search stopped at its limit of {max_states:,} state{'' if max_states == 1 else 's'}"
@@ -173,6 +175,7 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
                             value.expected_length, tree_states)
 
     for give_up in (False, True):
+        settled = None  # a relaxation with giving up is not one the tree search closes
         if give_up and not allow_revisits:
             # Giving up makes retry loops pay a little more probability at every stage, so
             # the relaxation would grow without settling: unreliable points are remembered
@@ -214,7 +217,8 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
             return PolicySearch(root, search.probability if root else 0.0, search.expected_weighted if root else 0.0,
                                 total, runs, _remembered(memory), search.complete, reason, lower_bound, *upper,
                                 tree_states)
-    return PolicySearch(None, 0.0, 0.0, total, runs, _remembered(memory), True, "no route reaches B")
+    return PolicySearch(None, 0.0, 0.0, total, runs, _remembered(memory), True, "no route reaches B",
+                        tree_states=tree_states)
 
 
 def _tree_search(instance: Instance, searcher: "_Search", max_states: int) -> tuple[PolicyNode | None, float, int]:
@@ -225,17 +229,14 @@ def _tree_search(instance: Instance, searcher: "_Search", max_states: int) -> tu
     Notes
     -----
     Only the labels kept when the relaxation settled bound the states (every subtree of the
-    relaxation is dominated by one of them): on dataset 2 that is 1,438 of 465,600 labels. A
-    tip that one of its least labels solves continues as that label's subtree.
+    relaxation is dominated by one of them): on dataset 2's relaxation 22 that is 1,050 of
+    265,389 labels. A tip that one of its least labels solves continues as that label's subtree.
     """
     f = searcher.f
     n = len(f.kinds)
     compact = isinstance(searcher.labels, _LabelView)
-    records = searcher.labels.records if compact else _records(searcher.labels)
-    points, plain = subtree_points(records["kind"], records["point"], records["first"], records["second"], n)
-    ids = np.flatnonzero((records["probability"] == 1.0) & (searcher.kept == 1))
-    ids = ids[np.lexsort((ids, records["weighted"][ids], records["node"][ids]))]
-    starts = np.searchsorted(records["node"][ids], np.arange(n + 1))
+    records, points, plain = searcher.summaries()
+    ids, starts = _by_point(records, (records["probability"] == 1.0) & (searcher.kept == 1), n)
     # Per point, the points it remembers with their compact bits (the Python search's masks
     # are not compact: left out, which only weakens the bounds).
     remembered = [q for q in range(n) if (_union(searcher.memory) >> q) & 1] if compact else []
@@ -253,7 +254,7 @@ def _tree_search(instance: Instance, searcher: "_Search", max_states: int) -> tu
         column(plain), column(points), np.array(memory_indptr, np.int64), np.array(memory_point, np.int64),
         np.array(memory_bit, np.int64), int(max_states))
     bound = float(states[0]["bound"])
-    if status != TREE_DONE:
+    if status != TREE_DONE or bound == math.inf:
         return None, bound, int(count)
 
     def node(state: int) -> PolicyNode:
@@ -556,18 +557,12 @@ class _Search:
         161,650.41 m for the robust route.
         """
         f = self.f
-        records = self.labels.records if isinstance(self.labels, _LabelView) else _records(self.labels)
-        points, plain = subtree_points(records["kind"], records["point"], records["first"], records["second"],
-                                       len(self.kinds))
+        records, points, plain = self.summaries()
         if plain[root_label]:
             return None  # the answer itself repeats nothing
         weighted, box_v, box_h = records["weighted"], records["sv"], records["sh"]
-        # Per point: its probability-1 labels in increasing W (ties by label number), with the
-        # columns the scan reads.
-        ids = np.flatnonzero(records["probability"] == 1.0)
-        ids = ids[np.lexsort((ids, weighted[ids], records["node"][ids]))]
-        nodes = records["node"][ids]
-        starts = np.searchsorted(nodes, np.arange(len(self.kinds) + 1))
+        # Per point: its probability-1 labels in increasing W, with the columns the scan reads.
+        ids, starts = _by_point(records, records["probability"] == 1.0, len(self.kinds))
         scan = (ids, weighted[ids], box_v[ids], box_h[ids], plain[ids], points[ids])
         coordinates = f.coords
         words = points.shape[1]
@@ -637,6 +632,14 @@ class _Search:
             return None
         return None if found is None else PolicyNode(int(self.ids[a]), found[0])
 
+    def summaries(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The labels as kernel records, each label's points (bits by row) and whether it
+        repeats none (:func:`.adaptive_kernel.subtree_points`)."""
+        records = self.labels.records if isinstance(self.labels, _LabelView) else _records(self.labels)
+        points, plain = subtree_points(records["kind"], records["point"], records["first"], records["second"],
+                                       len(self.kinds))
+        return records, points, plain
+
     def _tree(self, label_id: int) -> PolicyNode:
         """The policy of the root label at A."""
         return PolicyNode(int(self.ids[self.f.a]), self._next(label_id))
@@ -681,6 +684,14 @@ class _LabelView:
         else:
             arrival = ("pair", point, first, second)
         return probability, weighted, sv, sh, mask, node, arrival
+
+
+def _by_point(records: np.ndarray, selected: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The selected labels by point, each point's in increasing W (ties by label number):
+    ``ids`` and the cuts ``starts`` (point q's are ``ids[starts[q]:starts[q + 1]]``)."""
+    ids = np.flatnonzero(selected)
+    ids = ids[np.lexsort((ids, records["weighted"][ids], records["node"][ids]))]
+    return ids, np.searchsorted(records["node"][ids], np.arange(n + 1))
 
 
 def _records(labels: list[tuple]) -> np.ndarray:
