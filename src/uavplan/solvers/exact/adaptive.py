@@ -239,7 +239,7 @@ def _tree_search(instance: Instance, searcher: "_Search", max_states: int) -> tu
     ids, starts = _by_point(records, (records["probability"] == 1.0) & (searcher.kept == 1), n)
     # Per point, the points it remembers with their compact bits (the Python search's masks
     # are not compact: left out, which only weakens the bounds).
-    remembered = [q for q in range(n) if (_union(searcher.memory) >> q) & 1] if compact else []
+    remembered = _remembered_points(searcher.memory, n) if compact else []
     memory_indptr, memory_point, memory_bit = [0], [], []
     for q in range(n):
         for bit, point in enumerate(remembered):
@@ -487,10 +487,7 @@ class _Search:
         every label in ``self.labels`` as a read-only view."""
         f = self.f
         n = len(self.kinds)
-        union = 0
-        for bits in self.memory:
-            union |= bits
-        remembered = [q for q in range(n) if (union >> q) & 1]
+        remembered = _remembered_points(self.memory, n)
         bit_of = np.full(n, -1, np.int64)
         bit_of[remembered] = np.arange(len(remembered))
         memory = np.array([sum(1 << int(bit_of[r]) for r in remembered if (bits >> r) & 1) for bits in self.memory],
@@ -770,6 +767,12 @@ def _union(memory: list[int]) -> int:
     for bits in memory:
         union |= bits
     return union
+
+
+def _remembered_points(memory: list[int], n: int) -> list[int]:
+    """The points some label remembers, in row order: the kernel's compact bit of the k-th is k."""
+    union = _union(memory)
+    return [q for q in range(n) if (union >> q) & 1]
 
 
 def _remembered(memory: list[int]) -> int:

@@ -33,7 +33,7 @@ import numba
 import numpy as np
 
 from ...instance import KIND_B, KIND_V
-from ..primitives import grow
+from ..primitives import arrival_ok, grow
 
 __all__ = ["POLICY_ACTION", "POLICY_STATE", "TREE_DONE", "TREE_LIMIT", "tree_search"]
 
@@ -192,21 +192,18 @@ def tree_search(indptr, indices, chords, kinds, unreliable, lim, p_success, resi
                 kind = kinds[nxt]
                 if action_count == actions.shape[0]:
                     actions = grow(actions, action_count + 1)
+                if not arrival_ok(kind, v, h, lim):
+                    continue
                 if kind == KIND_B:
-                    if v < lim[4] and h < lim[4]:
-                        actions[action_count].length, actions[action_count].point = length, nxt
-                        actions[action_count].success, actions[action_count].failure = -1, -1
-                        action_count += 1
+                    actions[action_count].length, actions[action_count].point = length, nxt
+                    actions[action_count].success, actions[action_count].failure = -1, -1
+                    action_count += 1
                     continue
                 if (visited[nxt >> 6] >> np.uint64(nxt & 63)) & np.uint64(1):
                     continue
                 if kind == KIND_V:
-                    if v > lim[0] or h > lim[1]:
-                        continue
                     good_v, good_h, bad_v, bad_h = 0.0, h, min(v, residual), h
                 else:
-                    if v > lim[2] or h > lim[3]:
-                        continue
                     good_v, good_h, bad_v, bad_h = v, 0.0, v, min(h, residual)
                 child_visited[:] = visited
                 child_visited[nxt >> 6] |= np.uint64(1) << np.uint64(nxt & 63)
