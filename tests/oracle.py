@@ -170,3 +170,47 @@ def best_policy_by_brute_force(instance: Instance, allow_revisits: bool = False,
         return best
 
     return value(instance.a_index, 0.0, 0.0, 1 << instance.a_index, depth if depth is not None else n)
+
+
+def brute_force(instance: Instance, objective: str):
+    """The optimum of ``objective`` by enumeration, in the shape :func:`uavplan.testing.check_solver`
+    holds claims against: a Result (with its front for the front objectives), or for
+    ``adaptive`` an object with ``root`` (None when no policy arrives) and ``evaluation``."""
+    from types import SimpleNamespace
+
+    from uavplan.solvers.result import Result
+
+    if objective == "adaptive":
+        probability, weighted = best_policy_by_brute_force(instance)
+        evaluation = SimpleNamespace(probability=probability,
+                                     expected_length=weighted / probability if probability else math.inf)
+        return SimpleNamespace(root=object() if probability > 0 else None, evaluation=evaluation)
+    robust = objective in ("robust", "robust-corrections")
+    routes = all_routes(instance, robust=robust)
+    if not routes:
+        return Result.infeasible("brute force", objective, "no route")
+
+    def entry(length, corrections, route, probability=None):
+        return Result(route=tuple(route), length=length, corrections=corrections, feasible=True,
+                      algorithm="brute force", objective=objective, optimal=True, success_probability=probability)
+
+    if objective in ("length", "robust"):
+        return entry(*min(routes, key=lambda r: (r[0], r[1])))
+    if objective in ("corrections", "robust-corrections"):
+        return entry(*min(routes, key=lambda r: (r[1], r[0])))
+    if objective == "pareto":
+        front, fewest = [], math.inf
+        for length, corrections, route in sorted(routes, key=lambda r: (r[0], r[1])):
+            if corrections < fewest:
+                front.append(entry(length, corrections, route))
+                fewest = corrections
+        return front[0].with_changes(front=tuple(front))
+    if objective == "reliability":
+        front, best = [], -1.0
+        for length, corrections, route in sorted(routes, key=lambda r: (r[0], r[1])):
+            probability = success_probability_by_enumeration(instance, route)
+            if probability > best + 1e-12:
+                front.append(entry(length, corrections, route, probability))
+                best = probability
+        return front[-1].with_changes(front=tuple(front))
+    raise ValueError(f"no brute force for {objective}")

@@ -32,3 +32,51 @@ def solve_not_a_route(instance, config, rng):
 def solve_raises(instance, config, rng):
     """Fails as third-party code may."""
     raise ZeroDivisionError("the plug-in's own bug")
+
+
+# -- plug-ins that try to leave, or answer in the wrong shape (uavplan.solvers.plugin_run) ---------
+
+def _best(instance):
+    from uavplan.solvers.exact import solve_exact
+
+    return list(solve_exact(instance).route)
+
+
+def solve_exit_zero(instance, config, rng):
+    """Calls sys.exit(0) instead of answering."""
+    import sys
+
+    sys.exit(0)
+
+
+def solve_exit_three(instance, config, rng):
+    """Chooses an exit status of its own."""
+    import sys
+
+    sys.exit(3)
+
+
+def solve_process_exit(instance, config, rng):
+    """Ends the process on the spot."""
+    import os
+
+    os._exit(0)
+
+
+def solve_prints(instance, config, rng):
+    """Answers, but writes on standard output first."""
+    print("debugging output of a plug-in")
+    return _best(instance)
+
+
+def solve_returns_number(instance, config, rng):
+    return 42
+
+
+def solve_returns_text(instance, config, rng):
+    return "0,503,612"
+
+
+def solve_finds_nothing(instance, config, rng):
+    """Honestly finds no route."""
+    return {"route": [], "feasible": False}

@@ -5,6 +5,8 @@
   experiments, the faces (output, CLI) on top.
 - The algorithms never import plotting.
 - No function over 120 lines, except numba kernels (which are split into named phases).
+- No string dispatch: no module is imported by its name (``importlib.import_module``,
+  ``__import__``) except by the plug-in loader, so every import is one the layering checks see.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ FLOORS = (
     (2, ("uavplan.flight", "uavplan.route", "uavplan.probability", "uavplan.policy", "uavplan.formats",
          "uavplan.verification")),
     (3, ("uavplan.solvers", "uavplan.plots")),
-    (4, ("uavplan.experiments", "uavplan.library")),
+    (4, ("uavplan.experiments", "uavplan.library", "uavplan.testing")),
     (5, ("uavplan.output", "uavplan.progress")),
     (6, ("uavplan.cli", "uavplan.bench")),
     (7, ("uavplan.__main__", "uavplan")),
@@ -161,3 +163,40 @@ def test_the_checks_can_fail(tmp_path):
     graph = {module: _imports(module, path, modules) for module, path in modules.items()}
     assert graph["uavplan.route"] == {"uavplan.cli"} and graph["uavplan.cli"] == {"uavplan.route"}
     assert _floor("uavplan.cli") > _floor("uavplan.route")
+
+
+#: Where a module may be imported by its name: plug-ins, which are named by their users.
+PLUGIN_LOADER = {("uavplan.solvers.registry", "_resolve")}
+
+
+def _imports_by_name(tree: ast.AST) -> list[tuple[str, int]]:
+    """(function, line) of each call that imports a module by a name computed at run time."""
+    found = []
+
+    def visit(node, function):
+        for child in ast.iter_child_nodes(node):
+            inner = child.name if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)) else function
+            if isinstance(child, ast.Call):
+                target = child.func
+                name = target.attr if isinstance(target, ast.Attribute) else getattr(target, "id", "")
+                if name in ("import_module", "__import__", "find_spec"):
+                    found.append((function, child.lineno))
+            visit(child, inner)
+
+    visit(tree, "<module>")
+    return found
+
+
+def test_no_string_dispatch():
+    offenders = []
+    for module, path in _modules().items():
+        for function, line in _imports_by_name(ast.parse(path.read_text(encoding="utf-8"))):
+            if (module, function) not in PLUGIN_LOADER:
+                offenders.append(f"{module}:{line} ({function})")
+    assert offenders == []
+
+
+def test_the_string_dispatch_check_can_fail():
+    tree = ast.parse("import importlib\ndef load(name):\n    return importlib.import_module(name)\n"
+                     "x = __import__('os')\n")
+    assert _imports_by_name(tree) == [("load", 3), ("<module>", 4)]

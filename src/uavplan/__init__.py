@@ -44,27 +44,21 @@ __all__ = [
     "OutputError",
 ]
 
-_LAZY = {
-    "Instance": "uavplan.instance",
-    "Limits": "uavplan.instance",
-    "PRESETS": "uavplan.instance",
-    "Result": "uavplan.solvers.result",
-    "load_instance": "uavplan.formats.load",
-    "evaluate_route": "uavplan.route",
-    "UavplanError": "uavplan.errors",
-    "InstanceError": "uavplan.errors",
-    "RouteError": "uavplan.errors",
-    "ConfigError": "uavplan.errors",
-    "OutputError": "uavplan.errors",
-}
-
-
 def __getattr__(name: str):
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module 'uavplan' has no attribute {name!r}")
+    # Loaded on first use, so that "import uavplan" (and "uavplan --help") stays cheap.
+    if name in ("Instance", "Limits", "PRESETS"):
+        from . import instance as module
+    elif name == "Result":
+        from .solvers import result as module
+    elif name == "load_instance":
+        from .formats import load as module
+    elif name == "evaluate_route":
+        from . import route as module
+    elif name in ("UavplanError", "InstanceError", "RouteError", "ConfigError", "OutputError"):
+        from . import errors as module
+    else:
+        raise AttributeError(f"module 'uavplan' has no attribute {name!r}")
+    return getattr(module, name)
 
 
 def __dir__():

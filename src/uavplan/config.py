@@ -24,7 +24,7 @@ from dataclasses import dataclass, field, fields, replace
 from typing import Any, Mapping
 
 from .errors import ConfigError
-from .objectives import OBJECTIVES, metaheuristic_objectives
+from .objectives import OBJECTIVES, metaheuristic_objectives, route_objectives
 
 __all__ = [
     "Settings",
@@ -37,6 +37,7 @@ __all__ = [
     "check_count",
     "OBJECTIVES",
     "ExactConfig",
+    "AdaptiveConfig",
     "GAConfig",
     "GAVNSConfig",
     "validate",
@@ -190,7 +191,7 @@ MAX_LABELS = 2_000_000_000
 class ExactConfig(_Validated):
     """Settings of :func:`uavplan.solvers.exact.solve_exact`."""
 
-    objective: str = setting("length", choices=tuple(OBJECTIVES), help=", ".join(OBJECTIVES))
+    objective: str = setting("length", choices=route_objectives(), help=", ".join(route_objectives()))
     max_labels: int = setting(50_000_000, low=1, high=MAX_LABELS, integer=True,
                               help="label limit of each label-setting run")
     max_partial_routes: int = setting(5_000_000, low=1, high=MAX_LABELS, integer=True,
@@ -202,6 +203,25 @@ class ExactConfig(_Validated):
                             help="solve inside the ellipsoid |A-p| + |p-B| <= U, doubling U until a route is "
                                  "found (auto: fields of 2,000 points or more, length and robust objectives)")
     max_front_levels: int = setting(10_000, low=1, integer=True, help="reliability front: most levels walked")
+
+
+#: The most labels the adaptive policy search may create (memory follows its largest relaxation).
+MAX_POLICY_LABELS = 50_000_000
+
+
+@dataclass(frozen=True)
+class AdaptiveConfig(_Validated):
+    """Settings of the adaptive policy search (:mod:`uavplan.solvers.exact.adaptive`)."""
+
+    objective: str = setting("adaptive", choices=("adaptive",), help="adaptive")
+    allow_revisits: bool = setting(False, choices=(True, False),
+                                   help="let a branch visit a point again (a failed point retried, each visit's "
+                                        "outcome independent); by default every branch visits a point once")
+    max_labels: int = setting(4_000_000, low=1, high=MAX_POLICY_LABELS, integer=True,
+                              help="labels of all relaxations together; the tree search that closes them may use "
+                                   "five states per label, at most 60,000,000")
+    max_critical: int = setting(60, low=0, high=62, integer=True,
+                                help="points remembered (made elementary) before giving up")
 
 
 @dataclass(frozen=True)

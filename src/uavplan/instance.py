@@ -47,7 +47,18 @@ __all__ = [
     "failed_check",
     "check_message",
     "Instance",
+    "FLIGHT_MODELS",
+    "MAX_COORDINATE",
 ]
+
+#: The largest coordinate (m, in absolute value) a field may hold: a million kilometres, far
+#: beyond any flight, and far enough below the float range that every distance, error and
+#: sum of them stays finite.
+MAX_COORDINATE = 1e9
+
+#: The flight models: straight legs, or legs flown with a minimum turning radius (arc plus
+#: tangent). :attr:`Instance.flight_model` says which one a field is flown in.
+FLIGHT_MODELS = ("straight", "turning")
 
 #: Integer kind codes used in every array of uavplan (kernels read them as constants).
 KIND_A, KIND_V, KIND_H, KIND_B = 0, 1, 2, 3
@@ -282,6 +293,10 @@ class Instance:
         if not np.all(np.isfinite(coordinates)):
             row = int(np.argwhere(~np.isfinite(coordinates))[0][0])
             raise InstanceError(f"{self._where()}: point {ids[row]}: coordinate is not finite")
+        if coordinates.size and float(np.abs(coordinates).max()) > MAX_COORDINATE:
+            row = int(np.argwhere(np.abs(coordinates) > MAX_COORDINATE)[0][0])
+            raise InstanceError(f"{self._where()}: point {ids[row]}: coordinate beyond {MAX_COORDINATE:,.0f} m "
+                                f"(distances between such points overflow)")
         for code, letter in ((KIND_A, "A"), (KIND_B, "B")):
             count = int(np.count_nonzero(kinds == code))
             if count != 1:
@@ -374,7 +389,15 @@ class Instance:
 
     @property
     def turn_aware(self) -> bool:
+        """Whether a turning radius or a heading at A is set (the options of the turn-aware
+        model); the legs are flown with turns only where :attr:`flight_model` is ``turning``."""
         return self.turn_radius > 0 or self.initial_heading is not None
+
+    @property
+    def flight_model(self) -> str:
+        """``turning`` with a minimum turning radius, else ``straight``: the one predicate of
+        the flight model (a heading at A without a radius flies straight legs)."""
+        return "turning" if self.turn_radius > 0 else "straight"
 
     @property
     def has_unreliable(self) -> bool:
@@ -442,7 +465,7 @@ class Instance:
 
     def model_line(self) -> str:
         """The flight model in words."""
-        if self.turn_aware and self.turn_radius > 0:
+        if self.flight_model == "turning":
             model = f"turn radius {self.turn_radius:g} m"
             return model + (" (Eq. 6 approximation)" if self.approximate_turns else "")
         return "straight legs"

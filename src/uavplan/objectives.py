@@ -3,40 +3,38 @@
 An :class:`Objective` says what is optimised, independently of the algorithm that optimises
 it: the label resources of the exact search (corrections counted, unreliable corrections all
 failing), which end of a front is the answer, whether the result carries a front and what its
-entries are, which exact method solves it (a ``module:function`` reference, imported only when
-used), and how a metaheuristic evaluates a route for it (an evaluation mode of the shared
-kernels, or None where a metaheuristic cannot pursue it). The solvers, the JSON and console
-output and the command line all read these definitions; a new objective is one entry here
-plus its kernel.
+entries are, whether the answer is a policy rather than a route, and how a metaheuristic
+evaluates a route for it (an evaluation mode of the shared kernels, or None where a
+metaheuristic cannot pursue it). Which method solves which objective is the solver registry's
+business (:mod:`uavplan.solvers.registry`); the solvers, the JSON and console output and the
+command line read these definitions. A new objective is one entry here, one entry in the
+registry, and its method.
 
 Examples
 --------
 >>> from uavplan.objectives import OBJECTIVES, objective
 >>> list(OBJECTIVES)
-['length', 'corrections', 'pareto', 'robust', 'robust-corrections', 'reliability']
+['length', 'corrections', 'pareto', 'robust', 'robust-corrections', 'reliability', 'adaptive']
 >>> objective("robust").failing
 True
 >>> objective("reliability").front
 'reliability'
+>>> route_objectives()
+('length', 'corrections', 'pareto', 'robust', 'robust-corrections', 'reliability')
 """
 
 from __future__ import annotations
 
-import importlib
 from dataclasses import dataclass
-from typing import Callable
 
 from .errors import known
 
-__all__ = ["Objective", "OBJECTIVES", "objective", "metaheuristic_objectives",
+__all__ = ["Objective", "OBJECTIVES", "objective", "metaheuristic_objectives", "route_objectives",
            "EVALUATION_NOMINAL", "EVALUATION_ALL_FAIL", "EVALUATION_DISTRIBUTION"]
 
 #: Evaluation modes of the route kernels (solvers.primitives.propagate): every correction
 #: succeeds; every unreliable correction fails; the distribution of both outcomes.
 EVALUATION_NOMINAL, EVALUATION_ALL_FAIL, EVALUATION_DISTRIBUTION = 0, 1, 2
-
-_LABELS = "uavplan.solvers.exact.labels:solve_labels"
-_FRONT = "uavplan.solvers.exact.front:solve_reliability_front"
 
 
 @dataclass(frozen=True)
@@ -57,13 +55,11 @@ class Objective:
         With ``counts``, which end of the (corrections, length) front is the answer.
     front : {None, "corrections", "reliability"}
         The result carries a front of (corrections, length) or (probability, length) points.
-    exact : str
-        ``module:function`` of the exact method, ``function(instance, config, objective)``.
     evaluation : int or None
         How GA/GAVNS evaluate a route (an ``EVALUATION_*`` mode; fitness is
         ``length + (1 - P) * penalty``), None if they cannot pursue this objective.
-    turn_aware : bool
-        The exact method proves optima with a turning radius too.
+    policy : bool
+        The answer is an adaptive policy (a decision tree of routes), not one route.
     """
 
     name: str
@@ -72,14 +68,8 @@ class Objective:
     counts: bool = False
     prefer: str = "length"
     front: str | None = None
-    exact: str = _LABELS
     evaluation: int | None = None
-    turn_aware: bool = True
-
-    def exact_method(self) -> Callable:
-        """The exact method, imported on first use."""
-        module, _, function = self.exact.partition(":")
-        return getattr(importlib.import_module(module), function)
+    policy: bool = False
 
     @property
     def metaheuristic(self) -> bool:
@@ -98,8 +88,9 @@ OBJECTIVES: dict[str, Objective] = {item.name: item for item in (
     Objective("robust-corrections", "the fewest corrections among the robust routes, then the shortest",
               failing=True, counts=True, prefer="corrections"),
     Objective("reliability", "the exact (success probability, length) front: every achievable probability with "
-              "the shortest route reaching it", front="reliability", exact=_FRONT,
-              evaluation=EVALUATION_DISTRIBUTION, turn_aware=False),
+              "the shortest route reaching it", front="reliability", evaluation=EVALUATION_DISTRIBUTION),
+    Objective("adaptive", "the optimal adaptive policy: the highest probability of arriving, then the least expected "
+              "length, the next point chosen after each correction's outcome", policy=True),
 )}
 
 
@@ -119,3 +110,8 @@ def objective(name: str | Objective) -> Objective:
 def metaheuristic_objectives() -> tuple[str, ...]:
     """Names of the objectives GA and GAVNS can pursue."""
     return tuple(name for name, item in OBJECTIVES.items() if item.metaheuristic)
+
+
+def route_objectives() -> tuple[str, ...]:
+    """Names of the objectives whose answer is a route (or a front of routes), not a policy."""
+    return tuple(name for name, item in OBJECTIVES.items() if not item.policy)

@@ -204,7 +204,7 @@ def print_points(console, evaluation: RouteEvaluation, title: str | None = None)
 
 
 def _model_line(instance: Instance) -> str:
-    if instance.turn_aware and instance.turn_radius > 0:
+    if instance.flight_model == "turning":
         model = f"turn-aware, R = {instance.turn_radius:g} m"
         if instance.approximate_turns:
             model += " (paper's Eq. 6 approximation)"
@@ -228,10 +228,12 @@ def print_result(instance: Instance, result: Result, preset_name: str | None = N
     console.print(f"algorithm: {result.algorithm}   objective: {result.objective}" +
                   (f"   seed: {result.seed}" if result.seed is not None else ""))
     if not result.feasible:
+        from rich.markup import escape
+
         message = result.message or ""
-        reason = message.split(": ", 1)[1] if message.startswith("no feasible route") and ": " in message else message
-        console.print(f"[bold red]no feasible route[/bold red]: {reason}" if reason else
-                      "[bold red]no feasible route[/bold red]")
+        # The message may say "no feasible route ..." itself: print it whole, once.
+        rest = message[len("no feasible route"):] if message.startswith("no feasible route") else f": {message}"
+        console.print("[bold red]no feasible route[/bold red]" + (escape(rest) if message else ""))
         console.print(f"time: {result.seconds:.3f} s")
         return
     if result.front:

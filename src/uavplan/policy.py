@@ -162,7 +162,7 @@ def evaluate_policy(instance: Instance, root: PolicyNode) -> PolicyEvaluation:
     ConfigError
         A turning radius: policies are flown with straight legs.
     """
-    if instance.turn_radius > 0:
+    if instance.flight_model == "turning":
         raise ConfigError("policies are evaluated with straight legs: drop --turn-radius")
     rows = _validate(instance, root)
     lim = instance.limits.as_tuple()

@@ -19,6 +19,15 @@ SUITES = {
 }
 
 
+def _runner(suite: str):
+    """The ``run`` function of a suite (its module imported when asked)."""
+    from . import adaptive, core, ga, paper, scale, startup, unreliable
+
+    modules = {"core": core, "ga": ga, "paper": paper, "scale": scale, "unreliable": unreliable,
+               "adaptive": adaptive, "startup": startup}
+    return modules[suite].run
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="uavplan bench", description="uavplan benchmarks (report, never assert)")
     parser.add_argument("suites", nargs="*", metavar="SUITE",
@@ -30,8 +39,7 @@ def main(argv=None) -> int:
     if unknown:
         parser.error(f"unknown suite {unknown[0]!r} (known: {', '.join(SUITES)})")
     for suite in args.suites or list(SUITES):
-        module = __import__(f"uavplan.bench.{suite}", fromlist=["run"])
-        rows = module.run()
+        rows = _runner(suite)()
         print_rows(f"{suite}: {SUITES[suite]}", rows)
         write_rows(out / f"{suite}.csv", rows)
     return 0

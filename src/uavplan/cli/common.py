@@ -327,13 +327,13 @@ def load_field(args) -> tuple:
     return instance, instance.preset
 
 
-def prepare_kernels(algorithm: str, objective: str, turn_aware: bool, generated: bool = False,
+def prepare_kernels(algorithm: str, objective: str, flight_model: str, generated: bool = False,
                     also: Sequence[str] = (), quiet: bool = False) -> None:
-    """Compile the kernels a solve needs (and the groups ``also``) if this is their first run,
-    saying so in one line."""
+    """Compile the kernels a solve needs (as the registry declares them, and the groups
+    ``also``) if this is their first run, saying so in one line."""
     from ..solvers.warmup import groups_for, prepare
 
-    groups = tuple(dict.fromkeys(groups_for(algorithm, objective, turn_aware, generated) + tuple(also)))
+    groups = tuple(dict.fromkeys(groups_for(algorithm, objective, flight_model, generated) + tuple(also)))
     prepare(groups, announce=None if quiet else lambda line: print(f"uavplan: {line}", file=sys.stderr, flush=True))
 
 

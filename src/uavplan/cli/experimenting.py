@@ -52,7 +52,7 @@ def _command_compare(args) -> int:
     out = out or Path(f"compare-{instance.name}")
     _check_folder(out, "--out")
     for algorithm in algorithms:  # the exact optimum too: the label setting
-        prepare_kernels(algorithm, "length", instance.turn_aware, also=("labels",), quiet=args.quiet)
+        prepare_kernels(algorithm, "length", instance.flight_model, also=("labels",), quiet=args.quiet)
     seeds = seed_values(args.seed, args.seeds)
     total = len(seeds) * len(algorithms)
     with run_progress(not args.quiet, f"compare on {instance.name}", total) as bar:
@@ -187,12 +187,13 @@ def _command_campaign_run(args) -> int:
 
 
 def _prepare_campaign_kernels(spec, quiet: bool = False) -> None:
-    turn_aware = any(item.turn_radius > 0 or item.initial_heading is not None for item in spec.instances)
+    models = sorted({"turning" if item.turn_radius > 0 else "straight" for item in spec.instances})
     generated = any(item.generate for item in spec.instances)
     for algorithm in spec.algorithms:
         objective = dict(algorithm.settings).get("objective", "length")
-        prepare_kernels(algorithm.name, objective, turn_aware, generated,
-                        also=("labels",) if spec.exact_reference else (), quiet=quiet)
+        for model in models:
+            prepare_kernels(algorithm.name, objective, model, generated,
+                            also=("labels",) if spec.exact_reference else (), quiet=quiet)
 
 
 def _command_campaign_init(args) -> int:

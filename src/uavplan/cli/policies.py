@@ -8,7 +8,7 @@ import math
 from ..errors import ConfigError, UavplanError
 from .common import check_output_paths, load_field, say, write_outputs
 
-MAX_LABELS = 50_000_000  # all relaxations together; memory follows the largest one
+from ..config import MAX_POLICY_LABELS as MAX_LABELS  # all relaxations together; memory follows the largest one
 
 __all__ = ["solve_policy", "evaluate_policy_file"]
 
@@ -18,9 +18,8 @@ def _refuse_route_outputs(args) -> None:
         raise ConfigError("--export writes one route; a policy is a tree of them (its JSON holds it)")
     if getattr(args, "xlsx", None):
         raise ConfigError("--xlsx writes route tables; a policy is a tree of routes (write it with --json)")
-    if getattr(args, "turn_radius", 0.0) > 0 or getattr(args, "initial_heading", None) is not None:
-        raise ConfigError("adaptive policies are exact with straight legs only: drop --turn-radius and "
-                          "--initial-heading")
+    if getattr(args, "initial_heading", None) is not None:  # the radius is refused by the registry
+        raise ConfigError("the adaptive policy is exact with straight legs only: drop --initial-heading")
 
 
 def _fixed_route_comparison(instance, probability: float) -> dict:
@@ -125,24 +124,24 @@ def _bounds(instance, found) -> str:
     return f"; the expected length lies between {found.lower_bound:,.2f} m (a proven lower bound){above}"
 
 
-def solve_policy(args) -> int:
-    """``solve --policy adaptive``."""
-    from ..solvers.exact.adaptive import solve_adaptive
+def solve_policy(args, algorithm: str = "adaptive") -> int:
+    """``solve --policy adaptive``: the registry's policy solver, and the policy's faces."""
+    from ..config import AdaptiveConfig
+    from ..solvers import solve
 
-    if args.algorithm != "exact":
-        raise ConfigError(f"--policy adaptive is solved exactly; --algorithm {args.algorithm} does not apply")
-    if args.objective != "length":
-        raise ConfigError("--policy adaptive has its own objective (the highest arrival probability, then the "
-                          f"least expected length): drop --objective {args.objective}")
     if args.max_labels is not None and args.max_labels > MAX_LABELS:
         raise ConfigError(f"--max-labels is at most {MAX_LABELS:,}, got {args.max_labels:,}")
     _refuse_route_outputs(args)
     check_output_paths(args, [args.file])
+    limit = {} if args.max_labels is None else {"max_labels": args.max_labels}
+    config = AdaptiveConfig(allow_revisits=bool(args.allow_revisits), **limit)
     instance, preset_name = load_field(args)
     if not instance.has_unreliable:
         say(args, "no unreliable points: the policy is the shortest route")
-    limit = {} if args.max_labels is None else {"max_labels": args.max_labels}
-    found = solve_adaptive(instance, allow_revisits=args.allow_revisits, **limit)
+    from .common import prepare_kernels
+
+    prepare_kernels(algorithm, "adaptive", instance.flight_model, quiet=args.quiet)
+    found = solve(algorithm, instance, config)
     if found.root is None:
         if not found.optimal:
             hint = "" if found.allow_revisits else " (--allow-revisits is the relaxation, often exact much sooner)"

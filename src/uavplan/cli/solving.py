@@ -10,35 +10,52 @@ from .common import (add_command, check_exports, check_output_paths, count_numbe
 __all__ = ["add_commands"]
 
 
+def _solve_request(args) -> tuple[str, str]:
+    """The algorithm and objective the flags ask for (``--policy adaptive`` is the adaptive
+    solver and its objective), checked against the registry before anything is loaded."""
+    from ..solvers.registry import solver
+
+    algorithm, objective = args.algorithm, args.objective
+    if args.policy == "adaptive" or objective == "adaptive":
+        if algorithm not in ("exact", "adaptive"):
+            raise UavplanError(f"--policy adaptive is solved exactly; --algorithm {algorithm} does not apply")
+        if objective not in ("length", "adaptive"):
+            raise UavplanError("--policy adaptive has its own objective (the highest arrival probability, then the "
+                               f"least expected length): drop --objective {objective}")
+        algorithm, objective = "adaptive", "adaptive"
+    field_options_checked(args)
+    solver(algorithm).method_for(objective, "turning" if args.turn_radius > 0 else "straight")
+    return algorithm, objective
+
+
 def _command_solve(args) -> int:
     from ..output import print_result, result_to_dict
     from ..progress import generation_progress
     from ..solvers import make_config, solve
+    from ..solvers.registry import solver
 
-    if args.policy == "adaptive":
+    algorithm, objective = _solve_request(args)
+    spec = solver(algorithm)
+    if spec.result_type(objective) == "policy":
         from .policies import solve_policy
 
-        return solve_policy(args)
+        return solve_policy(args, algorithm)
     if args.allow_revisits:
         raise UavplanError("--allow-revisits applies to --policy adaptive (a fixed route never revisits a point)")
     if args.max_labels is not None:
         raise UavplanError("--max-labels applies to --policy adaptive (the route solvers size their own searches)")
     check_output_paths(args, [args.file])
     check_exports(args, None)
-    config = make_config(args.algorithm, objective=args.objective, **metaheuristic_settings(args))
+    config = make_config(algorithm, objective=objective, **metaheuristic_settings(args))
     quiet = args.quiet or args.json == "-"
     if args.file is None:  # the default field is generated, which runs the label setting
-        field_options_checked(args)
-        turn_aware = args.turn_radius > 0 or args.initial_heading is not None
-        prepare_kernels(args.algorithm, args.objective, turn_aware, generated=True, quiet=args.quiet)
+        prepare_kernels(algorithm, objective, "turning" if args.turn_radius > 0 else "straight", generated=True,
+                        quiet=args.quiet)
     instance, preset_name = load_field(args)
     check_exports(args, instance)
-    prepare_kernels(args.algorithm, args.objective, instance.turn_aware, quiet=args.quiet)
-    from ..solvers.registry import solver
-
-    spec = solver(args.algorithm)
-    with generation_progress(not quiet and spec.builtin and not spec.exact, f"{args.algorithm} seed {args.seed}") as bar:
-        result = solve(args.algorithm, instance, config, seed=None if spec.exact else args.seed, progress=bar)
+    prepare_kernels(algorithm, objective, instance.flight_model, quiet=args.quiet)
+    with generation_progress(not quiet and spec.builtin and not spec.exact, f"{algorithm} seed {args.seed}") as bar:
+        result = solve(algorithm, instance, config, seed=None if spec.exact else args.seed, progress=bar)
     data = result_to_dict(instance, result, preset_name)
     write_outputs(args, instance, data, workbook_routes(result))
     write_exports(args, instance, result.route if result.feasible else None)
@@ -85,20 +102,64 @@ def _command_evaluate(args) -> int:
     return 0 if evaluation.feasible else 1
 
 
+def _setting_rows(config) -> list[list[str]]:
+    """Each setting of a config class: name, default, range or choices, meaning."""
+    from dataclasses import MISSING, fields
+
+    rows = []
+    for item in fields(config):
+        rule = item.metadata or {}
+        default = item.default if item.default is not MISSING else None
+        if rule.get("choices") is not None:
+            allowed = " | ".join(str(choice).lower() if isinstance(choice, bool) else str(choice)
+                                 for choice in rule["choices"])
+        elif rule.get("names"):
+            allowed = "names"
+        elif rule.get("low") is not None or rule.get("high") is not None:
+            def number(value) -> str:
+                return f"{int(value):,}" if float(value).is_integer() and abs(value) < 1e15 else f"{value:g}"
+
+            low = "-inf" if rule.get("low") is None else number(rule["low"])
+            high = "inf" if rule.get("high") is None else number(rule["high"])
+            allowed = f"{'(' if rule.get('low_open') else '['}{low}, {high}]" + (" integer" if rule.get("integer")
+                                                                                 else "")
+        else:
+            allowed = ""
+        shown = str(default).lower() if isinstance(default, bool) else str(default)
+        rows.append([item.name, shown, allowed, rule.get("help", "")])
+    return rows
+
+
 def _command_solvers(args) -> int:
     from ..output import make_console, print_table
-    from ..solvers.registry import PLUGIN_ERRORS, solvers
+    from ..solvers.registry import PLUGIN_ERRORS, solver, solvers
 
+    console = make_console()
+    if args.name:
+        spec = solver(args.name)
+        console.print(f"{spec.name} ({'built-in' if spec.builtin else 'plug-in'}): {spec.summary}", markup=False,
+                      highlight=False)
+        print_table(console, ("method", "objectives", "flight models", "result", "kernels"),
+                    [[method.name, ", ".join(method.objectives), ", ".join(method.flight_models), method.result,
+                      ", ".join(method.kernels) or "-"] for method in spec.all_methods()])
+        config = spec.config_class()
+        defaults = dict(spec.defaults)
+        rows = [row if row[0] not in defaults else [row[0], f"{defaults[row[0]]}", *row[2:]]
+                for row in _setting_rows(config)]
+        print_table(console, ("setting", "default", "range", "meaning"), rows,
+                    f"settings ({config.__name__})")
+        return 0
     rows, settings = [], []
     for spec in solvers(plugins=True).values():
-        rows.append([spec.name, "built-in" if spec.builtin else "plug-in", ", ".join(spec.objectives()), spec.summary])
+        rows.append([spec.name, "built-in" if spec.builtin else "plug-in", ", ".join(spec.objectives()),
+                     ", ".join(spec.flight_models()), spec.summary])
         config = spec.config_class()
         names = [name for name in config.settings() if name != "objective"] if hasattr(config, "settings") else []
         settings.append(f"{spec.name} settings: {', '.join(names) or '(none)'}")
-    console = make_console()
-    print_table(console, ("name", "kind", "objectives", "summary"), rows)
+    print_table(console, ("name", "kind", "objectives", "flight models", "summary"), rows)
     for line in settings:
         print(line)
+    print("uavplan solvers NAME shows a solver's methods and each setting with its default, range and meaning")
     for name, error in PLUGIN_ERRORS.items():
         say(args, f"plug-in {name} could not be loaded: {error}")
     return 0
@@ -118,6 +179,9 @@ def _command_export(args) -> int:
     args.export = outputs
     check_output_paths(args, [args.result, args.field])
     data = read_json(args.result, "result file")
+    if isinstance(data, dict) and (data.get("policy_model") == "adaptive" or "policy" in data):
+        raise UavplanError(f"{args.result}: an adaptive policy (a tree of routes, one per outcome), not one route; "
+                           f"export writes one route (its all-success branch alone would fly without the recourse)")
     instance = instance_of_result(data, args.field, args.result)
     if args.origin is not None:
         instance = instance.with_options(origin=parse_origin(args.origin, args.altitude or "tangent"),
@@ -155,7 +219,8 @@ def add_commands(commands) -> None:
     field_options(solve)
     solve.add_argument("--objective", choices=tuple(OBJECTIVES), default="length",
                        help="length (default), corrections (fewest, then shortest), pareto (both), robust "
-                            "(success probability 1), robust-corrections, reliability (probability/length front)")
+                            "(success probability 1), robust-corrections, reliability (probability/length front), "
+                            "adaptive (the same as --policy adaptive)")
     solve.add_argument("--algorithm", metavar="NAME", default="exact",
                        help=f"{', '.join(solver_names())} (exact is the default; gavns+ the improved GAVNS), a "
                             f"plug-in (uavplan solvers lists them) or module:function")
@@ -196,11 +261,15 @@ def add_commands(commands) -> None:
     output_options(evaluate)
     geodetic_options(evaluate)
 
-    add_command(
+    solvers_command = add_command(
         commands, "solvers", "list the solvers: built-in and plug-ins",
         "List every solver --algorithm accepts: the built-in ones and those third-party packages register in the "
-        "'uavplan.solvers' entry-point group (see docs/plugins.md). A solver can also be named as module:function.",
-        ["uavplan solvers", "uavplan solve gmcm2019-1 --algorithm greedy --seed 1"], _command_solvers)
+        "'uavplan.solvers' entry-point group (see docs/plugins.md), with the objectives and flight models each "
+        "declares. A solver can also be named as module:function. With NAME: its methods (which objective in which "
+        "flight model, what it returns, which kernels) and every setting with its default, range and meaning.",
+        ["uavplan solvers", "uavplan solvers gavns", "uavplan solve gmcm2019-1 --algorithm greedy --seed 1"],
+        _command_solvers)
+    solvers_command.add_argument("name", metavar="NAME", nargs="?", help="a solver to show in full")
 
     export = add_command(
         commands, "export", "write a saved result as a mission (.plan, .waypoints, .geojson, .kml)",

@@ -114,10 +114,14 @@ class AlgorithmSpec:
     settings: tuple[tuple[str, Any], ...] = ()
 
     def config(self):
-        from ..solvers import make_config
+        from ..errors import ConfigError
+        from ..solvers import make_config, solver
 
         settings = dict(self.settings)
-        objective = settings.pop("objective", "length")
+        objective = settings.pop("objective", None) or solver(self.name).default_objective()
+        if solver(self.name).result_type(objective) != "route":  # as the registry declares
+            raise ConfigError(f"{self.label}: a campaign stores routes; {self.name} gives a policy (a decision tree): "
+                              f"solve it with uavplan solve --policy adaptive")
         return make_config(self.name, objective=objective, **settings)
 
     @property

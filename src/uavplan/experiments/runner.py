@@ -27,11 +27,14 @@ class Task:
 
 def execute_parts(key, instance, algorithm: str, config, seed: int | None):
     """Run one solver run; returns ``(key, result, error)`` with ``error`` a traceback text or None."""
+    from ..errors import UavplanError
     from ..solvers import solve
 
     try:
         return key, solve(algorithm, instance, config, seed=seed), None
-    except Exception:  # a failing run is recorded, the campaign goes on
+    except UavplanError as error:  # a broken plug-in or bad input: its one line says it all
+        return key, None, f"{type(error).__name__}: {' '.join(str(error).split())}"
+    except Exception:  # a failing run is recorded with its traceback (a bug), the campaign goes on
         return key, None, traceback.format_exc(limit=8)
 
 

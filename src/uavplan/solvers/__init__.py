@@ -6,15 +6,16 @@ package / module   what it holds
 =================  =========================================================================
 ``exact``          label setting, turn-aware branch and bound, robust, fronts, their kernels
 ``heuristics``     construction, operators, one VNS, GA, GAVNS, gavns+
-``registry``       every algorithm by name, with its config
+``registry``       the one table: every method, its objectives, flight models, result, kernels
 ``result``         the Result every solver returns, and the per-generation History
 ``field``          the arrays bundle every kernel takes
 ``primitives``     numba pieces shared by all kernels
 =================  =========================================================================
 
-:func:`solve` dispatches by algorithm name (the CLI's ``--algorithm``), builds the generator
-from the seed and records the seed in the result. The solver functions themselves are loaded
-on first use, so importing this package does not import numba.
+:func:`solve` finds the algorithm (the CLI's ``--algorithm``) in the registry, which picks
+the method for the objective and the field's flight model; it builds the generator from the
+seed and records the seed in the result. The methods are loaded on first use, so importing
+this package does not import numba.
 """
 
 from __future__ import annotations
@@ -27,30 +28,24 @@ from .result import History, Result
 
 __all__ = [
     "ALGORITHMS", "Result", "History", "SolverSpec", "register", "solver", "solver_names", "solvers",
-    "make_config", "solve", "solve_exact", "solve_ga", "solve_gavns", "solve_gavns_plus",
+    "make_config", "solve", "solve_exact", "solve_adaptive", "solve_ga", "solve_gavns", "solve_gavns_plus",
 ]
 
 #: The built-in algorithm names (plug-ins are listed by :func:`solver_names`).
 ALGORITHMS = solver_names()
 
-_LAZY = {
-    "solve_exact": ("uavplan.solvers.exact", "solve_exact"),
-    "solve_ga": ("uavplan.solvers.heuristics", "solve_ga"),
-    "solve_gavns": ("uavplan.solvers.heuristics", "solve_gavns"),
-    "solve_gavns_plus": ("uavplan.solvers.heuristics", "solve_gavns_plus"),
-}
-
-
 def __getattr__(name: str):
-    if name in _LAZY:
-        import importlib
+    # The solver functions import their kernels (numba), so they load on first use.
+    if name in ("solve_exact", "solve_adaptive"):
+        from . import exact as module
+    elif name in ("solve_ga", "solve_gavns", "solve_gavns_plus"):
+        from . import heuristics as module
+    else:
+        raise AttributeError(f"module 'uavplan.solvers' has no attribute {name!r}")
+    return getattr(module, name)
 
-        module, attribute = _LAZY[name]
-        return getattr(importlib.import_module(module), attribute)
-    raise AttributeError(f"module 'uavplan.solvers' has no attribute {name!r}")
 
-
-def make_config(algorithm: str, objective: str = "length", **settings):
+def make_config(algorithm: str, objective: str | None = None, **settings):
     """The config of ``algorithm`` for ``objective`` with ``settings``.
 
     Raises
@@ -82,10 +77,10 @@ def config_for(algorithm: str, config: Any = None, objective: str | None = None)
     """
     spec = solver(algorithm)
     if config is None:
-        return spec.make_config(objective or "length")
+        return spec.make_config(objective)
     if isinstance(config, Mapping):
         settings = dict(config)
-        chosen = objective or settings.pop("objective", "length")
+        chosen = objective or settings.pop("objective", None)
         settings.pop("objective", None)
         return spec.make_config(chosen, **settings)
     cls = spec.config_class()
@@ -122,18 +117,15 @@ def solve(algorithm: str, instance, config: Any = None, seed: int | None = None,
     spec = solver(algorithm)
     config = config_for(algorithm, config)
     rng = _generator(seed)
-    function = spec.load()
     if not spec.builtin:
-        return _solve_plugin(spec, function, instance, config, rng, seed)
-    if spec.exact:
-        result = function(instance, config, rng)
-    else:
-        result = function(instance, config, rng, progress=progress).with_changes(seed=_recorded_seed(seed))
-    if instance.has_unreliable and result.feasible and result.success_probability is None:
-        from ..probability import success_probability
+        spec.method_for(getattr(config, "objective", None) or spec.default_objective(), instance.flight_model)
+        return _solve_plugin(spec, spec.load(), instance, config, rng, seed)
+    result = spec.run(instance, config, rng, progress=progress)
+    if spec.exact or not isinstance(result, Result):
+        return result
+    from .result import with_success_probability
 
-        result = result.with_changes(success_probability=success_probability(instance, result.route))
-    return result
+    return with_success_probability(instance, result.with_changes(seed=_recorded_seed(seed)))
 
 
 def _recorded_seed(seed) -> int | None:
@@ -142,24 +134,16 @@ def _recorded_seed(seed) -> int | None:
 
 
 def _solve_plugin(spec, function, instance, config, rng, seed) -> Result:
-    """Run a plug-in and check its answer (:mod:`.plugin_check`); its time is measured here."""
+    """Run a plug-in where it cannot end uavplan's process or write on its standard output
+    (:mod:`.plugin_run`), and check its answer (:mod:`.plugin_check`); its time is measured
+    here."""
     import time
 
     from .plugin_check import check_plugin_result
-
-    from ..errors import PluginError
+    from .plugin_run import run_guarded
 
     started = time.perf_counter()
-    try:
-        outcome = function(instance, config, rng)
-    except Exception as error:  # the plug-in's failure, not uavplan's: one line, the cause kept
-        where = ""
-        import traceback
-
-        frames = traceback.extract_tb(error.__traceback__)
-        if frames:
-            where = f" at {frames[-1].filename}:{frames[-1].lineno}"
-        raise PluginError(f"the plug-in {spec.name} raised {type(error).__name__}: {error}{where}") from error
+    outcome = run_guarded(spec.name, function, instance, config, rng)
     seconds = time.perf_counter() - started
     objective = getattr(config, "objective", "length")
     return check_plugin_result(instance, outcome, spec.name, objective, seconds).with_changes(seed=_recorded_seed(seed))

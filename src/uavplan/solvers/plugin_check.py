@@ -1,7 +1,10 @@
 """A plug-in's answer, checked: its route evaluated by uavplan, never taken as reported.
 
 A plug-in solver may return a :class:`~uavplan.solvers.result.Result`, a sequence of point
-ids, or a mapping with ``route`` (and optionally ``length``, ``feasible``). What it claims is
+ids, or a mapping with ``route`` (and optionally ``length``, ``feasible``). It reports that it
+found no route with ``None``, an empty route (``[]``, ``{"route": [], "feasible": False}``) or
+``Result.infeasible(...)``: the result is then infeasible, with no check failed. Anything else
+(a number, a string) is a broken plug-in (:class:`~uavplan.errors.PluginError`). What it claims is
 kept in ``stats`` (``claimed_length_m``, ``claimed_feasible``); the result's route, length,
 corrections, feasibility and success probability are uavplan's own evaluation, its time is the
 time uavplan measured around the call, and it proves nothing (``optimal`` None). When the
@@ -14,7 +17,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 
-from ..errors import RouteError, UavplanError
+from ..errors import PluginError, RouteError, UavplanError
 from .result import History, Result
 
 __all__ = ["check_plugin_result", "LENGTH_TOLERANCE"]
@@ -23,34 +26,49 @@ __all__ = ["check_plugin_result", "LENGTH_TOLERANCE"]
 LENGTH_TOLERANCE = 1e-3
 
 
-def _claim(outcome) -> tuple[list | None, float | None, bool | None, Result | None]:
+_SHAPES = "a Result, a list of point ids, a mapping with 'route', or None for no route"
+
+
+def _claim(outcome, name: str) -> tuple[list | None, float | None, bool | None, Result | None]:
+    if outcome is None:
+        return [], None, False, None
     if isinstance(outcome, Result):
         return list(outcome.route), outcome.length, outcome.feasible, outcome
     if isinstance(outcome, Mapping):
         length = outcome.get("length", outcome.get("length_m"))
         feasible = outcome.get("feasible")
-        return outcome.get("route"), None if length is None else float(length), feasible, None
+        route = outcome.get("route")
+        if route is not None and (isinstance(route, (str, bytes)) or not isinstance(route, Sequence)):
+            raise PluginError(f"the plug-in {name} returned a route of type {type(route).__name__}, not a list of "
+                              f"point ids")
+        try:
+            length = None if length is None else float(length)
+        except (TypeError, ValueError):
+            raise PluginError(f"the plug-in {name} returned a length that is not a number: {length!r}") from None
+        return None if route is None else list(route), length, feasible, None
     if isinstance(outcome, Sequence) and not isinstance(outcome, (str, bytes)):
         return list(outcome), None, None, None
-    return None, None, None, None
+    raise PluginError(f"the plug-in {name} returned a value of type {type(outcome).__name__}: {repr(outcome)[:40]}; "
+                      f"a solver returns {_SHAPES}")
 
 
 def check_plugin_result(instance, outcome, name: str, objective: str, seconds: float) -> Result:
     """uavplan's evaluation of what plug-in ``name`` returned (see the module's notes)."""
     from ..route import evaluate_route
 
-    route, claimed_length, claimed_feasible, original = _claim(outcome)
+    route, claimed_length, claimed_feasible, original = _claim(outcome, name)
     stats = dict(original.stats) if original is not None else {}
     stats.update(claimed_length_m=claimed_length if claimed_length is None or math.isfinite(claimed_length)
                  else None, claimed_feasible=claimed_feasible, plugin_check=None)
     common = dict(algorithm=name, objective=objective, seconds=seconds, optimal=None, lower_bound=None,
                   history=original.history if original is not None else History.empty(),
                   evaluations=original.evaluations if original is not None else 0)
-    if route is None or (original is not None and not original.feasible and not route):
+    if route is None or not route:  # no route found: honest when it does not claim one
         if claimed_feasible:
             stats["plugin_check"] = "claimed a feasible route but returned none"
         return Result(route=(), length=math.inf, corrections=0, feasible=False, stats=stats,
-                      message=stats["plugin_check"] or (original.message if original else "no route returned"),
+                      message=stats["plugin_check"] or (original.message if original and original.message
+                                                        else f"the plug-in {name} found no route"),
                       **common)
     try:
         if any(isinstance(point, bool) or not isinstance(point, int) for point in route):

@@ -1,18 +1,41 @@
-"""The solver registry: every algorithm by name, with its config and what it can pursue.
+"""The solver registry: one table of every method, what it solves and what it needs.
 
-:func:`uavplan.solve`, the command line, ``compare`` and campaigns list and dispatch from
-here. A solver is registered by a :class:`SolverSpec` whose function and config class are
-``module:name`` references, imported only when the solver is used (so listing solvers costs
-nothing). Every solver has the shape ``solve_<name>(instance, config, rng) -> Result`` and
-may take a ``progress`` keyword.
+Which method solves which objective, in which flight model, returning what, with which
+kernels: all of it is declared here, once, and :func:`uavplan.solve`, the command line's
+choices and refusals, ``uavplan solvers``, compare, campaigns, the kernel warm-up and the
+conformance checks (:mod:`uavplan.testing`) read it.
+
+Two levels:
+
+- a :class:`Method` is one algorithm: label setting, the turn-aware branch and bound, the two
+  reliability fronts, the adaptive policy search, GA, GAVNS, gavns+. It declares the
+  objectives it solves, its flight models (``straight``, ``turning``), its result type
+  (``route``: a :class:`~uavplan.solvers.result.Result`, which may carry a front;
+  ``policy``: an :class:`~uavplan.solvers.exact.adaptive.AdaptivePolicy`), the kernel groups it
+  runs (:mod:`.warmup`) and how to load its function;
+- a :class:`SolverSpec` is a name ``--algorithm`` takes (``exact``, ``gavns``, ``ga``,
+  ``gavns+``, ``adaptive``, plug-ins) with its config class and its methods;
+  :meth:`SolverSpec.method_for` picks the method for an objective and a flight model, or
+  refuses in one sentence declared with the method (the manner of networkx's
+  ``not_implemented_for``).
+
+Every method has the shape ``solve_<name>(instance, config, rng) -> Result`` (metaheuristics
+also take ``progress``). Methods load on first use through a function that imports them, so
+listing solvers costs nothing and imports stay visible to the layering test.
 
 Examples
 --------
 >>> from uavplan.solvers.registry import solver, solver_names
 >>> solver_names()
-('exact', 'gavns', 'ga', 'gavns+')
+('exact', 'gavns', 'ga', 'gavns+', 'adaptive')
 >>> solver("gavns").objectives()
 ('length', 'reliability')
+>>> solver("exact").method_for("reliability", "turning").name
+'turn-aware-reliability-front'
+>>> solver("adaptive").method_for("adaptive", "turning")
+Traceback (most recent call last):
+...
+uavplan.errors.ConfigError: the adaptive policy is exact with straight legs only: drop --turn-radius
 >>> solver("gavns+").make_config(generations=50).vns_individuals
 10
 
@@ -23,50 +46,113 @@ names a :class:`SolverSpec` (its ``builtin`` is set False on loading) or a solve
 A solver may also be named on the command line as ``module:function``. A function's config is
 its ``config`` attribute (a frozen dataclass, best built on :class:`uavplan.config.Settings`),
 else :class:`uavplan.config.PluginConfig`; its objectives its ``objectives`` attribute, else
-``("length",)``. Entry points are read once, the first time a name is not a built-in one.
-A plug-in's result is never taken as reported: :func:`uavplan.solvers.solve` evaluates its
-route with uavplan's own evaluation (see :func:`check_plugin_result`).
+``("length",)``; its flight models its ``flight_models`` attribute, else both. Entry points
+are read once, the first time a name is not a built-in one. A plug-in's result is never taken
+as reported: :func:`uavplan.solvers.solve` evaluates its route with uavplan's own evaluation
+(see :func:`.plugin_check.check_plugin_result`). The plug-in loader (:func:`_resolve`) is the
+one place that imports a module by its name.
 """
 
 from __future__ import annotations
 
 import difflib
 import importlib
+import time
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
 
-from ..config import GAVNS_PLUS_DEFAULTS
+from ..config import GAVNS_PLUS_DEFAULTS, AdaptiveConfig, ExactConfig, GAConfig, GAVNSConfig
 from ..errors import ConfigError, known
+from ..instance import FLIGHT_MODELS
 
-__all__ = ["SolverSpec", "register", "solver", "solver_names", "solvers", "load_plugins", "ENTRY_POINT_GROUP"]
+__all__ = ["Method", "SolverSpec", "register", "solver", "solver_names", "solvers", "load_plugins",
+           "ENTRY_POINT_GROUP", "RESULT_TYPES", "FLIGHT_MODELS"]
 
 #: The entry-point group third-party solvers register in.
 ENTRY_POINT_GROUP = "uavplan.solvers"
 
+#: What a method returns: a Result (a route, or a front of them), or an adaptive policy.
+RESULT_TYPES = ("route", "policy")
+
 
 def _resolve(reference: str) -> Any:
+    """The object ``module:name`` names (plug-ins, and specs registered by reference)."""
     module, _, name = reference.partition(":")
+    if not module or not name:
+        raise ConfigError(f"a solver reference is module:function, got {reference!r}")
     try:
         target = importlib.import_module(module)
         for part in name.split("."):
             target = getattr(target, part)
     except (ImportError, AttributeError) as error:
         raise ConfigError(f"cannot load {reference!r} ({error})") from None
+    except Exception as error:  # the module itself is broken: the plug-in's fault, not uavplan's
+        from ..errors import PluginError
+
+        raise PluginError(f"the plug-in {reference} could not be imported: it raised {type(error).__name__}: "
+                          f"{error}") from error
     return target
 
 
 @dataclass(frozen=True)
+class Method:
+    """One method of solving, as the registry declares it.
+
+    Attributes
+    ----------
+    name : str
+        Its name in the literature's words (``label-setting``, ``branch-and-bound`` ...).
+    summary : str
+        One line for help texts.
+    objectives : tuple of str
+        The objectives it solves (names of :data:`uavplan.objectives.OBJECTIVES`).
+    flight_models : tuple of str
+        ``straight`` (straight legs) and/or ``turning`` (a minimum turning radius).
+    load : callable
+        Returns the method's function ``(instance, config, rng[, progress]) -> result``,
+        importing it on first use.
+    result : {"route", "policy"}
+        What the function returns.
+    kernels : tuple of str
+        The kernel groups (:data:`uavplan.solvers.warmup.GROUPS`) it runs.
+    refusals : mapping
+        Flight model -> the sentence that refuses it (a model it does not support).
+    progress : bool
+        Whether the function takes a ``progress`` keyword (generation callbacks).
+    """
+
+    name: str
+    summary: str
+    objectives: tuple[str, ...]
+    flight_models: tuple[str, ...]
+    load: Callable[[], Callable]
+    result: str = "route"
+    kernels: tuple[str, ...] = ()
+    refusals: Mapping[str, str] = field(default_factory=dict)
+    progress: bool = False
+
+    def __post_init__(self) -> None:
+        unknown = [model for model in self.flight_models if model not in FLIGHT_MODELS]
+        if unknown or self.result not in RESULT_TYPES:
+            raise ConfigError(f"method {self.name}: flight models are {FLIGHT_MODELS} and results {RESULT_TYPES}")
+
+    def solves(self, objective: str, flight_model: str) -> bool:
+        return objective in self.objectives and flight_model in self.flight_models
+
+
+@dataclass(frozen=True)
 class SolverSpec:
-    """One registered solver.
+    """One name ``--algorithm`` takes.
 
     Attributes
     ----------
     name : str
         As ``--algorithm`` spells it.
-    function : str
-        ``module:function`` of ``solve_<name>(instance, config, rng[, progress]) -> Result``.
-    config : str
-        ``module:Class`` of its frozen, validated config dataclass.
+    function : str or None
+        ``module:function`` of a solver registered by reference (plug-ins); built-ins give
+        ``methods`` instead.
+    config : type or str
+        Its frozen, validated config dataclass (or ``module:Class`` of it).
     summary : str
         One line for help texts.
     exact : bool
@@ -74,37 +160,101 @@ class SolverSpec:
     defaults : mapping
         Settings that differ from the config class's defaults (gavns+'s changes to GAVNS).
     objective_names : tuple of str or None
-        The objectives it pursues; None: every objective (exact) or every objective a
-        metaheuristic can pursue (see :mod:`uavplan.objectives`).
+        With ``function``: the objectives it pursues (None: ``length``).
     builtin : bool
         Part of uavplan (plug-ins are not, and their results are re-evaluated).
+    methods : tuple of Method
+        Its methods, the first that solves an objective in a flight model being used.
+    flight_model_names : tuple of str or None
+        With ``function``: the flight models it accepts (None: both).
     """
 
     name: str
-    function: str
-    config: str
+    function: str | None
+    config: Any
     summary: str
     exact: bool = False
     defaults: Mapping[str, Any] = field(default_factory=dict)
     objective_names: tuple[str, ...] | None = None
     builtin: bool = True
+    methods: tuple[Method, ...] = ()
+    flight_model_names: tuple[str, ...] | None = None
+
+    def all_methods(self) -> tuple[Method, ...]:
+        """Its methods (a solver registered by reference is one method)."""
+        if self.methods:
+            return self.methods
+        reference = self.function
+        return (Method(self.name, self.summary, tuple(self.objective_names or ("length",)),
+                       tuple(self.flight_model_names or FLIGHT_MODELS), lambda: _resolve(reference),
+                       progress=self.builtin and not self.exact),)
 
     def load(self) -> Callable:
-        """The solver function (imported on first use)."""
-        return _resolve(self.function)
+        """The function of its first method (imported on first use)."""
+        return self.all_methods()[0].load()
 
     def config_class(self) -> type:
-        return _resolve(self.config)
+        return _resolve(self.config) if isinstance(self.config, str) else self.config
 
     def objectives(self) -> tuple[str, ...]:
-        """Names of the objectives this solver pursues."""
-        from ..objectives import OBJECTIVES, metaheuristic_objectives
+        """Names of the objectives this solver pursues, in the order of the objectives table."""
+        from ..objectives import OBJECTIVES
 
-        if self.objective_names is not None:
-            return tuple(self.objective_names)
-        return tuple(OBJECTIVES) if self.exact else metaheuristic_objectives()
+        solved = {name for method in self.all_methods() for name in method.objectives}
+        return tuple(name for name in OBJECTIVES if name in solved) + tuple(sorted(solved - set(OBJECTIVES)))
 
-    def make_config(self, objective: str = "length", **settings):
+    def default_objective(self) -> str:
+        """``length`` where it pursues it, else its first objective (``adaptive`` for the
+        adaptive policy)."""
+        objectives = self.objectives()
+        return "length" if "length" in objectives or not objectives else objectives[0]
+
+    def flight_models(self) -> tuple[str, ...]:
+        models = {model for method in self.all_methods() for model in method.flight_models}
+        return tuple(model for model in FLIGHT_MODELS if model in models)
+
+    def result_type(self, objective: str) -> str:
+        """What it returns for ``objective`` (``route`` or ``policy``)."""
+        for method in self.all_methods():
+            if objective in method.objectives:
+                return method.result
+        raise self._objective_refusal(objective)
+
+    def _objective_refusal(self, objective: str) -> ConfigError:
+        others = [spec.name for spec in _REGISTRY.values() if spec.builtin and spec.name != self.name
+                  and objective in spec.objectives()]
+        hint = f"; use --algorithm {others[0]}" if others else ""
+        if objective == "adaptive" and others:
+            hint = "; use --policy adaptive (algorithm adaptive)"
+        return ConfigError(f"{self.name} supports the objectives {', '.join(self.objectives())}, "
+                           f"not {objective!r}{hint}")
+
+    def method_for(self, objective: str, flight_model: str) -> Method:
+        """The method solving ``objective`` in ``flight_model``.
+
+        Raises
+        ------
+        ConfigError
+            An objective it does not pursue, or a flight model it refuses (the sentence the
+            method declares).
+        """
+        from ..objectives import objective as objective_named
+
+        objective_named(objective)
+        known(dict.fromkeys(FLIGHT_MODELS), flight_model, "flight model")
+        candidates = [method for method in self.all_methods() if objective in method.objectives]
+        if not candidates:
+            raise self._objective_refusal(objective)
+        for method in candidates:
+            if flight_model in method.flight_models:
+                return method
+        for method in candidates:
+            if flight_model in method.refusals:
+                raise ConfigError(method.refusals[flight_model])
+        raise ConfigError(f"{self.name} cannot solve {objective!r} with "
+                          f"{'a turning radius' if flight_model == 'turning' else 'straight legs'}")
+
+    def make_config(self, objective: str | None = None, **settings):
         """The config of this solver for ``objective`` with ``settings`` (unknown ones named).
 
         Raises
@@ -114,20 +264,19 @@ class SolverSpec:
         """
         from ..objectives import objective as objective_named
 
+        objective = objective or self.default_objective()
         objective_named(objective)
         if objective not in self.objectives():
-            hint = "; use --algorithm exact" if not self.exact else ""
-            raise ConfigError(f"{self.name} supports the objectives {', '.join(self.objectives())}, "
-                              f"not {objective!r}{hint}")
+            raise self._objective_refusal(objective)
         cls = self.config_class()
-        known = cls.settings() if hasattr(cls, "settings") else ()
+        names = cls.settings() if hasattr(cls, "settings") else ()
         for key in settings:
-            if key not in known:
-                close = difflib.get_close_matches(str(key), known, n=1)
+            if key not in names:
+                close = difflib.get_close_matches(str(key), names, n=1)
                 hint = f" (did you mean {close[0]}?)" if close else ""
-                raise ConfigError(f"{self.name} takes no {key} setting{hint}; its settings: {', '.join(known)}")
+                raise ConfigError(f"{self.name} takes no {key} setting{hint}; its settings: {', '.join(names)}")
         merged = {**dict(self.defaults), **settings}
-        if "objective" in known:
+        if "objective" in names:
             merged["objective"] = objective
         try:
             config = cls(**merged)
@@ -138,6 +287,30 @@ class SolverSpec:
 
             shapes(config.neighbourhoods)  # unknown names are refused now, not at the first run
         return config
+
+    def run(self, instance, config, rng=None, progress=None):
+        """Solve ``instance`` with the method the table gives for ``config.objective`` and the
+        instance's flight model. Exact route results get their success probability (front
+        entries too) and the whole time taken.
+
+        Raises
+        ------
+        ConfigError
+            What :meth:`method_for` refuses.
+        """
+        started = time.perf_counter()
+        objective = getattr(config, "objective", None) or self.default_objective()
+        method = self.method_for(objective, instance.flight_model)
+        function = method.load()
+        if method.progress:
+            result = function(instance, config, rng, progress=progress)
+        else:
+            result = function(instance, config, rng)
+        if method.result == "route" and self.builtin and self.exact:
+            from .result import with_success_probability
+
+            result = with_success_probability(instance, result).with_changes(seconds=time.perf_counter() - started)
+        return result
 
 
 _REGISTRY: dict[str, SolverSpec] = {}
@@ -189,8 +362,12 @@ def load_plugins() -> None:
         if point.name in _REGISTRY:
             continue
         try:
-            register(_plugin_spec(point.name, point.load(), point.value))
-        except Exception as error:  # a broken plug-in must not break uavplan
+            from .plugin_run import guarded_import
+
+            register(_plugin_spec(point.name, guarded_import(point.name, point.load), point.value))
+        except BaseException as error:  # a broken plug-in must not break uavplan (nor exit it)
+            if isinstance(error, KeyboardInterrupt):
+                raise
             PLUGIN_ERRORS[point.name] = f"{type(error).__name__}: {error}"
 
 
@@ -202,13 +379,12 @@ def _plugin_spec(name: str, target: Any, reference: str) -> SolverSpec:
     if not callable(target):
         raise ConfigError(f"plug-in {name!r} ({reference}) is neither a SolverSpec nor a function")
     config = getattr(target, "config", None)
-    config_reference = (f"{config.__module__}:{config.__qualname__}" if isinstance(config, type)
-                        else "uavplan.config:PluginConfig")
-    module, _, function = reference.partition(":")
+    config_reference = config if isinstance(config, type) else "uavplan.config:PluginConfig"
     objectives = getattr(target, "objectives", ("length",))
+    models = getattr(target, "flight_models", None)
     summary = (target.__doc__ or "a plug-in solver").strip().splitlines()[0]
-    return SolverSpec(name, f"{module}:{function}", config_reference, summary, objective_names=tuple(objectives),
-                      builtin=False)
+    return SolverSpec(name, reference, config_reference, summary, objective_names=tuple(objectives), builtin=False,
+                      flight_model_names=tuple(models) if models else None)
 
 
 def solver(name: str) -> SolverSpec:
@@ -220,23 +396,109 @@ def solver(name: str) -> SolverSpec:
     ConfigError
         For an unknown name (the message lists the known ones), or a reference that cannot
         be imported.
+    PluginError
+        A plug-in module that fails while it is imported.
     """
     if not isinstance(name, str):
         raise ConfigError(f"algorithm must be a name, got {type(name).__name__}")
     if name not in _REGISTRY and ":" in name:
-        return register(_plugin_spec(name, _resolve(name), name))
+        from .plugin_run import guarded_import
+
+        return register(_plugin_spec(name, guarded_import(name, lambda: _resolve(name)), name))
     if name not in _REGISTRY:
         load_plugins()
     return known(_REGISTRY, name, "algorithm")
 
 
-_HEURISTICS = "uavplan.solvers.heuristics"
-register(SolverSpec("exact", "uavplan.solvers.exact:solve_exact", "uavplan.config:ExactConfig",
-                    "proven optimum: label setting, turn-aware branch and bound, exact fronts", exact=True))
-register(SolverSpec("gavns", f"{_HEURISTICS}.gavns:solve_gavns", "uavplan.config:GAVNSConfig",
-                    "the paper's GA with variable neighbourhood search"))
-register(SolverSpec("ga", f"{_HEURISTICS}.ga:solve_ga", "uavplan.config:GAConfig",
-                    "the paper's plain GA (common mutation, no VNS)"))
-register(SolverSpec("gavns+", f"{_HEURISTICS}.gavns:solve_gavns_plus", "uavplan.config:GAVNSConfig",
+# -- the built-in methods -------------------------------------------------------------------------
+# Each loader imports its method when the method is first used (numba kernels load with it).
+
+def _label_setting():
+    from .exact.labels import solve_label_setting
+
+    return solve_label_setting
+
+
+def _branch_and_bound():
+    from .exact.turn_aware import solve_branch_and_bound
+
+    return solve_branch_and_bound
+
+
+def _reliability_front():
+    from .exact.front import solve_reliability_front
+
+    return solve_reliability_front
+
+
+def _turn_reliability_front():
+    from .exact.front import solve_turn_aware_reliability_front
+
+    return solve_turn_aware_reliability_front
+
+
+def _adaptive_policy():
+    from .exact.adaptive import solve_adaptive_policy
+
+    return solve_adaptive_policy
+
+
+def _gavns():
+    from .heuristics.gavns import solve_gavns
+
+    return solve_gavns
+
+
+def _ga():
+    from .heuristics.ga import solve_ga
+
+    return solve_ga
+
+
+def _gavns_plus():
+    from functools import partial, update_wrapper
+
+    from .heuristics.gavns import solve_gavns_plus
+
+    # Its optional corridor search runs the exact solver, handed in from this table.
+    return update_wrapper(partial(solve_gavns_plus, exact=solver("exact").run), solve_gavns_plus)
+
+
+_LABEL_OBJECTIVES = ("length", "corrections", "pareto", "robust", "robust-corrections")
+_BOTH = ("straight", "turning")
+_GA_KERNELS = ("legs", "construction", "evaluation")
+
+LABEL_SETTING = Method(
+    "label-setting", "forward label setting with A* keys, made elementary by DSSR", _LABEL_OBJECTIVES,
+    ("straight",), _label_setting, kernels=("legs", "labels"))
+BRANCH_AND_BOUND = Method(
+    "branch-and-bound", "best-first branch and bound over partial routes, with turn-aware cost-to-go floors",
+    _LABEL_OBJECTIVES, ("turning",), _branch_and_bound, kernels=("legs", "labels", "bound", "branch", "turns"))
+RELIABILITY_FRONT = Method(
+    "reliability-front", "best-first label setting over error-state distributions",
+    ("reliability",), ("straight",), _reliability_front, kernels=("legs", "bound", "front"))
+TURN_RELIABILITY_FRONT = Method(
+    "turn-aware-reliability-front", "best-first search over elementary partial routes with their heading",
+    ("reliability",), ("turning",), _turn_reliability_front, kernels=("legs", "bound", "turnfront", "turns"))
+ADAPTIVE_POLICY = Method(
+    "adaptive-policy", "backward search over policy subtrees (DSSR relaxations), closed by AO* over the decision tree",
+    ("adaptive",), ("straight",), _adaptive_policy, result="policy", kernels=("legs", "adaptive"),
+    refusals={"turning": "the adaptive policy is exact with straight legs only: drop --turn-radius"})
+GAVNS = Method("gavns", "the paper's GA with variable neighbourhood search", ("length", "reliability"), _BOTH,
+               _gavns, kernels=_GA_KERNELS + ("vns",), progress=True)
+GA = Method("ga", "the paper's plain GA (common mutation, no VNS)", ("length", "reliability"), _BOTH, _ga,
+            kernels=_GA_KERNELS, progress=True)
+GAVNS_PLUS = Method("gavns+", "GAVNS with measured improvements", ("length", "reliability"), _BOTH, _gavns_plus,
+                    kernels=_GA_KERNELS + ("vns",), progress=True)
+
+register(SolverSpec("exact", None, ExactConfig,
+                    "proven optimum: label setting, turn-aware branch and bound, exact fronts", exact=True,
+                    methods=(LABEL_SETTING, BRANCH_AND_BOUND, RELIABILITY_FRONT, TURN_RELIABILITY_FRONT)))
+register(SolverSpec("gavns", None, GAVNSConfig, GAVNS.summary, methods=(GAVNS,)))
+register(SolverSpec("ga", None, GAConfig, GA.summary, methods=(GA,)))
+register(SolverSpec("gavns+", None, GAVNSConfig,
                     "GAVNS with measured improvements (VNS on 10 individuals, growing blocks, backtracking)",
-                    defaults=GAVNS_PLUS_DEFAULTS))
+                    defaults=GAVNS_PLUS_DEFAULTS, methods=(GAVNS_PLUS,)))
+register(SolverSpec("adaptive", None, AdaptiveConfig,
+                    "the optimal adaptive policy: the next point chosen after each correction's outcome", exact=True,
+                    methods=(ADAPTIVE_POLICY,)))

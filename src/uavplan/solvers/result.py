@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Result", "History"]
+__all__ = ["Result", "History", "with_success_probability"]
 
 
 def _finite(value) -> float | None:
@@ -262,3 +262,16 @@ class Result:
             message=data.get("message"),
             stats=dict(data.get("stats") or {}),
         )
+
+
+def with_success_probability(instance, result: Result) -> Result:
+    """``result`` with the exact success probability of its route (and of each front entry) on
+    a field with unreliable points, where the method did not state it."""
+    if not instance.has_unreliable or not result.feasible or result.success_probability is not None:
+        return result
+    from ..probability import success_probability
+
+    front = tuple(entry if entry.success_probability is not None
+                  else entry.with_changes(success_probability=success_probability(instance, entry.route))
+                  for entry in result.front)
+    return result.with_changes(success_probability=success_probability(instance, result.route), front=front)

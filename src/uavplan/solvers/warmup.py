@@ -11,15 +11,16 @@ once.
 Examples
 --------
 >>> from uavplan.solvers.warmup import GROUPS, groups_for
->>> groups_for("exact", "length", turn_aware=True)
+>>> groups_for("exact", "length", "turning")
 ('legs', 'labels', 'bound', 'branch', 'turns')
->>> groups_for("gavns", "length", turn_aware=False)
+>>> groups_for("gavns", "length", "straight")
 ('legs', 'construction', 'evaluation', 'vns')
+>>> groups_for("adaptive", "adaptive", "straight")
+('legs', 'adaptive')
 """
 
 from __future__ import annotations
 
-import importlib
 import math
 import os
 import subprocess
@@ -35,10 +36,10 @@ __all__ = ["GROUPS", "Group", "groups_for", "cold_groups", "warm", "prepare"]
 
 @dataclass(frozen=True)
 class Group:
-    """Kernels compiled together: their ``module:name`` references, a warm-up, an estimate
-    of the compile time (seconds on a 2-core machine, for splitting the work)."""
+    """Kernels compiled together: a function returning them (it imports them), a warm-up, an
+    estimate of the compile time (seconds on a 2-core machine, for splitting the work)."""
 
-    kernels: tuple[str, ...]
+    kernels: Callable[[], tuple]
     warm: Callable[[], None]
     cost: float
     summary: str
@@ -139,6 +140,13 @@ def _warm_turn_front() -> None:
     turn_aware_front(field, _bound(instance).table(), int(50_000_000))
 
 
+def _warm_adaptive() -> None:
+    from .exact.adaptive import optimal_policy
+
+    instance, _ = _tiny()
+    optimal_policy(instance, tree_after=0)  # the relaxation kernels, then the tree search
+
+
 def _warm_construction() -> None:
     from .heuristics import construction, encoding, operators
 
@@ -173,60 +181,115 @@ def _warm_vns() -> None:
     vns_improve(field, EVALUATION_NOMINAL, 1e7, route, 2, shapes(PAPER))
 
 
-_EXACT = "uavplan.solvers.exact"
-_HEURISTICS = "uavplan.solvers.heuristics"
+# -- the kernels of each group (imported when asked) -------------------------------------------------
+
+def _leg_kernels() -> tuple:
+    from ..flight import _build_legs
+
+    return (_build_legs,)
+
+
+def _turn_kernels() -> tuple:
+    from ..flight import turn_leg
+
+    return (turn_leg,)
+
+
+def _label_kernels() -> tuple:
+    from .exact.label_kernel import forward_search
+
+    return (forward_search,)
+
+
+def _bound_kernels() -> tuple:
+    from .exact.bound_kernel import backward_search
+
+    return (backward_search,)
+
+
+def _branch_kernels() -> tuple:
+    from .exact.branch_kernel import branch_and_bound
+    from .exact.turn_bound_kernel import prefix_search, turn_search
+
+    return (branch_and_bound, turn_search, prefix_search)
+
+
+def _front_kernels() -> tuple:
+    from .exact.front_kernel import reliability_front
+
+    return (reliability_front,)
+
+
+def _turn_front_kernels() -> tuple:
+    from .exact.turn_front_kernel import turn_aware_front
+
+    return (turn_aware_front,)
+
+
+def _adaptive_kernels() -> tuple:
+    from .exact.adaptive_kernel import arrival_floors, policy_search, subtree_points
+    from .exact.policy_tree_kernel import tree_search
+
+    return (policy_search, arrival_floors, subtree_points, tree_search)
+
+
+def _construction_kernels() -> tuple:
+    from .heuristics.construction import construct_individual
+    from .heuristics.operators import reselect_mutation
+
+    return (construct_individual, reselect_mutation)
+
+
+def _evaluation_kernels() -> tuple:
+    from .heuristics.encoding import evaluate_population
+
+    return (evaluate_population,)
+
+
+def _vns_kernels() -> tuple:
+    from .heuristics.vns import vns_improve
+
+    return (vns_improve,)
+
+
 #: The kernel groups, each with what it compiles.
 GROUPS: dict[str, Group] = {
     # costs: seconds measured alone in a fresh process with an empty cache (bound includes the
     # shared primitives, which whichever group comes first compiles)
-    "legs": Group(("uavplan.flight:_build_legs",), _warm_legs, 1.3, "candidate legs"),
-    "turns": Group(("uavplan.flight:turn_leg",), _warm_turns, 0.5, "turn-aware legs"),
-    "labels": Group((f"{_EXACT}.label_kernel:forward_search",), _warm_labels, 5.0, "label setting"),
-    "bound": Group((f"{_EXACT}.bound_kernel:backward_search",), _warm_bound, 2.5, "cost-to-go bound"),
-    "branch": Group((f"{_EXACT}.branch_kernel:branch_and_bound", f"{_EXACT}.turn_bound_kernel:turn_search",
-                     f"{_EXACT}.turn_bound_kernel:prefix_search"), _warm_branch, 6.0, "turn-aware proof"),
-    "front": Group((f"{_EXACT}.front_kernel:reliability_front",), _warm_front, 3.0, "reliability front"),
-    "turnfront": Group((f"{_EXACT}.turn_front_kernel:turn_aware_front",), _warm_turn_front, 2.5,
-                       "turn-aware reliability front"),
+    "legs": Group(_leg_kernels, _warm_legs, 1.3, "candidate legs"),
+    "turns": Group(_turn_kernels, _warm_turns, 0.5, "turn-aware legs"),
+    "labels": Group(_label_kernels, _warm_labels, 5.0, "label setting"),
+    "bound": Group(_bound_kernels, _warm_bound, 2.5, "cost-to-go bound"),
+    "branch": Group(_branch_kernels, _warm_branch, 6.0, "turn-aware proof"),
+    "front": Group(_front_kernels, _warm_front, 3.0, "reliability front"),
+    "turnfront": Group(_turn_front_kernels, _warm_turn_front, 2.5, "turn-aware reliability front"),
+    "adaptive": Group(_adaptive_kernels, _warm_adaptive, 12.0, "adaptive policy search"),
     # the GA's kernels in two groups that two processes can compile at once: construction and
     # mutation (7 s), evaluation (2.5 s; vns compiles it too when it comes first: 5 s alone)
-    "construction": Group((f"{_HEURISTICS}.construction:construct_individual",
-                           f"{_HEURISTICS}.operators:reselect_mutation"), _warm_construction, 7.0,
-                          "GA construction and mutation"),
-    "evaluation": Group((f"{_HEURISTICS}.encoding:evaluate_population",), _warm_evaluation, 2.5, "GA evaluation"),
-    "vns": Group((f"{_HEURISTICS}.vns:vns_improve",), _warm_vns, 5.0, "variable neighbourhood search"),
+    "construction": Group(_construction_kernels, _warm_construction, 7.0, "GA construction and mutation"),
+    "evaluation": Group(_evaluation_kernels, _warm_evaluation, 2.5, "GA evaluation"),
+    "vns": Group(_vns_kernels, _warm_vns, 5.0, "variable neighbourhood search"),
 }
 
 
-def groups_for(algorithm: str, objective: str, turn_aware: bool, generated: bool = False) -> tuple[str, ...]:
-    """The kernel groups a solve of ``algorithm`` for ``objective`` needs (``generated``: the
-    field is drawn by the generator, whose feasibility check runs the label setting)."""
-    from ..objectives import objective as objective_named
+def groups_for(algorithm: str, objective: str, flight_model: str, generated: bool = False) -> tuple[str, ...]:
+    """The kernel groups a solve of ``algorithm`` for ``objective`` in ``flight_model`` needs,
+    as the registry declares them (``generated``: the field is drawn by the generator, whose
+    feasibility check runs the label setting). A solve the registry refuses needs none."""
+    from ..errors import ConfigError
     from .registry import solver
 
-    names = ["legs"]
-    spec = solver(algorithm)
-    if generated:
-        names.append("labels")
-    if spec.exact:
-        if objective_named(objective).front == "reliability":
-            names += ["bound", "turnfront" if turn_aware else "front"]
-        else:
-            names.append("labels")
-            if turn_aware:
-                names += ["bound", "branch"]
-    elif spec.builtin:
-        names += ["construction", "evaluation"]
-        if algorithm != "ga":
-            names.append("vns")
-    if turn_aware:
+    names = ["legs"] + (["labels"] if generated else [])
+    try:
+        names += solver(algorithm).method_for(objective, flight_model).kernels
+    except ConfigError:
+        pass  # the solve itself says why
+    if flight_model == "turning":
         names.append("turns")
     return tuple(dict.fromkeys(names))
 
 
-def _cached(reference: str) -> bool:
-    module, _, name = reference.partition(":")
-    dispatcher = getattr(importlib.import_module(module), name)
+def _cached(dispatcher) -> bool:
     try:
         return bool(dispatcher._cache._cache_file._load_index())
     except Exception:  # a numba without this layout: assume compiled (no announcement, no helper)
@@ -235,7 +298,7 @@ def _cached(reference: str) -> bool:
 
 def cold_groups(groups: Iterable[str]) -> list[str]:
     """The groups whose kernels are not in numba's cache yet (or whose cache is stale)."""
-    return [name for name in groups if not all(_cached(reference) for reference in GROUPS[name].kernels)]
+    return [name for name in groups if not all(_cached(kernel) for kernel in GROUPS[name].kernels())]
 
 
 def warm(groups: Iterable[str]) -> None:

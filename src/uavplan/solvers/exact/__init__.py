@@ -5,22 +5,25 @@ front.
 =======================  ======================================================================
 module                   what it holds
 =======================  ======================================================================
-``labels``               the label-setting objectives, straight and turn-aware
+``labels``               the label-setting objectives with straight legs
 ``search``               forward label setting made elementary (DSSR), shared helpers
 ``label_kernel``         its numba kernel
 ``bound``                the backward label setting: straight cost-to-go of every point
 ``bound_kernel``         its numba kernel
-``turn_aware``           incumbent and proof for turning radii
+``turn_aware``           the same objectives with a turning radius: incumbent and proof
 ``turn_bound``           the turn-aware cost-to-go: the straight one plus a floor on every turn
 ``turn_bound_kernel``    its numba kernels (turn floors, prefix search, backward search over legs)
 ``branch_kernel``        the branch and bound over partial routes
-``front``                the exact (success probability, length) front
+``front``                the exact (success probability, length) fronts, straight and turning
 ``front_kernel``         its numba kernel over error-state distributions
 ``adaptive``             the optimal adaptive policy (backward search over subtrees, DSSR)
 ``adaptive_kernel``      its numba kernel at probability 1
-``restrict``             ellipsoids around A-B for large fields
+``restrict``             ellipsoids around A-B for large fields (a wrapper of both label methods)
 ``dominance``            per-point sets of permanent labels (staircase, scan)
 =======================  ======================================================================
+
+Which module solves which objective in which flight model is declared in the solver
+registry (:mod:`uavplan.solvers.registry`), the one table :func:`solve_exact` reads.
 
 Examples
 --------
@@ -37,34 +40,16 @@ Examples
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
-from ...config import ExactConfig
+from ...config import AdaptiveConfig, ExactConfig
 from ...instance import Instance
-from ...objectives import objective as objective_named
+from ..registry import solver
 from ..result import Result
 from .bound import StraightBound, straight_bound
-from .restrict import RESTRICT_FROM, restricted_instance, solve_restricted
+from .restrict import restricted_instance
 
-__all__ = ["solve_exact", "straight_bound", "StraightBound", "restricted_instance"]
-
-
-def _with_probability(instance: Instance, result: Result) -> Result:
-    if not instance.has_unreliable or not result.feasible or result.success_probability is not None:
-        return result
-    from ...probability import success_probability
-
-    front = tuple(entry.with_changes(success_probability=success_probability(instance, entry.route))
-                  for entry in result.front)
-    return result.with_changes(success_probability=success_probability(instance, result.route), front=front)
-
-
-def _restricts(instance: Instance, config: ExactConfig) -> bool:
-    objective = objective_named(config.objective)
-    shortest = objective.exact.endswith(":solve_labels") and not objective.counts
-    return shortest and (config.restrict == "always" or (config.restrict == "auto" and instance.n >= RESTRICT_FROM))
+__all__ = ["solve_exact", "solve_adaptive", "straight_bound", "StraightBound", "restricted_instance"]
 
 
 def solve_exact(instance: Instance, config: ExactConfig | None = None, rng: np.random.Generator | None = None) -> Result:
@@ -75,7 +60,7 @@ def solve_exact(instance: Instance, config: ExactConfig | None = None, rng: np.r
     instance : Instance
         The field, its limits and flight model (``turn_radius`` 0: straight legs).
     config : ExactConfig, optional
-        ``objective`` selects one of :data:`uavplan.objectives.OBJECTIVES`.
+        ``objective`` selects one of :func:`uavplan.objectives.route_objectives`.
     rng : numpy.random.Generator, optional
         Unused (the solver is deterministic); accepted for the common solver signature.
 
@@ -89,7 +74,12 @@ def solve_exact(instance: Instance, config: ExactConfig | None = None, rng: np.r
     Raises
     ------
     ConfigError
-        An objective the exact method cannot prove in this flight model.
+        An objective the exact methods cannot prove in this flight model.
+
+    See Also
+    --------
+    uavplan.solvers.registry : which method solves which objective in which flight model.
+    solve_adaptive : the optimal adaptive policy.
 
     Notes
     -----
@@ -101,7 +91,7 @@ def solve_exact(instance: Instance, config: ExactConfig | None = None, rng: np.r
     label popped at B is the shortest route; with corrections as a resource, the labels at B
     with fewer corrections than all earlier ones form the Pareto front. Points may repeat in
     the relaxation; repeated points are made elementary by decremental state-space relaxation
-    until every answer is elementary.
+    until every answer is elementary [1]_.
 
     *Turn-aware model.* See :mod:`uavplan.solvers.exact.turn_aware`: an incumbent, then a
     best-first branch and bound keyed by length plus the larger of the straight cost-to-go and
@@ -110,14 +100,40 @@ def solve_exact(instance: Instance, config: ExactConfig | None = None, rng: np.r
     *Unreliable points.* ``robust`` lets every unreliable correction fail (the error becomes
     ``min(e, fail_residual)``): routes feasible so have success probability 1. Both errors are
     then resources of the labels. ``reliability`` is :mod:`uavplan.solvers.exact.front`.
+
+    References
+    ----------
+    .. [1] G. Righini and M. Salani, "New dynamic programming algorithms for the resource
+       constrained elementary shortest path problem", Networks 51(3), 155-170, 2008.
     """
-    config = config or ExactConfig()
-    start = time.perf_counter()
-    objective = objective_named(config.objective)
-    method = objective.exact_method()
-    result = None
-    if _restricts(instance, config):
-        result = solve_restricted(instance, config, lambda sub, sub_config: solve_exact(sub, sub_config))
-    if result is None:
-        result = method(instance, config, objective)
-    return _with_probability(instance, result).with_changes(seconds=time.perf_counter() - start)
+    return solver("exact").run(instance, config or ExactConfig(), rng)
+
+
+def solve_adaptive(instance: Instance, allow_revisits: bool = False, max_labels: int = 4_000_000,
+                   config: AdaptiveConfig | None = None):
+    """The optimal adaptive policy of ``instance`` (straight legs): the registry's
+    ``adaptive`` solver, :mod:`uavplan.solvers.exact.adaptive`.
+
+    Returns
+    -------
+    AdaptivePolicy
+        ``root`` the decision tree (None when no policy was proven or none arrives),
+        ``evaluation`` its numbers flown through every outcome, ``optimal`` whether it is
+        proven, ``lower_bound`` what a search that stopped proved.
+
+    Raises
+    ------
+    ConfigError
+        A turning radius (the heading is not part of the policy's state), or settings out of
+        range.
+
+    Examples
+    --------
+    >>> from uavplan import load_instance
+    >>> found = solve_adaptive(load_instance("gmcm2019-1"))
+    >>> found.optimal, round(found.evaluation.probability, 6), round(found.evaluation.expected_length, 2)
+    (True, 1.0, 104019.5)
+    """
+    if config is None:
+        config = AdaptiveConfig(allow_revisits=bool(allow_revisits), max_labels=max_labels)
+    return solver("adaptive").run(instance, config)

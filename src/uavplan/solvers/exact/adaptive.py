@@ -73,16 +73,27 @@ solved: its value is then the elementary optimum, proven. On dataset 2 it closes
 *Probability first.* When a probability-1 policy exists (exactly when a robust route exists:
 its all-failure branch is one), labels that give up are useless; the search then keeps only
 probability-1 labels, which is much smaller. Otherwise it runs with giving up allowed.
+
+References
+----------
+.. [1] G. Righini and M. Salani, "New dynamic programming algorithms for the resource
+   constrained elementary shortest path problem", Networks 51(3), 155-170, 2008
+   (decremental state-space relaxation).
+.. [2] R. Baldacci, A. Mingozzi and R. Roberti, "New route relaxation and pricing strategies
+   for the vehicle routing problem", Operations Research 59(5), 1269-1283, 2011 (ng-routes).
+.. [3] N. J. Nilsson, *Principles of Artificial Intelligence*, Tioga, 1980, chapter 3 (AO*).
 """
 
 from __future__ import annotations
 
 import heapq
 import math
+import sys
 from dataclasses import dataclass
 
 import numpy as np
 
+from ...config import AdaptiveConfig
 from ...instance import KIND_H, KIND_V, Instance
 from ...policy import PolicyEvaluation, PolicyNode, evaluate_policy, repeating_branches
 from ..field import field_arrays
@@ -91,7 +102,7 @@ from .adaptive_kernel import (ADAPTIVE_LABEL, ARRIVAL_END, ARRIVAL_ONE, ARRIVAL_
                               policy_search, subtree_points)
 from .policy_tree_kernel import TREE_DONE, tree_search
 
-__all__ = ["AdaptivePolicy", "PolicySearch", "optimal_policy", "solve_adaptive"]
+__all__ = ["AdaptivePolicy", "PolicySearch", "optimal_policy", "solve_adaptive_policy", "solve_adaptive"]
 
 # Box slacks are compared exactly, without a tolerance: a slack ``cap - step`` is at least 0
 # exactly when ``step <= cap``, so a leg at a limit is decided as the route check decides it.
@@ -128,16 +139,9 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
     ``max_labels`` by default) or stop, the tree search (:func:`_tree_search`) closes the
     last settled one, with at most ``max_states`` states (by default five per label of
     ``max_labels``, at most 60,000,000: 20,000,000 at the default limit, about 1.5 GB).
-
-    Raises
-    ------
-    ConfigError
-        A turning radius (the heading is not part of the state).
+    The flight model is not checked here: the registry refuses a turning radius (the heading
+    is not part of the state) before this runs.
     """
-    from ...errors import ConfigError
-
-    if instance.turn_radius > 0:
-        raise ConfigError("the adaptive policy is exact in the straight model only: drop --turn-radius")
     n = len(instance.kinds)
     tree_after = max_labels // 2 if tree_after is None else tree_after
     # Five states per label, at most 60,000,000 (about 4 GB); state numbers are int32.
@@ -833,28 +837,37 @@ class AdaptivePolicy:
     tree_states: int = 0  # states of the tree search that closed (or tried to close) a relaxation
 
 
-def solve_adaptive(instance: Instance, allow_revisits: bool = False, max_labels: int = 4_000_000) -> AdaptivePolicy:
-    """The optimal adaptive policy of ``instance`` (straight legs), flown through every
-    outcome by :func:`uavplan.policy.evaluate_policy` to state its numbers.
+def solve_adaptive_policy(instance: Instance, config: AdaptiveConfig | None = None,
+                          rng: np.random.Generator | None = None) -> AdaptivePolicy:
+    """The optimal adaptive policy of ``instance`` (the registry's ``adaptive-policy`` method,
+    straight legs), flown through every outcome by :func:`uavplan.policy.evaluate_policy` to
+    state its numbers. ``rng`` is unused (the method is deterministic).
 
-    Raises
-    ------
-    ConfigError
-        A turning radius (the heading is not part of the state).
+    Call it through :func:`uavplan.solve` (``algorithm="adaptive"``) or
+    :func:`uavplan.solvers.exact.solve_adaptive`, which refuse a turning radius as the
+    registry declares.
 
     Examples
     --------
-    >>> from uavplan import load_instance
-    >>> from uavplan.solvers.exact.adaptive import solve_adaptive
-    >>> found = solve_adaptive(load_instance("gmcm2019-1"))
+    >>> import uavplan
+    >>> found = uavplan.solve(uavplan.load_instance("gmcm2019-1"), "adaptive")
     >>> found.optimal, round(found.evaluation.probability, 6), round(found.evaluation.expected_length, 2)
     (True, 1.0, 104019.5)
     """
     import time
 
+    config = config or AdaptiveConfig()
     start = time.perf_counter()
-    search = optimal_policy(instance, allow_revisits=allow_revisits, max_labels=max_labels)
+    search = optimal_policy(instance, allow_revisits=config.allow_revisits, max_labels=config.max_labels,
+                            max_critical=config.max_critical)
     evaluation = evaluate_policy(instance, search.root) if search.root is not None else None
-    return AdaptivePolicy(search.root, evaluation, bool(search.complete), bool(allow_revisits), search.labels,
+    return AdaptivePolicy(search.root, evaluation, bool(search.complete), bool(config.allow_revisits), search.labels,
                           search.runs, search.critical, time.perf_counter() - start, search.reason,
                           search.lower_bound, search.upper_root, search.upper_bound, search.tree_states)
+
+
+def solve_adaptive(instance: Instance, allow_revisits: bool = False, max_labels: int = 4_000_000) -> AdaptivePolicy:
+    """The earlier spelling of :func:`uavplan.solvers.exact.solve_adaptive` (kept working; the
+    package's function goes through the registry)."""
+    package = sys.modules[__package__]  # the package is imported before any of its modules
+    return package.solve_adaptive(instance, allow_revisits=allow_revisits, max_labels=max_labels)

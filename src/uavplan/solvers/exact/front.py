@@ -11,7 +11,7 @@ import numpy as np
 
 from ...config import ExactConfig
 from ...instance import Instance
-from ...objectives import Objective
+from ...objectives import objective as objective_named
 from ...probability import success_probability
 from ..field import field_arrays
 from ..primitives import STATUS_DONE
@@ -20,7 +20,7 @@ from .bound import straight_bound
 from .front_kernel import STATUS_CYCLES, reliability_front
 from .search import corrections_of, critical_bits, infeasible_reason, path_of, repeated
 
-__all__ = ["solve_reliability_front"]
+__all__ = ["solve_reliability_front", "solve_turn_aware_reliability_front"]
 
 #: Labels after which a run that met relaxation cycles stops to make their points elementary.
 _CYCLE_ABORT = 20_000
@@ -84,8 +84,10 @@ def _turn_aware_search(instance: Instance, config: ExactConfig):
     return labels, [(path, int(label)) for path, label in zip(paths, front)], status == STATUS_DONE, stats
 
 
-def solve_reliability_front(instance: Instance, config: ExactConfig, objective: Objective) -> Result:
-    """The exact front of (success probability, length).
+def solve_reliability_front(instance: Instance, config: ExactConfig, rng: np.random.Generator | None = None
+                            ) -> Result:
+    """The exact front of (success probability, length) with straight legs (the registry's
+    ``reliability-front``; ``rng`` is unused).
 
     Returns a result whose ``front`` lists the front in increasing length (and probability);
     the main fields are its most probable entry (maximum probability, then length).
@@ -102,15 +104,34 @@ def solve_reliability_front(instance: Instance, config: ExactConfig, objective: 
     length plus the straight cost-to-go of the label's most permissive state, the bound the
     turn-aware proof uses. Repeated points are made elementary as in the length objective.
 
-    With a turning radius the dominance is unsound (a suffix is flown differently from another
-    heading), so :mod:`.turn_front_kernel` runs the same best-first search over elementary
-    partial routes carrying their heading, without dominance: the key and the probability cut
-    keep it exact, and it stops at the first route of probability 1.
+    See Also
+    --------
+    solve_turn_aware_reliability_front : the same front with a turning radius.
     """
+    return _front(instance, config, _search)
+
+
+def solve_turn_aware_reliability_front(instance: Instance, config: ExactConfig,
+                                       rng: np.random.Generator | None = None) -> Result:
+    """The exact front of (success probability, length) with a turning radius (the registry's
+    ``turn-aware-reliability-front``; ``rng`` is unused).
+
+    Notes
+    -----
+    With a turning radius the dominance of :func:`solve_reliability_front` is unsound (a
+    suffix is flown differently from another heading), so :mod:`.turn_front_kernel` runs the
+    same best-first search over elementary partial routes carrying their heading, without
+    dominance: the key and the probability cut keep it exact, and it stops at the first route
+    of probability 1.
+    """
+    return _front(instance, config, _turn_aware_search)
+
+
+def _front(instance: Instance, config: ExactConfig, search) -> Result:
+    """The front's result from ``search`` (one of the two kernels' drivers)."""
     start = time.perf_counter()
-    name = objective.name
-    turning = instance.turn_aware and instance.turn_radius > 0
-    labels, chosen, complete, stats = (_turn_aware_search if turning else _search)(instance, config)
+    name = objective_named(config.objective).name
+    labels, chosen, complete, stats = search(instance, config)
     elapsed = time.perf_counter() - start
     if not chosen:
         if not complete:

@@ -1,28 +1,33 @@
-"""The label-setting objectives (length, corrections, pareto, robust, robust-corrections): the
-forward label setting in the straight model (:mod:`.search`), the branch-and-bound proof with
-a turning radius (:mod:`.turn_aware`)."""
+"""The label-setting objectives (length, corrections, pareto, robust, robust-corrections) with
+straight legs: the forward label setting of :mod:`.search` (the registry's ``label-setting``
+method; with a turning radius the ``branch-and-bound`` of :mod:`.turn_aware` solves them)."""
 
 from __future__ import annotations
 
+import numpy as np
+
 from ...config import ExactConfig
 from ...instance import Instance
-from ...objectives import Objective
+from ...objectives import objective as objective_named
 from ..result import Result
+from .restrict import restricting
 from .search import forward, infeasible_reason, route_result
 
-__all__ = ["solve_labels"]
+__all__ = ["solve_label_setting"]
 
 
-def solve_labels(instance: Instance, config: ExactConfig, objective: Objective) -> Result:
-    """The label-setting objectives, in either flight model (see :func:`..solve_exact`)."""
-    if instance.turn_aware and instance.turn_radius > 0:
-        from .turn_aware import solve_turn_aware
+@restricting
+def solve_label_setting(instance: Instance, config: ExactConfig, rng: np.random.Generator | None = None) -> Result:
+    """The label-setting objectives with straight legs (see :func:`uavplan.solvers.exact.solve_exact`).
 
-        return solve_turn_aware(instance, config, objective)
-    return _solve_straight(instance, config, objective)
+    ``rng`` is unused (the method is deterministic); it is taken for the one solver shape.
 
-
-def _solve_straight(instance: Instance, config: ExactConfig, objective: Objective) -> Result:
+    See Also
+    --------
+    uavplan.solvers.exact.search.forward : the label setting and its DSSR loop.
+    uavplan.solvers.exact.turn_aware.solve_branch_and_bound : the same objectives with turns.
+    """
+    objective = objective_named(config.objective)
     name = objective.name
     search = forward(instance, config, track_count=objective.counts, robust=objective.failing)
     stats = {"labels_created": search.created, "labels_expanded": search.expanded,

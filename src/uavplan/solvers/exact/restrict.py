@@ -10,7 +10,7 @@ from ...config import ExactConfig
 from ...instance import Instance
 from ..result import Result
 
-__all__ = ["restricted_instance", "solve_restricted", "RESTRICT_FROM"]
+__all__ = ["restricted_instance", "solve_restricted", "restricting", "RESTRICT_FROM"]
 
 #: Points from which ``restrict="auto"`` solves inside ellipsoids; below, building all legs is
 #: cheaper than the retries.
@@ -61,3 +61,23 @@ def solve_restricted(instance: Instance, config: ExactConfig, solve: Callable[[I
             stats = dict(result.stats, restricted_points=sub.n, restricted_bound_m=bound, restricted_attempts=attempts)
             return result.with_changes(stats=stats)
         excess *= 4.0
+
+
+def restricting(method: Callable) -> Callable:
+    """``method`` (a label-setting method, ``(instance, config, rng) -> Result``) solving the
+    shortest-route objectives of large fields inside ellipsoids first (``config.restrict``:
+    ``auto`` from :data:`RESTRICT_FROM` points, ``always``, ``never``)."""
+    from functools import wraps
+
+    from ...objectives import objective as objective_named
+
+    @wraps(method)
+    def solve(instance: Instance, config: ExactConfig, rng=None) -> Result:
+        shortest = not objective_named(config.objective).counts
+        if shortest and (config.restrict == "always" or (config.restrict == "auto" and instance.n >= RESTRICT_FROM)):
+            result = solve_restricted(instance, config, lambda sub, sub_config: solve(sub, sub_config))
+            if result is not None:
+                return result
+        return method(instance, config, rng)
+
+    return solve

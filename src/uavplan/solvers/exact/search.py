@@ -76,7 +76,7 @@ def forward(instance: Instance, config: ExactConfig, track_count: bool, robust: 
     field = field_arrays(instance, config.legs)
     critical: list[int] = []
     created_total = expanded_total = runs = 0
-    turning = instance.turn_radius > 0
+    turning = instance.flight_model == "turning"
     while True:
         options = LabelOptions(bool(track_count), bool(robust), bool(critical), critical_bits(instance.n, critical),
                                float(upper_bound), int(config.max_labels))
@@ -117,11 +117,13 @@ def infeasible_reason(instance: Instance, robust: bool) -> str:
     limit = instance.limits.theta / instance.limits.delta
     where = f"point {int(instance.ids[reached[closest]])}, {distances[closest]:,.0f} m"
     scenario = " with every unreliable correction failing" if robust else ""
+    count = int(reached.size)
+    points = f"{count} point{'s' if count != 1 else ''}"
     if distances[closest] >= limit:
         return (f"no feasible route{scenario}: B is farther than theta/delta = {limit:,.0f} m from every point "
-                f"that can be reached ({int(reached.size)} points reachable; closest to B: {where})")
-    if instance.turn_aware:
+                f"that can be reached ({points} reachable; closest to B: {where})")
+    if instance.flight_model == "turning":
         return (f"no feasible route{scenario} in the turn-aware model (R {instance.turn_radius:g} m); "
-                f"{int(reached.size)} points are reachable with straight legs, closest to B: {where}")
+                f"{points} {'are' if count != 1 else 'is'} reachable with straight legs, closest to B: {where}")
     return (f"no feasible route{scenario}: the points within theta/delta = {limit:,.0f} m of B can only be "
-            f"reached with an uncorrected error too large to arrive below theta ({int(reached.size)} points reachable)")
+            f"reached with an uncorrected error too large to arrive below theta ({points} reachable)")

@@ -18,18 +18,21 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from ...config import ExactConfig
 from ...instance import Instance
-from ...objectives import Objective
+from ...objectives import objective as objective_named
 from ..field import field_arrays
 from ..primitives import STATUS_DONE
 from ..result import Result
 from .bound import StraightBound, straight_bound
+from .restrict import restricting
 from .branch_kernel import branch_and_bound, no_turn_table
 from .search import corrections_of, forward, infeasible_reason, repeated, route_result
 from .turn_bound import TurnBound, turn_bound, uses_turn_floors
 
-__all__ = ["solve_turn_aware", "prove", "LazyTurnBound", "QUICK_PROOF"]
+__all__ = ["solve_branch_and_bound", "prove", "LazyTurnBound", "QUICK_PROOF"]
 
 
 #: Partial routes the straight bound alone may expand before the turn floors are built: most
@@ -145,13 +148,16 @@ def _shortest(instance: Instance, config: ExactConfig, name: str, robust: bool) 
                         evaluations=int(nodes))
 
 
-def solve_turn_aware(instance: Instance, config: ExactConfig, objective: Objective) -> Result:
-    """Turn-aware optimum of a label-setting objective, with its proof.
+@restricting
+def solve_branch_and_bound(instance: Instance, config: ExactConfig, rng: np.random.Generator | None = None) -> Result:
+    """Turn-aware optimum of a label-setting objective, with its proof (the registry's
+    ``branch-and-bound`` method; ``rng`` is unused).
 
     For the corrections and Pareto objectives: one proof per correction budget, from the
     straight model's fewest corrections upwards, until the budget allows the unconstrained
     optimum.
     """
+    objective = objective_named(config.objective)
     name, robust = objective.name, objective.failing
     if not objective.counts:
         return _shortest(instance, config, name, robust)

@@ -32,7 +32,7 @@ class TurnBound:
 def uses_turn_floors(instance: Instance) -> bool:
     """Whether turn floors apply: a turning radius in the exact model (the paper's
     approximation can fly a turn shorter than its chord, so it keeps the straight bound)."""
-    return instance.turn_radius > 0 and not instance.approximate_turns
+    return instance.flight_model == "turning" and not instance.approximate_turns
 
 
 def turn_bound(instance: Instance, straight: StraightBound, upper_bound: float,

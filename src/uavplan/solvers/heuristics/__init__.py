@@ -18,13 +18,14 @@ from __future__ import annotations
 
 __all__ = ["solve_ga", "solve_gavns", "solve_gavns_plus", "PLUS_DEFAULTS"]
 
-_LAZY = {"solve_ga": "ga", "solve_gavns": "gavns", "solve_gavns_plus": "gavns", "PLUS_DEFAULTS": "gavns"}
-
-
 def __getattr__(name: str):
     # The kernels (numba) load on first use; the neighbourhood table is importable without them.
-    if name in _LAZY:
-        import importlib
+    if name == "solve_ga":
+        from .ga import solve_ga
 
-        return getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+        return solve_ga
+    if name in ("solve_gavns", "solve_gavns_plus", "PLUS_DEFAULTS"):
+        from . import gavns
+
+        return getattr(gavns, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -75,7 +75,7 @@ PLUS_DEFAULTS = GAVNS_PLUS_DEFAULTS
 
 
 def solve_gavns_plus(instance: Instance, config: GAVNSConfig | None = None, rng: np.random.Generator | None = None,
-                     progress: ProgressCallback | None = None) -> Result:
+                     progress: ProgressCallback | None = None, exact=None) -> Result:
     """gavns+: GAVNS with measured changes (and optional extras).
 
     Notes
@@ -93,12 +93,23 @@ def solve_gavns_plus(instance: Instance, config: GAVNSConfig | None = None, rng:
     - ``construction_backtracks=1000``: the construction steps back at a dead end.
 
     Left off by default: ``exact_local_search`` (the exact solver on the corridor of
-    ``local_search_radius`` metres around the best route). Everything else is GAVNS.
+    ``local_search_radius`` metres around the best route). Everything else is GAVNS. The
+    exact solver, ``exact(instance, config) -> Result``, is handed in by the registry (a
+    method does not look other methods up).
+
+    Raises
+    ------
+    ConfigError
+        ``exact_local_search`` without an exact solver handed in (call it through
+        :func:`uavplan.solve`).
     """
+    from ...errors import ConfigError
     from .local_search import CorridorSearch
 
     config = config if config is not None else GAVNSConfig(**PLUS_DEFAULTS)
     rng = rng if rng is not None else np.random.default_rng()
-    local_search = CorridorSearch(instance, config.local_search_radius) if config.exact_local_search else None
+    if config.exact_local_search and exact is None:
+        raise ConfigError("exact_local_search runs the exact solver: call gavns+ through uavplan.solve")
+    local_search = CorridorSearch(instance, config.local_search_radius, exact) if config.exact_local_search else None
     return evolve(instance, config, rng, reselect=True, vns=config.vns, algorithm="gavns+",
                   local_search=local_search, progress=progress)

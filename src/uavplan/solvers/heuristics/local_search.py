@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from typing import Callable
+
 import numpy as np
 
 from ...config import ExactConfig
 from ...instance import Instance
+from ..result import Result
 from . import encoding
 
 __all__ = ["corridor_points", "CorridorSearch"]
@@ -28,18 +31,18 @@ class CorridorSearch:
     """Replace the best individual by the exact optimum of its corridor, when that is shorter.
 
     The corridor is every point within ``radius`` metres of the best route's legs; its
-    optimum is found by :func:`~uavplan.solvers.exact.solve_exact` (proof included in the
-    turn-aware model) and can only be at least as good as the route it contains.
+    optimum is found by ``exact`` (the registry's exact solver,
+    :func:`~uavplan.solvers.exact.solve_exact`: proof included in the turn-aware model) and can
+    only be at least as good as the route it contains.
     """
 
-    def __init__(self, instance: Instance, radius: float) -> None:
+    def __init__(self, instance: Instance, radius: float, exact: Callable[[Instance, ExactConfig], Result]) -> None:
         self.instance = instance
         self.radius = float(radius)
+        self.exact = exact
         self._last: bytes | None = None
 
     def __call__(self, field, population, fitness, lengths, feasible) -> int:
-        from ..exact import solve_exact
-
         index = int(np.argmin(fitness))
         key = population[index].tobytes()
         if not feasible[index] or key == self._last:
@@ -52,7 +55,7 @@ class CorridorSearch:
         sub = Instance(instance.coordinates[keep], instance.kinds[keep], instance.unreliable[keep], keep,
                        instance.limits, name=f"{instance.name} corridor", turn_radius=instance.turn_radius,
                        initial_heading=instance.initial_heading, approximate_turns=instance.approximate_turns)
-        result = solve_exact(sub, ExactConfig(objective="length"))
+        result = self.exact(sub, ExactConfig(objective="length"))
         used = int(result.evaluations)
         if result.feasible and result.length < fitness[index]:
             better = np.asarray(result.route, dtype=np.int64)  # ids of the sub-field are rows of the field
