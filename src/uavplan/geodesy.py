@@ -34,11 +34,16 @@ import numpy as np
 
 from .errors import InstanceError
 
-__all__ = ["Origin", "ALTITUDE_MODES", "parse_origin", "to_geodetic", "to_local", "curvature_drop"]
+__all__ = ["Origin", "ALTITUDE_MODES", "HEIGHT_RANGE", "parse_origin", "to_geodetic", "to_local", "curvature_drop",
+           "check_heights"]
 
 ALTITUDE_MODES = ("tangent", "level")
 #: Mean Earth radius (m), for the curvature estimates in messages only.
 EARTH_RADIUS = 6_371_008.8
+#: Heights above the WGS84 ellipsoid a placed field may reach (m): from below the lowest
+#: land (the Dead Sea shore, about -430 m above sea level, and the geoid's -106 m) to the
+#: top of the stratosphere, where no UAV this model describes flies.
+HEIGHT_RANGE = (-1_000.0, 50_000.0)
 
 
 @dataclass(frozen=True)
@@ -74,6 +79,10 @@ class Origin:
             raise InstanceError(f"origin latitude must lie in [-90, 90] degrees, got {self.latitude}")
         if not -180.0 <= self.longitude <= 180.0:
             raise InstanceError(f"origin longitude must lie in [-180, 180] degrees, got {self.longitude}")
+        low, high = HEIGHT_RANGE
+        if not low <= self.altitude <= high:
+            raise InstanceError(f"origin height must lie in [{low:,.0f}, {high:,.0f}] m above the WGS84 ellipsoid, "
+                                f"got {self.altitude:,g} m")
         if self.mode not in ALTITUDE_MODES:
             raise InstanceError(f"altitude mode must be one of {', '.join(ALTITUDE_MODES)}, got {self.mode!r}")
 
@@ -109,6 +118,22 @@ def parse_origin(text: str, mode: str = "tangent", what: str = "--origin") -> Or
     except ValueError:
         raise InstanceError(f"{what} needs numbers LAT,LON[,ALT], got {text!r}") from None
     return Origin(*values, mode=mode) if len(values) == 3 else Origin(values[0], values[1], 0.0, mode)
+
+
+def check_heights(heights: np.ndarray, what: str = "the placed field") -> None:
+    """Refuse heights (m above the ellipsoid) outside :data:`HEIGHT_RANGE`, naming the first.
+
+    Raises
+    ------
+    InstanceError
+    """
+    heights = np.asarray(heights, dtype=np.float64)
+    low, high = HEIGHT_RANGE
+    outside = np.flatnonzero(~((heights >= low) & (heights <= high)))
+    if outside.size:
+        first = int(outside[0])
+        raise InstanceError(f"{what}: point {first} would be {heights[first]:,.1f} m above the WGS84 ellipsoid, "
+                            f"outside [{low:,.0f}, {high:,.0f}] m (check --origin's height and the field's z)")
 
 
 def to_geodetic(points: np.ndarray, origin: Origin) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

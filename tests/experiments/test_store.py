@@ -132,3 +132,57 @@ def test_a_version_1_store_is_migrated_and_resumed(tmp_path):
     spec_file.write_text(spec)
     outcome = run_campaign(load_campaign(spec_file), folder, workers=1)
     assert (outcome.total, outcome.skipped, outcome.done) == (2, 0, 2)
+
+
+def _stored_campaign(folder):
+    from uavplan.cli import main
+
+    assert main(["campaign", "run", "--instance", "gmcm2019-1", "--algorithm", "ga", "--seeds", "2", "--generations",
+                 "3", "--population", "6", "--pool-size", "6", "--workers", "1", "--out", str(folder), "-q"]) == 0
+
+
+def test_a_history_holding_pickled_objects_is_named_not_loaded(tmp_path, capsys):
+    # An object array in the history archive: numpy refuses to unpickle it, and the report
+    # names the run and plots the others.
+    import io
+
+    import numpy as np
+
+    from commands import run_cli
+
+    folder = tmp_path / "out"
+    _stored_campaign(folder)
+    buffer = io.BytesIO()
+    np.savez(buffer, best=np.array([object()], dtype=object), mean=np.zeros(1), share=np.zeros(1),
+             evaluations=np.zeros(1), seconds=np.zeros(1))
+    with sqlite3.connect(folder / "results.sqlite") as connection:
+        connection.execute("UPDATE runs SET history = ? WHERE seed_index = 0", (buffer.getvalue(),))
+    code, _, err = run_cli(capsys, "campaign", "report", folder)
+    assert code == 0 and "Traceback" not in err
+    assert "ga, seed 0: its history cannot be read" in err and "allow_pickle" in err
+    assert "ga, seed 0: its history cannot be read" in (folder / "report.md").read_text()
+
+
+def test_a_file_size_limit_is_named_and_the_store_resumes(tmp_path):
+    import os
+    import resource
+    import subprocess
+    import sys
+
+    def limited():
+        resource.setrlimit(resource.RLIMIT_FSIZE, (30 * 1024, 30 * 1024))
+
+    folder = tmp_path / "out"
+    command = [sys.executable, "-m", "uavplan", "campaign", "run", "--instance", "gmcm2019-1", "--algorithm", "ga",
+               "--seeds", "4", "--generations", "3", "--population", "6", "--pool-size", "6", "--workers", "1",
+               "--out", str(folder), "-q"]
+    done = subprocess.run(command, capture_output=True, text=True, preexec_fn=limited, env=dict(os.environ),
+                          timeout=300)
+    lines = done.stderr.strip().splitlines()
+    assert done.returncode == 2 and len(lines) == 1, done.stderr
+    assert "the disk or a file-size limit (ulimit -f) stopped a write" in lines[0]
+    assert "not a readable campaign store" not in lines[0] and "is usable" in lines[0]
+    again = subprocess.run(command, capture_output=True, text=True, timeout=300)  # the limit lifted: it resumes
+    assert again.returncode == 0, again.stderr
+    with Store(folder, create=False, readonly=True) as store:
+        assert sum(len(store.runs(name)) for name in store.campaigns()) == 4

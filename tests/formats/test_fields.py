@@ -253,3 +253,38 @@ def test_shifted_workbook_columns_are_refused(tmp_path):
     path.write_bytes(_workbook_bytes(rows))
     with pytest.raises(InstanceError, match="column B header"):
         load_instance(path)
+
+
+def test_coordinates_whose_distances_overflow_are_refused(tmp_path, capsys):
+    from commands import run_cli
+
+    path = tmp_path / "huge.csv"
+    path.write_text("id,x,y,z,kind\n0,0,0,0,A\n1,1e308,0,0,V\n2,9000,0,0,B\n")
+    code, _, err = run_cli(capsys, "evaluate", path, "--route", "0,1,2")
+    assert code == 2 and "row 3" in err and "distances between such points overflow" in err
+    assert "RuntimeWarning" not in err and len(err.strip().splitlines()) == 1
+    import numpy as np
+    import pytest
+
+    from uavplan.errors import InstanceError
+    from uavplan.instance import PRESETS, Instance
+
+    with pytest.raises(InstanceError, match="point 1: coordinate beyond 1,000,000,000 m"):
+        Instance(np.array([[0, 0, 0], [0, 2e9, 0], [9000, 0, 0]]), [0, 1, 3], [0, 0, 0], [0, 1, 2],
+                 PRESETS["gmcm2019-1"])
+
+
+def test_a_workbook_with_its_kind_and_flag_columns_swapped_is_refused(tmp_path, capsys):
+    import openpyxl
+
+    from commands import run_cli
+
+    book = openpyxl.Workbook()
+    sheet = book.active
+    sheet.append(["编号", "X坐标", "Y坐标", "Z坐标", "第三问点标记", "校正点标记"])
+    for row in ([0, 0, 0, 0, 0, "A点"], [1, 5000, 0, 0, 0, 1], [2, 9000, 0, 0, 0, "B点"]):
+        sheet.append(row)
+    path = tmp_path / "swapped.xlsx"
+    book.save(path)
+    code, _, err = run_cli(capsys, "solve", path)
+    assert code == 2 and "column E header '第三问点标记'" in err and "missing A" not in err

@@ -350,3 +350,53 @@ def test_library_errors():
         build_mission(field, [0, 326], ORIGIN, arc_tolerance=-1)
     with pytest.raises(InstanceError, match="longitude"):
         Origin(0.0, 181.0)
+
+
+def test_a_moved_point_of_a_waypoints_file_is_named(tmp_path, optimum1, capsys):
+    # .waypoints carries no ids, but straight legs have no arc points: a waypoint 22 m from a
+    # field point is that point moved, named as the .plan reader names it.
+    field, route = optimum1
+    placed = field.with_options(origin=ORIGIN)
+    path = tmp_path / "moved.waypoints"
+    write_mission(path, build_mission(placed, route, ORIGIN))
+    lines = path.read_text().splitlines()
+    cells = lines[3].split()  # waypoint 2, the first correction point (after the header, home and A)
+    cells[8] = f"{float(cells[8]) + 20 / 111_000:.8f}"
+    lines[3] = "\t".join(cells)
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(RouteError, match=rf"waypoint 2 is 19\.9\d\d m from point {route[1]}, the nearest field point"):
+        read_mission_route(path, placed)
+    code, _, err = run(capsys, "evaluate", "gmcm2019-1", "--origin", "30.5,114.3,50", "--route-file", path)
+    assert code == 2 and f"from point {route[1]}" in err and len(err.strip().splitlines()) == 1
+
+
+def test_the_arc_waypoints_are_bounded(tmp_path, turning1, capsys, monkeypatch):
+    field, route = turning1
+    with pytest.raises(InstanceError, match="would need about [\\d,]+ arc waypoints, more than the 100,000"):
+        build_mission(field.with_options(origin=ORIGIN), route, ORIGIN, arc_tolerance=1e-12)
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run(capsys, "solve", "gmcm2019-1", "--turn-radius", "200", "--origin", "30.5,114.3",
+                       "--export", "m.plan", "--arc-tolerance", "1e-12")
+    assert code == 2 and "--arc-tolerance 1e-12 m would need" in err and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("origin", ["30.5,114.3,-1e9", "30.5,114.3,1e7"])
+def test_heights_out_of_any_flight_are_refused(tmp_path, capsys, monkeypatch, origin):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run(capsys, "solve", "gmcm2019-1", "--origin", origin, "--export", "m.plan")
+    assert code == 2 and "origin height must lie in [-1,000, 50,000] m" in err and list(tmp_path.iterdir()) == []
+
+
+def test_a_placed_field_whose_points_leave_the_atmosphere_is_refused(optimum1):
+    field, route = optimum1
+    high = field.with_options(coordinates=field.coordinates + np.array([0.0, 0.0, 60_000.0]))
+    with pytest.raises(InstanceError, match="would be [\\d,.]+ m above the WGS84 ellipsoid"):
+        build_mission(high, route, ORIGIN)
+
+
+def test_an_adaptive_policy_is_not_exported_as_one_route(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert run(capsys, "solve", "gmcm2019-1", "--policy", "adaptive", "--json", "policy.json", "-q")[0] == 0
+    code, _, err = run(capsys, "export", "policy.json", "--origin", "30.5,114.3", "--out", "m.plan")
+    assert code == 2 and "an adaptive policy" in err and len(err.strip().splitlines()) == 1
+    assert sorted(path.name for path in tmp_path.iterdir()) == ["policy.json"]

@@ -197,6 +197,9 @@ HOSTILE = [
     (["benchmark", "campaign", "small", "--algorithm", "nonesuch", "--out", "c.toml"], "unknown algorithm 'nonesuch'"),
     (["benchmark", "certify", "gmcm2019-1", "--out", "missing"], "is not a folder"),
     (["benchmark", "leaderboard", "folder"], "folder"),
+    # the unknown name is what is wrong, not the folder; a missing folder is named as such
+    (["benchmark", "certify", "nope-instance", "--out", "certs"], "no library instance 'nope-instance'"),
+    (["benchmark", "leaderboard", "nothere"], "nothere: no such campaign folder"),
 ]
 
 

@@ -164,7 +164,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"uavplan: error: {_line(_os_error(error))}", file=sys.stderr)
         return EXIT_INPUT_ERROR
     except sqlite3.DatabaseError as error:
-        print(f"uavplan: error: campaign store: {_line(error)}", file=sys.stderr)
+        from ..experiments.store import write_stopped, write_stopped_message
+
+        message = write_stopped_message("campaign store", error) if write_stopped(error) else f"campaign store: {error}"
+        print(f"uavplan: error: {_line(message)}", file=sys.stderr)
         return EXIT_INPUT_ERROR
     except Exception:  # anything else is a bug: keep its traceback
         return _report_bug()

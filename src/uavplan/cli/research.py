@@ -107,11 +107,12 @@ def _command_certify(args) -> int:
     from ..library import certificate_path
     from ..library.certify import make_certificate
 
+    selected = _selected(args)  # unknown names first: they are what is wrong
     folder = Path(args.out)
     if not folder.is_dir():
         raise UavplanError(f"--out: {folder} is not a folder")
     made = []
-    for item in _selected(args):
+    for item in selected:
         for model in _models(args, item):
             path = certificate_path(item.name, model, folder)
             check_output(path, "certificate")
@@ -173,8 +174,11 @@ def _command_leaderboard(args) -> int:
     from ..experiments.leaderboard import leaderboard
     from ..formats.safe_write import check_output, write_text
 
+    from ..experiments.store import require_store, store_files
+
+    require_store(args.folder)  # a missing folder is named as such, not as an --out the user did not give
     out = args.out or f"{args.folder.rstrip('/')}/leaderboard.md"
-    check_output(out, "--out")
+    check_output(out, "--out", inputs=store_files(args.folder))
     headers, rows, text = leaderboard(args.folder, html=out.endswith(".html"))
     write_text(out, text, what=out)
     if not args.quiet:
@@ -189,6 +193,10 @@ def _command_verify(args) -> int:
     from ..formats.solutions import read_solution
     from ..verification import verify_solution
 
+    from ..formats.safe_write import check_output
+
+    if args.json and args.json != "-":
+        check_output(args.json, "--json", inputs=[args.solution, args.file])
     solution = read_solution(args.solution)
     instance = _verify_instance(args, solution)
     if args.one_based:

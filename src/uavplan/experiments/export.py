@@ -124,7 +124,10 @@ def export_runs(folder: str | Path, out: str | Path, format: str | None = None, 
     format = format or ("parquet" if Path(out).suffix.lower() in (".parquet", ".pq") else "csv")
     if format not in ("csv", "parquet"):
         raise ConfigError(f"unknown export format {format!r} (csv or parquet)")
-    check_output(out, "--out")
+    from .store import require_store, store_files
+
+    require_store(folder)
+    check_output(out, "--out", inputs=store_files(folder))
     rows = campaign_rows(folder, campaign, every)
     if not rows:
         raise ConfigError(f"{folder}: the store holds no runs to export")

@@ -11,6 +11,7 @@ from __future__ import annotations
 import base64
 import hashlib
 import math
+import sys
 import re
 from dataclasses import dataclass, field
 from html import escape
@@ -147,6 +148,14 @@ def _instance_section(document: _Document, name: str, instance: str, items: list
                              f"({proof}).</p>")
         document.markdown.append(f"Exact optimum: {optimum:,.2f} m, {record['optimum_corrections']} corrections.\n")
     histories = {g.algorithm: g.histories() for g in items}
+    unreadable = [line for g in items for line in g.unreadable_histories()]
+    if unreadable:  # a damaged store: name the runs, plot the rest
+        document.html.append("<p>Runs whose stored history cannot be read (left out of the convergence plots): "
+                             + "; ".join(escape(line) for line in unreadable) + ".</p>")
+        document.markdown.append("Runs whose stored history cannot be read (left out of the convergence plots): "
+                                 + "; ".join(_markdown_text(line) for line in unreadable) + ".\n")
+        for line in unreadable:
+            print(f"uavplan: note: {instance}: {line}; left out of the convergence plots", file=sys.stderr)
     if any(histories.values()):
         for kind, what in (("best", "best length"), ("mean", "population mean length")):
             series = {a: [getattr(h, f"{kind}_length") for h in hs] for a, hs in histories.items() if hs}

@@ -58,7 +58,26 @@ class Group:
                 for row in self.rows if row.status == "done"}
 
     def histories(self):
-        return [decode_history(row.history) for row in self.rows if row.status == "done" and row.history]
+        """The readable histories of the finished runs (see :meth:`unreadable_histories`)."""
+        return [item for _, item in self._histories() if not isinstance(item, str)]
+
+    def unreadable_histories(self) -> list[str]:
+        """One line per finished run whose stored history cannot be read (left out of plots)."""
+        return [f"{self.algorithm}, seed {row.seed_index}: {item}" for row, item in self._histories()
+                if isinstance(item, str)]
+
+    def _histories(self) -> list[tuple]:
+        """(row, its History, or why it cannot be read) for each finished run with a history."""
+        from ..errors import ConfigError
+
+        found = []
+        for row in self.rows:
+            if row.status == "done" and row.history:
+                try:
+                    found.append((row, decode_history(row.history)))
+                except ConfigError as error:
+                    found.append((row, str(error)))
+        return found
 
 
 def group_runs(rows: list[RunRow], current_settings: dict[str, str] | None = None) -> dict[str, list[Group]]:

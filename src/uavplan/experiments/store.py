@@ -36,7 +36,8 @@ import numpy as np
 from ..errors import ConfigError
 from ..solvers.result import History, Result
 
-__all__ = ["Store", "RunRow", "DATABASE_NAME", "SCHEMA_VERSION", "encode_history", "decode_history",
+__all__ = ["Store", "RunRow", "store_files", "require_store", "write_stopped", "write_stopped_message",
+           "DATABASE_NAME", "SCHEMA_VERSION", "encode_history", "decode_history",
            "instance_digest", "owner_token"]
 
 DATABASE_NAME = "results.sqlite"
@@ -108,10 +109,59 @@ def encode_history(history: History) -> bytes:
 
 
 def decode_history(blob: bytes | None) -> History:
+    """The history stored in ``blob`` (None or empty: no history).
+
+    Raises
+    ------
+    ConfigError
+        A blob that is not a history uavplan wrote (pickled objects are never loaded).
+    """
     if not blob:
         return History.empty()
-    with np.load(io.BytesIO(blob)) as data:
-        return History(data["best"], data["mean"], data["share"], data["evaluations"], data["seconds"])
+    try:
+        with np.load(io.BytesIO(blob), allow_pickle=False) as data:
+            return History(data["best"], data["mean"], data["share"], data["evaluations"], data["seconds"])
+    except Exception as error:  # not an archive, a member missing, an object array (a pickle): unreadable
+        from ..errors import ConfigError
+
+        raise ConfigError(f"its history cannot be read ({type(error).__name__}: {error})") from None
+
+
+def write_stopped(error: BaseException) -> bool:
+    """Whether a database error is the disk (full, failing) or a file-size limit stopping a write."""
+    text = str(error).lower()
+    return "disk i/o error" in text or "disk is full" in text or "file too large" in text
+
+
+def write_stopped_message(path, error: BaseException) -> str:
+    return (f"{path}: the disk or a file-size limit (ulimit -f) stopped a write to the campaign store ({error}); "
+            f"the store is left as it was before that write and is usable: free space or raise the limit, then "
+            f"run the same command again to resume")
+
+
+def store_files(folder: str | Path) -> list[Path]:
+    """The files a campaign store in ``folder`` consists of (the database and SQLite's side
+    files): inputs that no output may replace."""
+    path = Path(folder) / DATABASE_NAME
+    return [path, path.with_name(path.name + "-wal"), path.with_name(path.name + "-shm")]
+
+
+def require_store(folder: str | Path) -> Path:
+    """``folder``, checked to hold a campaign store (before any output is checked).
+
+    Raises
+    ------
+    ConfigError
+        No such folder, a file, or no store in it.
+    """
+    folder = Path(folder)
+    if not folder.exists():
+        raise ConfigError(f"{folder}: no such campaign folder")
+    if not folder.is_dir():
+        raise ConfigError(f"{folder} is a file, not a campaign folder")
+    if not (folder / DATABASE_NAME).is_file():
+        raise ConfigError(f"{folder}: no campaign results here ({DATABASE_NAME} not found)")
+    return folder
 
 
 def instance_digest(instance) -> str:
@@ -239,6 +289,8 @@ class Store:
                 self._prepare_schema()
             self._connection.execute("SELECT COUNT(*) FROM runs").fetchone()
         except sqlite3.DatabaseError as error:
+            if write_stopped(error):
+                raise ConfigError(write_stopped_message(self.path, error)) from None
             raise ConfigError(f"{self.path}: not a readable campaign store ({error})") from None
 
     # -- schema ---------------------------------------------------------------------------------

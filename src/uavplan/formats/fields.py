@@ -25,7 +25,8 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from ..errors import InstanceError
-from ..instance import KIND_A, KIND_B, KIND_H, KIND_NAMES, KIND_V, LIMIT_NAMES, Instance, Limits, preset, preset_name
+from ..instance import (KIND_A, KIND_B, KIND_H, KIND_NAMES, KIND_V, LIMIT_NAMES, MAX_COORDINATE, Instance, Limits, preset,
+                        preset_name)
 from ..geodesy import Origin
 from .limits import resolve_limits
 
@@ -122,6 +123,11 @@ def instance_from_rows(
         x = _parse_number(cells[1], columns[0], where)
         y = _parse_number(cells[2], columns[1], where)
         z = _parse_number(cells[3], columns[2], where)
+        if columns[0] != "lat" and max(abs(x), abs(y), abs(z)) > MAX_COORDINATE:
+            raise InstanceError(f"{where}: a coordinate beyond {MAX_COORDINATE:,.0f} m (distances between such points "
+                                f"overflow): {max((x, y, z), key=abs):g}")
+        if columns[0] == "lat" and abs(z) > MAX_COORDINATE:
+            raise InstanceError(f"{where}: height beyond {MAX_COORDINATE:,.0f} m: {z:g}")
         if columns[0] == "lat" and not (-90.0 <= x <= 90.0 and -180.0 <= y <= 180.0):
             bad, value, bound = ("lat", x, "[-90, 90]") if not -90.0 <= x <= 90.0 else ("lon", y, "[-180, 180]")
             raise InstanceError(f"{where}: {bad} must lie in {bound} degrees, got {value}")

@@ -38,7 +38,7 @@ from xml.sax.saxutils import escape
 import numpy as np
 
 from ..errors import InstanceError, RouteError
-from ..geodesy import Origin, to_geodetic, to_local
+from ..geodesy import Origin, check_heights, to_geodetic, to_local
 from ..instance import KIND_A, KIND_B, Instance
 
 __all__ = ["MISSION_FORMATS", "MissionPoint", "Mission", "build_mission", "mission_text", "write_mission",
@@ -196,6 +196,7 @@ def build_mission(instance: Instance, route: Sequence[int], origin: Origin | Non
         points.append(_field_point(instance, indices[position + 1]))
     local = np.array([point.local for point in points])
     latitude, longitude, height = (np.asarray(values, dtype=np.float64) for values in to_geodetic(local, origin))
+    check_heights(height, f"the mission of {instance.name}")
     return Mission(points=tuple(points), latitude=latitude, longitude=longitude, height=height, origin=origin,
                    evaluation=evaluation, planned_length=float(evaluation.length),
                    path_length=_polyline_length(local), earth_length=_earth_length(latitude, longitude, height),
@@ -213,10 +214,36 @@ def _field_point(instance: Instance, index: int) -> MissionPoint:
                         bool(instance.unreliable[index]))
 
 
+#: The most arc waypoints a mission may hold: far beyond what any autopilot takes (QGroundControl
+#: plans and MAVLink missions hold a few hundred to a few thousand items).
+MAX_ARC_WAYPOINTS = 100_000
+
+
+def _least_steps(leg, tolerance: float, budget: float) -> float:
+    """A lower estimate of the chords an arc needs: the sagitta bound and the shortfall bound
+    ``R a^3 / (24 k^2) <= budget`` (the first terms of their series), before any is built."""
+    radius, angle = leg.radius, leg.turn_angle
+    sagitta = angle / (2.0 * math.acos(max(-1.0, 1.0 - tolerance / radius)))
+    shortfall = math.sqrt(radius * angle ** 3 / (24.0 * budget)) if budget > 0 else math.inf
+    return max(sagitta, 0.5 * shortfall)
+
+
 def _arc_steps(legs, tolerance: float) -> list[int]:
     """Steps per arc: each chord within ``tolerance`` of its arc, and the chords' total
-    shortfall against the arcs at most ``tolerance`` (shared out by turn angle)."""
+    shortfall against the arcs at most ``tolerance`` (shared out by turn angle).
+
+    Raises
+    ------
+    InstanceError
+        A tolerance that would need more than :data:`MAX_ARC_WAYPOINTS` waypoints.
+    """
     total_angle = sum(leg.turn_angle for leg in legs if leg.has_arc)
+    needed = sum(_least_steps(leg, tolerance, tolerance * leg.turn_angle / total_angle) for leg in legs
+                 if leg.has_arc)
+    if needed > MAX_ARC_WAYPOINTS:
+        raise InstanceError(f"--arc-tolerance {tolerance:g} m would need about {needed:,.0f} arc waypoints, more "
+                            f"than the {MAX_ARC_WAYPOINTS:,} a mission may hold; give a larger tolerance (1 m "
+                            f"needs a few per turn)")
     steps = []
     for leg in legs:
         if not leg.has_arc:
@@ -383,6 +410,11 @@ def _kml_text(mission: Mission) -> str:
 
 # --- reading a mission back ------------------------------------------------------------------
 
+#: How near (m) an untagged waypoint of a straight-leg mission may come to a field point, without
+#: matching it, before it is taken for that point moved rather than a waypoint added by hand.
+MOVED_POINT_DISTANCE = 100.0
+
+
 def read_mission_route(path: str | os.PathLike, instance: Instance, origin: Origin | None = None,
                        tolerance: float = 1.0) -> tuple[list[int], list[str]]:
     """The route of ``instance`` that a ``.plan`` or ``.waypoints`` file flies, with notes.
@@ -438,6 +470,12 @@ def read_mission_route(path: str | os.PathLike, instance: Instance, origin: Orig
         if distance <= tolerance:
             if not route or route[-1] != point_id:
                 route.append(point_id)
+        elif not tagged and instance.flight_model == "straight" and distance <= MOVED_POINT_DISTANCE:
+            # An untagged file (.waypoints) of straight legs has no arc points: a waypoint this near a
+            # field point, and not on it, is that point moved, as the .plan's tags would say.
+            raise RouteError(f"{path}: waypoint {number} is {distance:,.3f} m from point {point_id}, the nearest "
+                             f"field point (tolerance {tolerance:g} m): was it moved? (--match-tolerance M takes "
+                             f"a looser match)")
         else:
             unmatched += 1
     notes = [f"{len(items)} waypoints read, {len(route)} matched to field points within {tolerance:g} m"]

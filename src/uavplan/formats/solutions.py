@@ -95,6 +95,9 @@ def parse_solution_text(text: str, source: str) -> Solution:
             if name not in ("name", "model", "base", "length", "route"):
                 raise InstanceError(f"{source}: line {number}: unknown key {key.strip()!r} "
                                     f"(NAME, MODEL, BASE, LENGTH, ROUTE)")
+            if name in values:  # a second one would silently replace the first
+                raise InstanceError(f"{source}: line {number}: a second {key.strip().upper()} line (the first is "
+                                    f"line {values[name][0]}); give it once")
             values[name] = (number, value)
         else:
             bare.append(line)

@@ -10,6 +10,8 @@ rather than read as another.
 
 from __future__ import annotations
 
+import re
+
 import os
 from pathlib import Path
 from typing import Iterable, Sequence
@@ -26,7 +28,9 @@ _READ_COLUMNS = 8
 #: Most rows read from a field sheet (the official ones have 615 and 329).
 MAX_SHEET_ROWS = 1_100_000
 
-# What each header cell must mention (lower case), column by column.
+# What each header cell must mention (lower case), column by column, and what it must not: the
+# official kind column is "校正点类型" or "校正点标记", the flag column "第三问点标记", so "标记"
+# alone tells neither; a swapped pair is refused by the other column's own words.
 _HEADER_TOKENS = (
     ("编号", "id"),
     ("x",),
@@ -35,6 +39,7 @@ _HEADER_TOKENS = (
     ("类型", "标记", "kind", "type"),
     ("第三问", "unreliable", "flag", "标记"),
 )
+_HEADER_FORBIDDEN = ((), (), (), (), ("第三问", "unreliable", "flag"), ("校正点", "类型", "kind", "type"))
 
 
 def _rewound(target):
@@ -51,18 +56,18 @@ def _open_rows(source: str, target):
 
     try:
         with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # openpyxl warns about unknown extensions
+            warnings.simplefilter("ignore")  # openpyxl warns about unknown extensions, also while reading rows
             workbook = openpyxl.load_workbook(_rewound(target), read_only=True, data_only=True)
-        try:
-            sheet = workbook.worksheets[0]
-            records = []
-            for row in sheet.iter_rows(values_only=True, max_col=_READ_COLUMNS):
-                records.append(list(row))
-                if len(records) > MAX_SHEET_ROWS:
-                    raise InstanceError(f"{source}: more than {MAX_SHEET_ROWS:,} rows, the most a field sheet "
-                                        f"may hold")
-        finally:
-            workbook.close()
+            try:
+                sheet = workbook.worksheets[0]
+                records = []
+                for row in sheet.iter_rows(values_only=True, max_col=_READ_COLUMNS):
+                    records.append(list(row))
+                    if len(records) > MAX_SHEET_ROWS:
+                        raise InstanceError(f"{source}: more than {MAX_SHEET_ROWS:,} rows, the most a field sheet "
+                                            f"may hold")
+            finally:
+                workbook.close()
     except FileNotFoundError:
         raise InstanceError(f"{source}: cannot read field file (no such file)") from None
     except IsADirectoryError:
@@ -116,9 +121,13 @@ def _check_header(record: list, source: str, row: int) -> None:
     if len(cells) < 5:
         raise InstanceError(f"{source}: row {row}: header needs at least 5 columns (id, x, y, z, kind), "
                             f"got {len(cells)}")
-    for column, (cell, tokens) in enumerate(zip(cells, _HEADER_TOKENS), start=1):
+    for column, (cell, tokens, forbidden) in enumerate(zip(cells, _HEADER_TOKENS, _HEADER_FORBIDDEN), start=1):
         text = str(cell).strip().lower() if cell is not None else ""
-        if not any(token in text for token in tokens):
+        if tokens[0] in ("x", "y", "z"):  # the coordinate's letter first ("X坐标（单位: m）", "x"), not inside a word
+            matches = re.match(rf"{tokens[0]}(?![a-z])", text) is not None
+        else:
+            matches = any(token in text for token in tokens) and not any(token in text for token in forbidden)
+        if not matches:
             letter = "ABCDEF"[column - 1]
             raise InstanceError(f"{source}: row {row}: column {letter} header {str(cell)[:30]!r} is not "
                                 f"{' / '.join(tokens)}")
