@@ -6,8 +6,8 @@ JSON keys (a contract users script against; add, never rename; documented in ful
 ``z``), ``legs`` (per-leg geometry: arcs, tangent points, headings), and for the front
 objectives ``front`` (a list of such results); also ``limits``, ``preset``, ``instance``,
 ``flight_model``, ``unreliable_model``, ``lower_bound_m``, ``gap``, ``success_probability``,
-``message``, ``seed``, ``history`` (metaheuristics), ``stats``. The result's own keys come
-from :meth:`Result.to_dict`; this module adds the field's context, the rows and the legs.
+``message``, ``seed``, ``history`` (metaheuristics), ``stats``. :meth:`Result.to_dict` builds
+all of it (given the instance); this module presents it.
 
 Console tables never cut a figure: piped or redirected output is as wide as its widest line,
 and a table wider than the terminal is printed as one record per row instead.
@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from typing import Any, Sequence
 
-from .formats.results import finite_or_none, instance_header
+from .formats.results import finite_or_none, instance_header, legs_to_dicts
 from .instance import Instance
 from .route import RouteEvaluation, evaluate_route
 from .solvers.result import Result
@@ -36,60 +36,13 @@ __all__ = [
 ]
 
 
-def _rows(instance: Instance, route: Sequence[int]) -> list[dict]:
-    if not route:
-        return []
-    return [row.as_dict() for row in evaluate_route(instance, route, probability=False).rows]
-
-
-def _vector(values) -> list[float] | None:
-    return None if values is None else [float(value) for value in values]
-
-
-def legs_to_dicts(instance: Instance, route: Sequence[int]) -> list[dict]:
-    """The ``legs`` rows of the JSON contract: each leg's ids, its length in the model, and
-    its geometry (turning arc of radius ``radius_m`` about ``turn_centre`` through
-    ``turn_angle_deg`` to ``tangent_point``, then straight; headings as unit vectors)."""
-    if not route:
-        return []
-    from .flight import leg_geometries
-
-    indices = instance.route_indices(route)
-    rows = []
-    for position, leg in enumerate(leg_geometries(instance, indices)):
-        rows.append({
-            "from_id": int(instance.ids[indices[position]]),
-            "to_id": int(instance.ids[indices[position + 1]]),
-            "length_m": finite_or_none(leg.length),
-            "radius_m": leg.radius,
-            "turn_angle_deg": math.degrees(leg.turn_angle),
-            "arc_length_m": leg.arc_length if leg.flyable else None,
-            "straight_length_m": finite_or_none(leg.straight_length),
-            "turn_centre": _vector(leg.turn_centre),
-            "tangent_point": _vector(leg.tangent_point) if leg.has_arc else None,
-            "heading_in": _vector(leg.heading_in),
-            "heading_out": _vector(leg.heading_out),
-            "turn_plane_normal": _vector(leg.normal),
-        })
-    return rows
-
-
-def _with_rows(instance: Instance, data: dict) -> dict:
-    data["points"] = _rows(instance, data["route"])
-    data["legs"] = legs_to_dicts(instance, data["route"])
-    if data.get("success_probability") is None:
-        data["success_probability"] = 1.0 if data["feasible"] else 0.0
-    for entry in data.get("front", ()):
-        _with_rows(instance, entry)
-    return data
-
-
 def result_to_dict(instance: Instance, result: Result, preset_name: str | None = None,
                    include_header: bool = True) -> dict[str, Any]:
-    """The JSON form of a result (the contract described in the module docstring)."""
-    data: dict[str, Any] = instance_header(instance, preset_name) if include_header else {}
-    data.update(result.to_dict())
-    return _with_rows(instance, data)
+    """The JSON form of a result: :meth:`Result.to_dict` with the field (the one builder of the
+    contract; kept under this name for scripts that call it)."""
+    if not include_header:
+        return result.to_dict(instance, preset_name, header=False)
+    return result.to_dict(instance, preset_name)
 
 
 def evaluation_to_dict(instance: Instance, evaluation: RouteEvaluation, preset_name: str | None = None) -> dict:

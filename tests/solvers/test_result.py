@@ -35,3 +35,34 @@ def test_infeasible_is_not_reachable_from_a_result(dataset1):
     with pytest.raises(AttributeError, match="use result.feasible"):
         result.infeasible
     assert not Result.infeasible("exact", "length", "none").feasible
+
+
+@pytest.mark.parametrize("arguments", [
+    ["gmcm2019-1"],
+    ["gmcm2019-1", "--objective", "pareto"],
+    ["gmcm2019-2", "--turn-radius", "200", "--objective", "reliability"],
+    ["gmcm2019-1", "--algorithm", "gavns", "--generations", "4", "--seed", "2"],
+    ["gmcm2019-1", "--limits", "1,1,1,1,1,0.001"],  # no route
+])
+def test_the_json_of_solve_round_trips_key_for_key(tmp_path, capsys, arguments):
+    import json
+
+    from commands import run_cli
+    from uavplan import Result, load_instance
+
+    out = tmp_path / "r.json"
+    assert run_cli(capsys, "solve", *arguments, "--json", out, "-q")[0] in (0, 1)
+    data = json.loads(out.read_text())
+    result = Result.from_dict(data)
+    assert result.to_dict() == data  # the field's context kept, every key back
+    assert {"points", "legs", "instance", "limits"} <= set(data)
+    field = load_instance(arguments[0])
+    if "--turn-radius" in arguments:
+        field = field.with_options(turn_radius=200.0)
+    if "--limits" in arguments:
+        from uavplan.formats import parse_limits
+
+        field = field.with_options(limits=parse_limits(arguments[-1]))
+    rebuilt = result.to_dict(field, data["preset"])  # the one builder, from the result and its field
+    assert {key: value for key, value in rebuilt.items() if key != "limits_origin"} == \
+        {key: value for key, value in data.items() if key != "limits_origin"}

@@ -5,12 +5,13 @@ from __future__ import annotations
 import json
 import math
 import os
-from typing import Any
+from typing import Any, Sequence
 
 from ..errors import InstanceError
 from ..instance import Instance
 
-__all__ = ["dumps", "write_json", "read_json", "finite_or_none", "instance_header", "instance_of_result"]
+__all__ = ["dumps", "write_json", "read_json", "finite_or_none", "instance_header", "instance_of_result", "with_rows",
+           "legs_to_dicts"]
 
 
 def finite_or_none(value: float | None) -> float | None:
@@ -132,3 +133,55 @@ def instance_of_result(data: dict, field: str | os.PathLike | None = None, where
         if isinstance(error, InstanceError):
             raise
         raise InstanceError(f"{where}: malformed result ({type(error).__name__}: {error})") from None
+
+
+def _rows(instance: Instance, route: Sequence[int]) -> list[dict]:
+    if not route:
+        return []
+    from ..route import evaluate_route
+
+    return [row.as_dict() for row in evaluate_route(instance, route, probability=False).rows]
+
+
+def _vector(values) -> list[float] | None:
+    return None if values is None else [float(value) for value in values]
+
+
+def legs_to_dicts(instance: Instance, route: Sequence[int]) -> list[dict]:
+    """The ``legs`` rows of the JSON contract: each leg's ids, its length in the model, and
+    its geometry (turning arc of radius ``radius_m`` about ``turn_centre`` through
+    ``turn_angle_deg`` to ``tangent_point``, then straight; headings as unit vectors)."""
+    if not route:
+        return []
+    from ..flight import leg_geometries
+
+    indices = instance.route_indices(route)
+    rows = []
+    for position, leg in enumerate(leg_geometries(instance, indices)):
+        rows.append({
+            "from_id": int(instance.ids[indices[position]]),
+            "to_id": int(instance.ids[indices[position + 1]]),
+            "length_m": finite_or_none(leg.length),
+            "radius_m": leg.radius,
+            "turn_angle_deg": math.degrees(leg.turn_angle),
+            "arc_length_m": leg.arc_length if leg.flyable else None,
+            "straight_length_m": finite_or_none(leg.straight_length),
+            "turn_centre": _vector(leg.turn_centre),
+            "tangent_point": _vector(leg.tangent_point) if leg.has_arc else None,
+            "heading_in": _vector(leg.heading_in),
+            "heading_out": _vector(leg.heading_out),
+            "turn_plane_normal": _vector(leg.normal),
+        })
+    return rows
+
+
+def with_rows(instance: Instance, data: dict) -> dict:
+    """``data`` (a result's keys) with the per-point ``points`` and per-leg ``legs`` rows of its
+    route and of each front entry's, in the field's flight model."""
+    data["points"] = _rows(instance, data["route"])
+    data["legs"] = legs_to_dicts(instance, data["route"])
+    if data.get("success_probability") is None:
+        data["success_probability"] = 1.0 if data["feasible"] else 0.0
+    for entry in data.get("front", ()):
+        with_rows(instance, entry)
+    return data

@@ -1,8 +1,10 @@
 """What every solver returns: the :class:`Result`, with its per-generation :class:`History`.
 
-:meth:`Result.to_dict` gives the JSON contract's result keys (``route``, ``length_m``,
-``corrections``, ``feasible``, ``optimal`` ...; the field's context and per-point rows are added
-by :func:`uavplan.output.result_to_dict`), and :meth:`Result.from_dict` reads them back.
+:meth:`Result.to_dict` gives the JSON contract (``route``, ``length_m``, ``corrections``,
+``feasible``, ``optimal`` ...; given the instance, also the field's context, the per-point
+``points`` and the per-leg ``legs``: what ``uavplan solve --json`` writes), and
+:meth:`Result.from_dict` reads it back, keeping the keys of the field's context, so that
+``Result.from_dict(data).to_dict() == data`` key for key.
 
 Examples
 --------
@@ -159,6 +161,9 @@ class Result:
         Why no route was found, or other notes for the user.
     stats : dict
         Solver counters (labels created, partial routes expanded, ...).
+    context : dict
+        The JSON keys of the field's context read by :meth:`from_dict` (``instance``,
+        ``limits``, ``points``, ``legs`` ...), written back by :meth:`to_dict`; not compared.
     """
 
     route: tuple[int, ...]
@@ -177,6 +182,7 @@ class Result:
     success_probability: float | None = None
     message: str | None = None
     stats: dict[str, Any] = field(default_factory=dict)
+    context: dict[str, Any] = field(default_factory=dict, compare=False, repr=False)
 
     def __repr__(self) -> str:
         head = f"{self.algorithm or 'result'}, {self.objective}"
@@ -210,11 +216,29 @@ class Result:
                    objective=objective, message=message, **extra)
 
     # -- the JSON contract ----------------------------------------------------------------------
-    def to_dict(self) -> dict[str, Any]:
-        """The result's keys of the JSON contract (no field context, no per-point rows).
+    def to_dict(self, instance=None, preset_name: str | None = None, header: bool = True) -> dict[str, Any]:
+        """The JSON contract: the result's keys; with ``instance``, also the field's context
+        (``instance``, ``limits``, ``flight_model`` ..., unless ``header`` is False), the
+        per-point ``points`` and per-leg ``legs`` of the route and of each front entry (what
+        ``uavplan solve --json`` writes). Without it, the context a :meth:`from_dict` read.
 
         Infinite lengths become None; ``front`` entries are dictionaries of the same shape.
         """
+        data: dict[str, Any] = dict(self.context) if instance is None else {}
+        if instance is not None and header:
+            from ..formats.results import instance_header
+
+            data.update(instance_header(instance, preset_name))
+        data.update(self._own_keys())
+        if self.front:
+            data["front"] = [entry.to_dict() for entry in self.front]
+        if instance is not None:
+            from ..formats.results import with_rows
+
+            with_rows(instance, data)
+        return data
+
+    def _own_keys(self) -> dict[str, Any]:
         data: dict[str, Any] = {
             "algorithm": self.algorithm,
             "objective": self.objective,
@@ -234,8 +258,6 @@ class Result:
         }
         if len(self.history):
             data["history"] = self.history.as_dict()
-        if self.front:
-            data["front"] = [entry.to_dict() for entry in self.front]
         return data
 
     @classmethod
@@ -261,7 +283,14 @@ class Result:
             success_probability=data.get("success_probability"),
             message=data.get("message"),
             stats=dict(data.get("stats") or {}),
+            context={key: value for key, value in data.items() if key not in _OWN_KEYS},
         )
+
+
+#: The keys :meth:`Result.to_dict` makes from the result itself (the rest is the field's context).
+_OWN_KEYS = frozenset(("algorithm", "objective", "route", "length_m", "corrections", "feasible", "optimal",
+                       "lower_bound_m", "gap", "seconds", "seed", "evaluations", "success_probability", "message",
+                       "stats", "history", "front"))
 
 
 def with_success_probability(instance, result: Result) -> Result:
