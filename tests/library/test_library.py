@@ -215,3 +215,55 @@ def test_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys, monkeypatch,
     lines = [line for line in err.splitlines() if line.strip()]
     assert code == 2 and len(lines) == 1 and lines[0].startswith("uavplan: error:") and message in lines[0], err
     assert sorted(str(path) for path in tmp_path.rglob("*")) == before
+
+
+def test_library_names_work_wherever_a_field_does(tmp_path, capsys, monkeypatch):
+    import json
+
+    from uavplan.library import read_certificate
+
+    name = "small-box100-u24-s1"
+    certified = read_certificate(name, "straight")["length_m"]
+    code, out, err = run(capsys, "solve", name, "--json", "-")
+    assert code == 0 and json.loads(out)["length_m"] == pytest.approx(certified, abs=1e-3), err
+    route = ",".join(map(str, json.loads(out)["route"]))
+    code, out, _ = run(capsys, "evaluate", name, "--route", route, "--json", "-")
+    assert code == 0 and json.loads(out)["feasible"]
+    code, _, err = run(capsys, "compare", name, "--seeds", "2", "--generations", "3", "--workers", "1",
+                       "--out", tmp_path / "compare", "-q")
+    assert code == 0 and (tmp_path / "compare" / "summary.json").exists(), err
+    code, _, err = run(capsys, "campaign", "run", "--instance", name, "--algorithm", "ga", "--seeds", "1",
+                       "--generations", "2", "--workers", "1", "--out", tmp_path / "campaign", "-q")
+    assert code == 0, err
+    campaign = tmp_path / "c.toml"
+    campaign.write_text(f'name = "lib"\nseeds = 1\n[[instances]]\nfile = "{name}"\n[[algorithms]]\nname = "ga"\n'
+                        f'generations = 2\n')
+    code, _, err = run(capsys, "campaign", "run", campaign, "--workers", "1", "--out", tmp_path / "c2", "-q")
+    assert code == 0, err
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / name).write_text("id,x,y,z,kind\n0,0,0,0,A\n1,9000,0,0,B\n")  # a file of that name wins
+    code, _, err = run(capsys, "solve", name)
+    assert code == 2 and "unknown file type" in err
+
+
+@pytest.mark.parametrize("model, radius", [("straight", "0"), ("turn200", "200")])
+def test_an_exported_library_field_reloads_to_its_certificate(tmp_path, capsys, model, radius):
+    import json
+
+    from uavplan.library import read_certificate
+
+    name = "small-corridor200-u24-s1"
+    out = tmp_path / "field.csv"
+    code, _, err = run(capsys, "benchmark", "export", name, "--model", model, "--out", out)
+    assert code == 0 and "certified" in err
+    certified = read_certificate(name, model)
+    code, text, _ = run(capsys, "solve", out, "--turn-radius", radius, "--json", "-")
+    solved = json.loads(text)
+    assert code == 0 and solved["length_m"] == pytest.approx(certified["length_m"], abs=1e-3)
+    assert solved["limits_origin"] == "file" and solved["route"] == certified["route"]
+    code, text, _ = run(capsys, "benchmark", "export", name, "--model", model, "--format", "json", "--out", "-")
+    data = json.loads(text)
+    assert code == 0 and data["certificate"]["length_m"] == certified["length_m"]
+    assert len(data["points"]) == 200 and data["points"][0]["kind"] == "A"
+    code, _, err = run(capsys, "benchmark", "export", "small-box200-u0-s2", "--model", "robust", "--out", out)
+    assert code == 2 and "has no robust certificate" in err

@@ -132,8 +132,8 @@ MODEL_DEFAULTS = {"turn_radius": 0.0, "p_success": 0.8, "fail_residual": 5.0}
 
 def field_options(parser: argparse.ArgumentParser, file_required: bool = False, defaults: bool = True) -> None:
     """FILE and the field-and-model group."""
-    what = ("field of points: a .csv, an official .xlsx, a packaged dataset (gmcm2019-1, gmcm2019-2), or - for "
-            "standard input")
+    what = ("field of points: a .csv, an official .xlsx, a packaged dataset (gmcm2019-1, gmcm2019-2), a benchmark "
+            "library instance (uavplan benchmark list), or - for standard input")
     if file_required:
         parser.add_argument("file", metavar="FILE", help=what)
     else:
@@ -303,8 +303,16 @@ def load_field(args) -> tuple:
         instance = _read_standard_input(limits, origin, altitude)
     elif args.file:
         from ..formats import load_instance
+        from ..library import library_field
 
-        instance = load_instance(args.file, limits, origin=origin, altitude=altitude)
+        instance = library_field(args.file)  # a benchmark library name (small-box100-u24-s1 ...)
+        if instance is None:
+            instance = load_instance(args.file, limits, origin=origin, altitude=altitude)
+        else:
+            if limits is not None:
+                instance = instance.with_options(limits=limits)
+            if origin is not None:
+                instance = instance.with_options(origin=origin, limits_origin=instance.limits_origin)
     else:
         from ..experiments.generate import default_instance
 

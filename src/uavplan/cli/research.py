@@ -123,6 +123,44 @@ def _command_certify(args) -> int:
     return 0
 
 
+def _command_export(args) -> int:
+    """``benchmark export NAME``: the field with its limits and its certificate's reference."""
+    from ..formats import csv_text
+    from ..formats.results import dumps
+    from ..formats.safe_write import check_output, write_text
+    from ..library import library_instance, read_certificate
+
+    item = library_instance(args.name)
+    model = args.model or "straight"
+    if model not in item.models:
+        raise UavplanError(f"{item.name} has no {model} certificate (models: {', '.join(item.models)})")
+    out = args.out or f"{item.name}.{args.format}"
+    if out != "-":
+        check_output(out, "--out")
+    instance = item.load(model)
+    certificate = read_certificate(item.name, model)
+    reference = {key: certificate[key] for key in ("model", "length_m", "length_mm", "corrections", "route",
+                                                  "success_probability", "proof", "field") if key in certificate}
+    if args.format == "csv":  # the certificate in one comment line before the header (the reader skips it)
+        note = f"# certificate: {json.dumps(reference, separators=(',', ':'))}\n"
+        text = csv_text(instance).replace("id,x,y,z,kind,unreliable", note + "id,x,y,z,kind,unreliable", 1)
+    else:
+        text = dumps({"name": item.name, "model": model, "turn_radius_m": instance.turn_radius,
+                      "limits": instance.limits.as_dict(), "unreliable_model": {
+                          "p_success": instance.p_success, "fail_residual": instance.fail_residual},
+                      "points": [{"id": int(instance.ids[k]), "x": float(instance.coordinates[k, 0]),
+                                  "y": float(instance.coordinates[k, 1]), "z": float(instance.coordinates[k, 2]),
+                                  "kind": instance.kind_name(k), "unreliable": bool(instance.unreliable[k])}
+                                 for k in range(instance.n)],
+                      "certificate": reference}) + "\n"
+    if out == "-":
+        sys.stdout.write(text)
+    else:
+        write_text(out, text, what="--out")
+        wrote(args, out, what=f"{item.name}, {model}; certified {reference.get('length_m')} m")
+    return 0
+
+
 def _command_campaign(args) -> int:
     from ..formats.safe_write import write_text
     from ..library import MODELS, library_instances
@@ -302,6 +340,17 @@ def add_commands(commands) -> None:
     verify_library.add_argument("--family", choices=families)
     verify_library.add_argument("--model", choices=models)
     verify_library.add_argument("--prove", action="store_true", help="solve again with the exact solver")
+    export = add_command(actions, "export", "write a library field for an outside solver (CSV or JSON)",
+                         "Write a library instance's field with its limits and its certificate's reference (the "
+                         "certified length, corrections and route) for a solver outside uavplan: CSV (the limits and "
+                         "the certificate in comment lines; uavplan solve reads it back) or JSON.",
+                         ["uavplan benchmark export small-box100-u24-s1 --format csv --out small.csv",
+                          "uavplan benchmark export medium-corridor1000-u0-s2 --model turn200 --format json --out -"],
+                         _command_export)
+    export.add_argument("name", metavar="NAME")
+    export.add_argument("--model", choices=models, help="the certificate to name (default straight)")
+    export.add_argument("--format", choices=("csv", "json"), default="csv", help="csv (default) or json")
+    export.add_argument("--out", metavar="FILE", help="the file to write (default NAME.FORMAT; '-' standard output)")
     certify = add_command(actions, "certify", "write certificates (for maintainers)",
                           "Solve instances exactly and write their certificates into a folder.",
                           ["uavplan benchmark certify --family small --out certificates"], _command_certify)

@@ -7,7 +7,7 @@ A campaign file::
     root_seed = 2019           # seeds are numpy.random.SeedSequence(root_seed).spawn(seeds)
 
     [[instances]]
-    file = "gmcm2019-1"        # a packaged dataset, or a path relative to this file
+    file = "gmcm2019-1"        # a packaged dataset, a benchmark library name, or a path relative to this file
     preset = "gmcm2019-1"      # or limits = [a1, a2, b1, b2, theta, delta]
     turn_radius = 0.0          # optional, metres
 
@@ -91,7 +91,13 @@ class InstanceSpec:
 
         limits = Limits(*self.limits) if self.limits else (preset(self.preset) if self.preset else None)
         if self.file is not None:
-            instance = load_instance(self.file, limits)
+            from ..library import library_field
+
+            instance = library_field(self.file)  # a benchmark library name
+            if instance is None:
+                instance = load_instance(self.file, limits)
+            elif limits is not None:
+                instance = instance.with_options(limits=limits)
         else:
             options = dict(self.generate or ())
             generate_preset = options.pop("preset", None)
@@ -274,7 +280,9 @@ def _instance_spec(data: dict, where: str, base: Path, default_radius: float) ->
         path = Path(data["file"])
         file = str(path if path.is_absolute() else (base / path).resolve())
         if not Path(file).is_file():
-            if data["file"] not in DATASETS:
+            from ..library import names as library_names
+
+            if data["file"] not in DATASETS and data["file"] not in library_names():
                 _fail(where, f"file {data['file']!r} not found (resolved to {file}; packaged datasets: "
                              f"{', '.join(DATASETS)})")
             file = data["file"]

@@ -136,6 +136,18 @@ def names(family: str | None = None) -> tuple[str, ...]:
     return tuple(name for name, item in _CATALOGUE.items() if family is None or item.family == family)
 
 
+def library_field(name: str):
+    """The straight-leg field of the library instance ``name`` (generated from its recipe), or
+    None when ``name`` is not a library name or is an existing file (a path wins) or an
+    official dataset (which :func:`uavplan.load_instance` reads itself)."""
+    if not isinstance(name, str) or name not in _CATALOGUE or Path(name).exists():
+        return None
+    item = _CATALOGUE[name]
+    if item.dataset is not None:
+        return None
+    return item.load("straight")
+
+
 def library_instances(family: str | None = None) -> list[LibraryInstance]:
     return [_CATALOGUE[name] for name in names(family)]
 
