@@ -26,7 +26,7 @@ from typing import Sequence
 from ..errors import UavplanError
 
 __all__ = ["HelpFormatter", "add_command", "field_options", "output_options", "metaheuristic_options",
-           "metaheuristic_settings", "parse_triple", "seed_number", "count_number", "algorithm_list",
+           "metaheuristic_settings", "set_settings", "parse_triple", "seed_number", "count_number", "algorithm_list",
            "field_options_checked", "load_field", "prepare_kernels", "check_output_paths", "write_outputs",
            "workbook_routes", "say", "wrote", "deprecated"]
 
@@ -223,9 +223,11 @@ _METAHEURISTIC_SETTINGS = ("generations", "population", "pool_size", "crossover_
 
 
 def metaheuristic_options(parser: argparse.ArgumentParser, seed_help: str = "seed of the run (default 0)",
-                          seed_default: int | None = 0) -> None:
-    group = parser.add_argument_group("GAVNS / GA (paper defaults; the exact solver ignores them)")
-    group.add_argument("--seed", metavar="S", type=seed_number, default=seed_default, help=seed_help)
+                          seed_default: int | None = 0, seed: bool = True) -> None:
+    group = parser.add_argument_group("solver settings (GAVNS / GA flags with the paper's defaults; --set for any "
+                                      "setting of any solver)")
+    if seed:
+        group.add_argument("--seed", metavar="S", type=seed_number, default=seed_default, help=seed_help)
     group.add_argument("--generations", metavar="N", type=int, help="generations (default 500)")
     group.add_argument("--population", metavar="N", type=int, help="population size (default 100)")
     group.add_argument("--pool-size", metavar="N", type=int, help="mating pool size (default 100)")
@@ -234,11 +236,58 @@ def metaheuristic_options(parser: argparse.ArgumentParser, seed_help: str = "see
     group.add_argument("--time-limit", metavar="SECONDS", type=seconds_number,
                        help="stop each run after the generation that passes SECONDS (the result says so; a run "
                             "stopped on time is not reproducible from its seed)")
+    group.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], dest="set_settings",
+                       help="any setting of the solver's config (uavplan solvers NAME lists them with defaults, "
+                            "ranges and meaning), e.g. --set vns_moves=best-block --set elitism=4; repeatable; "
+                            "values are read as JSON (numbers, true/false, lists), else as text")
+
+
+def _setting_value(text: str):
+    import json
+
+    try:
+        return json.loads(text)
+    except ValueError:
+        return text
+
+
+def set_settings(values: Sequence[str]) -> dict:
+    """``NAME=VALUE`` settings of ``--set`` (checked against each solver's config later).
+
+    Raises
+    ------
+    UavplanError
+        A value without ``=`` or a name given twice.
+    """
+    settings: dict = {}
+    for item in values or ():
+        name, equals, value = item.partition("=")
+        name = name.strip().replace("-", "_")
+        if not equals or not name:
+            raise UavplanError(f"--set needs NAME=VALUE, got {item!r} (e.g. --set vns_moves=best-block)")
+        if name in settings:
+            raise UavplanError(f"--set gives {name} twice")
+        settings[name] = _setting_value(value.strip())
+    return settings
 
 
 def metaheuristic_settings(args) -> dict:
-    """The GA/GAVNS settings given on the command line (the others keep their defaults)."""
-    return {name: getattr(args, name) for name in _METAHEURISTIC_SETTINGS if getattr(args, name, None) is not None}
+    """The solver settings given on the command line: the GA/GAVNS flags and every ``--set``
+    (the others keep their defaults).
+
+    Raises
+    ------
+    UavplanError
+        A setting given both as a flag and with ``--set``, or a malformed ``--set``.
+    """
+    flags = {name: getattr(args, name) for name in _METAHEURISTIC_SETTINGS if getattr(args, name, None) is not None}
+    extra = set_settings(getattr(args, "set_settings", None) or ())
+    for name in extra:
+        if name in flags:
+            raise UavplanError(f"{name} is given twice: as --{name.replace('_', '-')} and as --set {name}=...")
+    if "objective" in extra:
+        raise UavplanError("--set objective=... : give --objective instead")
+    return {**flags, **extra}
 
 
 def parse_triple(text: str | None, option: str, what: str, positive: bool = False):

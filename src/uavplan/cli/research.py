@@ -69,13 +69,29 @@ def _command_solve(args) -> int:
     item = library_instance(args.name)
     model = _models(args, item)[0] if args.model else "straight"
     objective, _ = MODELS[model]
+    from .common import metaheuristic_settings
+
     spec = solver(args.algorithm)
-    config = make_config(args.algorithm, objective=objective)
+    config = make_config(args.algorithm, objective=objective, **metaheuristic_settings(args))
     instance = item.load(model)
+    if args.json and args.json != "-":
+        from ..formats.safe_write import check_output
+
+        check_output(args.json, "--json")
     result = solve(args.algorithm, instance, config, seed=None if spec.exact else args.seed)
+    certified = read_certificate(item.name, model)
+    if args.json:
+        from ..formats import dumps, write_json
+
+        data = result.to_dict(instance)
+        data["certified_length_m"] = certified.get("length_m")
+        if args.json == "-":
+            sys.stdout.write(dumps(data) + "\n")
+            return 0 if result.feasible else 1
+        write_json(args.json, data)
+        wrote(args, args.json)
     if not args.quiet:
         print_result(instance, result, instance.preset)
-    certified = read_certificate(item.name, model)
     if result.feasible and "length_m" in certified:
         gap = (result.length / certified["length_m"] - 1.0) * 100.0
         print(f"certified {model} optimum: {certified['length_m']:,.3f} m ({certified['proof']['status']}); "
@@ -330,6 +346,10 @@ def add_commands(commands) -> None:
     solve.add_argument("--model", choices=models)
     solve.add_argument("--algorithm", metavar="NAME", default="exact", help="exact (default), ga, gavns, a plug-in")
     solve.add_argument("--seed", type=int, default=0, metavar="S", help="seed of a metaheuristic run (default 0)")
+    solve.add_argument("--json", metavar="FILE", help="write the result as JSON to FILE; '-' prints only JSON on stdout")
+    from .common import metaheuristic_options
+
+    metaheuristic_options(solve, seed=False)
     verify_library = add_command(
         actions, "verify", "re-check (or re-prove) the certificates",
         "Regenerate each instance, compare the field's SHA-256 with the certificate's, re-evaluate the certified "

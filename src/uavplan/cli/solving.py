@@ -57,6 +57,9 @@ def _command_solve(args) -> int:
     with generation_progress(not quiet and spec.builtin and not spec.exact, f"{algorithm} seed {args.seed}") as bar:
         result = solve(algorithm, instance, config, seed=None if spec.exact else args.seed, progress=bar)
     data = result_to_dict(instance, result, preset_name)
+    if hasattr(config, "as_dict"):
+        data["settings"] = {key: list(value) if isinstance(value, tuple) else value
+                            for key, value in config.as_dict().items()}  # every setting the run used
     write_outputs(args, instance, data, workbook_routes(result))
     write_exports(args, instance, result.route if result.feasible else None)
     if not quiet:

@@ -51,7 +51,11 @@ def settings_per_algorithm(algorithms: Sequence[str], options: dict) -> dict[str
     taken = {algorithm: solver(algorithm).config_class().settings() for algorithm in algorithms}
     for name in options:
         if not any(name in settings for settings in taken.values()):
-            raise ConfigError(f"none of {', '.join(algorithms)} takes a {name} setting")
+            import difflib
+
+            close = difflib.get_close_matches(name, [item for settings in taken.values() for item in settings], n=1)
+            hint = f" (did you mean {close[0]}?)" if close else ""
+            raise ConfigError(f"none of {', '.join(algorithms)} takes a {name} setting{hint}")
     return {algorithm: {key: value for key, value in options.items() if key in taken[algorithm]}
             for algorithm in algorithms}
 
