@@ -3,3 +3,14 @@
 Benchmarks report times and ratios; they assert nothing. The official datasets come from the
 installed package.
 """
+
+#: The suites (``uavplan bench SUITE``), each with what it measures.
+SUITES = {
+    "core": "exact solver speed on the competition datasets and CLI wall time",
+    "ga": "GA, GAVNS and gavns+ over 30 seeds with the paper's parameters",
+    "paper": "the paper's experiment under every reading its text allows (ablation over 30 seeds)",
+    "scale": "exact and GAVNS on dense and long generated fields of 1k-100k points: time, memory, labels",
+    "unreliable": "robust exact planning and the exact probability/length front on both datasets",
+    "adaptive": "the exact optimal adaptive policy on both datasets, without and with revisits",
+    "startup": "cold (fresh numba cache) and warm command-line runs, each a separate process",
+}

@@ -182,15 +182,16 @@ def check_exports(args, instance) -> None:
     exports = getattr(args, "export", None) or []
     if not exports:
         return
+    option = getattr(args, "export_option", "--export")  # uavplan export names its missions --out
     for path in exports:
         if path == "-":
-            raise UavplanError("--export needs a file path (its extension names the format)")
+            raise UavplanError(f"{option} needs a file path (its extension names the format)")
         mission_format(path)
     tolerance = args.arc_tolerance
     if not (math.isfinite(tolerance) and tolerance > 0):
         raise UavplanError(f"--arc-tolerance must be a positive number of metres, got {tolerance}")
     if instance is not None and instance.origin is None:
-        raise UavplanError("--export needs the field's place on the Earth: give --origin LAT,LON[,ALT] "
+        raise UavplanError(f"{option} needs the field's place on the Earth: give --origin LAT,LON[,ALT] "
                            "(or a '# origin:' comment in the field file)")
 
 
@@ -398,7 +399,8 @@ def check_output_paths(args, inputs: Sequence = ()) -> None:
     """Every output the arguments name can be written (before any work starts)."""
     from ..formats.safe_write import check_outputs
 
-    outputs = [("--export", path) for path in getattr(args, "export", None) or [] if path != "-"]
+    option = getattr(args, "export_option", "--export")
+    outputs = [(option, path) for path in getattr(args, "export", None) or [] if path != "-"]
     if getattr(args, "json", None) and args.json != "-":
         outputs.append(("--json", args.json))
     if getattr(args, "xlsx", None) == "-":

@@ -159,7 +159,8 @@ def _command_campaign_run(args) -> int:
 
     def started(total: int, done: int) -> None:
         if not args.quiet:  # before the bar, so that the bar does not draw over it
-            console.print(f"campaign {spec.name}: {total} runs, {done} already finished in {out}, "
+            named = "campaign" if spec.name == "campaign" else f"campaign {spec.name}"  # not "campaign campaign"
+            console.print(f"{named}: {total} runs, {done} already finished in {out}, "
                           f"{total - done} to run on " + (f"Dask at {args.dask}" if args.dask else
                                                            f"{args.workers or 'all'} local worker(s)")
                           + _override_text(spec), markup=False)

@@ -38,7 +38,7 @@ def _command_list(args) -> int:
             data = read_certificate(item.name, model)
             entries = data.get("front")
             lengths.append(f"{model} {data['length_m']:,.3f}" if entries is None else
-                           f"{model} {len(entries)} points")
+                           f"{model} {len(entries)} point{'s' if len(entries) != 1 else ''}")
         points = item.recipe.get("points") or {"gmcm2019-1": 613, "gmcm2019-2": 327}.get(item.dataset)
         rows.append([item.name, item.family, str(points), "; ".join(lengths)])
     if args.json == "-":

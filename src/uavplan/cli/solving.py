@@ -179,7 +179,7 @@ def _command_export(args) -> int:
         if path == "-":
             raise UavplanError("--out needs a file path (its extension names the format)")
         mission_format(path)
-    args.export = outputs
+    args.export, args.export_option = outputs, "--out"
     check_output_paths(args, [args.result, args.field])
     data = read_json(args.result, "result file")
     if isinstance(data, dict) and (data.get("policy_model") == "adaptive" or "policy" in data):

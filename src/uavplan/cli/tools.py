@@ -149,10 +149,16 @@ def _command_generate(args) -> int:
 def _command_bench(args) -> int:
     from ..bench.__main__ import SUITES, main
 
-    unknown = [suite for suite in args.suites if suite not in SUITES]
+    if not args.suites:  # a suite runs for minutes: name them, run none
+        print("uavplan bench SUITE [SUITE ...] runs these (uavplan bench all runs every one):")
+        for name, summary in SUITES.items():
+            print(f"  {name:<11} {summary}")
+        return 0
+    suites = list(SUITES) if args.suites == ["all"] else args.suites
+    unknown = [suite for suite in suites if suite not in SUITES]
     if unknown:
-        raise UavplanError(f"unknown benchmark suite {unknown[0]!r} (known: {', '.join(SUITES)})")
-    return main([*args.suites, "--out", args.out])
+        raise UavplanError(f"unknown benchmark suite {unknown[0]!r} (known: {', '.join(SUITES)}, or all)")
+    return main([*suites, "--out", args.out])
 
 
 def _command_datasets(args) -> int:
@@ -187,9 +193,12 @@ def add_commands(commands) -> None:
         "Run uavplan's benchmarks: core exact-solver speed, GA/GAVNS quality over 30 seeds, scale from 1k to 100k "
         "points, unreliable-point planning, start-up (cold and warm command-line runs). They report times and "
         "ratios into CSV/JSON in --out (and a log-log plot for scale); they assert nothing.",
-        ["uavplan bench core", "uavplan bench startup --out results"], _command_bench)
+        ["uavplan bench                      # lists the suites", "uavplan bench core",
+         "uavplan bench startup --out results", "uavplan bench all"], _command_bench)
+    from ..bench import SUITES
+
     bench.add_argument("suites", nargs="*", metavar="SUITE",
-                       help="core, ga, scale, unreliable, startup (default: all)")
+                       help=f"{', '.join(SUITES)}, or all (none: list them)")
     bench.add_argument("--out", metavar="DIR", default="bench-results",
                        help="folder for the results (default bench-results)")
     generate = add_command(

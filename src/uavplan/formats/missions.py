@@ -410,6 +410,10 @@ def _kml_text(mission: Mission) -> str:
 
 # --- reading a mission back ------------------------------------------------------------------
 
+def _count(count: int, noun: str) -> str:
+    return f"{count:,} {noun}{'' if count == 1 else 's'}"
+
+
 #: How near (m) an untagged waypoint of a straight-leg mission may come to a field point, without
 #: matching it, before it is taken for that point moved rather than a waypoint added by hand.
 MOVED_POINT_DISTANCE = 100.0
@@ -478,9 +482,10 @@ def read_mission_route(path: str | os.PathLike, instance: Instance, origin: Orig
                              f"a looser match)")
         else:
             unmatched += 1
-    notes = [f"{len(items)} waypoints read, {len(route)} matched to field points within {tolerance:g} m"]
+    notes = [f"{_count(len(items), 'waypoint')} read, {len(route)} matched to field points within {tolerance:g} m"]
     if unmatched:
-        notes.append(f"{unmatched} waypoints match no point (arcs, tangent points or points added by hand); "
+        notes.append(f"{_count(unmatched, 'waypoint')} {'matches' if unmatched == 1 else 'match'} no point (arcs, "
+                     f"tangent points or points added by hand); "
                      f"the evaluation flies the model's legs between the matched points")
     return route, notes
 
