@@ -267,7 +267,7 @@ def test_stderr_is_not_wrapped_when_redirected(tmp_path):
                                 "--pool-size", "10", "--workers", "1", "--out", str(deep)], capture_output=True,
                                text=True, timeout=300)
     assert completed.returncode == 0, completed.stderr
-    start = next(line for line in completed.stderr.splitlines() if line.startswith("campaign "))
+    start = next(line for line in completed.stderr.splitlines() if line.startswith("campaign"))
     assert str(deep) in start
 
 

@@ -72,7 +72,7 @@ def convergence_plot(series: Mapping[str, Sequence[np.ndarray]], title: str = ""
     optimum : float, optional
         Drawn as a dashed horizontal line (the exact optimum).
     """
-    figure, ax = _axes(ax)
+    figure, ax = _axes(ax, figsize=(9.5, 4.2))
     for colour, (name, runs) in zip(_COLOURS, series.items()):
         if not runs:
             continue
@@ -99,7 +99,9 @@ def convergence_plot(series: Mapping[str, Sequence[np.ndarray]], title: str = ""
     if title:
         ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper right", fontsize="small")
+    if ax.get_legend_handles_labels()[0]:
+        # Beside the axes, not over them: inside, it hid the GA's mean line after generation 330.
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize="small")
     return figure
 
 
@@ -127,6 +129,30 @@ def run_convergence_plot(best: Sequence[float], mean: Sequence[float] | None = N
     return figure
 
 
+#: Offsets (points) tried in turn for a point's number: rings of eight directions, nearest first.
+_LABEL_OFFSETS = tuple((round(radius * math.cos(angle)) - 3, round(radius * math.sin(angle)) - 3)
+                       for radius in (7, 15, 25, 37, 52) for angle in np.linspace(math.pi / 4, 2.25 * math.pi, 8,
+                                                                                 endpoint=False))
+
+
+def _number_points(figure, ax, xs, ys) -> None:
+    """Number each point, at the first offset where its number overlaps no number placed before
+    (close points on a front had their numbers drawn over each other)."""
+    renderer = None
+    placed = []
+    for number, (x, y) in enumerate(zip(xs, ys), start=1):
+        for offset in _LABEL_OFFSETS:
+            label = ax.annotate(str(number), (x, y), textcoords="offset points", xytext=offset, fontsize="small")
+            if renderer is None:
+                figure.canvas.draw()
+                renderer = figure.canvas.get_renderer()
+            box = label.get_window_extent(renderer).padded(3)  # a margin for the layout's last adjustments
+            if not any(box.overlaps(other) for other in placed) or offset == _LABEL_OFFSETS[-1]:
+                placed.append(box)
+                break
+            label.remove()
+
+
 def front_plot(lengths: Sequence[float], values: Sequence[float], kind: str, title: str = "", ax=None):
     """A front of non-dominated routes: length (m) against corrections (``kind="pareto"``) or
     against the probability of arriving (``kind="reliability"``), each point numbered."""
@@ -137,8 +163,7 @@ def front_plot(lengths: Sequence[float], values: Sequence[float], kind: str, tit
     values = np.asarray(values, dtype=float)
     ax.step(lengths, values, where="post", color=_COLOURS[0], alpha=0.5, linewidth=1.0)
     ax.plot(lengths, values, "o", color=_COLOURS[0], label="non-dominated route")
-    for number, (x, y) in enumerate(zip(lengths, values), start=1):
-        ax.annotate(str(number), (x, y), textcoords="offset points", xytext=(4, 4), fontsize="small")
+    _number_points(figure, ax, lengths, values)
     ax.set_xlabel("length (km)")
     if kind == "pareto":
         ax.set_ylabel("corrections (count)")
@@ -218,6 +243,10 @@ def route_plot_3d(instance, route: Sequence[int], title: str = "", show_field: b
         drawn.add(kind)
         ax.plot(*(points / 1000.0).T, color=colour, linewidth=2.0 if kind == "arc" else 1.4, label=label)
     on_route = np.array([instance.index_of(point) for point in route])
+    unreliable = on_route[instance.unreliable[on_route]]
+    if unreliable.size:  # a ring around each unreliable correction of the route
+        ax.scatter(*coordinates[unreliable].T, s=190, facecolors="none", edgecolors="#9467bd", linewidths=1.6,
+                   depthshade=False, label=f"unreliable (succeeds with p = {instance.p_success:g})")
     for kind, colour, marker, _, label in _route_markers():
         chosen = on_route[kinds[on_route] == kind]
         if kind in (KIND_V, KIND_H):
@@ -297,6 +326,12 @@ def route_figure_plotly(instance, route: Sequence[int], title: str = ""):
                 marker=dict(size=6 if kind in (KIND_V, KIND_H) else 8, color=colour, symbol=symbol,
                             line=dict(color="black", width=1)),
                 name=label, text=[str(int(instance.ids[index])) for index in chosen], textposition="top center"))
+    unreliable = on_route[instance.unreliable[on_route]]
+    if unreliable.size:
+        traces.append(go.Scatter3d(
+            x=coordinates[unreliable, 0], y=coordinates[unreliable, 1], z=coordinates[unreliable, 2], mode="markers",
+            marker=dict(size=11, color="rgba(0,0,0,0)", symbol="circle-open", line=dict(color="#9467bd", width=3)),
+            name=f"unreliable (succeeds with p = {instance.p_success:g})"))
     figure = go.Figure(traces)
     figure.update_layout(title=title, scene=dict(xaxis_title="x (km)", yaxis_title="y (km)", zaxis_title="z (km)"),
                          margin=dict(l=0, r=0, t=40, b=30))

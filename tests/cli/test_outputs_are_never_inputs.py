@@ -23,6 +23,7 @@ def originals(tmp_path_factory):
     assert main(["generate", "--points", "200", "--seed", "1", "--out", str(folder / "field.csv"), "-q"]) == 0
     (folder / "s.sol").write_text("ROUTE: 0,503,69,506,28,183,194,450,594,397,612\n")
     assert main(["solve", "gmcm2019-1", "--json", str(folder / "r.json"), "-q"]) == 0
+    assert main(["solve", "gmcm2019-1", "--objective", "pareto", "--json", str(folder / "front.json"), "-q"]) == 0
     assert main(["solve", "gmcm2019-1", "--algorithm", "ga", "--generations", "3", "--json", str(folder / "run.json"),
                  "-q"]) == 0
     assert main(["solve", "gmcm2019-1", "--origin", "30.5,114.3", "--export", str(folder / "m.plan"), "-q"]) == 0
@@ -39,6 +40,7 @@ CASES = [
     ["evaluate", "field.csv", "--route", "0,1", "--json", "field.csv"],
     ["export", "r.json", "--origin", "30.5,114.3", "--out", "m.plan", "--field", "m.plan"],
     ["plot", "convergence", "run.json", "--out", "run.json"],
+    ["plot", "front", "front.json", "--out", "front.json"],
     ["plot", "route", "field.csv", "--route", "0,1", "--out", "field.csv"],
 ]
 

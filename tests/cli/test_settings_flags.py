@@ -37,8 +37,11 @@ def test_bad_settings_are_one_line(capsys, tmp_path, monkeypatch, arguments, mes
 
 
 def test_a_plugin_setting_reaches_it_through_solve_compare_and_a_campaign(capsys, tmp_path, monkeypatch):
+    from uavplan.solvers import registry
+
     monkeypatch.syspath_prepend(str(REPOSITORY / "examples" / "uavplan-greedy" / "src"))
     plugin = "uavplan_greedy:solve_greedy"
+    monkeypatch.setattr(registry, "_REGISTRY", dict(registry._REGISTRY))  # its registration ends with the test
     out = tmp_path / "r.json"
     code, _, err = run_cli(capsys, "solve", "gmcm2019-1", "--algorithm", plugin, "--set", "restarts=3",
                            "--set", "candidates=1", "--json", out, "-q")

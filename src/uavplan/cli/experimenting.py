@@ -208,7 +208,12 @@ def _command_campaign_init(args) -> int:
     check_output(out, "--out")
     if out.exists() and not args.force:
         raise UavplanError(f"{out} exists; give another --out or --force to replace it")
-    write_bytes(out, templates[args.template].read_bytes(), what=str(out))
+    text = templates[args.template].read_text(encoding="utf-8")
+    if args.out:  # the campaign is named after its file, as the store and report will show it
+        import re
+
+        text = re.sub(r'^name = "[^"]*"', f'name = "{out.stem}"', text, count=1, flags=re.MULTILINE)
+    write_bytes(out, text.encode("utf-8"), what=str(out))
     wrote(args, out, what=f"run it: uavplan campaign run {out}")
     return 0
 
@@ -231,6 +236,8 @@ def _command_campaign_export(args) -> int:
 
 
 def add_commands(commands) -> None:
+    from ..solvers.registry import algorithm_help
+
     compare = add_command(
         commands, "compare", "GA vs GAVNS on the same seeds (the paper's experiment)",
         "Run GA and GAVNS (or other metaheuristics) side by side on the same seeds and print the paper's "
@@ -244,7 +251,8 @@ def add_commands(commands) -> None:
     field_options(compare)
     runs = compare.add_argument_group("runs")
     runs.add_argument("--algorithm", action="append", metavar="NAME",
-                      help="ga, gavns or gavns+; repeatable or comma-separated (default ga,gavns)")
+                      help=f"repeatable or comma-separated (default ga,gavns): "
+                           f"{algorithm_help(('ga', 'gavns', 'gavns+'))}")
     runs.add_argument("--algorithms", metavar="NAMES", help=argparse.SUPPRESS)  # deprecated spelling
     runs.add_argument("--seeds", metavar="N", type=count_number, default=10, help="number of seeds (default 10)")
     runs.add_argument("--workers", metavar="N", type=int, help="local worker processes (default: one per core)")
@@ -281,7 +289,8 @@ def add_commands(commands) -> None:
     flags.add_argument("--instance", action="append", metavar="FILE[:PRESET]",
                        help="instance (repeatable; not with a campaign file)")
     flags.add_argument("--algorithm", action="append", metavar="NAME",
-                       help="ga, gavns, gavns+ or exact; repeatable or comma-separated (not with a campaign file)")
+                       help=f"repeatable or comma-separated (not with a campaign file): "
+                            f"{algorithm_help(('ga', 'gavns', 'gavns+', 'exact'))}")
     flags.add_argument("--seeds", metavar="N", type=count_number, help="seeds per instance and algorithm (default 10)")
     flags.add_argument("--root-seed", type=seed_number, help=argparse.SUPPRESS)  # deprecated: --seed
     flags.add_argument("--name", metavar="NAME", help="campaign name (default: the file's, or campaign)")

@@ -299,6 +299,7 @@ def _verify_instance(args, solution):
 
 
 def add_commands(commands) -> None:
+    from ..solvers.registry import algorithm_help
     from ..library import FAMILIES, MODELS  # small tables; no solver is imported
 
     families, models = tuple(FAMILIES), tuple(MODELS)
@@ -344,7 +345,7 @@ def add_commands(commands) -> None:
                         ["uavplan benchmark solve medium-box1000-u24-s1 --algorithm gavns --seed 1"], _command_solve)
     solve.add_argument("name", metavar="NAME")
     solve.add_argument("--model", choices=models)
-    solve.add_argument("--algorithm", metavar="NAME", default="exact", help="exact (default), ga, gavns, a plug-in")
+    solve.add_argument("--algorithm", metavar="NAME", default="exact", help=f"exact (default): {algorithm_help()}")
     solve.add_argument("--seed", type=int, default=0, metavar="S", help="seed of a metaheuristic run (default 0)")
     solve.add_argument("--json", metavar="FILE", help="write the result as JSON to FILE; '-' prints only JSON on stdout")
     from .common import metaheuristic_options
@@ -385,8 +386,8 @@ def add_commands(commands) -> None:
                            _command_campaign)
     campaign.add_argument("family", choices=families)
     campaign.add_argument("--model", choices=("straight", "turn200"), default="straight")
-    campaign.add_argument("--algorithm", action="append", metavar="NAME", help="repeatable or comma-separated "
-                                                                               "(default ga,gavns)")
+    campaign.add_argument("--algorithm", action="append", metavar="NAME",
+                          help=f"repeatable or comma-separated (default ga,gavns): {algorithm_help()}")
     campaign.add_argument("--seeds", type=int, default=10, metavar="N")
     campaign.add_argument("--out", metavar="FILE", required=True, help="the campaign file to write (.toml)")
     board = add_command(actions, "leaderboard", "algorithms x instances from a campaign, gaps to the certificates",

@@ -57,9 +57,6 @@ def _command_solve(args) -> int:
     with generation_progress(not quiet and spec.builtin and not spec.exact, f"{algorithm} seed {args.seed}") as bar:
         result = solve(algorithm, instance, config, seed=None if spec.exact else args.seed, progress=bar)
     data = result_to_dict(instance, result, preset_name)
-    if hasattr(config, "as_dict"):
-        data["settings"] = {key: list(value) if isinstance(value, tuple) else value
-                            for key, value in config.as_dict().items()}  # every setting the run used
     write_outputs(args, instance, data, workbook_routes(result))
     write_exports(args, instance, result.route if result.feasible else None)
     if not quiet:
@@ -205,7 +202,7 @@ def _command_export(args) -> int:
 
 def add_commands(commands) -> None:
     from ..objectives import OBJECTIVES
-    from ..solvers.registry import solver_names
+    from ..solvers.registry import algorithm_help
 
     solve = add_command(
         commands, "solve", "plan a route (exact by default)",
@@ -225,8 +222,8 @@ def add_commands(commands) -> None:
                             "(success probability 1), robust-corrections, reliability (probability/length front), "
                             "adaptive (the same as --policy adaptive)")
     solve.add_argument("--algorithm", metavar="NAME", default="exact",
-                       help=f"{', '.join(solver_names())} (exact is the default; gavns+ the improved GAVNS), a "
-                            f"plug-in (uavplan solvers lists them) or module:function")
+                       help=f"exact is the default; gavns+ the improved GAVNS. {algorithm_help()} "
+                            f"(uavplan solvers lists them)")
     metaheuristic_options(solve)
     output_options(solve)
     geodetic_options(solve)

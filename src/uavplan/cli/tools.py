@@ -49,6 +49,18 @@ def _route_of(args):
     return instance, list(data["route"])
 
 
+def _objective_of(args) -> str | None:
+    """What a saved result's route was planned for (``algorithm``, objective), for a title."""
+    if args.result is None:
+        return None
+    from ..formats import read_json
+
+    data = read_json(args.result, "result file")
+    if not isinstance(data, dict) or not data.get("objective"):
+        return None
+    return f"{data.get('algorithm') or 'route'}, objective {data['objective']}"
+
+
 def _command_plot_route(args) -> int:
     from ..formats.safe_write import check_outputs, write_text
     from ..plots import figure_suffix, route_figure_plotly, route_plot_3d, save_figure
@@ -60,10 +72,15 @@ def _command_plot_route(args) -> int:
     if out is not None:
         figure_suffix(out)
     instance, route = _route_of(args)
-    evaluation = evaluate_route(instance, route, probability=False)  # checks the route first
+    evaluation = evaluate_route(instance, route, probability=instance.has_unreliable)  # checks the route first
     length = f"{evaluation.length:,.2f} m" if evaluation.feasible or evaluation.length < float("inf") else "-"
-    title = (f"{instance.name}: {length}, {evaluation.corrections} corrections" +
-             ("" if evaluation.feasible else f" (infeasible: {evaluation.violation})"))
+    objective = _objective_of(args)
+    probability = (f", success probability {evaluation.success_probability:.4g}"
+                   if evaluation.feasible and evaluation.success_probability is not None else "")
+    title = (f"{instance.name}: {length}, {evaluation.corrections} correction"
+             f"{'' if evaluation.corrections == 1 else 's'}{probability}"
+             + (f" ({objective})" if objective else "")
+             + ("" if evaluation.feasible else f" (infeasible: {evaluation.violation})"))
     if out is not None:
         save_figure(route_plot_3d(instance, route, title=title), out)
         wrote(args, out)

@@ -109,7 +109,10 @@ def summary_rows(comparison: Comparison) -> list[list]:
         done = [r for r in results if r is not None]
         stats = run_statistics([r.length for r in done], optimum)
         seconds = float(np.mean([r.seconds for r in done])) if done else math.nan
-        generation = float(np.mean([r.stats.get("best_generation", 0) for r in done if r.feasible])) if done else math.nan
+        # A run without a history (a plug-in) has no generation of its best: none is made up.
+        found = [r.stats["best_generation"] for r in done if r.feasible and len(r.history)
+                 and r.stats.get("best_generation") is not None]
+        generation = float(np.mean(found)) if found else None
         rows.append([algorithm, stats["runs"], stats["best"], stats["mean"], stats["worst"], stats["std"],
                      stats.get("gap_best_pct"), stats.get("gap_mean_pct"), stats.get("gap_worst_pct"),
                      stats.get("optimum_hits"), seconds, generation])
@@ -172,8 +175,13 @@ def write_comparison(comparison: Comparison, out: str | Path) -> list[Path]:
     instance = comparison.instance
     optimum = comparison.optimum.length if comparison.optimum.feasible else None
     written = []
-    mean_series = {a: [r.history.mean_length for r in rs if r is not None] for a, rs in comparison.runs.items()}
-    best_series = {a: [r.history.best_length for r in rs if r is not None] for a, rs in comparison.runs.items()}
+    # Algorithms without a history (plug-ins) have no curve, so they get no legend entry either.
+    mean_series = {a: [r.history.mean_length for r in rs if r is not None and len(r.history)]
+                   for a, rs in comparison.runs.items()}
+    best_series = {a: [r.history.best_length for r in rs if r is not None and len(r.history)]
+                   for a, rs in comparison.runs.items()}
+    mean_series = {a: series for a, series in mean_series.items() if series}
+    best_series = {a: series for a, series in best_series.items() if series}
     for name, series, title in (
         ("figure6.png", mean_series, "Figure 6: population's average length by generation"),
         ("figure7.png", best_series, "Figure 7: best path's length by generation"),
@@ -182,7 +190,8 @@ def write_comparison(comparison: Comparison, out: str | Path) -> list[Path]:
         save_figure(figure, out / name)
         written.append(out / name)
     summary = summary_rows(comparison)
-    lines = [f"# GA vs GAVNS on {instance.name}\n", f"{instance.describe()}; limits {instance.limits.describe()}; "
+    lines = [f"# {' vs '.join(comparison.runs)} on {instance.name}\n",
+             f"{instance.describe()}; limits {instance.limits.describe()}; "
              f"seeds {comparison.seeds[0]}..{comparison.seeds[-1]} ({len(comparison.seeds)})\n",
              f"Exact optimum: {optimum:,.2f} m\n" if optimum else "No feasible route exists.\n",
              markdown_table(SUMMARY_HEADERS, summary)]
@@ -200,7 +209,7 @@ def write_comparison(comparison: Comparison, out: str | Path) -> list[Path]:
         write_text(out / f"{stem}.md", table)
         written += [out / f"{stem}.csv", out / f"{stem}.md"]
         lines.append(f"\n## {algorithm}: best route (seed {best.seed}), {best.length:,.2f} m, "
-                     f"{best.corrections} corrections (the shape of the paper's Table {number})\n")
+                     f"{best.corrections} corrections (in the shape of the paper's Tables 2 and 3)\n")
         lines.append(table)
     write_text(out / "summary.md", "\n".join(lines))
     data = {

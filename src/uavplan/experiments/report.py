@@ -169,7 +169,7 @@ def _instance_section(document: _Document, name: str, instance: str, items: list
     if best is None or record is None:
         return
     field_ = rebuild_instance(record)
-    title = f"best route: {best.algorithm}, seed {best.seed_index}, {best.length_m:,.2f} m"
+    title = f"best route: {best.algorithm}, seed index {best.seed_index} (seed {best.seed}), {best.length_m:,.2f} m"
     document.figure(f"{slug}-route3d", route_plot_3d(field_, best.route, title=title), "best route in 3-D")
     interactive = route_figure_plotly(field_, best.route, title=title)
     document.html.append("<h3>best route, interactive 3-D view</h3>" + interactive.to_html(
@@ -177,7 +177,8 @@ def _instance_section(document: _Document, name: str, instance: str, items: list
     document.plotly_included = True
     table = route_table(field_, best.route)
     document.html.append("<h3>best route table</h3>" + _html_table(ROUTE_TABLE_HEADERS, table))
-    document.markdown.append(f"\n### best route ({_markdown_text(best.algorithm)}, seed {best.seed_index})\n\n"
+    document.markdown.append(f"\n### best route ({_markdown_text(best.algorithm)}, seed index {best.seed_index}, "
+                             f"seed {best.seed})\n\n"
                              + markdown_table(ROUTE_TABLE_HEADERS, table))
 
 

@@ -395,7 +395,7 @@ def _kml_text(mission: Mission) -> str:
         if point.point_id is None:
             continue
         row = next(rows)
-        data = "".join(f'<Data name="{name}"><value>{escape(str(value))}</value></Data>' for name, value in (
+        data = "".join(f'<Data name="{name}"><value>{escape(_kml_value(value))}</value></Data>' for name, value in (
             ("id", point.point_id), ("kind", point.kind), ("unreliable", point.unreliable),
             ("vertical_before", row.vertical_before), ("horizontal_before", row.horizontal_before),
             ("leg_length_m", row.leg_length), ("cumulative_length_m", row.cumulative_length)))
@@ -409,6 +409,11 @@ def _kml_text(mission: Mission) -> str:
 
 
 # --- reading a mission back ------------------------------------------------------------------
+
+def _kml_value(value) -> str:
+    """A KML ExtendedData value: booleans as XML Schema's true/false, not Python's True/False."""
+    return ("true" if value else "false") if isinstance(value, (bool, np.bool_)) else str(value)
+
 
 def _count(count: int, noun: str) -> str:
     return f"{count:,} {noun}{'' if count == 1 else 's'}"

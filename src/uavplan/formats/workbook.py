@@ -204,12 +204,19 @@ def write_route_workbook(path: str | os.PathLike, instance: Instance, routes: It
     for title, route in routes:
         sheet = workbook.create_sheet(title=title[:31])
         sheet.append(list(_WORKBOOK_HEADER))
-        evaluation = evaluate_route(instance, route, probability=False)
+        evaluation = evaluate_route(instance, route, probability=instance.has_unreliable)
         for row in evaluation.rows:
             sheet.append([row.id, round(row.vertical_before, 6), round(row.horizontal_before, 6), _type_cell(row.kind)])
         sheet.append([])
         sheet.append(["length (m)", round(evaluation.length, 6) if evaluation.length < float("inf") else None])
         sheet.append(["corrections", evaluation.corrections])
+        # The model the route was planned in, so the table says what its length means.
+        sheet.append(["flight model", instance.model_line()])
+        sheet.append(["turn radius (m)", float(instance.turn_radius)])
+        if evaluation.success_probability is not None:
+            sheet.append(["success probability", round(float(evaluation.success_probability), 12)])
+            sheet.append(["unreliable model", f"p_success {instance.p_success:g}, fail residual "
+                                              f"{instance.fail_residual:g}"])
         for column, width in zip("ABCD", (22, 44, 46, 18)):
             sheet.column_dimensions[column].width = width
     with output_file(Path(path), suffix=".xlsx") as temporary:

@@ -117,15 +117,18 @@ def solve(algorithm: str, instance, config: Any = None, seed: int | None = None,
     spec = solver(algorithm)
     config = config_for(algorithm, config)
     rng = _generator(seed)
+    settings = config.as_dict() if hasattr(config, "as_dict") else {}  # recorded with the result
     if not spec.builtin:
         spec.method_for(getattr(config, "objective", None) or spec.default_objective(), instance.flight_model)
-        return _solve_plugin(spec, spec.load(), instance, config, rng, seed)
+        return _solve_plugin(spec, spec.load(), instance, config, rng, seed).with_changes(settings=settings)
     result = spec.run(instance, config, rng, progress=progress)
-    if spec.exact or not isinstance(result, Result):
+    if not isinstance(result, Result):  # a policy
         return result
+    if spec.exact:
+        return result.with_changes(settings=settings)
     from .result import with_success_probability
 
-    return with_success_probability(instance, result.with_changes(seed=_recorded_seed(seed)))
+    return with_success_probability(instance, result.with_changes(seed=_recorded_seed(seed), settings=settings))
 
 
 def _recorded_seed(seed) -> int | None:

@@ -26,7 +26,7 @@ listing solvers costs nothing and imports stay visible to the layering test.
 Examples
 --------
 >>> from uavplan.solvers.registry import solver, solver_names
->>> solver_names()
+>>> solver_names()[:5]  # the built-ins; plug-ins follow
 ('exact', 'gavns', 'ga', 'gavns+', 'adaptive')
 >>> solver("gavns").objectives()
 ('length', 'reliability')
@@ -66,6 +66,7 @@ from ..errors import ConfigError, known
 from ..instance import FLIGHT_MODELS
 
 __all__ = ["Method", "SolverSpec", "register", "solver", "solver_names", "solvers", "load_plugins",
+           "installed_plugin_names", "algorithm_help",
            "ENTRY_POINT_GROUP", "RESULT_TYPES", "FLIGHT_MODELS"]
 
 #: The entry-point group third-party solvers register in.
@@ -369,6 +370,25 @@ def load_plugins() -> None:
             if isinstance(error, KeyboardInterrupt):
                 raise
             PLUGIN_ERRORS[point.name] = f"{type(error).__name__}: {error}"
+
+
+def installed_plugin_names() -> tuple[str, ...]:
+    """Names of the installed plug-ins (the entry points of :data:`ENTRY_POINT_GROUP`), read
+    from the packages' metadata without importing any of them (for help texts)."""
+    from importlib.metadata import entry_points
+
+    try:
+        return tuple(sorted({point.name for point in entry_points(group=ENTRY_POINT_GROUP)} - set(_REGISTRY)))
+    except Exception:  # broken metadata must not break a help text
+        return ()
+
+
+def algorithm_help(names: tuple[str, ...] | None = None) -> str:
+    """The algorithms an ``--algorithm`` takes, for its help: ``names`` (default every built-in),
+    the installed plug-ins, and module:function."""
+    plugins = installed_plugin_names()
+    listed = ", ".join(names if names is not None else tuple(spec.name for spec in _REGISTRY.values() if spec.builtin))
+    return listed + (f"; installed plug-ins: {', '.join(plugins)}" if plugins else "") + "; or module:function"
 
 
 def _plugin_spec(name: str, target: Any, reference: str) -> SolverSpec:

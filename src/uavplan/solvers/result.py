@@ -161,6 +161,8 @@ class Result:
         Why no route was found, or other notes for the user.
     stats : dict
         Solver counters (labels created, partial routes expanded, ...).
+    settings : dict
+        Every setting of the config the run used (:func:`uavplan.solvers.solve` records it).
     context : dict
         The JSON keys of the field's context read by :meth:`from_dict` (``instance``,
         ``limits``, ``points``, ``legs`` ...), written back by :meth:`to_dict`; not compared.
@@ -182,6 +184,7 @@ class Result:
     success_probability: float | None = None
     message: str | None = None
     stats: dict[str, Any] = field(default_factory=dict)
+    settings: dict[str, Any] = field(default_factory=dict, compare=False, repr=False)
     context: dict[str, Any] = field(default_factory=dict, compare=False, repr=False)
 
     def __repr__(self) -> str:
@@ -258,6 +261,9 @@ class Result:
         }
         if len(self.history):
             data["history"] = self.history.as_dict()
+        if self.settings:
+            data["settings"] = {key: list(value) if isinstance(value, tuple) else value
+                                for key, value in self.settings.items()}
         return data
 
     @classmethod
@@ -283,6 +289,7 @@ class Result:
             success_probability=data.get("success_probability"),
             message=data.get("message"),
             stats=dict(data.get("stats") or {}),
+            settings=dict(data.get("settings") or {}),
             context={key: value for key, value in data.items() if key not in _OWN_KEYS},
         )
 
@@ -290,7 +297,7 @@ class Result:
 #: The keys :meth:`Result.to_dict` makes from the result itself (the rest is the field's context).
 _OWN_KEYS = frozenset(("algorithm", "objective", "route", "length_m", "corrections", "feasible", "optimal",
                        "lower_bound_m", "gap", "seconds", "seed", "evaluations", "success_probability", "message",
-                       "stats", "history", "front"))
+                       "stats", "history", "front", "settings"))
 
 
 def with_success_probability(instance, result: Result) -> Result:
