@@ -5,6 +5,8 @@ The main entry points:
 - :func:`load_instance` reads a field (CSV, the official XLSX, or a packaged dataset by name);
 - :func:`evaluate_route` evaluates a route exactly;
 - :func:`solve` runs any registered algorithm (``exact`` by default: proven optima);
+- :func:`export_mission` writes a route as a mission (.plan, .waypoints, .geojson, .kml);
+- :func:`plot_route` draws a route in 3-D;
 - ``uavplan`` on the command line does all of it.
 
 Names are loaded on first use, so ``import uavplan`` is cheap.
@@ -37,6 +39,8 @@ __all__ = [
     "load_instance",
     "evaluate_route",
     "solve",
+    "export_mission",
+    "plot_route",
     "UavplanError",
     "InstanceError",
     "RouteError",
@@ -100,3 +104,84 @@ def solve(instance, algorithm: str = "exact", *, objective: str | None = None, s
         base.update(settings)
         config = base
     return solve_with(algorithm, instance, config_for(algorithm, config, objective), seed=seed, progress=progress)
+
+
+def export_mission(instance, route, path, origin=None, arc_tolerance: float = 1.0):
+    """Write ``route`` as a mission file for a flight controller or a map, the format by the
+    extension of ``path`` (QGroundControl ``.plan``, MAVLink ``.waypoints``, ``.geojson``,
+    ``.kml``); the same as ``uavplan solve --export``. Returns the
+    :class:`~uavplan.formats.missions.Mission` written.
+
+    Parameters
+    ----------
+    instance : Instance
+    route : sequence of int
+        Point ids from A to B.
+    path : str or path
+    origin : Origin, (latitude, longitude[, height]) or "LAT,LON[,ALT]", optional
+        Where the field's (0, 0, 0) lies on the Earth (default the field's own origin).
+    arc_tolerance : float
+        The most (m) a chord of a turning arc may stray from it.
+
+    Raises
+    ------
+    InstanceError
+        No origin, an unknown file type, a tolerance that would need too many waypoints.
+    RouteError
+        A route that is not a route of the field, or a leg that cannot be flown.
+    OutputError
+        ``path`` cannot be written.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile, uavplan
+    >>> field = uavplan.load_instance("gmcm2019-1")
+    >>> route = uavplan.solve(field).route
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     mission = uavplan.export_mission(field, route, pathlib.Path(folder) / "m.plan", origin=(30.5, 114.3, 50))
+    >>> len(mission.points), round(mission.planned_length, 2)
+    (11, 103516.89)
+    """
+    from .formats.missions import build_mission, mission_format, write_mission
+    from .geodesy import Origin, parse_origin
+
+    mission_format(path)  # an unknown extension is refused before anything is built
+    if isinstance(origin, str):
+        origin = parse_origin(origin)
+    elif origin is not None and not isinstance(origin, Origin):
+        origin = Origin(*origin)
+    mission = build_mission(instance, route, origin, arc_tolerance)
+    write_mission(path, mission)
+    return mission
+
+
+def plot_route(instance, route, path=None, title: str = ""):
+    """Draw ``route`` in 3-D (points, straight pieces and turning arcs, unreliable points ringed),
+    the figure ``uavplan plot route`` saves; with ``path``, saved there (PNG, PDF or SVG by the
+    extension). Returns the matplotlib figure.
+
+    Raises
+    ------
+    RouteError
+        A route that is not a route of the field.
+    OutputError
+        ``path`` cannot be written, or its type is not one matplotlib writes here.
+
+    Examples
+    --------
+    >>> import uavplan
+    >>> field = uavplan.load_instance("gmcm2019-1")
+    >>> figure = uavplan.plot_route(field, uavplan.solve(field).route, title="dataset 1")
+    >>> figure.axes[0].get_title()
+    'dataset 1'
+    """
+    from .plots import figure_suffix, route_plot_3d, save_figure
+    from .route import evaluate_route
+
+    if path is not None:
+        figure_suffix(path)
+    evaluate_route(instance, route, probability=False)  # a route of the field, checked first
+    figure = route_plot_3d(instance, route, title=title)
+    if path is not None:
+        save_figure(figure, path)  # saved, and closed in pyplot (the figure itself stays readable)
+    return figure

@@ -61,3 +61,23 @@ def test_a_plugin_setting_reaches_it_through_solve_compare_and_a_campaign(capsys
     code, _, err = run_cli(capsys, "compare", "gmcm2019-1", "--algorithm", "ga", "--seeds", "2", "--set",
                            "restart=3", "--out", tmp_path / "d")
     assert code == 2 and "none of ga takes a restart setting" in err
+
+
+def test_a_campaign_names_only_the_algorithms_a_setting_reaches(capsys, tmp_path, monkeypatch):
+    from uavplan.solvers import registry
+
+    monkeypatch.syspath_prepend(str(REPOSITORY / "examples" / "uavplan-greedy" / "src"))
+    monkeypatch.setattr(registry, "_REGISTRY", dict(registry._REGISTRY))
+    campaign = tmp_path / "c.toml"
+    campaign.write_text('name = "mixed"\nseeds = 1\n[[instances]]\nfile = "gmcm2019-1"\n[[algorithms]]\nname = "ga"\n'
+                        'population = 6\npool_size = 6\n[[algorithms]]\nname = "uavplan_greedy:solve_greedy"\n'
+                        'label = "greedy"\nrestarts = 5\n')
+    code, _, err = run_cli(capsys, "campaign", "run", campaign, "--generations", "3", "--set", "restarts=7",
+                           "--workers", "1", "--out", tmp_path / "out")
+    assert code == 0, err
+    assert "generations 3 (ga)" in err and "restarts 7 (greedy)" in err
+    from uavplan.experiments.store import Store
+
+    with Store(tmp_path / "out", create=False, readonly=True) as store:
+        rows = {row.algorithm: json.loads(row.settings) for name in store.campaigns() for row in store.runs(name)}
+    assert rows["ga"]["generations"] == 3 and rows["greedy"]["restarts"] == 7 and "generations" not in rows["greedy"]

@@ -174,8 +174,11 @@ def test_campaign_and_leaderboard(tmp_path, capsys):
 def test_benchmark_commands(capsys):
     code, out, err = run(capsys, "benchmark", "list", "--family", "official")
     assert code == 0 and "gmcm2019-1" in out and "103,516.886" in out
-    code, out, err = run(capsys, "benchmark", "show", "gmcm2019-2", "--model", "reliability")
+    code, out, err = run(capsys, "benchmark", "show", "gmcm2019-2", "--model", "reliability", "--json")
     assert code == 0 and len(json.loads(out)["certificates"]["reliability"]["front"]) == 18
+    code, out, err = run(capsys, "benchmark", "show", "gmcm2019-2")  # readable: a line a certificate
+    assert code == 0 and "straight: 109,342.281 m, 12 corrections, optimal" in out
+    assert "reliability: a front of 18 points" in out and len(out.splitlines()) < 30
     code, out, err = run(capsys, "benchmark", "solve", "small-box100-u24-s1", "--model", "turn200")
     assert code == 0 and "gap 0.0000 %" in out
     code, out, err = run(capsys, "benchmark", "verify", "gmcm2019-1")

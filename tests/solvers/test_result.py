@@ -66,3 +66,12 @@ def test_the_json_of_solve_round_trips_key_for_key(tmp_path, capsys, arguments):
     rebuilt = result.to_dict(field, data["preset"])  # the one builder, from the result and its field
     assert {key: value for key, value in rebuilt.items() if key != "limits_origin"} == \
         {key: value for key, value in data.items() if key != "limits_origin"}
+
+
+def test_a_front_result_puts_the_documented_entry_at_its_top_level(dataset1):
+    # docs/json.md: pareto's top level is its shortest entry, reliability's its most reliable one
+    pareto = solve("exact", dataset1, {"objective": "pareto"})
+    assert pareto.route == pareto.front[0].route and pareto.length == min(entry.length for entry in pareto.front)
+    reliability = solve("exact", dataset1, {"objective": "reliability"})
+    assert reliability.route == reliability.front[-1].route
+    assert reliability.success_probability == max(entry.success_probability or 1.0 for entry in reliability.front)

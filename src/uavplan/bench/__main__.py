@@ -7,7 +7,7 @@ import argparse
 from pathlib import Path
 
 from . import SUITES
-from .common import print_rows, write_rows
+from .common import machine, print_rows, write_rows, write_run
 
 
 
@@ -31,9 +31,11 @@ def main(argv=None) -> int:
     if unknown:
         parser.error(f"unknown suite {unknown[0]!r} (known: {', '.join(SUITES)})")
     for suite in args.suites or list(SUITES):
+        started = machine()
         rows = _runner(suite)()
         print_rows(f"{suite}: {SUITES[suite]}", rows)
         write_rows(out / f"{suite}.csv", rows)
+        write_run(out / f"{suite}.run.json", suite, rows, started)  # rows with their machine (docs/bench)
     return 0
 
 

@@ -10,7 +10,6 @@ from pathlib import Path
 from typing import Callable
 
 
-
 def data_directory() -> Path:
     """The folder of the packaged official datasets."""
     from uavplan.datasets import dataset_path
@@ -36,6 +35,52 @@ def timed(function: Callable, repeats: int = 5, warmup: int = 1) -> tuple[float,
         result = function()
         times.append(time.perf_counter() - start)
     return statistics.median(times), min(times), result
+
+
+def machine() -> dict:
+    """What a benchmark ran on: cores, CPU model, load averages, Python and library versions, when."""
+    import os
+    import platform
+
+    import numpy
+
+    model = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    try:
+        import numba
+
+        numba_version = numba.__version__
+    except ImportError:
+        numba_version = None
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    load = os.getloadavg() if hasattr(os, "getloadavg") else (None, None, None)
+    from uavplan.version import __version__
+
+    return {"cores": cores, "cpu": model, "load_average": [round(value, 2) for value in load],
+            "python": platform.python_version(), "numpy": numpy.__version__, "numba": numba_version,
+            "uavplan": __version__, "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
+
+
+def machine_line(info: dict) -> str:
+    """One line naming the machine of a stored run (for the docs tables)."""
+    load = info.get("load_average") or []
+    return (f"{info.get('cores')} cores, {info.get('cpu')}, load average {' / '.join(str(v) for v in load)} "
+            f"(1/5/15 min) when it started; Python {info.get('python')}, numpy {info.get('numpy')}, numba "
+            f"{info.get('numba')}; {info.get('date')}")
+
+
+def write_run(path: Path, suite: str, rows: list[dict], started: dict) -> None:
+    """The suite's rows with the machine they ran on (the load before and after), for the docs."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    record = {"suite": suite, "command": f"uavplan bench {suite}", "machine": started,
+              "load_average_after": machine()["load_average"], "rows": rows}
+    path.write_text(json.dumps(record, indent=1, default=str) + "\n")
 
 
 def write_rows(path: Path, rows: list[dict]) -> None:

@@ -133,10 +133,10 @@ def _campaign_spec(args):
 def _override_text(spec) -> str:
     parts = []
     for key, value in spec.overrides:
-        if key == "settings":
-            targets = ", ".join(value["applies_to"])
-            parts += [f"{name.replace('_', '-')} {setting} ({targets})" for name, setting in value.items()
-                      if name != "applies_to"]
+        if key == "settings":  # each setting with the algorithms that take it
+            taken_by = value.get("taken_by") or {}
+            parts += [f"{name.replace('_', '-')} {setting} ({', '.join(taken_by.get(name, value['applies_to']))})"
+                      for name, setting in value.items() if name not in ("applies_to", "taken_by")]
         else:
             parts.append(f"{key.replace('_', '-')} {value}")
     return "; from the command line: " + ", ".join(parts) if parts else ""

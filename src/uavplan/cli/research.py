@@ -56,7 +56,25 @@ def _command_show(args) -> int:
 
     item = library_instance(args.name)
     certificates = {model: read_certificate(item.name, model) for model in _models(args, item)}
-    sys.stdout.write(json.dumps({"instance": item.as_dict(), "certificates": certificates}, indent=2) + "\n")
+    if args.json:
+        sys.stdout.write(json.dumps({"instance": item.as_dict(), "certificates": certificates}, indent=2) + "\n")
+        return 0
+    source = f"dataset {item.dataset}" if item.dataset else "recipe " + ", ".join(
+        f"{key} {value}" for key, value in item.recipe.items())
+    print(f"{item.name} ({item.family}): {source}")
+    for model, certificate in certificates.items():
+        proof = certificate.get("proof") or {}
+        if "front" in certificate:
+            entries = certificate["front"]
+            print(f"  {model}: a front of {len(entries)} point{'s' if len(entries) != 1 else ''} "
+                  f"({proof.get('status', 'unknown')})")
+            for entry in entries:
+                print(f"    {entry.get('length_m', 0):,.3f} m, probability {entry.get('success_probability')}")
+            continue
+        route = certificate.get("route") or []
+        print(f"  {model}: {certificate.get('length_m', 0):,.3f} m, {certificate.get('corrections')} corrections, "
+              f"{proof.get('status', 'unknown')}; route {' '.join(map(str, route))}")
+    print("  (--json prints the recipe and certificates in full)")
     return 0
 
 
@@ -334,11 +352,13 @@ def add_commands(commands) -> None:
                           ["uavplan benchmark list --family medium"], _command_list)
     listing.add_argument("--family", choices=families)
     listing.add_argument("--json", metavar="-", choices=("-",), help="'-': the list as JSON on stdout")
-    show = add_command(actions, "show", "one instance's recipe and certificates (JSON)",
-                       "Print an instance's recipe and its certificates as JSON.",
+    show = add_command(actions, "show", "one instance's recipe and certificates",
+                       "Print an instance's recipe and its certificates: each model's certified length, corrections, "
+                       "proof status and route (a front point by point); --json prints them in full.",
                        ["uavplan benchmark show gmcm2019-2 --model reliability"], _command_show)
     show.add_argument("name", metavar="NAME")
     show.add_argument("--model", choices=models)
+    show.add_argument("--json", action="store_true", help="the recipe and certificates in full, as JSON")
     solve = add_command(actions, "solve", "solve a library instance and compare with its certificate",
                         "Solve a library instance under a model with an algorithm (a built-in or a plug-in) and "
                         "print the gap to the certified optimum.",

@@ -228,8 +228,11 @@ class CampaignSpec:
                     algorithm.config()  # checked now, not in a worker
                 algorithms.append(algorithm)
             changes["algorithms"] = tuple(algorithms)
+            # applies_to: the algorithms that take any of them; taken_by: who takes each one
             recorded["settings"] = {**recorded.get("settings", {}), **settings,
-                                    "applies_to": [a.label for a in targets]}
+                                    "applies_to": [a.label for a in targets],
+                                    "taken_by": {key: [a.label for a in targets if key in taken[a.name]]
+                                                 for key in settings}}
         if not changes:
             return self
         return replace(self, **changes, overrides=tuple(recorded.items()))
