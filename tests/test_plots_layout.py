@@ -43,3 +43,16 @@ def test_a_route_plot_marks_its_unreliable_points():
              if collection.get_label().startswith("unreliable")]
     unreliable = sum(bool(field.unreliable[field.index_of(point)]) for point in route)
     assert unreliable > 0 and len(rings) == 1 and len(rings[0].get_offsets()) == unreliable
+
+
+def test_a_route_plot_of_a_saved_result_names_its_objective(tmp_path):
+    import argparse
+
+    from uavplan.cli import main
+    from uavplan.cli.tools import _objective_of
+
+    saved = tmp_path / "robust.json"
+    assert main(["solve", "gmcm2019-1", "--objective", "robust", "--json", str(saved), "-q"]) == 0
+    assert _objective_of(argparse.Namespace(result=str(saved))) == "exact, objective robust"
+    assert _objective_of(argparse.Namespace(result=None)) is None
+    assert main(["plot", "route", "--result", str(saved), "--out", str(tmp_path / "r.png"), "-q"]) == 0

@@ -10,7 +10,7 @@ Examples
 --------
 >>> from uavplan.bench.docs import TABLES
 >>> sorted({table.suite for table in TABLES.values()})
-['adaptive', 'core', 'startup', 'unreliable']
+['adaptive', 'core', 'ga', 'startup', 'unreliable']
 """
 
 from __future__ import annotations
@@ -58,6 +58,11 @@ TABLES: dict[str, Table] = {
         ("case", "case", str), ("time (median)", "median_s", _seconds), ("optimal", "optimal", str),
         ("expected length", "expected_length_m", _metres), ("labels", "labels", str),
         ("tree states", "tree_states", str))),
+    "ga": Table("ga", lambda row: "runs" in row and not str(row.get("algorithm", "")).startswith("ablation"), (
+        ("case", "case", str), ("algorithm", "algorithm", str), ("runs", "runs", str),
+        ("gap mean", "gap_mean_pct", lambda value: f"{float(value):.2f} %"),
+        ("gap best", "gap_best_pct", lambda value: f"{float(value):.2f} %"), ("optimum hits", "optimum_hits", str),
+        ("time per run", "seconds_per_run", _seconds))),
     "startup": Table("startup", lambda row: "case" in row, (
         ("command", "case", str), ("wall time", "seconds", _seconds), ("load average before", "load_average", str))),
 }

@@ -26,7 +26,8 @@ def run(repeats: int = 5) -> list[dict]:
             median, best, result = timed(lambda: solve_exact(instance, ExactConfig(objective="reliability")),
                                          repeats)
             model = "R = 200 m" if radius else "straight"
-            rows.append({"case": f"dataset {number}, {model}, reliability front ({len(result.front)} points)",
+            points = f"{len(result.front)} point{'s' if len(result.front) != 1 else ''}"
+            rows.append({"case": f"dataset {number}, {model}, reliability front ({points})",
                          "median_s": median, "min_s": best, "length_m": result.length,
                          "success_probability": result.success_probability, "optimal": result.optimal,
                          "labels": result.stats["labels_created"]})
@@ -39,8 +40,9 @@ def run(repeats: int = 5) -> list[dict]:
     for layout in ("box", "corridor"):  # issue 15: < 60 s each
         instance = generate_field(10_000, 1, unreliable_share=0.15, layout=layout).instance
         median, best, result = timed(lambda: solve_exact(instance, ExactConfig(objective="reliability")), 1)
-        rows.append({"case": f"generated {layout} 10,000 points, 15 % unreliable, reliability front "
-                             f"({len(result.front)} points)", "median_s": median, "min_s": best,
+        points = f"{len(result.front)} point{'' if len(result.front) == 1 else 's'}"
+        rows.append({"case": f"generated {layout} 10,000 points, 15 % unreliable, reliability front ({points})",
+                     "median_s": median, "min_s": best,
                      "length_m": result.length, "success_probability": result.success_probability,
                      "optimal": result.optimal, "labels": result.stats["labels_created"]})
     return rows

@@ -223,6 +223,9 @@ def write_comparison(comparison: Comparison, out: str | Path) -> list[Path]:
                                              "seconds": r.seconds, "best_generation": r.stats.get("best_generation")}
                      for r in rs] for a, rs in comparison.runs.items()},
         "errors": comparison.errors,
+        # every setting each algorithm ran with (from its first finished run), as a campaign stores them
+        "settings": {a: next((dict(r.settings) for r in rs if r is not None and r.settings), None)
+                     for a, rs in comparison.runs.items()},
     }
     if paper:
         data["paper"] = {"rows": [dict(zip(("algorithm", "paper_final_best_m", "paper_route_evaluated_m", "best_m",
