@@ -50,6 +50,12 @@ def test_a_plugin_setting_reaches_it_through_solve_compare_and_a_campaign(capsys
     code, _, err = run_cli(capsys, "compare", "gmcm2019-1", "--algorithm", f"ga,{plugin}", "--seeds", "2",
                            "--generations", "2", "--set", "restarts=3", "--workers", "1", "--out", tmp_path / "c", "-q")
     assert code in (0, 1), err
+    summary = json.loads((tmp_path / "c" / "summary.json").read_text())
+    assert summary["settings"][plugin]["restarts"] == 3 and summary["settings"]["ga"]["generations"] == 2
+    plugin_row = next(row for row in summary["summary"] if row["algorithm"] == plugin)
+    assert plugin_row["mean_best_generation"] is None  # no history: no generation made up
+    figure_legend = (tmp_path / "c" / "summary.md").read_text()
+    assert plugin in figure_legend
     code, _, err = run_cli(capsys, "campaign", "run", "--instance", "gmcm2019-1", "--algorithm", plugin, "--seeds", "1",
                            "--set", "restarts=3", "--workers", "1", "--out", tmp_path / "campaign", "-q")
     assert code in (0, 1), err

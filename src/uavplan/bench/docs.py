@@ -34,6 +34,14 @@ def _milliseconds(value) -> str:
     return "" if value is None else f"{float(value):.3g} ms" if float(value) < 1000 else f"{float(value):,.0f} ms"
 
 
+def _count(value) -> str:
+    return f"{int(value):,}"
+
+
+def _load(value) -> str:
+    return f"{float(value):.2f}"
+
+
 def _metres(value) -> str:
     return "" if value is None else f"{float(value):,.2f} m"
 
@@ -53,18 +61,18 @@ TABLES: dict[str, Table] = {
         ("case", "case", str), ("median", "median_ms", _milliseconds), ("fastest", "min_ms", _milliseconds),
         ("length", "length_m", _metres))),
     "unreliable-fronts": Table("unreliable", lambda row: "reliability front (" in str(row.get("case")), (
-        ("front", "case", str), ("proof time (median)", "median_s", _seconds), ("labels", "labels", str))),
+        ("front", "case", str), ("proof time (median)", "median_s", _seconds), ("labels", "labels", _count))),
     "adaptive": Table("adaptive", lambda row: "case" in row, (
         ("case", "case", str), ("time (median)", "median_s", _seconds), ("optimal", "optimal", str),
-        ("expected length", "expected_length_m", _metres), ("labels", "labels", str),
-        ("tree states", "tree_states", str))),
+        ("expected length", "expected_length_m", _metres), ("labels", "labels", _count),
+        ("tree states", "tree_states", _count))),
     "ga": Table("ga", lambda row: "runs" in row and not str(row.get("algorithm", "")).startswith("ablation"), (
         ("case", "case", str), ("algorithm", "algorithm", str), ("runs", "runs", str),
         ("gap mean", "gap_mean_pct", lambda value: f"{float(value):.2f} %"),
         ("gap best", "gap_best_pct", lambda value: f"{float(value):.2f} %"), ("optimum hits", "optimum_hits", str),
         ("time per run", "seconds_per_run", _seconds))),
     "startup": Table("startup", lambda row: "case" in row, (
-        ("command", "case", str), ("wall time", "seconds", _seconds), ("load average before", "load_average", str))),
+        ("command", "case", str), ("wall time", "seconds", _seconds), ("load average before", "load_average", _load))),
 }
 
 
