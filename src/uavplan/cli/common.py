@@ -107,6 +107,17 @@ def count_number(text: str) -> int:
     return value
 
 
+def probability_number(text: str) -> float:
+    """An argparse type: a probability in [0, 1]."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a probability between 0 and 1, got {text!r}") from None
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"expected a probability between 0 and 1, got {text!r}")
+    return value
+
+
 def seconds_number(text: str) -> float:
     try:
         value = float(text)
@@ -166,6 +177,9 @@ def geodetic_options(parser: argparse.ArgumentParser, export: bool = True) -> No
     group.add_argument("--altitude", choices=("tangent", "level"),
                        help="tangent (default): the field is the east-north-up plane at the origin, lengths exact; "
                             "level: z is held above the origin's level, as relative-altitude autopilots fly")
+    group.add_argument("--min-success", metavar="P", type=probability_number,
+                       help="write no mission (nor any other output) for a route whose success probability is below "
+                            "P (exit 1); a route below 1 is exported with a warning naming the safer commands")
     if export:
         group.add_argument("--export", metavar="FILE", action="append", default=[],
                            help="write the route as a mission: .plan (QGroundControl), .waypoints (QGC WPL 110), "
@@ -195,8 +209,41 @@ def check_exports(args, instance) -> None:
                            "(or a '# origin:' comment in the field file)")
 
 
+def route_too_unlikely(args, instance, route) -> bool:
+    """Whether ``route`` (None: no feasible route) falls below ``--min-success``; says so in one
+    line. The caller then writes nothing and exits 1."""
+    floor = getattr(args, "min_success", None)
+    if floor is None:
+        return False
+    probability = _success_probability(instance, route)
+    if probability is not None and probability >= floor:
+        return False
+    reached = "no feasible route" if probability is None else f"the route's success probability is {probability:.6f}"
+    print(f"uavplan: {reached}, below --min-success {floor:g}: nothing written ({_safer_commands(args)})",
+          file=sys.stderr, flush=True)
+    return True
+
+
+def _success_probability(instance, route) -> float | None:
+    if not route:
+        return None
+    if not instance.has_unreliable:
+        return 1.0
+    from ..route import evaluate_route
+
+    evaluation = evaluate_route(instance, route)
+    return float(evaluation.success_probability) if evaluation.feasible else None
+
+
+def _safer_commands(args) -> str:
+    field = getattr(args, "file", None) or "FIELD"
+    return (f"uavplan solve {field} --objective robust gives a route that arrives whatever the unreliable points do; "
+            f"uavplan solve {field} --policy adaptive the best recourse, straight legs")
+
+
 def write_exports(args, instance, route) -> None:
-    """Write each --export mission of ``route`` and say what its heights are."""
+    """Write each --export mission of ``route`` and say what its heights are; a route that may
+    not arrive (unreliable corrections failing) is written with one warning line."""
     exports = getattr(args, "export", None) or []
     if not exports:
         return
@@ -211,6 +258,10 @@ def write_exports(args, instance, route) -> None:
         write_mission(path, mission)
         wrote(args, path)
     say(args, f"mission: {mission.summary()}")
+    probability = _success_probability(instance, route)
+    if probability is not None and probability < 1.0:
+        say(args, f"warning: this mission arrives with probability {probability:.6f} (unreliable corrections may "
+                  f"fail); {_safer_commands(args)}")
 
 
 def output_options(parser: argparse.ArgumentParser) -> None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from ..errors import UavplanError
 from .common import (add_command, check_exports, check_output_paths, count_number, field_options, field_options_checked,
                      geodetic_options, load_field, metaheuristic_options, metaheuristic_settings, output_options,
-                     prepare_kernels, say, workbook_routes, write_exports, write_outputs)
+                     prepare_kernels, route_too_unlikely, say, workbook_routes, write_exports, write_outputs)
 
 __all__ = ["add_commands"]
 
@@ -56,6 +56,8 @@ def _command_solve(args) -> int:
     prepare_kernels(algorithm, objective, instance.flight_model, quiet=args.quiet)
     with generation_progress(not quiet and spec.builtin and not spec.exact, f"{algorithm} seed {args.seed}") as bar:
         result = solve(algorithm, instance, config, seed=None if spec.exact else args.seed, progress=bar)
+    if route_too_unlikely(args, instance, result.route if result.feasible else None):
+        return 1
     data = result_to_dict(instance, result, preset_name)
     write_outputs(args, instance, data, workbook_routes(result))
     write_exports(args, instance, result.route if result.feasible else None)
@@ -95,6 +97,8 @@ def _command_evaluate(args) -> int:
             say(args, f"{args.route_file}: {note}")
     evaluation = evaluate_route(instance, route)
     data = evaluation_to_dict(instance, evaluation, preset_name)
+    if route_too_unlikely(args, instance, list(evaluation.route) if evaluation.feasible else None):
+        return 1
     write_outputs(args, instance, data, [("evaluated route", evaluation.route)])
     write_exports(args, instance, list(evaluation.route) if evaluation.feasible else None)
     if args.json != "-" and not args.quiet:
@@ -196,6 +200,8 @@ def _command_export(args) -> int:
         raise UavplanError(f"{args.result}: its route is not a list of point ids")
     if route is None:
         raise UavplanError(f"{args.result}: the result has no route (it found no feasible one)")
+    if route_too_unlikely(args, instance, route):
+        return 1
     write_exports(args, instance, route)
     return 0
 
