@@ -265,7 +265,8 @@ GROUPS: dict[str, Group] = {
     "turnfront": Group(_turn_front_kernels, _warm_turn_front, 2.5, "turn-aware reliability front"),
     "adaptive": Group(_adaptive_kernels, _warm_adaptive, 12.0, "adaptive policy search"),
     # the GA's kernels in two groups that two processes can compile at once: construction and
-    # mutation (7 s), evaluation (2.5 s; vns compiles it too when it comes first: 5 s alone)
+    # mutation, and evaluation (which vns compiles too when it comes first); the costs above
+    # only split the work between the two processes
     "construction": Group(_construction_kernels, _warm_construction, 7.0, "GA construction and mutation"),
     "evaluation": Group(_evaluation_kernels, _warm_evaluation, 2.5, "GA evaluation"),
     "vns": Group(_vns_kernels, _warm_vns, 5.0, "variable neighbourhood search"),

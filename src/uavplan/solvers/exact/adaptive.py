@@ -40,7 +40,7 @@ its dearer child), so a kept label may later turn out to be dominated, which cos
 optimality: extension and pairing preserve dominance, so every subtree is dominated by a kept
 one. For the same reason a label built from a label since dropped is skipped when it comes
 off the heap: the dropped label's dominator is extended and paired too, and what it gives
-dominates the skipped label (on dataset 2 this halves the labels of a relaxation). The best
+dominates the skipped label, and the relaxations create far fewer labels. The best
 label at A (highest P, then lowest W) is the optimal policy. Stage k holds the subtrees with
 up to k unreliable visits per branch; retry loops (revisit model) settle when their gain falls
 below the 1e-12 relative resolution of the comparison.
@@ -59,7 +59,8 @@ answer revisits with the highest probability, the point x that the most probable
 elementary optimum, and the first answer without a repeat is that optimum.
 
 *Closing a relaxation: the tree search.* Growing memory alone stalls where the repeats left
-sit on branches reached with probability 1e-4 (dataset 2: 151,940 m after 35M labels). So,
+sit on branches reached with very small probability: every relaxation then costs more labels
+and gains less. So,
 once the relaxations have created half the label limit (or stop), a best-first search over the
 decision tree itself (AO*, :mod:`.policy_tree_kernel`) closes the last settled one: a state is
 a point just corrected, its errors and its branch's points; its bound is the least W of the
@@ -67,8 +68,8 @@ relaxation's kept labels there whose box holds the errors and whose mask avoids 
 elementary continuation is a subtree of the relaxation, so a label that dominates it is among
 them); the state is solved when one of the least such labels repeats nothing and avoids the
 branch. The search expands the unsolved tips of the best partial policy until A's state is
-solved: its value is then the elementary optimum, proven. On dataset 2 it closes relaxation 22
-(151,930.44 m) in 5.3M states: 151,944.71 m.
+solved: its value is then the elementary optimum, proven (``uavplan bench adaptive`` measures
+what it takes on the official datasets).
 
 *Probability first.* When a probability-1 policy exists (exactly when a robust route exists:
 its all-failure branch is one), labels that give up are useless; the search then keeps only
@@ -233,8 +234,8 @@ def _tree_search(instance: Instance, searcher: "_Search", max_states: int) -> tu
     Notes
     -----
     Only the labels kept when the relaxation settled bound the states (every subtree of the
-    relaxation is dominated by one of them): on dataset 2's relaxation 22 that is 1,050 of
-    265,389 labels. A tip that one of its least labels solves continues as that label's subtree.
+    relaxation is dominated by one of them), a small share of the labels the relaxation
+    created. A tip that one of its least labels solves continues as that label's subtree.
     """
     f = searcher.f
     n = len(f.kinds)
@@ -553,9 +554,9 @@ class _Search:
 
         Each label's points and whether it repeats one come from one pass of
         :func:`.adaptive_kernel.subtree_points`; the cheapest usable label at a point is found
-        by a numpy scan of that point's labels in increasing W. Measured on dataset 2 (no
-        revisits): the revisit relaxation's labels give a policy of 151,986.44 m, against
-        161,650.41 m for the robust route.
+        by a numpy scan of that point's labels in increasing W. The policy is elementary and
+        arrives with probability 1, so its expected length bounds the optimum from above, and
+        it is often much shorter than the robust route's.
         """
         f = self.f
         records, points, plain = self.summaries()
@@ -738,12 +739,11 @@ def _learn(instance: Instance, memory: list[int], branches: dict[int, tuple[floa
     :func:`uavplan.policy.repeating_branches`), the point x that the most probable branches
     ``j ... x ... j`` pass (ties all) and that does not remember j yet learns j.
 
-    Measured on dataset 2 (no revisits, compiled search, 4,000,000 labels in all): learning
-    three points j at every x inside any of their cycles stopped at 151,912.26 m after 9
-    relaxations; learning j where its likeliest cycles pass, five points j per relaxation,
-    reaches 151,932.64 m after 26 relaxations in about the same time (each relaxation is
-    smaller: masks grow only where the answer needs them). Learning j at every x inside at
-    once makes masks so varied that dominance fails sooner."""
+    Learning j only where its likeliest cycles pass keeps each relaxation small (masks grow only
+    where the answer needs them), so more relaxations fit in the same labels than when j is
+    learnt at every x inside its cycles, whose masks grow so varied that dominance fails
+    sooner. (The ng-route relaxation: Baldacci, Mingozzi and Roberti 2011, in the module's
+    References.)"""
     learnt = 0
     for point in sorted(branches, key=lambda j: (-branches[j][0], j)):
         bit = 1 << instance.index_of(point)
@@ -797,9 +797,8 @@ def _search(instance: Instance, give_up: bool, memory: list[int], max_labels: in
 def _repaired(instance: Instance, searcher: _Search) -> tuple[PolicyNode | None, float]:
     """The elementary policy repaired from a settled relaxation's labels, checked (the first
     relaxation's is repaired as it runs; where the search stops, the last settled one's is
-    repaired too, and the better of the two is the upper bound). Measured on dataset 2 at
-    4,000,000 labels: relaxation 26's labels give 151,946.86 m in 0.5 s, the first
-    relaxation's 151,986.44 m."""
+    repaired too, and the better of the two is the upper bound: a later relaxation forbids more
+    repeats, so its repair usually costs less)."""
     if searcher.answer is None:
         return None, math.inf
     root = searcher.elementary(searcher.answer)

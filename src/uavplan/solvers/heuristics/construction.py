@@ -17,7 +17,7 @@ follows.
   the preferred type has no candidate ahead, the other type is tried; if neither has one, the
   construction stops and B is appended (an infeasible individual, penalised).
 - *A dead end* (``initial_population`` setting): ``drawn`` keeps that infeasible individual
-  (about 40 % of draws on dataset 1); ``feasible`` draws the individual again, the reading of
+  (docs/paper-reading.md measures how often that happens); ``feasible`` draws the individual again, the reading of
   the section's title and its "generate quickly initial feasible solutions".
 """
 
