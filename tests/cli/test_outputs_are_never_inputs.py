@@ -32,7 +32,8 @@ def originals(tmp_path_factory):
 
 CASES = [
     ["campaign", "export", "out", "--out", "out/results.sqlite", "--format", "csv"],
-    ["benchmark", "leaderboard", "out", "--out", "out/results.sqlite"],
+    ["library", "leaderboard", "out", "--out", "out/results.sqlite"],
+    ["benchmark", "leaderboard", "out", "--out", "out/results.sqlite"],  # the deprecated spelling too
     ["verify", "gmcm2019-1", "s.sol", "--json", "s.sol"],
     ["solve", "field.csv", "--json", "field.csv"],
     ["solve", "field.csv", "--xlsx", "field.csv"],
@@ -52,7 +53,7 @@ def test_an_output_that_is_an_input_is_refused(originals, tmp_path, capsys, monk
     monkeypatch.chdir(work)
     before = {path: path.read_bytes() for path in work.rglob("*") if path.is_file()}
     code, stdout, stderr = run_cli(capsys, *arguments)
-    lines = stderr.strip().splitlines()
+    lines = [line for line in stderr.strip().splitlines() if "is deprecated" not in line]  # a renamed command's note
     assert code == 2, stderr
     assert len(lines) == 1 and "Traceback" not in stderr, stderr
     assert "is also an input; give another path" in lines[0], lines[0]

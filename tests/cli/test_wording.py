@@ -60,5 +60,5 @@ def test_a_workbook_records_the_model_and_the_probability(capsys, tmp_path):
 
 
 def test_a_one_point_front_reads_in_the_singular(capsys):
-    code, out, _ = run_cli(capsys, "benchmark", "list")
+    code, out, _ = run_cli(capsys, "library", "list")
     assert code == 0 and " 1 points" not in out

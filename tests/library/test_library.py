@@ -150,7 +150,7 @@ def test_verify_ids_and_repeats():
 
 def test_campaign_and_leaderboard(tmp_path, capsys):
     toml = tmp_path / "small.toml"
-    code, out, err = run(capsys, "benchmark", "campaign", "small", "--algorithm", "ga", "--seeds", "2", "--out", toml)
+    code, out, err = run(capsys, "library", "campaign", "small", "--algorithm", "ga", "--seeds", "2", "--out", toml)
     assert code == 0 and toml.is_file()
     folder = tmp_path / "runs"
     code, out, err = run(capsys, "campaign", "run", toml, "--out", folder, "--generations", "20", "--workers", "1",
@@ -163,29 +163,29 @@ def test_campaign_and_leaderboard(tmp_path, capsys):
     for label, record in stored.items():  # the campaign's fields are the library's, bit for bit
         name = label.rpartition(".")[0]
         assert record["optimum_m"] == pytest.approx(read_certificate(name, "straight")["length_m"], abs=1e-6)
-    code, out, err = run(capsys, "benchmark", "leaderboard", folder, "--out", tmp_path / "board.html")
+    code, out, err = run(capsys, "library", "leaderboard", folder, "--out", tmp_path / "board.html")
     assert code == 0 and "<table>" in (tmp_path / "board.html").read_text()
-    code, out, err = run(capsys, "benchmark", "leaderboard", folder)
+    code, out, err = run(capsys, "library", "leaderboard", folder)
     board = (folder / "leaderboard.md").read_text()
     assert "| ga | small-box100-u24-s1.straight | 55,614.813 | 2 | 100% |" in board
     assert "| ga | all (4 instances) |" in board
 
 
 def test_benchmark_commands(capsys):
-    code, out, err = run(capsys, "benchmark", "list", "--family", "official")
+    code, out, err = run(capsys, "library", "list", "--family", "official")
     assert code == 0 and "gmcm2019-1" in out and "103,516.886" in out
-    code, out, err = run(capsys, "benchmark", "show", "gmcm2019-2", "--model", "reliability", "--json")
+    code, out, err = run(capsys, "library", "show", "gmcm2019-2", "--model", "reliability", "--json")
     assert code == 0 and len(json.loads(out)["certificates"]["reliability"]["front"]) == 18
-    code, out, err = run(capsys, "benchmark", "show", "gmcm2019-2")  # readable: a line a certificate
+    code, out, err = run(capsys, "library", "show", "gmcm2019-2")  # readable: a line a certificate
     assert code == 0 and "straight: 109,342.281 m, 12 corrections, optimal" in out
     assert "reliability: a front of 18 points" in out and len(out.splitlines()) < 30
-    code, out, err = run(capsys, "benchmark", "solve", "small-box100-u24-s1", "--model", "turn200")
+    code, out, err = run(capsys, "library", "solve", "small-box100-u24-s1", "--model", "turn200")
     assert code == 0 and "gap 0.0000 %" in out
-    code, out, err = run(capsys, "benchmark", "verify", "gmcm2019-1")
+    code, out, err = run(capsys, "library", "verify", "gmcm2019-1")
     assert code == 0 and "4 certificates re-checked, 0 failed" in err
-    code, out, err = run(capsys, "benchmark", "show", "nonesuch")
+    code, out, err = run(capsys, "library", "show", "nonesuch")
     assert code == 2 and "no library instance 'nonesuch'" in err
-    code, out, err = run(capsys, "benchmark", "show", "small-box200-u0-s2", "--model", "robust")
+    code, out, err = run(capsys, "library", "show", "small-box200-u0-s2", "--model", "robust")
     assert code == 2 and "has no robust certificate" in err
 
 
@@ -194,15 +194,15 @@ HOSTILE = [
     (["verify", "gmcm2019-1", "empty.sol"], "no route"),
     (["verify", "gmcm2019-1", "model.sol", "--turn-radius", "100"], "differs from --turn-radius"),
     (["verify", "nonesuch.csv", "ok.sol"], "nonesuch.csv"),
-    (["benchmark", "show", "small-box100"], "did you mean"),
-    (["benchmark", "campaign", "small", "--out", "folder"], "folder"),
-    (["benchmark", "campaign", "small", "--seeds", "0", "--out", "c.toml"], "--seeds must lie in"),
-    (["benchmark", "campaign", "small", "--algorithm", "nonesuch", "--out", "c.toml"], "unknown algorithm 'nonesuch'"),
-    (["benchmark", "certify", "gmcm2019-1", "--out", "missing"], "is not a folder"),
-    (["benchmark", "leaderboard", "folder"], "folder"),
+    (["library", "show", "small-box100"], "did you mean"),
+    (["library", "campaign", "small", "--out", "folder"], "folder"),
+    (["library", "campaign", "small", "--seeds", "0", "--out", "c.toml"], "--seeds must lie in"),
+    (["library", "campaign", "small", "--algorithm", "nonesuch", "--out", "c.toml"], "unknown algorithm 'nonesuch'"),
+    (["library", "certify", "gmcm2019-1", "--out", "missing"], "is not a folder"),
+    (["library", "leaderboard", "folder"], "folder"),
     # the unknown name is what is wrong, not the folder; a missing folder is named as such
-    (["benchmark", "certify", "nope-instance", "--out", "certs"], "no library instance 'nope-instance'"),
-    (["benchmark", "leaderboard", "nothere"], "nothere: no such campaign folder"),
+    (["library", "certify", "nope-instance", "--out", "certs"], "no library instance 'nope-instance'"),
+    (["library", "leaderboard", "nothere"], "nothere: no such campaign folder"),
 ]
 
 
@@ -257,16 +257,26 @@ def test_an_exported_library_field_reloads_to_its_certificate(tmp_path, capsys, 
 
     name = "small-corridor200-u24-s1"
     out = tmp_path / "field.csv"
-    code, _, err = run(capsys, "benchmark", "export", name, "--model", model, "--out", out)
+    code, _, err = run(capsys, "library", "export", name, "--model", model, "--out", out)
     assert code == 0 and "certified" in err
     certified = read_certificate(name, model)
     code, text, _ = run(capsys, "solve", out, "--turn-radius", radius, "--json", "-")
     solved = json.loads(text)
     assert code == 0 and solved["length_m"] == pytest.approx(certified["length_m"], abs=1e-3)
     assert solved["limits_origin"] == "file" and solved["route"] == certified["route"]
-    code, text, _ = run(capsys, "benchmark", "export", name, "--model", model, "--format", "json", "--out", "-")
+    code, text, _ = run(capsys, "library", "export", name, "--model", model, "--format", "json", "--out", "-")
     data = json.loads(text)
     assert code == 0 and data["certificate"]["length_m"] == certified["length_m"]
     assert len(data["points"]) == 200 and data["points"][0]["kind"] == "A"
-    code, _, err = run(capsys, "benchmark", "export", "small-box200-u0-s2", "--model", "robust", "--out", out)
+    code, _, err = run(capsys, "library", "export", "small-box200-u0-s2", "--model", "robust", "--out", out)
     assert code == 2 and "has no robust certificate" in err
+
+
+def test_the_old_benchmark_spelling_keeps_working_with_a_note(capsys):
+    code, out, err = run(capsys, "benchmark", "list", "--family", "official")
+    assert code == 0 and "gmcm2019-1" in out
+    assert "uavplan benchmark is deprecated and will be removed in uavplan 0.3; use uavplan library" in err
+    code, out, err = run(capsys, "library", "list", "--family", "official")
+    assert code == 0 and "deprecated" not in err
+    code, out, _ = run(capsys, "--help")
+    assert "library" in out

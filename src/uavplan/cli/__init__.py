@@ -147,6 +147,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     stdout = sys.stdout
     sys.stdout = _GuardedStdout(stdout)
     try:
+        from .common import RENAMED_COMMANDS, deprecated
+
+        if getattr(args, "command", None) in RENAMED_COMMANDS:
+            deprecated(args, f"uavplan {args.command}", f"uavplan {RENAMED_COMMANDS[args.command]}")
         status = int(args.handler(args) or 0)
         sys.stdout.flush()
         return status

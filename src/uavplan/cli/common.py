@@ -55,17 +55,21 @@ FORMATTER = HelpFormatter
 
 
 def add_command(commands, name: str, summary: str, description: str, examples: Sequence[str] = (),
-                handler=None) -> argparse.ArgumentParser:
+                handler=None, aliases: Sequence[str] = ()) -> argparse.ArgumentParser:
     """A command's parser: its one-line summary, its description, an examples block, and
-    ``--quiet``."""
+    ``--quiet``; ``aliases`` are earlier spellings that keep working (see :data:`RENAMED_COMMANDS`)."""
     epilog = "examples:\n" + "\n".join(f"  {line}" for line in examples) if examples else None
     parser = commands.add_parser(name, help=summary, description=description, epilog=epilog,
-                                 formatter_class=FORMATTER)
+                                 formatter_class=FORMATTER, aliases=list(aliases))
     if handler is not None:
         parser.set_defaults(handler=handler, command_parser=parser)
         parser.add_argument("-q", "--quiet", action="store_true",
                             help="print nothing but errors (and what --json - asks for)")
     return parser
+
+
+#: Commands renamed, old spelling -> new: the old one keeps working, with a deprecation note.
+RENAMED_COMMANDS = {"benchmark": "library"}
 
 
 def say(args, message: str) -> None:
@@ -144,7 +148,7 @@ MODEL_DEFAULTS = {"turn_radius": 0.0, "p_success": 0.8, "fail_residual": 5.0}
 def field_options(parser: argparse.ArgumentParser, file_required: bool = False, defaults: bool = True) -> None:
     """FILE and the field-and-model group."""
     what = ("field of points: a .csv, an official .xlsx, a packaged dataset (gmcm2019-1, gmcm2019-2), a benchmark "
-            "library instance (uavplan benchmark list), or - for standard input")
+            "library instance (uavplan library list), or - for standard input")
     if file_required:
         parser.add_argument("file", metavar="FILE", help=what)
     else:

@@ -1,4 +1,4 @@
-"""``uavplan benchmark`` (the benchmark library with certificates) and ``uavplan verify``."""
+"""``uavplan library`` (was ``uavplan benchmark``: the benchmark library with certificates) and ``uavplan verify``."""
 
 from __future__ import annotations
 
@@ -213,7 +213,7 @@ def _command_campaign(args) -> int:
 
     for name in algorithms:
         solver(name)  # an unknown name is refused now, not when the campaign runs
-    lines = [f"# uavplan benchmark campaign: family {args.family}, model {args.model}",
+    lines = [f"# uavplan library campaign: family {args.family}, model {args.model}",
              f'name = "{args.family}-{args.model}"', f"seeds = {args.seeds}", ""]
     radius = MODELS[args.model][1]
     from ..experiments.generate import COMPETITION_BOX
@@ -238,7 +238,7 @@ def _command_campaign(args) -> int:
     write_text(args.out, "\n".join(lines), what=args.out)
     wrote(args, args.out)
     say(args, f"run it with: uavplan campaign run {args.out} --out runs/{args.family}-{args.model}; then "
-              f"uavplan benchmark leaderboard runs/{args.family}-{args.model}")
+              f"uavplan library leaderboard runs/{args.family}-{args.model}")
     return 0
 
 
@@ -338,31 +338,31 @@ def add_commands(commands) -> None:
     verify.add_argument("--json", metavar="FILE", help="write the verdict as JSON ('-': only JSON on stdout)")
 
     benchmark = add_command(
-        commands, "benchmark", "the benchmark library: instances with certified optima",
+        commands, "library", "the benchmark library: instances with certified optima (was: benchmark)",
         "A library of named instances in families (official, small, medium, large), each with a certificate per "
         "model (straight, turn200, robust, reliability): the proven route, its length to the millimetre, how it "
         "was proven, and the field's digest. Generated fields are shipped as seeds and regenerated "
         "bit-identically. See docs/benchmark-library.md.",
-        ["uavplan benchmark list", "uavplan benchmark show gmcm2019-1 --model turn200",
-         "uavplan benchmark verify --family small --prove",
-         "uavplan benchmark campaign small --algorithm ga,gavns --seeds 10 --out small.toml"])
+        ["uavplan library list", "uavplan library show gmcm2019-1 --model turn200",
+         "uavplan library verify --family small --prove",
+         "uavplan library campaign small --algorithm ga,gavns --seeds 10 --out small.toml"], aliases=("benchmark",))
     actions = benchmark.add_subparsers(dest="action", metavar="ACTION")
     actions.required = True
     listing = add_command(actions, "list", "the instances, by family", "List the library's instances.",
-                          ["uavplan benchmark list --family medium"], _command_list)
+                          ["uavplan library list --family medium"], _command_list)
     listing.add_argument("--family", choices=families)
     listing.add_argument("--json", metavar="-", choices=("-",), help="'-': the list as JSON on stdout")
     show = add_command(actions, "show", "one instance's recipe and certificates",
                        "Print an instance's recipe and its certificates: each model's certified length, corrections, "
                        "proof status and route (a front point by point); --json prints them in full.",
-                       ["uavplan benchmark show gmcm2019-2 --model reliability"], _command_show)
+                       ["uavplan library show gmcm2019-2 --model reliability"], _command_show)
     show.add_argument("name", metavar="NAME")
     show.add_argument("--model", choices=models)
     show.add_argument("--json", action="store_true", help="the recipe and certificates in full, as JSON")
     solve = add_command(actions, "solve", "solve a library instance and compare with its certificate",
                         "Solve a library instance under a model with an algorithm (a built-in or a plug-in) and "
                         "print the gap to the certified optimum.",
-                        ["uavplan benchmark solve medium-box1000-u24-s1 --algorithm gavns --seed 1"], _command_solve)
+                        ["uavplan library solve medium-box1000-u24-s1 --algorithm gavns --seed 1"], _command_solve)
     solve.add_argument("name", metavar="NAME")
     solve.add_argument("--model", choices=models)
     solve.add_argument("--algorithm", metavar="NAME", default="exact", help=f"exact (default): {algorithm_help()}")
@@ -376,7 +376,7 @@ def add_commands(commands) -> None:
         "Regenerate each instance, compare the field's SHA-256 with the certificate's, re-evaluate the certified "
         "routes (feasible, length within 1 mm, corrections, probability within 1e-12) and, with --prove, solve "
         "again and compare the optimum.",
-        ["uavplan benchmark verify", "uavplan benchmark verify gmcm2019-1 --prove"], _command_verify_library)
+        ["uavplan library verify", "uavplan library verify gmcm2019-1 --prove"], _command_verify_library)
     verify_library.add_argument("names", metavar="NAME", nargs="*", help="instances (default: all, or --family)")
     verify_library.add_argument("--family", choices=families)
     verify_library.add_argument("--model", choices=models)
@@ -385,8 +385,8 @@ def add_commands(commands) -> None:
                          "Write a library instance's field with its limits and its certificate's reference (the "
                          "certified length, corrections and route) for a solver outside uavplan: CSV (the limits and "
                          "the certificate in comment lines; uavplan solve reads it back) or JSON.",
-                         ["uavplan benchmark export small-box100-u24-s1 --format csv --out small.csv",
-                          "uavplan benchmark export medium-corridor1000-u0-s2 --model turn200 --format json --out -"],
+                         ["uavplan library export small-box100-u24-s1 --format csv --out small.csv",
+                          "uavplan library export medium-corridor1000-u0-s2 --model turn200 --format json --out -"],
                          _command_export)
     export.add_argument("name", metavar="NAME")
     export.add_argument("--model", choices=models, help="the certificate to name (default straight)")
@@ -394,7 +394,7 @@ def add_commands(commands) -> None:
     export.add_argument("--out", metavar="FILE", help="the file to write (default NAME.FORMAT; '-' standard output)")
     certify = add_command(actions, "certify", "write certificates (for maintainers)",
                           "Solve instances exactly and write their certificates into a folder.",
-                          ["uavplan benchmark certify --family small --out certificates"], _command_certify)
+                          ["uavplan library certify --family small --out certificates"], _command_certify)
     certify.add_argument("names", metavar="NAME", nargs="*")
     certify.add_argument("--family", choices=families)
     certify.add_argument("--model", choices=models)
@@ -402,7 +402,7 @@ def add_commands(commands) -> None:
     campaign = add_command(actions, "campaign", "write a campaign over a family",
                            "Write a campaign file running algorithms on every instance of a family (labels "
                            "NAME.MODEL, so the leaderboard finds each certificate).",
-                           ["uavplan benchmark campaign small --algorithm ga,gavns,greedy --seeds 10 --out small.toml"],
+                           ["uavplan library campaign small --algorithm ga,gavns,greedy --seeds 10 --out small.toml"],
                            _command_campaign)
     campaign.add_argument("family", choices=families)
     campaign.add_argument("--model", choices=("straight", "turn200"), default="straight")
@@ -414,7 +414,7 @@ def add_commands(commands) -> None:
                         "A table of algorithms x instances from a campaign folder: best and mean gap to the "
                         "certified optimum (else the store's exact optimum), success rate and mean time; "
                         "Markdown, or HTML with --out FILE.html, to paste into a paper.",
-                        ["uavplan benchmark leaderboard runs/small-straight --out leaderboard.md"],
+                        ["uavplan library leaderboard runs/small-straight --out leaderboard.md"],
                         _command_leaderboard)
     board.add_argument("folder", metavar="FOLDER", help="a campaign folder (results.sqlite)")
     board.add_argument("--out", metavar="FILE", help="the table (.md or .html; default FOLDER/leaderboard.md)")

@@ -1,6 +1,6 @@
 """A leaderboard: algorithms x instances from a campaign store, gaps to the certified optima.
 
-An instance labelled ``NAME.MODEL`` (as ``uavplan benchmark campaign`` writes them) is
+An instance labelled ``NAME.MODEL`` (as ``uavplan library campaign`` writes them) is
 measured against the library certificate of NAME under MODEL; any other instance against the
 exact optimum the campaign stored. Per algorithm and instance: runs, success rate (runs with a
 feasible route, as uavplan evaluated it), best and mean gap (%), mean time (s); a last row per
@@ -82,7 +82,7 @@ def leaderboard(folder, html: bool = False) -> tuple[tuple[str, ...], list[list]
                      float(np.mean([row[4] for row in items])), float(np.mean(best)) if best else None,
                      float(np.mean(mean)) if mean else None, float(np.nanmean([row[7] for row in items]))])
     shown = [[_cell(value, column) for column, value in enumerate(row)] for row in rows]
-    note = ("Gaps are to the certified optimum (uavplan benchmark library; lengths in IEEE double, no rounding "
+    note = ("Gaps are to the certified optimum (uavplan library; lengths in IEEE double, no rounding "
             "of distances); every route as evaluated by uavplan.")
     if html:
         head = "".join(f"<th>{escape(h)}</th>" for h in HEADERS)

@@ -165,7 +165,7 @@ def library_instance(name: str) -> LibraryInstance:
 
         close = difflib.get_close_matches(name, _CATALOGUE, n=1)
         hint = f" (did you mean {close[0]}?)" if close else ""
-        raise ConfigError(f"no library instance {name!r}{hint}; list them with uavplan benchmark list")
+        raise ConfigError(f"no library instance {name!r}{hint}; list them with uavplan library list")
     return _CATALOGUE[name]
 
 
@@ -189,7 +189,7 @@ def read_certificate(name: str, model: str, folder: Path | None = None) -> dict:
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise ConfigError(f"{path}: no certificate (write them with uavplan benchmark certify)") from None
+        raise ConfigError(f"{path}: no certificate (write them with uavplan library certify)") from None
     except (OSError, ValueError) as error:
         raise ConfigError(f"{path}: not a certificate ({error})") from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
