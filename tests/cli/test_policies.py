@@ -53,7 +53,9 @@ def test_a_policy_not_proven_is_exit_1_in_one_line(capsys, tmp_path):
     assert "the tree search stopped at its limit of 500,000 states" in stderr
     assert ("between 151,795.15 m (a proven lower bound) and 151,986.44 m (an elementary policy built from its "
             "labels)") in stderr
-    assert stderr.count("\n") == 1 and stdout == ""
+    # one line, besides the first-run notice when this is the first adaptive solve of the run
+    lines = [line for line in stderr.splitlines() if not line.startswith("uavplan: first run: compiling")]
+    assert len(lines) == 1 and stdout == ""
 
 
 def _edited(saved, tmp_path, change):
