@@ -213,13 +213,14 @@ def check_exports(args, instance) -> None:
                            "(or a '# origin:' comment in the field file)")
 
 
-def route_too_unlikely(args, instance, route) -> bool:
+def route_too_unlikely(args, instance, route, probability: float | None = None) -> bool:
     """Whether ``route`` (None: no feasible route) falls below ``--min-success``; says so in one
-    line. The caller then writes nothing and exits 1."""
+    line. The caller then writes nothing and exits 1. ``probability``: the route's, where the
+    caller knows it (else it is evaluated)."""
     floor = getattr(args, "min_success", None)
     if floor is None:
         return False
-    probability = _success_probability(instance, route)
+    probability = _success_probability(instance, route, probability)
     if probability is not None and probability >= floor:
         return False
     reached = "no feasible route" if probability is None else f"the route's success probability is {probability:.6f}"
@@ -228,9 +229,13 @@ def route_too_unlikely(args, instance, route) -> bool:
     return True
 
 
-def _success_probability(instance, route) -> float | None:
+def _success_probability(instance, route, known: float | None = None) -> float | None:
+    """The success probability of a feasible ``route`` (None for no route): ``known`` where the
+    caller has it from its solve or evaluation, else evaluated here."""
     if not route:
         return None
+    if known is not None:
+        return float(known)
     if not instance.has_unreliable:
         return 1.0
     from ..route import evaluate_route
@@ -245,9 +250,10 @@ def _safer_commands(args) -> str:
             f"uavplan solve {field} --policy adaptive the best recourse, straight legs")
 
 
-def write_exports(args, instance, route) -> None:
+def write_exports(args, instance, route, probability: float | None = None) -> None:
     """Write each --export mission of ``route`` and say what its heights are; a route that may
-    not arrive (unreliable corrections failing) is written with one warning line."""
+    not arrive (unreliable corrections failing) is written with one warning line
+    (``probability``: the route's, where the caller knows it)."""
     exports = getattr(args, "export", None) or []
     if not exports:
         return
@@ -262,7 +268,7 @@ def write_exports(args, instance, route) -> None:
         write_mission(path, mission)
         wrote(args, path)
     say(args, f"mission: {mission.summary()}")
-    probability = _success_probability(instance, route)
+    probability = _success_probability(instance, route, probability)
     if probability is not None and probability < 1.0:
         say(args, f"warning: this mission arrives with probability {probability:.6f} (unreliable corrections may "
                   f"fail); {_safer_commands(args)}")

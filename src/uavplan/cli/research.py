@@ -289,9 +289,7 @@ def _command_verify(args) -> int:
 
 
 def _verify_instance(args, solution):
-    from pathlib import Path
-
-    from ..library import names
+    from .common import load_field
 
     radius = args.turn_radius
     approximate = bool(args.approximate_turns)
@@ -301,18 +299,9 @@ def _verify_instance(args, solution):
             raise UavplanError(f"{args.solution}: its MODEL (R {given_radius:g}) differs from --turn-radius "
                                f"{radius:g}; give one")
         radius, approximate = given_radius, given_approximate
-    radius = 0.0 if radius is None else radius
-    if args.file in names() and not Path(args.file).exists():
-        from ..library import library_instance
-
-        model = "turn200" if radius == 200.0 else "straight"
-        instance = library_instance(args.file).load(model)
-    else:
-        from .common import load_field
-
-        args.turn_radius = radius
-        instance, _ = load_field(args)
-    return instance.with_options(turn_radius=radius, approximate_turns=approximate,
+    args.turn_radius = 0.0 if radius is None else radius
+    instance, _ = load_field(args)  # a library name loads its field there too
+    return instance.with_options(turn_radius=args.turn_radius, approximate_turns=approximate,
                                  limits_origin=instance.limits_origin)
 
 

@@ -56,11 +56,12 @@ def _command_solve(args) -> int:
     prepare_kernels(algorithm, objective, instance.flight_model, quiet=args.quiet)
     with generation_progress(not quiet and spec.builtin and not spec.exact, f"{algorithm} seed {args.seed}") as bar:
         result = solve(algorithm, instance, config, seed=None if spec.exact else args.seed, progress=bar)
-    if route_too_unlikely(args, instance, result.route if result.feasible else None):
+    route, probability = (result.route, result.success_probability) if result.feasible else (None, None)
+    if route_too_unlikely(args, instance, route, probability):
         return 1
     data = result_to_dict(instance, result, preset_name)
     write_outputs(args, instance, data, workbook_routes(result))
-    write_exports(args, instance, result.route if result.feasible else None)
+    write_exports(args, instance, route, probability)
     if not quiet:
         print_result(instance, result, preset_name, verbose=args.verbose)
     if args.xlsx and not result.feasible:
@@ -97,10 +98,11 @@ def _command_evaluate(args) -> int:
             say(args, f"{args.route_file}: {note}")
     evaluation = evaluate_route(instance, route)
     data = evaluation_to_dict(instance, evaluation, preset_name)
-    if route_too_unlikely(args, instance, list(evaluation.route) if evaluation.feasible else None):
+    route = list(evaluation.route) if evaluation.feasible else None
+    if route_too_unlikely(args, instance, route, evaluation.success_probability):
         return 1
     write_outputs(args, instance, data, [("evaluated route", evaluation.route)])
-    write_exports(args, instance, list(evaluation.route) if evaluation.feasible else None)
+    write_exports(args, instance, route, evaluation.success_probability)
     if args.json != "-" and not args.quiet:
         print_evaluation(instance, evaluation, preset_name)
     return 0 if evaluation.feasible else 1

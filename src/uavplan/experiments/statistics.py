@@ -7,6 +7,7 @@ import itertools
 import math
 from collections import defaultdict
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Sequence
 
 import numpy as np
@@ -59,15 +60,17 @@ class Group:
 
     def histories(self):
         """The readable histories of the finished runs (see :meth:`unreadable_histories`)."""
-        return [item for _, item in self._histories() if not isinstance(item, str)]
+        return [item for _, item in self._histories if not isinstance(item, str)]
 
     def unreadable_histories(self) -> list[str]:
         """One line per finished run whose stored history cannot be read (left out of plots)."""
-        return [f"{self.algorithm}, seed {row.seed_index}: {item}" for row, item in self._histories()
+        return [f"{self.algorithm}, seed {row.seed_index}: {item}" for row, item in self._histories
                 if isinstance(item, str)]
 
+    @cached_property
     def _histories(self) -> list[tuple]:
-        """(row, its History, or why it cannot be read) for each finished run with a history."""
+        """(row, its History, or why it cannot be read) for each finished run with a history,
+        decoded once (the report asks for both the readable and the unreadable ones)."""
         from ..errors import ConfigError
 
         found = []
