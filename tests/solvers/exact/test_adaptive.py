@@ -9,6 +9,7 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
+from adaptive_oracle import PythonRelaxation
 from oracle import best_policy_by_brute_force, small_instance
 from uavplan.config import ExactConfig
 from uavplan.errors import ConfigError, RouteError
@@ -106,30 +107,25 @@ def test_revisit_policy_against_brute_force_of_bounded_depth(seed, p):
             assert got[1] == pytest.approx(weighted / probability, rel=1e-9)
 
 
-def test_pairs_count_against_the_label_limit(monkeypatch):
+def test_pairs_count_against_the_label_limit():
     # Seed 17279 at p = 0.5 keeps thousands of give-up labels at one point; one stage paired
     # them into 29,637 pairs with a limit of 2,000 labels (and hung at 50,000).
-    from uavplan.solvers.exact import adaptive
-
     instance = _small(17279, 0.5, corrections=5, length=30_000.0)
     compiled = solve_adaptive(instance, allow_revisits=True, max_labels=2_000)
     built = []
-    pairs, searcher = adaptive._Search._pairs, adaptive._searcher
 
-    def counted(self, *arguments):
-        out = pairs(self, *arguments)
-        built.append(len(out))
-        return out
+    class Counted(PythonRelaxation):
+        def _pairs(self, *arguments):
+            out = super()._pairs(*arguments)
+            built.append(len(out))
+            return out
 
-    monkeypatch.setattr(adaptive._Search, "_pairs", counted)
-    monkeypatch.setattr(adaptive, "_searcher", lambda *arguments, **options: searcher(*arguments, **options,
-                                                                                       compiled=False))
-    found = solve_adaptive(instance, allow_revisits=True, max_labels=2_000)
-    assert not found.optimal and "label limit 2,000" in found.message
+    found = optimal_policy(instance, allow_revisits=True, max_labels=2_000, relaxation=Counted)
+    assert not found.complete and "label limit 2,000" in found.reason
     assert found.labels <= 2_000
     assert built and max(built) <= 2_000
     # The kernel stops at the same label (without the limit on pairs it would go on creating labels).
-    assert (compiled.optimal, compiled.message, compiled.labels) == (found.optimal, found.message, found.labels)
+    assert (compiled.optimal, compiled.message, compiled.labels) == (found.complete, found.reason, found.labels)
 
 
 def _canonical(root, table):
@@ -159,14 +155,14 @@ def test_the_compiled_search_is_the_python_search_label_for_label(seed, p, resid
     instance = _small(seed, p, residual, corrections=5)
     memory = [0] * len(instance.kinds)
     for _ in range(learnt):  # memory as the relaxations grow it
-        answer = adaptive._search(instance, give_up, memory, 10_000)
+        answer = adaptive.Relaxation(instance, give_up, memory, 10_000).run()
         branches = repeating_branches(instance, answer.root) if answer.root is not None and answer.complete else {}
         if not branches:
             break
         adaptive._learn(instance, memory, branches)
     for limit in (10_000, 300):
-        compiled = adaptive._search(instance, give_up, memory, limit, upper=True, compiled=True)
-        python = adaptive._search(instance, give_up, memory, limit, upper=True, compiled=False)
+        compiled = adaptive.Relaxation(instance, give_up, memory, limit, upper=True).run()
+        python = PythonRelaxation(instance, give_up, memory, limit, upper=True).run()
         assert (compiled.labels, compiled.probability, compiled.expected_weighted, compiled.complete,
                 compiled.reason) == (python.labels, python.probability, python.expected_weighted, python.complete,
                                      python.reason)
@@ -267,9 +263,9 @@ def test_the_arrival_floors_drop_labels_not_policies(dataset2, monkeypatch):
     from uavplan.solvers.exact import adaptive
 
     memory = [0] * dataset2.n
-    with_floors = adaptive._search(dataset2, False, memory, 1_000_000)
+    with_floors = adaptive.Relaxation(dataset2, False, memory, 1_000_000).run()
     monkeypatch.setattr(adaptive, "arrival_floors", lambda *arguments: (np.zeros(dataset2.n), np.zeros(dataset2.n)))
-    without = adaptive._search(dataset2, False, memory, 1_000_000)
+    without = adaptive.Relaxation(dataset2, False, memory, 1_000_000).run()
     assert with_floors.complete and without.complete
     assert with_floors.expected_weighted == without.expected_weighted
     assert (with_floors.labels, without.labels) == (25_058, 40_661)
@@ -389,20 +385,15 @@ def test_dataset_2_without_revisits_is_proven_by_the_tree_search(dataset2):
     assert nominal < revisits < outcome.expected_length < robust
 
 
-@pytest.mark.parametrize("compiled", [True, False])
+@pytest.mark.parametrize("relaxation", [None, PythonRelaxation], ids=["kernel", "oracle"])
 @pytest.mark.parametrize("seed, p, residual", [(192, 0.8, 5.0), (248, 0.8, 12.0), (192, 0.5, 12.0), (784, 0.8, 5.0),
                                                (1274, 0.8, 5.0), (1939, 0.8, 5.0), (2590, 0.8, 5.0)])
-def test_the_tree_search_reaches_the_elementary_optimum(seed, p, residual, compiled, monkeypatch):
+def test_the_tree_search_reaches_the_elementary_optimum(seed, p, residual, relaxation):
     # Fields whose revisit relaxation retries a point: the tree search run right after it
     # (tree_after 0) gives the brute-force optimum, from the kernel's labels and from the
-    # Python search's (whose masks it does not read).
-    from uavplan.solvers.exact import adaptive
-
-    searcher = adaptive._searcher
-    monkeypatch.setattr(adaptive, "_searcher", lambda *arguments, **options: searcher(*arguments, **options,
-                                                                                       compiled=compiled))
+    # Python oracle's (whose masks it does not read).
     instance = _small(seed, p, residual)
-    found = optimal_policy(instance, tree_after=0)
+    found = optimal_policy(instance, tree_after=0, relaxation=relaxation)
     assert found.complete and found.tree_states > 0 and found.runs == 1
     outcome = evaluate_policy(instance, found.root)
     probability, weighted = best_policy_by_brute_force(instance)
@@ -631,3 +622,15 @@ def test_malformed_policies_are_refused(dataset1):
     with pytest.raises(ConfigError):
         solve_adaptive(dataset1.with_options(turn_radius=200.0))
     assert math.isinf(evaluate_policy(dataset1, PolicyNode(0, b)).expected_length)  # B out of reach
+
+
+def test_more_remembered_points_than_the_kernel_holds_is_said_not_searched():
+    # The kernel's masks are one int64: a relaxation remembering 64 points is refused in words.
+    from uavplan.solvers.exact import adaptive
+
+    instance = small_instance(4, corrections=70)
+    memory = [(1 << 64) - 1] * instance.n
+    found = adaptive.Relaxation(instance, True, memory, 1_000).run()
+    assert not found.complete and found.root is None
+    assert found.reason == "more than 63 remembered points (the search's masks hold 63)"
+    assert "masks" not in PythonRelaxation(instance, True, memory, 1_000).run().reason  # the oracle's masks have no width

@@ -87,10 +87,10 @@ References
 
 from __future__ import annotations
 
-import heapq
 import math
 import sys
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -98,12 +98,12 @@ from ...config import AdaptiveConfig
 from ...instance import KIND_H, KIND_V, Instance
 from ...policy import PolicyEvaluation, PolicyNode, evaluate_policy, repeating_branches
 from ..field import field_arrays
-from ..primitives import STATUS_LIMIT
-from .adaptive_kernel import (ADAPTIVE_LABEL, ARRIVAL_END, ARRIVAL_ONE, ARRIVAL_PAIR, STATUS_UNSETTLED, arrival_floors,
-                              policy_search, subtree_points)
-from .policy_tree_kernel import TREE_DONE, tree_search
+from ..primitives import STATUS_DONE, STATUS_LIMIT, STATUS_UNSETTLED
+from .adaptive_kernel import ADAPTIVE_LABEL, ARRIVAL_END, ARRIVAL_ONE, arrival_floors, policy_search, subtree_points
+from .policy_tree_kernel import tree_search
 
-__all__ = ["AdaptivePolicy", "PolicySearch", "optimal_policy", "solve_adaptive_policy", "solve_adaptive"]
+__all__ = ["AdaptivePolicy", "Arrival", "Label", "PolicySearch", "optimal_policy", "solve_adaptive_policy",
+           "solve_adaptive"]
 
 # Box slacks are compared exactly, without a tolerance: a slack ``cap - step`` is at least 0
 # exactly when ``step <= cap``, so a leg at a limit is decided as the route check decides it.
@@ -122,19 +122,43 @@ class PolicySearch:
     complete: bool
     reason: str = ""
     lower_bound: float = 0.0  # at probability 1: no policy of the model is shorter on average
-    upper_root: PolicyNode | None = None  # an elementary probability-1 policy (see _Search.elementary)
+    upper_root: PolicyNode | None = None  # an elementary probability-1 policy (see Relaxation.elementary)
     upper_bound: float = math.inf  # its expected length
     tree_states: int = 0  # states of the tree search that closes a relaxation (0: none ran)
 
 
-# A label: (P, W, Sv, Sh, mask, node, arrival); arrival is what happens at the next point p:
-# ("end", B), ("one", p, child label at p) or ("pair", p, success label, failure label or -1).
+class Arrival(NamedTuple):
+    """What a label's subtree does at its next point ``point``: ends there (``ARRIVAL_END``, at
+    B), flies on with one child label ``first`` (``ARRIVAL_ONE``), or pairs a success child
+    ``first`` with a failure child ``second`` (``ARRIVAL_PAIR``; -1: giving up)."""
+
+    kind: int
+    point: int
+    first: int = -1
+    second: int = -1
+
+
+class Label(NamedTuple):
+    """A subtree that starts after the correction at ``node``: its arrival probability, its
+    ``weighted`` length E[length; arrive], the box ``v <= sv, h <= sh`` of entering errors it
+    holds for, the remembered points it visits (``mask``) and its ``arrival``."""
+
+    probability: float
+    weighted: float
+    sv: float
+    sh: float
+    mask: int
+    node: int
+    arrival: Arrival
 
 
 def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels: int = 4_000_000,
                    max_critical: int = 60, tree_after: int | None = None,
-                   max_states: int | None = None) -> PolicySearch:
+                   max_states: int | None = None, relaxation: type[Relaxation] | None = None) -> PolicySearch:
     """The optimal adaptive policy of ``instance`` (straight legs).
+
+    ``relaxation`` is the class that runs one relaxation (:class:`Relaxation`, the compiled
+    search, by default; the test suite passes its Python oracle of the same search).
 
     Without revisits, once the relaxations have created ``tree_after`` labels (half of
     ``max_labels`` by default) or stop, the tree search (:func:`_tree_search`) closes the
@@ -144,6 +168,7 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
     is not part of the state) before this runs.
     """
     n = len(instance.kinds)
+    relaxation = relaxation or Relaxation
     tree_after = max_labels // 2 if tree_after is None else tree_after
     # Five states per label, at most 60,000,000 (about 4 GB); state numbers are int32.
     max_states = min(5 * max_labels, 60_000_000) if max_states is None else min(max_states, 2**31 - 1)
@@ -189,7 +214,7 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
             memory = [bits | unreliable for bits in memory]
         while True:
             want_upper = not allow_revisits and not give_up and upper[0] is None
-            searcher = _searcher(instance, give_up, memory, max_labels - total, upper=want_upper)
+            searcher = relaxation(instance, give_up, memory, max_labels - total, upper=want_upper)
             search = searcher.run()
             runs += 1
             total += search.labels
@@ -226,7 +251,7 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
                         tree_states=tree_states)
 
 
-def _tree_search(instance: Instance, searcher: "_Search", max_states: int) -> tuple[PolicyNode | None, float, int]:
+def _tree_search(instance: Instance, searcher: Relaxation, max_states: int) -> tuple[PolicyNode | None, float, int]:
     """The optimal elementary policy, by the best-first search over its decision tree
     (:mod:`.policy_tree_kernel`) bounded by a settled relaxation's labels: ``(policy, lower
     bound, states)``, the policy None where ``max_states`` states did not close it.
@@ -239,12 +264,11 @@ def _tree_search(instance: Instance, searcher: "_Search", max_states: int) -> tu
     """
     f = searcher.f
     n = len(f.kinds)
-    compact = isinstance(searcher.labels, _LabelView)
     records, points, plain = searcher.summaries()
     ids, starts = _by_point(records, (records["probability"] == 1.0) & (searcher.kept == 1), n)
-    # Per point, the points it remembers with their compact bits (the Python search's masks
-    # are not compact: left out, which only weakens the bounds).
-    remembered = _remembered_points(searcher.memory, n) if compact else []
+    # Per point, the points it remembers with their compact bits (a search whose masks are not
+    # compact leaves them out, which only weakens the bounds).
+    remembered = _remembered_points(searcher.memory, n) if searcher.compact_masks else []
     memory_indptr, memory_point, memory_bit = [0], [], []
     for q in range(n):
         for bit, point in enumerate(remembered):
@@ -259,7 +283,7 @@ def _tree_search(instance: Instance, searcher: "_Search", max_states: int) -> tu
         column(plain), column(points), np.array(memory_indptr, np.int64), np.array(memory_point, np.int64),
         np.array(memory_bit, np.int64), int(max_states))
     bound = float(states[0]["bound"])
-    if status != TREE_DONE or bound == math.inf:
+    if status != STATUS_DONE or bound == math.inf:
         return None, bound, int(count)
 
     def node(state: int) -> PolicyNode:
@@ -280,14 +304,19 @@ def _tree_search(instance: Instance, searcher: "_Search", max_states: int) -> tu
         return None, bound, int(count)
 
 
-class _Search:
-    """One backward search of one relaxation (see the module Notes)."""
+class Relaxation:
+    """One backward search of one relaxation (see the module Notes), run by
+    :func:`.adaptive_kernel.policy_search`; its labels are read as :class:`Label` records."""
 
-    def __init__(self, instance: Instance, give_up: bool, memory: list[int], max_labels: int, max_stages: int,
-                 upper: bool = False, compiled: bool = True):
+    #: The labels' masks are the kernel's compact bits of the remembered points.
+    compact_masks = True
+    #: The kernel's masks are one int64: at most this many points remembered.
+    max_remembered = 63
+
+    def __init__(self, instance: Instance, give_up: bool, memory: list[int], max_labels: int, max_stages: int = 400,
+                 upper: bool = False):
         f = field_arrays(instance)
         self.f = f
-        self.compiled = compiled
         self.upper = upper
         self.kinds = f.kinds
         self.unreliable = f.unreliable
@@ -320,176 +349,17 @@ class _Search:
         arrival_v, arrival_h = arrival_floors(f.indptr, f.indices, f.chords, f.kinds, f.lim, f.a)
         self.floor_v = np.where(f.kinds == KIND_V, 0.0, arrival_v).tolist()
         self.floor_h = np.where(f.kinds == KIND_H, 0.0, arrival_h).tolist()
-        self.labels: list[tuple] = []
-        self.dead: set[int] = set()
+        self.labels = _LabelView(np.empty(0, ADAPTIVE_LABEL))
         self.unsettled = False
         self.nodes: dict[int, PolicyNode] = {}
         self.ids = instance.ids
         self.answer: int | None = None  # the answer's label at A, once settled at probability 1
         self.kept: np.ndarray | None = None  # 1 for every label kept when the search settled
 
-    def _extend(self, heap, node, probability, weighted, cap_v, cap_h, mask, arrival) -> None:
-        """Phase 2: the labels at every predecessor of ``node`` that fly to it next."""
-        f = self.f
-        for edge in range(f.reverse_indptr[node], f.reverse_indptr[node + 1]):
-            q = int(f.reverse_indices[edge])
-            if q == f.b or (mask >> q) & 1:
-                continue
-            d = float(f.reverse_chords[edge])
-            step = d * self.delta
-            sv, sh = cap_v - step, cap_h - step
-            if sv < 0.0 or sh < 0.0:
-                continue
-            # Boxes are stored capped at what q can leave (all that dominance and pairing read);
-            # the mask holds the remembered points after q (q itself is not in it).
-            sv, sh = min(sv, self.cap_v[q]), min(sh, self.cap_h[q])
-            if sv < self.floor_v[q] or sh < self.floor_h[q]:
-                continue  # no flight leaves q inside the box
-            self.labels.append((probability, weighted + d * probability, sv, sh, mask & self.memory[q], q, arrival))
-            heapq.heappush(heap, (weighted + d * probability, len(self.labels) - 1))
-
-    def _pair(self, p: int, success_id: int, failure_id: int):
-        """Phase 1 for one pair at unreliable p (``failure_id`` -1: giving up), or None."""
-        success = self.labels[success_id]
-        failure = self.labels[failure_id] if failure_id >= 0 else None
-        own = 1 << p
-        mask = success[4] | (failure[4] if failure is not None else 0)
-        if mask & own:
-            return None
-        caps = _caps(int(self.kinds[p]), self.lim, success[2], success[3], self.residual, failure)
-        if caps is None:
-            return None
-        if failure is None:
-            probability, weighted = self.p * success[0], self.p * success[1]
-        else:
-            probability = self.p * success[0] + (1.0 - self.p) * failure[0]
-            weighted = self.p * success[1] + (1.0 - self.p) * failure[1]
-        return (weighted, probability, caps[0], caps[1], mask | own, ("pair", p, success_id, failure_id))
-
-    def _keep(self, kept, label_id) -> bool:
-        """Phase 3: keep a label unless a kept label at its point is at least as good, and drop
-        the kept labels it is at least as good as (boxes are stored capped, see ``_extend``)."""
-        labels = self.labels
-        probability, weighted, sv, sh, mask, node = labels[label_id][:6]
-        here = kept[node]
-        tolerance = weighted + 1e-12 * weighted
-        beaten = []
-        for position, other_id in enumerate(here):
-            other = labels[other_id]
-            if other[1] <= tolerance:
-                if other[0] >= probability and other[2] >= sv and other[3] >= sh and (other[4] & ~mask) == 0:
-                    return False
-            if (weighted <= other[1] and probability >= other[0] and sv >= other[2] and sh >= other[3]
-                    and (mask & ~other[4]) == 0):
-                beaten.append(position)
-        if beaten:
-            for position in reversed(beaten):
-                self.dead.add(here[position])
-                del here[position]
-        here.append(label_id)
-        return True
-
-    def _orphan(self, arrival) -> bool:
-        """Whether a label was built from a label that has since been dropped as dominated."""
-        dead = self.dead
-        if arrival[0] == "one":
-            return arrival[2] in dead
-        if arrival[0] == "pair":
-            return arrival[2] in dead or arrival[3] in dead
-        return False
-
-    def _pairs(self, p: int, kept_p: list[int], new: set[int], room: int) -> list[tuple]:
-        """Phase 1 at unreliable p for one stage: the pairs with a new label in either role.
-        A pair is a label waiting to be extended, so pairs count against the label limit:
-        more than ``room`` of them raises MemoryError (without that, a stage at a point with a
-        few thousand kept labels built millions of pairs before the limit was checked).
-
-        A success child enters its pair only through its probability, W, mask and the error p
-        does not correct (the carried slack), and that slack only up to the failure child's:
-        for each failure child, success children in increasing W that add no carried slack,
-        probability or smaller mask over a cheaper one make dominated pairs and are skipped."""
-        carried = 3 if int(self.kinds[p]) == KIND_V else 2  # h at a V point, v at an H point
-        successes = []
-        staircase: list[tuple[float, float, int]] = []
-        for success_id in sorted(kept_p, key=lambda i: self.labels[i][1]):  # whatever the failure child
-            success = self.labels[success_id]
-            if not any(probability >= success[0] and slack >= success[carried] and (mask & ~success[4]) == 0
-                       for probability, slack, mask in staircase):
-                staircase.append((success[0], success[carried], success[4]))
-                successes.append(success_id)
-        failures = list(kept_p) + ([-1] if self.give_up else [])
-        out = []
-        for failure_id in failures:
-            failure = self.labels[failure_id] if failure_id >= 0 else None
-            limit = failure[carried] if failure is not None else math.inf
-            failure_mask = failure[4] if failure is not None else 0
-            failure_new = failure_id in new
-            accepted: list[tuple[float, float, int]] = []
-            for success_id in successes:
-                success = self.labels[success_id]
-                slack, mask = min(success[carried], limit), success[4] | failure_mask
-                if any(probability >= success[0] and kept_slack >= slack and (kept_mask & ~mask) == 0
-                       for probability, kept_slack, kept_mask in accepted):
-                    continue
-                source = self._pair(p, success_id, failure_id)
-                if source is None:
-                    continue
-                accepted.append((success[0], slack, mask))
-                if failure_new or success_id in new:
-                    out.append(source)
-                    if len(out) > room:
-                        raise MemoryError
-        return out
-
-    def _incremental(self) -> list[list[int]]:
-        """Stages that carry their labels over: each stage pairs, at every unreliable point,
-        the labels the previous stage kept there with every label kept there, and extends
-        only those pairs; it stops when a stage keeps no new label at an unreliable point."""
-        f = self.f
-        kept: list[list[int]] = [[] for _ in range(len(self.kinds))]
-        theta = math.nextafter(float(self.lim[4]), -math.inf)
-        sources = [(0.0, 1.0, theta, theta, 0, ("end", int(f.b)))]
-        for stage in range(self.max_stages):
-            heap = [(source[0], -1 - position) for position, source in enumerate(sources)]
-            heapq.heapify(heap)
-            fresh: dict[int, list[int]] = {}
-            while heap:
-                _, label_id = heapq.heappop(heap)
-                if label_id < 0:
-                    weighted, probability, cap_v, cap_h, mask, arrival = sources[-1 - label_id]
-                    if not self._orphan(arrival):
-                        self._extend(heap, arrival[1], probability, weighted, cap_v, cap_h, mask, arrival)
-                    continue
-                label = self.labels[label_id]
-                node = label[5]
-                if self._orphan(label[6]) or not self._keep(kept, label_id):
-                    continue
-                if len(self.labels) > self.max_labels:
-                    raise MemoryError
-                if node == f.a:
-                    continue
-                if self.unreliable[node]:
-                    fresh.setdefault(node, []).append(label_id)
-                    continue  # paired in the next stage
-                if (label[4] >> node) & 1:
-                    continue
-                caps = _caps(int(self.kinds[node]), self.lim, label[2], label[3], 0.0, None)
-                if caps is not None:
-                    self._extend(heap, node, label[0], label[1], caps[0], caps[1], label[4] | (1 << node),
-                                 ("one", node, label_id))
-            sources = []
-            for p, new in fresh.items():
-                new_set = {i for i in new if i not in self.dead}
-                if new_set:
-                    sources.extend(self._pairs(p, kept[p], new_set, self.max_labels - len(self.labels) - len(sources)))
-            if not sources:
-                return kept
-        self.unsettled = True
-        return kept
-
-    def _compiled(self) -> dict[int, list[int]]:
-        """The same search in :mod:`.adaptive_kernel`: returns the labels kept at A, and leaves
-        every label in ``self.labels`` as a read-only view."""
+    def settle(self) -> list[int]:
+        """Runs the stages until they keep nothing new at an unreliable point (or
+        ``max_stages`` ran: ``unsettled``); returns the labels kept at A, sets ``labels`` and
+        ``kept``, and raises MemoryError at the label limit."""
         f = self.f
         n = len(self.kinds)
         remembered = _remembered_points(self.memory, n)
@@ -506,28 +376,24 @@ class _Search:
         if status == STATUS_LIMIT:
             raise MemoryError
         self.unsettled = status == STATUS_UNSETTLED
-        return {int(f.a): [int(label_id) for label_id in kept_at_a]}
+        return [int(label_id) for label_id in kept_at_a]
 
     def run(self) -> PolicySearch:
-        f = self.f
         remembered = _remembered(self.memory)
+        if remembered > self.max_remembered:
+            return PolicySearch(None, 0.0, 0.0, 0, 1, remembered, False,
+                                f"more than {_points(self.max_remembered)} (the search's masks hold "
+                                f"{self.max_remembered})")
         try:
-            compiled = self.compiled and remembered <= 63  # masks in one int64
-            if compiled:
-                kept = self._compiled()
-            else:
-                kept = self._incremental()
-                self.kept = np.zeros(len(self.labels), np.uint8)
-                for ids in kept:
-                    self.kept[ids] = 1
+            kept_at_a = self.settle()
         except MemoryError:
             return PolicySearch(None, 0.0, 0.0, len(self.labels), 1, remembered, False,
                                 f"label limit {self.max_labels:,} reached with {_points(remembered)}")
         best = None
-        for label_id in kept[int(f.a)]:
+        for label_id in kept_at_a:
             label = self.labels[label_id]
-            if best is None or (label[0], -label[1]) > (best[0], -best[1]):
-                best = (label[0], label[1], label_id)
+            if best is None or (label.probability, -label.weighted) > (best[0], -best[1]):
+                best = (label.probability, label.weighted, label_id)
         self.answer = best[2] if best is not None and best[0] == 1.0 and not self.unsettled else None
         root = self._tree(best[2]) if best is not None else None
         probability, weighted = (best[0], best[1]) if best is not None else (0.0, 0.0)
@@ -637,7 +503,7 @@ class _Search:
     def summaries(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The labels as kernel records, each label's points (bits by row) and whether it
         repeats none (:func:`.adaptive_kernel.subtree_points`)."""
-        records = self.labels.records if isinstance(self.labels, _LabelView) else _records(self.labels)
+        records = self.labels.records
         points, plain = subtree_points(records["kind"], records["point"], records["first"], records["second"],
                                        len(self.kinds))
         return records, points, plain
@@ -651,24 +517,22 @@ class _Search:
         subtrees that labels share stay shared)."""
         if label_id in self.nodes:
             return self.nodes[label_id]
-        arrival = self.labels[label_id][6]
-        point = int(self.ids[arrival[1]])
-        if arrival[0] == "end":
+        arrival = self.labels[label_id].arrival
+        point = int(self.ids[arrival.point])
+        if arrival.kind == ARRIVAL_END:
             node = PolicyNode(point)
-        elif arrival[0] == "one":
-            node = PolicyNode(point, self._next(arrival[2]))
+        elif arrival.kind == ARRIVAL_ONE:
+            node = PolicyNode(point, self._next(arrival.first))
         else:
-            _, _, success_id, failure_id = arrival
-            node = PolicyNode(point, self._next(success_id), self._next(failure_id) if failure_id >= 0 else None)
+            node = PolicyNode(point, self._next(arrival.first),
+                              self._next(arrival.second) if arrival.second >= 0 else None)
         self.nodes[label_id] = node
         return node
 
 
 class _LabelView:
-    """The compiled search's labels read as the Python search's tuples ``(P, W, Sv, Sh, mask,
-    node, arrival)`` (the mask in the kernel's compact bits)."""
-
-    _KINDS = {ARRIVAL_END: "end", ARRIVAL_ONE: "one", ARRIVAL_PAIR: "pair"}
+    """The kernel's label records read as :class:`Label` records (the mask in the kernel's
+    compact bits)."""
 
     def __init__(self, records: np.ndarray):
         self.records = records
@@ -676,16 +540,10 @@ class _LabelView:
     def __len__(self) -> int:
         return len(self.records)
 
-    def __getitem__(self, label_id: int) -> tuple:
-        # One tolist per record (1.6 µs): reading its fields one by one costs ten times that.
+    def __getitem__(self, label_id: int) -> Label:
+        # One tolist per record: reading its fields one by one costs ten times as much.
         probability, weighted, sv, sh, mask, node, kind, point, first, second = self.records[label_id].tolist()
-        if kind == ARRIVAL_END:
-            arrival = ("end", point)
-        elif kind == ARRIVAL_ONE:
-            arrival = ("one", point, first)
-        else:
-            arrival = ("pair", point, first, second)
-        return probability, weighted, sv, sh, mask, node, arrival
+        return Label(probability, weighted, sv, sh, mask, node, Arrival(kind, point, first, second))
 
 
 def _by_point(records: np.ndarray, selected: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -694,42 +552,6 @@ def _by_point(records: np.ndarray, selected: np.ndarray, n: int) -> tuple[np.nda
     ids = np.flatnonzero(selected)
     ids = ids[np.lexsort((ids, records["weighted"][ids], records["node"][ids]))]
     return ids, np.searchsorted(records["node"][ids], np.arange(n + 1))
-
-
-def _records(labels: list[tuple]) -> np.ndarray:
-    """The Python search's labels as kernel records (masks left 0: the repair reads no mask)."""
-    records = np.zeros(len(labels), ADAPTIVE_LABEL)
-    codes = {"end": ARRIVAL_END, "one": ARRIVAL_ONE, "pair": ARRIVAL_PAIR}
-    for label_id, (probability, weighted, sv, sh, _, node, arrival) in enumerate(labels):
-        first = arrival[2] if len(arrival) > 2 else -1
-        second = arrival[3] if len(arrival) > 3 else -1
-        records[label_id] = (probability, weighted, sv, sh, 0, node, codes[arrival[0]], arrival[1], first, second)
-    return records
-
-
-def _caps(kind: int, lim, sv_success: float, sh_success: float, residual: float, failure):
-    """Arrival caps (v, h) at a correction point of ``kind`` whose success state continues with
-    a box (sv_success, sh_success) and whose failure state (``failure`` a label, None for
-    giving up or a reliable point) continues with the failure label's box; None if impossible."""
-    if kind == KIND_V:
-        if sv_success < 0.0:
-            return None
-        cap_v, cap_h = float(lim[0]), min(float(lim[1]), sh_success)
-        if failure is not None:
-            if failure[2] < residual:
-                cap_v = min(cap_v, failure[2])
-            cap_h = min(cap_h, failure[3])
-    else:
-        if sh_success < 0.0:
-            return None
-        cap_v, cap_h = min(float(lim[2]), sv_success), float(lim[3])
-        if failure is not None:
-            if failure[3] < residual:
-                cap_h = min(cap_h, failure[3])
-            cap_v = min(cap_v, failure[2])
-    if cap_v < 0.0 or cap_h < 0.0:
-        return None
-    return cap_v, cap_h
 
 
 def _learn(instance: Instance, memory: list[int], branches: dict[int, tuple[float, dict[int, float]]],
@@ -784,17 +606,7 @@ def _remembered(memory: list[int]) -> int:
     return _union(memory).bit_count()
 
 
-def _searcher(instance: Instance, give_up: bool, memory: list[int], max_labels: int,
-              max_stages: int = 400, upper: bool = False, compiled: bool = True) -> _Search:
-    return _Search(instance, give_up, memory, max_labels, max_stages, upper, compiled)
-
-
-def _search(instance: Instance, give_up: bool, memory: list[int], max_labels: int,
-            max_stages: int = 400, upper: bool = False, compiled: bool = True) -> PolicySearch:
-    return _searcher(instance, give_up, memory, max_labels, max_stages, upper, compiled).run()
-
-
-def _repaired(instance: Instance, searcher: _Search) -> tuple[PolicyNode | None, float]:
+def _repaired(instance: Instance, searcher: Relaxation) -> tuple[PolicyNode | None, float]:
     """The elementary policy repaired from a settled relaxation's labels, checked (the first
     relaxation's is repaired as it runs; where the search stops, the last settled one's is
     repaired too, and the better of the two is the upper bound: a later relaxation forbids more
