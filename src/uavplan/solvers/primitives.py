@@ -21,12 +21,17 @@ from ..flight import turn_leg
 from ..instance import KIND_H, KIND_V, arrival_passes
 from ..objectives import EVALUATION_ALL_FAIL, EVALUATION_DISTRIBUTION
 
-__all__ = ["STATUS_DONE", "STATUS_LIMIT", "grow", "append", "heap_push", "heap_pop", "push_label", "arrival_ok",
+__all__ = ["STATUS_DONE", "STATUS_LIMIT", "STATUS_CYCLES", "STATUS_UNSETTLED", "grow", "append", "heap_push",
+           "heap_pop", "push_label", "arrival_ok",
            "chord", "fly", "leg_from", "distances_to", "propagate", "total_mass"]
 
-#: Status codes returned by the kernels.
+#: The status codes every kernel returns, one vocabulary: finished; stopped at its label (or
+#: state) limit; stopped on cycles the caller makes elementary (the reliability fronts);
+#: stopped before its stages settled (the adaptive search).
 STATUS_DONE = 0
 STATUS_LIMIT = 1
+STATUS_CYCLES = 2
+STATUS_UNSETTLED = 3
 
 #: instance.arrival_passes compiled: the one arrival check of every kernel.
 arrival_ok = numba.njit(cache=True, nogil=True)(arrival_passes)
@@ -52,15 +57,24 @@ def append(store, size, value):
 
 
 @numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+def _before(key_a, value_a, key_b, value_b):
+    """The heap's order: by key, ties by value (as Python's heapq orders ``(key, value)``
+    tuples, so that equal keys leave in the order their values give, not as the heap's shape
+    happens to hold them)."""
+    return key_a < key_b or (key_a == key_b and value_a < value_b)
+
+
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def heap_push(keys, values, size, key, value):
-    """Push ``(key, value)``; returns the (possibly reallocated) arrays and the new size."""
+    """Push ``(key, value)``; returns the (possibly reallocated) arrays and the new size. The one
+    binary heap of every kernel."""
     if size == keys.shape[0]:
         keys = grow(keys, size + 1)
         values = grow(values, size + 1)
     position = size
     while position > 0:
         parent = (position - 1) >> 1
-        if keys[parent] <= key:
+        if not _before(key, value, keys[parent], values[parent]):
             break
         keys[position] = keys[parent]
         values[position] = values[parent]
@@ -93,9 +107,9 @@ def heap_pop(keys, values, size):
             child = 2 * position + 1
             if child >= size:
                 break
-            if child + 1 < size and keys[child + 1] < keys[child]:
+            if child + 1 < size and _before(keys[child + 1], values[child + 1], keys[child], values[child]):
                 child += 1
-            if keys[child] >= key:
+            if not _before(keys[child], values[child], key, value):
                 break
             # Sift down (heap_push sifts up with the same two moves).
             keys[position], values[position] = keys[child], values[child]

@@ -134,7 +134,7 @@ def _warm_front() -> None:
 
 
 def _warm_turn_front() -> None:
-    from .exact.turn_front_kernel import turn_aware_front
+    from .exact.front_kernel import turn_aware_front
 
     instance, field = _tiny(200.0)
     turn_aware_front(field, _bound(instance).table(), int(50_000_000))
@@ -221,7 +221,7 @@ def _front_kernels() -> tuple:
 
 
 def _turn_front_kernels() -> tuple:
-    from .exact.turn_front_kernel import turn_aware_front
+    from .exact.front_kernel import turn_aware_front
 
     return (turn_aware_front,)
 

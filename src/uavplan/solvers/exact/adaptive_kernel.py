@@ -1,10 +1,10 @@
 """Kernel of the adaptive policy's backward search.
 
-It runs the search of :class:`uavplan.solvers.exact.adaptive._Search` label for label: the
-same labels, created in the same order, the same heap order (weighted length, then label
-number), the same kept lists in the same order. The Python class stays the reference (and
-runs the search where labels may give up); ``tests/solvers/exact/test_adaptive.py`` compares
-the two on random fields.
+The one implementation of one relaxation's search (:class:`uavplan.solvers.exact.adaptive.Relaxation`
+reads its labels). The test suite keeps a Python oracle of it (``tests/adaptive_oracle.py``)
+and checks on random fields that both give the same labels, created in the same order, the
+same heap order (weighted length, then label number) and the same kept lists in the same
+order.
 
 Phases, in the order :func:`policy_search` runs them in every stage:
 
@@ -29,17 +29,14 @@ import numba
 import numpy as np
 
 from ...instance import KIND_B, KIND_H, KIND_V
-from ..primitives import grow
+from ..primitives import STATUS_DONE, STATUS_LIMIT, STATUS_UNSETTLED, grow, heap_pop, heap_push
 
-__all__ = ["ADAPTIVE_LABEL", "ARRIVAL_END", "ARRIVAL_ONE", "ARRIVAL_PAIR", "STATUS_UNSETTLED", "arrival_floors",
+__all__ = ["ADAPTIVE_LABEL", "ARRIVAL_END", "ARRIVAL_ONE", "ARRIVAL_PAIR", "arrival_floors",
            "policy_search", "subtree_points"]
 
 #: What the label's subtree does at its next point: ends at B, flies on with one child label,
 #: or (unreliable) pairs a success child with a failure child.
 ARRIVAL_END, ARRIVAL_ONE, ARRIVAL_PAIR = 0, 1, 2
-
-#: Returned when ``max_stages`` stages did not settle (besides STATUS_DONE and STATUS_LIMIT).
-STATUS_UNSETTLED = 2
 
 #: A label at ``node``: probability, E[length; arrive], the box of entering errors, the
 #: remembered points its subtree visits after ``node`` (compact bits), and its arrival
@@ -49,54 +46,6 @@ ADAPTIVE_LABEL = np.dtype([
     ("mask", np.int64), ("node", np.int64), ("kind", np.int64), ("point", np.int64),
     ("first", np.int64), ("second", np.int64),
 ])
-
-_DONE, _LIMIT = 0, 1
-
-
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
-def _before(key_a, id_a, key_b, id_b):
-    return key_a < key_b or (key_a == key_b and id_a < id_b)
-
-
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
-def _push(keys, ids, size, key, value):
-    """Heap push ordered by (key, value), as Python's heapq orders ``(W, label)`` tuples."""
-    if size == keys.shape[0]:
-        keys = grow(keys, size + 1)
-        ids = grow(ids, size + 1)
-    position = size
-    while position > 0:
-        parent = (position - 1) >> 1
-        if not _before(key, value, keys[parent], ids[parent]):
-            break
-        keys[position] = keys[parent]
-        ids[position] = ids[parent]
-        position = parent
-    keys[position] = key
-    ids[position] = value
-    return keys, ids, size + 1
-
-
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
-def _pop(keys, ids, size):
-    top = ids[0]
-    size -= 1
-    if size > 0:
-        key, value = keys[size], ids[size]
-        position = 0
-        while True:
-            child = 2 * position + 1
-            if child >= size:
-                break
-            if child + 1 < size and _before(keys[child + 1], ids[child + 1], keys[child], ids[child]):
-                child += 1
-            if not _before(keys[child], ids[child], key, value):
-                break
-            keys[position], ids[position] = keys[child], ids[child]
-            position = child
-        keys[position] = key
-        ids[position] = value
-    return top, size
 
 
 @numba.njit(cache=True, nogil=True)
@@ -122,10 +71,9 @@ def arrival_floors(indptr, indices, chords, kinds, lim, a):
         keys = np.empty(64)
         ids = np.empty(64, np.int64)
         best[a] = 0.0
-        keys, ids, size = _push(keys, ids, 0, 0.0, a)
+        keys, ids, size = heap_push(keys, ids, 0, 0.0, a)
         while size > 0:
-            key = keys[0]
-            u, size = _pop(keys, ids, size)
+            key, u, size = heap_pop(keys, ids, size)
             passes_zero = u == a or kinds[u] == reset
             if key > best[u] or kinds[u] == KIND_B or (passes_zero and passed[u]):
                 continue  # stale, the end, or its 0 already passed on
@@ -142,13 +90,13 @@ def arrival_floors(indptr, indices, chords, kinds, lim, a):
                     limit = lim[2] if error == 0 else lim[3]
                 if arrival <= limit and arrival < best[w]:
                     best[w] = arrival
-                    keys, ids, size = _push(keys, ids, size, arrival, w)
+                    keys, ids, size = heap_push(keys, ids, size, arrival, w)
     return floors[0], floors[1]
 
 
 @numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
 def _caps(kind, lim, sv_success, sh_success, residual, has_failure, sv_failure, sh_failure):
-    """Arrival caps at a correction point (``_caps`` of the Python search); ok False if none."""
+    """Arrival caps at a correction point; ok False if none."""
     if kind == KIND_V:
         if sv_success < 0.0:
             return False, 0.0, 0.0
@@ -227,10 +175,10 @@ def policy_search(reverse_indptr, reverse_indices, reverse_chords, kinds, unreli
     for stage in range(max_stages):
         size = 0
         for position in range(source_count):
-            keys, ids, size = _push(keys, ids, size, sources[position].weighted, -1 - position)
+            keys, ids, size = heap_push(keys, ids, size, sources[position].weighted, -1 - position)
         fresh_count = 0
         while size > 0:
-            label_id, size = _pop(keys, ids, size)
+            _, label_id, size = heap_pop(keys, ids, size)
             # Phase 1: the label or source popped, and what its subtree does next.
             if label_id < 0:
                 source = sources[-1 - label_id]
@@ -288,7 +236,7 @@ def policy_search(reverse_indptr, reverse_indices, reverse_chords, kinds, unreli
                 kept_size[node] += 1
                 kept_stage[label_id] = stage
                 if count > max_labels:
-                    return _LIMIT, labels, count, empty, np.zeros(0, np.uint8)
+                    return STATUS_LIMIT, labels, count, empty, np.zeros(0, np.uint8)
                 if node == a:
                     continue
                 if unreliable[node]:
@@ -334,7 +282,7 @@ def policy_search(reverse_indptr, reverse_indices, reverse_chords, kinds, unreli
                 new.node = q
                 new.kind, new.point, new.first, new.second = kind, node, first, second
                 dead[count] = 0
-                keys, ids, size = _push(keys, ids, size, new.weighted, count)
+                keys, ids, size = heap_push(keys, ids, size, new.weighted, count)
                 count += 1
         # Phase 4: pairing at the unreliable points that kept a new label.
         source_count = 0
@@ -350,10 +298,10 @@ def policy_search(reverse_indptr, reverse_indices, reverse_chords, kinds, unreli
             status, sources, source_count = _pairs(labels, kept[p, :kept_size[p]], kept_stage, stage, p, kinds[p],
                                                    bit_of[p], lim, p_success, residual, give_up, sources,
                                                    source_count, room)
-            if status != _DONE:
+            if status != STATUS_DONE:
                 return status, labels, count, empty, np.zeros(0, np.uint8)
         if source_count == 0:
-            return _DONE, labels, count, kept[a, :kept_size[a]].copy(), _kept_flags(kept, kept_size, count)
+            return STATUS_DONE, labels, count, kept[a, :kept_size[a]].copy(), _kept_flags(kept, kept_size, count)
     return STATUS_UNSETTLED, labels, count, kept[a, :kept_size[a]].copy(), _kept_flags(kept, kept_size, count)
 
 
@@ -371,7 +319,7 @@ def _kept_flags(kept, kept_size, count):
 def _pairs(labels, kept_p, kept_stage, stage, p, kind, own, lim, p_success, residual, give_up, sources, source_count,
            room):
     """Phase 4 at unreliable p: the pairs with a new label in either role, appended to
-    ``sources``; more than ``room`` of them is the label limit (see ``_Search._pairs``)."""
+    ``sources``; more than ``room`` of them is the label limit (the pairs are labels waiting to be extended)."""
     start = source_count
     carried_h = kind == KIND_V  # the error p does not correct: h at a V point, v at an H point
     count_p = kept_p.shape[0]
@@ -428,7 +376,7 @@ def _pairs(labels, kept_p, kept_stage, stage, p, kind, own, lim, p_success, resi
                     break
             if skip:
                 continue
-            # The pair itself (``_Search._pair``).
+            # The pair itself.
             if own >= 0 and (mask >> own) & 1:
                 continue
             ok, cap_v, cap_h = _caps(kind, lim, success.sv, success.sh, residual, has_failure, failure_sv, failure_sh)
@@ -452,8 +400,8 @@ def _pairs(labels, kept_p, kept_stage, stage, p, kind, own, lim, p_success, resi
                 source.first, source.second = success_id, failure_id
                 source_count += 1
                 if source_count - start > room:
-                    return _LIMIT, sources, source_count
-    return _DONE, sources, source_count
+                    return STATUS_LIMIT, sources, source_count
+    return STATUS_DONE, sources, source_count
 
 
 @numba.njit(cache=True, nogil=True)

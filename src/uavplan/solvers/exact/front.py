@@ -1,6 +1,6 @@
 """The exact (success probability, length) front: every achievable probability level with the
 shortest route reaching it, with straight legs (kernel: :mod:`.front_kernel`) and with a
-turning radius (kernel: :mod:`.turn_front_kernel`)."""
+turning radius (one kernel for both: :mod:`.front_kernel`)."""
 
 from __future__ import annotations
 
@@ -14,10 +14,10 @@ from ...instance import Instance
 from ...objectives import objective as objective_named
 from ...probability import success_probability
 from ..field import field_arrays
-from ..primitives import STATUS_DONE
+from ..primitives import STATUS_CYCLES, STATUS_DONE
 from ..result import Result
 from .bound import straight_bound
-from .front_kernel import STATUS_CYCLES, reliability_front
+from .front_kernel import reliability_front
 from .search import corrections_of, critical_bits, infeasible_reason, path_of, repeated
 
 __all__ = ["solve_reliability_front", "solve_turn_aware_reliability_front"]
@@ -74,7 +74,7 @@ def _search(instance: Instance, config: ExactConfig):
 
 def _turn_aware_search(instance: Instance, config: ExactConfig):
     """Run the turn-aware front kernel (a branch and bound over elementary partial routes)."""
-    from .turn_front_kernel import turn_aware_front
+    from .front_kernel import turn_aware_front
 
     field = field_arrays(instance, config.legs)
     bound = straight_bound(instance.with_options(turn_radius=0.0, initial_heading=None), config=config).table()
@@ -119,7 +119,7 @@ def solve_turn_aware_reliability_front(instance: Instance, config: ExactConfig,
     Notes
     -----
     With a turning radius the dominance of :func:`solve_reliability_front` is unsound (a
-    suffix is flown differently from another heading), so :mod:`.turn_front_kernel` runs the
+    suffix is flown differently from another heading), so :func:`.front_kernel.turn_aware_front` runs the
     same best-first search over elementary partial routes carrying their heading, without
     dominance: the key and the probability cut keep it exact, and it stops at the first route
     of probability 1.

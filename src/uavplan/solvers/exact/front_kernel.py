@@ -1,4 +1,4 @@
-"""Kernel of the exact (success probability, length) front, straight legs.
+"""Kernel of the exact (success probability, length) front, straight legs and turn-aware.
 
 Labels are partial routes with the distribution of their error states (states ``(v, h)`` with
 masses; the mass lost to failed checks is gone, so the total is the probability that every
@@ -6,12 +6,19 @@ check so far passed). They are expanded best-first by length plus the straight c
 their most permissive state (consistent, so labels reach B in increasing length); a label
 reaching B with a probability above every earlier one is a front point.
 
-Phases of :func:`reliability_front` for every label it pops: *arrival at B* (a new front
-point), *probability cut* (a label no more probable than the best at B cannot reach the front:
+Phases of :func:`front_search` for every label it pops: *arrival at B* (a new front point),
+*probability cut* (a label no more probable than the best at B cannot reach the front:
 probability only falls as a route grows), *settling* (a permanent label at the point that is
 no longer and gives every down-set of error states at least as much mass dominates it) and
 *extension* (each leg propagates the distribution; cycles through the label's own path are
 noted for the caller to make elementary).
+
+With a turning radius the settling is unsound (a label's suffix is flown differently from
+another heading), so the turn-aware search (:func:`turn_aware_front`) skips it and is a
+best-first branch and bound over elementary partial routes instead, as the turn-aware length
+proof is: a label carries its arrival heading, each leg is flown turn-aware, revisits are
+skipped, the straight cost-to-go stays a lower bound, and the search ends once a route at B
+has probability 1. Both are one loop, so every step they share is written once.
 """
 
 from __future__ import annotations
@@ -23,22 +30,21 @@ import numpy as np
 
 from ...instance import KIND_V
 from ...objectives import EVALUATION_DISTRIBUTION
-from ..primitives import STATUS_DONE, STATUS_LIMIT, append, grow, heap_pop, heap_push, propagate, push_label
+from ..primitives import (STATUS_CYCLES, STATUS_DONE, STATUS_LIMIT, append, fly, grow, heap_pop, heap_push, propagate,
+                          push_label)
 from .bound_kernel import bound_lookup
 
-__all__ = ["STATUS_CYCLES", "FRONT_LABEL", "dominates", "on_path", "reliability_front"]
+__all__ = ["FRONT_LABEL", "dominates", "front_search", "on_path", "reliability_front", "turn_aware_front"]
 
 _TOLERANCE = 1e-12
 _DISTRIBUTION = np.int64(EVALUATION_DISTRIBUTION)  # typed: a literal argument would compile apart
-#: reliability_front stopped to make the points of relaxation cycles elementary.
-STATUS_CYCLES = 2
-
 #: A front label: point, parent label, length, probability so far, its states in the pool
-#: (``start``, ``count``), visited critical points, depth, the next permanent label at its point.
+#: (``start``, ``count``), visited critical points, depth, the next permanent label at its point
+#: (straight legs), its arrival heading (turn-aware).
 FRONT_LABEL = np.dtype([
     ("node", np.int64), ("parent", np.int64), ("length", np.float64), ("probability", np.float64),
     ("start", np.int64), ("count", np.int64), ("mask", np.int64), ("depth", np.int64),
-    ("next_permanent", np.int64),
+    ("next_permanent", np.int64), ("hx", np.float64), ("hy", np.float64), ("hz", np.float64),
 ])
 
 
@@ -122,6 +128,25 @@ def reliability_front(f, bound, critical_bit, use_masks, max_labels, cycle_abort
     front : int64 labels at B, in increasing length and probability
     created, expanded, status, cycle_points
     """
+    return front_search(f, bound, critical_bit, use_masks, max_labels, cycle_abort, False)
+
+
+@numba.njit(cache=True, nogil=True)
+def turn_aware_front(f, bound, max_labels):
+    """Every (success probability, length) pair of the front, legs flown turn-aware, over
+    elementary partial routes (``bound`` the straight cost-to-go). Returns what
+    :func:`reliability_front` returns but ``cycle_points``."""
+    critical_bit = np.full(f.coords.shape[0], -1, np.int64)
+    labels, front, created, expanded, status, _ = front_search(f, bound, critical_bit, False, max_labels,
+                                                               np.iinfo(np.int64).max, True)
+    return labels, front, created, expanded, status
+
+
+@numba.njit(cache=True, nogil=True)
+def front_search(f, bound, critical_bit, use_masks, max_labels, cycle_abort, turn_aware):
+    """The front search of both flight models (see the module docstring); ``turn_aware``
+    flies legs with ``f.radius``, skips the settling and revisits, and stops at a route of
+    probability 1."""
     n = f.coords.shape[0]
     delta = f.lim[5]
     labels = np.zeros(1024, FRONT_LABEL)
@@ -143,6 +168,7 @@ def reliability_front(f, bound, critical_bit, use_masks, max_labels, cycle_abort
     labels[0].parent = -1
     labels[0].probability = 1.0
     labels[0].count = 1  # one state, (0, 0) with mass 1, at the pool's start
+    labels[0].hx, labels[0].hy, labels[0].hz = f.heading0[0], f.heading0[1], f.heading0[2]
     pool_v[0] = 0.0
     pool_h[0] = 0.0
     pool_m[0] = 1.0
@@ -159,15 +185,18 @@ def reliability_front(f, bound, critical_bit, use_masks, max_labels, cycle_abort
             if labels[label].probability > best_at_b + _TOLERANCE:
                 best_at_b = labels[label].probability
                 front, front_size = append(front, front_size, label)
+                if turn_aware and best_at_b >= 1.0 - _TOLERANCE:
+                    break  # no route is more probable
             continue
         # Probability cut.
         if labels[label].probability <= best_at_b + _TOLERANCE:
             continue
-        # Settling.
-        if _dominated(labels, label, first_permanent, pool_v, pool_h, pool_m):
-            continue
-        labels[label].next_permanent = first_permanent[node]
-        first_permanent[node] = label
+        # Settling (straight legs only).
+        if not turn_aware:
+            if _dominated(labels, label, first_permanent, pool_v, pool_h, pool_m):
+                continue
+            labels[label].next_permanent = first_permanent[node]
+            first_permanent[node] = label
         expanded += 1
         if labels[label].depth >= n:
             continue  # more corrections than points: a relaxation cycle, never elementary
@@ -176,15 +205,25 @@ def reliability_front(f, bound, critical_bit, use_masks, max_labels, cycle_abort
         states = labels[label].count
         mask = labels[label].mask
         length = labels[label].length
+        hx, hy, hz = labels[label].hx, labels[label].hy, labels[label].hz
+        turning = turn_aware and f.radius > 0.0 and (node != f.a or f.has_heading0)
         for edge in range(f.indptr[node], f.indptr[node + 1]):
-            q = f.indices[edge]
+            q = np.int64(f.indices[edge])
             bit = critical_bit[q]
             if use_masks and bit >= 0 and (mask >> bit) & 1:
                 continue
-            if q != f.b and not cycle_points[q] and on_path(labels, label, q):
+            if q != f.b and (turn_aware or not cycle_points[q]) and on_path(labels, label, q):
+                if turn_aware:
+                    continue  # elementary routes only
                 cycle_points[q] = True
                 cycles_seen = True
-            leg = f.chords[edge]
+            if turn_aware:
+                leg, ax, ay, az = fly(f.coords, node, q, f.chords[edge], hx, hy, hz, turning, f.radius,
+                                      f.approximate)
+                if not leg < math.inf:
+                    continue
+            else:
+                leg, ax, ay, az = f.chords[edge], hx, hy, hz
             if scratch_v.shape[0] < 2 * states:
                 scratch_v = np.empty(4 * states)
                 scratch_h = np.empty(4 * states)
@@ -231,6 +270,7 @@ def reliability_front(f, bound, critical_bit, use_masks, max_labels, cycle_abort
             child.count = written
             child.mask = (mask | (np.int64(1) << bit)) if (use_masks and bit >= 0) else mask
             child.depth = labels[label].depth + 1
+            child.hx, child.hy, child.hz = ax, ay, az
             pool_top += written
             heap_keys, heap_values, heap_size, created, status = push_label(heap_keys, heap_values, heap_size,
                                                                             estimate, created, max_labels)

@@ -33,9 +33,9 @@ import numba
 import numpy as np
 
 from ...instance import KIND_B, KIND_V
-from ..primitives import arrival_ok, grow
+from ..primitives import STATUS_DONE, STATUS_LIMIT, arrival_ok, grow
 
-__all__ = ["POLICY_ACTION", "POLICY_STATE", "TREE_DONE", "TREE_LIMIT", "tree_search"]
+__all__ = ["POLICY_ACTION", "POLICY_STATE", "tree_search"]
 
 #: A state of the decision tree: the point just corrected and the errors it leaves, its bound
 #: and whether that bound is its exact value, its parent state and depth, its actions (once
@@ -52,7 +52,6 @@ POLICY_STATE = np.dtype([
 POLICY_ACTION = np.dtype([("length", np.float64), ("point", np.int32), ("success", np.int32), ("failure", np.int32)])
 
 #: What :func:`tree_search` returns: A's state solved, or the state limit reached first.
-TREE_DONE, TREE_LIMIT = 0, 1
 
 
 @numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
@@ -139,7 +138,7 @@ def tree_search(indptr, indices, chords, kinds, unreliable, lim, p_success, resi
     W, with their columns (``masks`` in the relaxation's compact bits, ``plain`` and ``points``
     from :func:`.adaptive_kernel.subtree_points`); ``memory_*`` lists, per point, the points it
     remembers and their compact bits. Returns ``(status, states, count, actions)``: state 0 is
-    A's, solved unless more than ``max_states`` states were needed (TREE_LIMIT).
+    A's, solved unless more than ``max_states`` states were needed (``STATUS_LIMIT``).
     """
     words = points.shape[1]
     visited = np.zeros(words, np.uint64)
@@ -222,7 +221,7 @@ def tree_search(indptr, indices, chords, kinds, unreliable, lim, p_success, resi
             states[tip].first_action, states[tip].action_count, states[tip].expanded = first, action_count - first, 1
             _back_up(states, actions, tip, p_success)
             if count > max_states:
-                return TREE_LIMIT, states, count, actions
+                return STATUS_LIMIT, states, count, actions
         # Phase 3: backup, the tips' ancestors deepest first (each once per round).
         if stamp.shape[0] < count:
             wider = np.full(max(count, 2 * stamp.shape[0]), -1, np.int64)
@@ -244,4 +243,4 @@ def tree_search(indptr, indices, chords, kinds, unreliable, lim, p_success, resi
         for position in np.argsort(depths, kind="mergesort"):
             _back_up(states, actions, stack[position], p_success)
         round_number += 1
-    return TREE_DONE, states, count, actions
+    return STATUS_DONE, states, count, actions
