@@ -18,6 +18,7 @@ from uavplan.solvers import make_config, solve
 from uavplan.solvers.field import field_arrays
 from uavplan.solvers.heuristics import construction, encoding, operators, vns
 from uavplan.solvers.heuristics.ga import _replace
+from uavplan.solvers.heuristics.population import Population
 from uavplan.solvers.heuristics.neighbourhoods import PAPER, shapes
 
 PENALTY = 1e7
@@ -60,17 +61,16 @@ def test_a_feasible_initial_population(dataset1):
 
 def test_replacement_readings():
     config = GAConfig(population=3, elitism=1)
-    population = np.arange(9, dtype=np.uint8).reshape(3, 3)
-    children = population + 100
-    scores = (np.array([1.0, 2.0, 3.0]), np.zeros(3), np.ones(3, bool), np.ones(3))
-    child_scores = (np.array([1.5, 9.0, 0.5]), np.zeros(3), np.ones(3, bool), np.ones(3))
-    survivors, merged = _replace(config, population, scores, children, child_scores)
-    assert merged[0].tolist() == [0.5, 1.0, 1.5]  # children and one elite, the worst child dropped
-    survivors, merged = _replace(GAConfig(population=3, replacement="plus"), population, scores, children,
-                                 child_scores)
-    assert merged[0].tolist() == [0.5, 1.0, 1.5] and survivors[1].tolist() == population[0].tolist()
-    survivors, merged = _replace(GAConfig(population=3, elitism=0), population, scores, children, child_scores)
-    assert merged[0].tolist() == [0.5, 1.5, 9.0]  # generational without elites: the children only
+    genes = np.arange(9, dtype=np.uint8).reshape(3, 3)
+    parents = Population(genes, np.array([1.0, 2.0, 3.0]), np.zeros(3), np.ones(3, bool), np.ones(3))
+    children = Population(genes + 100, np.array([1.5, 9.0, 0.5]), np.zeros(3), np.ones(3, bool), np.ones(3))
+    survivors = _replace(config, parents, children)
+    assert survivors.fitness.tolist() == [0.5, 1.0, 1.5]  # children and one elite, the worst child dropped
+    survivors = _replace(GAConfig(population=3, replacement="plus"), parents, children)
+    assert survivors.fitness.tolist() == [0.5, 1.0, 1.5] and survivors.genes[1].tolist() == genes[0].tolist()
+    survivors = _replace(GAConfig(population=3, elitism=0), parents, children)
+    assert survivors.fitness.tolist() == [0.5, 1.5, 9.0]  # generational without elites: the children only
+    assert survivors.genes.tolist() == [(genes + 100)[2].tolist(), (genes + 100)[0].tolist(), (genes + 100)[1].tolist()]
 
 
 @settings(max_examples=30, deadline=None)
@@ -182,3 +182,29 @@ def test_the_paper_experiment_reaches_what_it_reaches(dataset1):
     # Better than GA on the paired seeds (28 of 30 here, p = 4.8e-06).
     assert np.mean(gavns < ga) >= 0.9 and wilcoxon(ga - gavns).pvalue < 0.001
     assert all(abs(run.length - optimum) < 0.01 for run in runs["gavns+"])  # gavns+: the optimum on every seed
+
+
+def test_the_operators_are_chosen_once_from_the_config(dataset1):
+    from uavplan.config import GAVNSConfig
+    from uavplan.errors import ConfigError
+    from uavplan.solvers.heuristics.ga import Evaluation, operators_for
+
+    field = field_arrays(dataset1)
+    corrections = np.flatnonzero(np.isin(dataset1.kinds, (1, 2)))
+    plain = operators_for(GAConfig(), field, Evaluation(field, GAConfig()), corrections, reselect=False, vns=False)
+    assert plain.improve is None and plain.construction_backtracks == 0 and plain.stall_generations == 0
+    config = GAVNSConfig(vns_moves="best-block", stall_generations=7, construction_backtracks=3)
+    gavns = operators_for(config, field, Evaluation(field, config), corrections, reselect=True, vns=True)
+    assert gavns.improve is not None and gavns.remember_searched  # an enumerating VNS is deterministic
+    assert (gavns.construction_backtracks, gavns.stall_generations) == (3, 7)
+    sampled = GAVNSConfig()
+    assert not operators_for(sampled, field, Evaluation(field, sampled), corrections, reselect=True,
+                             vns=True).remember_searched
+    with pytest.raises(ConfigError, match="take a GAVNSConfig"):
+        operators_for(GAConfig(), field, Evaluation(field, GAConfig()), corrections, reselect=True, vns=False)
+    # The mutation chosen is the one the setting names: bitflip flips every gene with probability 1.
+    flip = operators_for(GAConfig(common_mutation="bitflip", mutation_probability=1.0), field,
+                         Evaluation(field, GAConfig()), corrections, reselect=False, vns=False)
+    genes = np.zeros((2, dataset1.n), np.uint8)
+    flip.mutate(field, genes, np.random.default_rng(0))
+    assert genes[:, corrections].all() and genes.sum() == 2 * corrections.size

@@ -3,6 +3,7 @@ with GAVNS."""
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass
@@ -10,7 +11,7 @@ from typing import Callable
 
 import numpy as np
 
-from ...config import GAConfig
+from ...config import GAConfig, GAVNSConfig
 from ...errors import ConfigError
 from ...instance import KIND_H, KIND_V, Instance
 from ...objectives import EVALUATION_DISTRIBUTION, objective as objective_named
@@ -19,40 +20,106 @@ from ..result import History, Result
 from . import encoding, operators
 from .construction import initial_population
 from .neighbourhoods import neighbourhood_names, shapes
+from .population import Population
 from .vns import vns_improve, vns_sample
 
-__all__ = ["solve_ga", "evolve", "ProgressCallback"]
+__all__ = ["solve_ga", "evolve", "Evaluation", "Operators", "operators_for", "ProgressCallback"]
 
 ProgressCallback = Callable[[int, int, float], None]
 
 
 class Evaluation:
-    """How the run's objective evaluates individuals, and its VNS (one kernel for every
-    objective: the objective's evaluation mode selects the arithmetic)."""
+    """How the run's objective evaluates individuals (one kernel for every objective: the
+    objective's evaluation mode selects the arithmetic)."""
 
-    def __init__(self, field, config: GAConfig, neighbourhoods: tuple[str, ...]) -> None:
+    def __init__(self, field, config: GAConfig) -> None:
         self.field = field
         self.penalty = float(config.penalty)
         self.mode = objective_named(config.objective).evaluation
-        self.shapes = shapes(neighbourhoods)
-        self.sampled = getattr(config, "vns_moves", "best-block") == "sampled"
-        self.attempts = np.int64(getattr(config, "vns_attempts", 1))
 
     @property
     def records_probability(self) -> bool:
         return self.mode == EVALUATION_DISTRIBUTION
 
-    def evaluate(self, population):
-        """``(lengths, feasible, fitness, probabilities)``; feasible: every check passes when
-        every correction succeeds (P > 0)."""
-        lengths, probabilities, fitness = encoding.evaluate_population(self.field, self.mode, self.penalty, population)
-        return lengths, probabilities > 0.0, fitness, probabilities
+    def evaluate(self, genes: np.ndarray) -> Population:
+        """The individuals ``genes`` scored; feasible: every check passes when every correction
+        succeeds (P > 0)."""
+        lengths, probabilities, fitness = encoding.evaluate_population(self.field, self.mode, self.penalty, genes)
+        return Population(genes, fitness, lengths, probabilities > 0.0, probabilities)
 
-    def improve(self, route, count, rng=None):
-        """VNS; returns ``(route, count, fitness, evaluations)``."""
-        if self.sampled:
-            return vns_sample(self.field, self.mode, self.penalty, route, count, self.shapes, rng, self.attempts)
-        return vns_improve(self.field, self.mode, self.penalty, route, count, self.shapes)
+
+@dataclass(frozen=True)
+class Operators:
+    """What one run applies, chosen once from its validated config (pymoo's operator objects,
+    the kernels underneath): the mutation, the VNS (None: none), whether the VNS remembers the
+    genomes it searched, the construction's backtracks and the stall rule."""
+
+    mutate: Callable[[object, np.ndarray, np.random.Generator], None]
+    improve: Callable | None
+    remember_searched: bool
+    construction_backtracks: int
+    stall_generations: int
+
+
+def operators_for(config: GAConfig, field, evaluation: Evaluation, correction_genes: np.ndarray, *, reselect: bool,
+                  vns: bool) -> Operators:
+    """The operators of a run: the plain GA's (a :class:`~uavplan.config.GAConfig`: its common
+    mutation, no VNS) or GAVNS's (a :class:`~uavplan.config.GAVNSConfig`: the reselected
+    mutation where ``reselect``, the VNS its settings name where ``vns``)."""
+    probability = config.mutation_probability
+    if reselect or vns:
+        if not isinstance(config, GAVNSConfig):
+            raise ConfigError(f"the reselected mutation and the VNS take a GAVNSConfig, got {type(config).__name__}")
+    if reselect:
+        mutate = functools.partial(_reselect_children, probability=probability,
+                                   any_gene=config.reselect_position == "gene")
+    else:
+        mutate = functools.partial(_COMMON_MUTATIONS[config.common_mutation], probability=probability,
+                                   correction_genes=correction_genes)
+    improve = None
+    if vns:
+        neighbourhood_shapes = shapes(neighbourhood_names(config))
+        if config.vns_moves == "sampled":
+            improve = functools.partial(_sampled_vns, field, evaluation.mode, evaluation.penalty, neighbourhood_shapes,
+                                        np.int64(config.vns_attempts))
+        else:
+            improve = functools.partial(_enumerating_vns, field, evaluation.mode, evaluation.penalty,
+                                        neighbourhood_shapes)
+    extended = isinstance(config, GAVNSConfig)
+    return Operators(mutate, improve,
+                     # A sampled VNS draws at random: the same genome may improve on another try.
+                     remember_searched=improve is not None and config.vns_moves != "sampled",
+                     construction_backtracks=config.construction_backtracks if extended else 0,
+                     stall_generations=config.stall_generations if extended else 0)
+
+
+def _reselect_children(field, children, rng, *, probability, any_gene):
+    for child in np.flatnonzero(rng.random(children.shape[0]) < probability):
+        operators.reselect_mutation(field, rng, children[child], any_gene)
+
+
+def _gene_flip(field, children, rng, *, probability, correction_genes):
+    operators.common_mutation(children, probability, correction_genes, rng)
+
+
+def _route_point(field, children, rng, *, probability, correction_genes):
+    operators.route_point_mutation(field, children, probability, rng)
+
+
+def _bit_flip(field, children, rng, *, probability, correction_genes):
+    operators.bit_flip_mutation(children, probability, correction_genes, rng)
+
+
+#: The plain GA's common mutations, by the ``common_mutation`` setting.
+_COMMON_MUTATIONS = {"gene": _gene_flip, "route": _route_point, "bitflip": _bit_flip}
+
+
+def _sampled_vns(field, mode, penalty, neighbourhood_shapes, attempts, route, count, rng):
+    return vns_sample(field, mode, penalty, route, count, neighbourhood_shapes, rng, attempts)
+
+
+def _enumerating_vns(field, mode, penalty, neighbourhood_shapes, route, count, rng):
+    return vns_improve(field, mode, penalty, route, count, neighbourhood_shapes)
 
 
 @dataclass
@@ -77,22 +144,23 @@ class _Record:
         self.probability = 0.0
         self.stall = 0
 
-    def note(self, generation, field, population, fitness, lengths, feasible, probabilities, evaluations, seconds,
-             route_buffer) -> None:
-        index = int(np.argmin(fitness))
-        if feasible[index] and fitness[index] < self.best_value:
-            self.best_value = float(fitness[index])
-            count = encoding.decode(field, population[index], route_buffer)
+    def note(self, generation: int, field, population: Population, evaluations: int, seconds: float,
+             route_buffer: np.ndarray) -> None:
+        index = int(np.argmin(population.fitness))
+        if population.feasible[index] and population.fitness[index] < self.best_value:
+            self.best_value = float(population.fitness[index])
+            count = encoding.decode(field, population.genes[index], route_buffer)
             self.best_route = route_buffer[:count].copy()
             self.best_generation = generation
-            self.length = float(lengths[index])
-            self.probability = float(probabilities[index])
+            self.length = float(population.lengths[index])
+            self.probability = float(population.probabilities[index])
             self.stall = 0
         else:
             self.stall += 1
+        feasible = population.feasible
         self.best_length[generation] = self.length
         self.best_probability[generation] = self.probability
-        self.mean_length[generation] = float(lengths[feasible].mean()) if feasible.any() else math.inf
+        self.mean_length[generation] = float(population.lengths[feasible].mean()) if feasible.any() else math.inf
         self.feasible_share[generation] = float(feasible.mean())
         self.evaluations[generation] = evaluations
         self.seconds[generation] = seconds
@@ -104,37 +172,22 @@ class _Record:
                        self.best_probability[:end] if self.records_probability else None)
 
 
-def _vary(field, population, fitness, config: GAConfig, rng, reselect: bool, correction_genes, gene_order):
-    """Selection, crossover and mutation: the children of one generation."""
-    pool = operators.linear_rank_selection(fitness, config.pool_size, rng)
-    children = operators.single_point_crossover(population[pool], config.crossover_probability, rng, gene_order)
-    if reselect:
-        any_gene = getattr(config, "reselect_position", "route") == "gene"
-        for child in np.flatnonzero(rng.random(children.shape[0]) < config.mutation_probability):
-            operators.reselect_mutation(field, rng, children[child], any_gene)
-    elif config.common_mutation == "route":
-        operators.route_point_mutation(field, children, config.mutation_probability, rng)
-    elif config.common_mutation == "bitflip":
-        operators.bit_flip_mutation(children, config.mutation_probability, correction_genes, rng)
-    else:
-        operators.common_mutation(children, config.mutation_probability, correction_genes, rng)
+def _vary(field, population: Population, config: GAConfig, chosen: Operators, rng, gene_order) -> np.ndarray:
+    """Selection, crossover and mutation: the children's genes of one generation."""
+    pool = operators.linear_rank_selection(population.fitness, config.pool_size, rng)
+    children = operators.single_point_crossover(population.genes[pool], config.crossover_probability, rng, gene_order)
+    chosen.mutate(field, children, rng)
     return children
 
 
-def _replace(config: GAConfig, population, scores, children, child_scores):
+def _replace(config: GAConfig, population: Population, children: Population) -> Population:
     """The next population: the children plus the ``elitism`` best parents, the best
     ``population`` of them surviving (``replacement="generational"``, jMetal 5's), or the best
-    of parents and children together (``"plus"``). ``scores`` are ``(fitness, lengths,
-    feasible, probabilities)``."""
-    fitness = scores[0]
-    kept = (np.arange(fitness.shape[0]) if config.replacement == "plus"
-            else np.argsort(fitness, kind="stable")[: config.elitism])
-    merged_fitness = np.concatenate([child_scores[0], fitness[kept]])
-    keep = np.argsort(merged_fitness, kind="stable")[: config.population]
-    survivors = np.vstack([children, population[kept]])[keep]
-    merged = [merged_fitness[keep]] + [np.concatenate([child, parent[kept]])[keep]
-                                        for child, parent in zip(child_scores[1:], scores[1:])]
-    return survivors, merged
+    of parents and children together (``"plus"``)."""
+    kept = (np.arange(len(population)) if config.replacement == "plus"
+            else np.argsort(population.fitness, kind="stable")[: config.elitism])
+    merged = children.joined(population.rows(kept))
+    return merged.rows(np.argsort(merged.fitness, kind="stable")[: config.population])
 
 
 def evolve(instance: Instance, config: GAConfig, rng: np.random.Generator, *, reselect: bool, vns: bool,
@@ -158,10 +211,10 @@ def evolve(instance: Instance, config: GAConfig, rng: np.random.Generator, *, re
     field = field_arrays(instance)
     correction_genes = np.flatnonzero((instance.kinds == KIND_V) | (instance.kinds == KIND_H))
     gene_order = field.order if config.gene_order == "projection" else None
-    evaluation = Evaluation(field, config, neighbourhood_names(config))
-    population = initial_population(field, rng, config.population, getattr(config, "construction_backtracks", 0),
-                                    config.initial_population == "feasible")
-    lengths, feasible, fitness, probabilities = evaluation.evaluate(population)
+    evaluation = Evaluation(field, config)
+    chosen = operators_for(config, field, evaluation, correction_genes, reselect=reselect, vns=vns)
+    population = evaluation.evaluate(initial_population(field, rng, config.population, chosen.construction_backtracks,
+                                                        config.initial_population == "feasible"))
     evaluations = config.population
     generations = config.generations
     record = _Record(generations, evaluation.records_probability)
@@ -169,26 +222,21 @@ def evolve(instance: Instance, config: GAConfig, rng: np.random.Generator, *, re
     route_buffer = np.empty(instance.n + 2, np.int64)
 
     def note(generation: int) -> None:
-        record.note(generation, field, population, fitness, lengths, feasible, probabilities, evaluations,
-                    time.perf_counter() - start, route_buffer)
+        record.note(generation, field, population, evaluations, time.perf_counter() - start, route_buffer)
         if progress is not None:
             progress(generation, generations, record.length)
 
     note(0)
-    stall_limit = getattr(config, "stall_generations", 0)
+    stall_limit = chosen.stall_generations
     completed, stopped = generations, "generations"
     for generation in range(1, generations + 1):
-        children = _vary(field, population, fitness, config, rng, reselect, correction_genes, gene_order)
-        child_lengths, child_feasible, child_fitness, child_probabilities = evaluation.evaluate(children)
-        evaluations += children.shape[0]
-        population, (fitness, lengths, feasible, probabilities) = _replace(
-            config, population, (fitness, lengths, feasible, probabilities), children,
-            (child_fitness, child_lengths, child_feasible, child_probabilities))
-        if vns:
-            evaluations += _vns_step(evaluation, population, fitness, lengths, feasible, probabilities, searched,
-                                     config, route_buffer, rng)
+        children = evaluation.evaluate(_vary(field, population, config, chosen, rng, gene_order))
+        evaluations += len(children)
+        population = _replace(config, population, children)
+        if chosen.improve is not None:
+            evaluations += _vns_step(evaluation, chosen, population, searched, config, route_buffer, rng)
         if local_search is not None:
-            evaluations += local_search(field, population, fitness, lengths, feasible)
+            evaluations += local_search(field, population)
         note(generation)
         if stall_limit and record.stall >= stall_limit:
             completed, stopped = generation, "stall"
@@ -196,7 +244,7 @@ def evolve(instance: Instance, config: GAConfig, rng: np.random.Generator, *, re
         if config.time_limit and time.perf_counter() - start >= config.time_limit:
             completed, stopped = generation, "time limit"
             break
-    distinct = len({row.tobytes() for row in population}) / population.shape[0]
+    distinct = len({row.tobytes() for row in population.genes}) / len(population)
     return _result(instance, config, algorithm, record, completed, evaluations, time.perf_counter() - start, stopped,
                    distinct)
 
@@ -218,40 +266,36 @@ def _result(instance, config, algorithm, record: _Record, completed, evaluations
                   success_probability=record.probability if record.records_probability else None)
 
 
-def _vns_step(evaluation: Evaluation, population, fitness, lengths, feasible, probabilities, searched,
-              config, route_buffer, rng) -> int:
+def _vns_step(evaluation: Evaluation, chosen: Operators, population: Population, searched: set[bytes],
+              config: GAVNSConfig, route_buffer, rng) -> int:
     """VNS on the best ``vns_individuals`` feasible individuals not searched before (the paper:
     the best one); an improvement takes the searched individual's place (``vns_result=
     "replace"``) or the worst individual's (``"add"``). Returns evaluations."""
     individuals = config.vns_individuals
     adding = config.vns_result == "add"
-    # A sampled VNS draws at random: the same genome may improve on another try.
-    remember = not evaluation.sampled
+    remember = chosen.remember_searched
+    genes = population.genes
     evaluations = 0
     done = 0
-    for index in np.argsort(fitness, kind="stable"):
-        if done >= individuals or not feasible[index]:
+    for index in np.argsort(population.fitness, kind="stable"):
+        if done >= individuals or not population.feasible[index]:
             break
-        key = population[index].tobytes()
+        key = genes[index].tobytes()
         if remember and key in searched:
             if individuals == 1:
                 break  # the paper searches the best only: nothing new to do
             continue
-        count = encoding.decode(evaluation.field, population[index], route_buffer)
-        route, count, value, used = evaluation.improve(route_buffer, count, rng)
+        count = encoding.decode(evaluation.field, genes[index], route_buffer)
+        route, count, value, used = chosen.improve(route_buffer, count, rng)
         evaluations += int(used)
         if remember:
             searched.add(key)
-        if value < fitness[index]:
-            target = int(np.argmax(fitness)) if adding else index
-            encoding.route_to_genes(evaluation.field, route, count, population[target])
-            row_lengths, _, row_fitness, row_probabilities = evaluation.evaluate(population[target:target + 1])
-            fitness[target] = row_fitness[0]
-            lengths[target] = row_lengths[0]
-            feasible[target] = row_probabilities[0] > 0.0
-            probabilities[target] = row_probabilities[0]
+        if value < population.fitness[index]:
+            target = int(np.argmax(population.fitness)) if adding else index
+            encoding.route_to_genes(evaluation.field, route, count, genes[target])
+            population.rescore(target, evaluation.evaluate(genes[target:target + 1]))
             if remember:
-                searched.add(population[target].tobytes())
+                searched.add(genes[target].tobytes())
         done += 1
     return evaluations
 

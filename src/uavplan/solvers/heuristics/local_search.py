@@ -10,6 +10,7 @@ from ...config import ExactConfig
 from ...instance import Instance
 from ..result import Result
 from . import encoding
+from .population import Population
 
 __all__ = ["corridor_points", "CorridorSearch"]
 
@@ -42,25 +43,24 @@ class CorridorSearch:
         self.exact = exact
         self._last: bytes | None = None
 
-    def __call__(self, field, population, fitness, lengths, feasible) -> int:
+    def __call__(self, field, population: Population) -> int:
+        genes, fitness = population.genes, population.fitness
         index = int(np.argmin(fitness))
-        key = population[index].tobytes()
-        if not feasible[index] or key == self._last:
+        key = genes[index].tobytes()
+        if not population.feasible[index] or key == self._last:
             return 0
         instance = self.instance
         route = np.empty(instance.n + 2, np.int64)
-        count = encoding.decode(field, population[index], route)
+        count = encoding.decode(field, genes[index], route)
         path = route[:count]
         keep = np.union1d(corridor_points(instance.coordinates, path, self.radius), path)
-        sub = Instance(instance.coordinates[keep], instance.kinds[keep], instance.unreliable[keep], keep,
-                       instance.limits, name=f"{instance.name} corridor", turn_radius=instance.turn_radius,
-                       initial_heading=instance.initial_heading, approximate_turns=instance.approximate_turns)
+        sub = instance.subset(keep, name=f"{instance.name} corridor", ids=keep)  # ids: the field's rows
         result = self.exact(sub, ExactConfig(objective="length"))
         used = int(result.evaluations)
         if result.feasible and result.length < fitness[index]:
             better = np.asarray(result.route, dtype=np.int64)  # ids of the sub-field are rows of the field
-            encoding.route_to_genes(field, better, better.shape[0], population[index])
-            fitness[index] = lengths[index] = result.length
-            feasible[index] = True
-        self._last = population[index].tobytes()
+            encoding.route_to_genes(field, better, better.shape[0], genes[index])
+            fitness[index] = population.lengths[index] = result.length
+            population.feasible[index] = True
+        self._last = genes[index].tobytes()
         return used

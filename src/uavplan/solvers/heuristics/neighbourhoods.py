@@ -82,9 +82,9 @@ def shapes(names: Sequence[str]) -> np.ndarray:
 
 
 def neighbourhood_names(config) -> tuple[str, ...]:
-    """The neighbourhoods a config asks for: its ``neighbourhoods`` setting, else the paper's
-    six (GAVNS), with the growing blocks for gavns+."""
-    chosen = getattr(config, "neighbourhoods", None)
-    if chosen is not None:
-        return tuple(chosen)
-    return PAPER + GROWING if getattr(config, "growing_blocks", False) else PAPER
+    """The neighbourhoods a :class:`~uavplan.config.GAVNSConfig` asks for: its
+    ``neighbourhoods`` setting, else the paper's six (GAVNS), with the growing blocks for
+    gavns+."""
+    if config.neighbourhoods is not None:
+        return tuple(config.neighbourhoods)
+    return PAPER + GROWING if config.growing_blocks else PAPER

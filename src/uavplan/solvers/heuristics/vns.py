@@ -162,6 +162,14 @@ def _best_block(f, mode, penalty, route, count, slot, removed, size, used, prefi
     return best, evaluations, work
 
 
+@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+def _start(f, mode, penalty, route, count, work):
+    """What both searches start from: the route's copy to improve, its value and probability,
+    the evaluations so far (1), the points-in-use flags and the state store."""
+    _, probability, current, work = route_value(f, mode, penalty, route, count, work)
+    return route[:count].copy(), current, probability, np.int64(1), np.zeros(f.coords.shape[0], np.bool_), work
+
+
 @numba.njit(cache=True, nogil=True)
 def vns_improve(f, mode, penalty, route, count, shapes):
     """Algorithm 2 on a route: try each neighbourhood of ``shapes`` (rows ``(removed,
@@ -171,15 +179,11 @@ def vns_improve(f, mode, penalty, route, count, shapes):
     Returns ``(route, count, value, evaluations)``; the value (the fitness) is never worse
     than the input's. A route no correction outcome makes feasible (P = 0) is returned as it is.
     """
-    n = f.coords.shape[0]
     work = new_states(_LEVELS, np.int64(8))
-    deletion_work = new_states(np.int64(2), np.int64(8))
-    _, probability, current, deletion_work = route_value(f, mode, penalty, route, count, deletion_work)
-    evaluations = np.int64(1)
-    current_route = route[:count].copy()
+    current_route, current, probability, evaluations, used, deletion_work = _start(
+        f, mode, penalty, route, count, new_states(np.int64(2), np.int64(8)))
     if probability <= 0.0:
         return current_route, count, current, evaluations
-    used = np.zeros(n, np.bool_)
     best_block = np.empty(4, np.int64)
     heading = np.empty(3)
     k = 0
@@ -230,6 +234,8 @@ def vns_improve(f, mode, penalty, route, count, shapes):
                 splice(current_route, count, slot, removed, best_block, np.int64(0), candidate)
                 evaluations += 1
                 _, _, value, deletion_work = route_value(f, mode, penalty, candidate, count - removed, deletion_work)
+            # Taking the improvement: the same steps as vns_sample's, kept in each loop (a helper would
+            # return the route and its count through a tuple on the search's hottest path).
             if value < current:
                 new_count = splice(current_route, count, slot, removed, best_block, size, candidate)
                 current_route = candidate[:new_count].copy()
@@ -278,16 +284,12 @@ def vns_sample(f, mode, penalty, route, count, shapes, rng, attempts):
 
     Returns ``(route, count, value, evaluations)``; the value is never worse than the input's.
     """
-    n = f.coords.shape[0]
-    work = new_states(np.int64(2), np.int64(8))
-    _, probability, current, work = route_value(f, mode, penalty, route, count, work)
-    evaluations = np.int64(1)
-    current_route = route[:count].copy()
+    current_route, current, probability, evaluations, used, work = _start(
+        f, mode, penalty, route, count, new_states(np.int64(2), np.int64(8)))
     if probability <= 0.0:
         return current_route, count, current, evaluations
-    used = np.zeros(n, np.bool_)
     block = np.empty(4, np.int64)
-    options = np.empty(n, np.int64)
+    options = np.empty(f.coords.shape[0], np.int64)
     candidate = np.empty(count + 4, np.int64)
     k = 0
     while k < shapes.shape[0]:
@@ -312,7 +314,7 @@ def vns_sample(f, mode, penalty, route, count, shapes, rng, attempts):
             evaluations += 1
             if probability <= 0.0:
                 continue
-            if value < current:
+            if value < current:  # taking the improvement, as vns_improve does
                 current_route = candidate[:new_count].copy()
                 count = new_count
                 current = value
