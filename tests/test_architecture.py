@@ -23,7 +23,8 @@ SOURCE = REPOSITORY / "src"
 #: The floors of the house: a module may import only from its own floor or the ones below.
 FLOORS = (
     (0, ("uavplan.errors", "uavplan.version", "uavplan.processes")),
-    (1, ("uavplan.instance", "uavplan.objectives", "uavplan.datasets", "uavplan.config", "uavplan.geodesy")),
+    (1, ("uavplan.instance", "uavplan.objectives", "uavplan.datasets", "uavplan.config", "uavplan.geodesy",
+         "uavplan.model")),
     (2, ("uavplan.flight", "uavplan.route", "uavplan.probability", "uavplan.policy", "uavplan.formats",
          "uavplan.verification")),
     (3, ("uavplan.solvers", "uavplan.plots")),

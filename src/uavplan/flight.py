@@ -358,7 +358,7 @@ def flown_legs(instance: Instance, indices) -> FlownLegs:
     heading = instance.initial_heading
     if heading is not None:
         headings[0] = heading
-    if not instance.turn_aware and count > 1:
+    if not instance.flight.turning and count > 1:
         # Straight legs: the chords, with the very expression the kernels use.
         chords = coordinates[indices[1:]] - coordinates[indices[:-1]]
         lengths[:] = np.sqrt(chords[:, 0] * chords[:, 0] + chords[:, 1] * chords[:, 1] + chords[:, 2] * chords[:, 2])
@@ -381,7 +381,7 @@ def flown_legs(instance: Instance, indices) -> FlownLegs:
         if not math.isfinite(length):
             lengths[leg + 1:] = math.inf
             break
-        heading = (hx, hy, hz) if (instance.turn_aware) else heading
+        heading = (hx, hy, hz)
         headings[leg + 1] = (hx, hy, hz)
     return FlownLegs(lengths, arcs, headings, normals)
 
@@ -456,7 +456,7 @@ def leg_geometries(instance: Instance, indices) -> list[LegGeometry]:
     indices = np.asarray(indices, dtype=np.int64)
     legs = flown_legs(instance, indices)
     coordinates = instance.coordinates
-    radius = instance.turn_radius if instance.turn_aware else 0.0
+    radius = instance.turn_radius
     geometries = []
     for leg in range(indices.shape[0] - 1):
         heading = legs.headings[leg]

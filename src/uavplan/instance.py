@@ -28,6 +28,7 @@ import numpy as np
 
 from .errors import InstanceError, RouteError, known
 from .geodesy import Origin
+from .model import FLIGHT_MODELS, FlightModel, Reliability
 
 __all__ = [
     "KIND_A",
@@ -55,10 +56,6 @@ __all__ = [
 #: beyond any flight, and far enough below the float range that every distance, error and
 #: sum of them stays finite.
 MAX_COORDINATE = 1e9
-
-#: The flight models: straight legs, or legs flown with a minimum turning radius (arc plus
-#: tangent). :attr:`Instance.flight_model` says which one a field is flown in.
-FLIGHT_MODELS = ("straight", "turning")
 
 #: Integer kind codes used in every array of uavplan (kernels read them as constants).
 KIND_A, KIND_V, KIND_H, KIND_B = 0, 1, 2, 3
@@ -222,7 +219,14 @@ LIMIT_ORIGINS = ("given", "file", "dataset", "assumed")
 
 @dataclass(frozen=True, eq=False, repr=False)
 class Instance:
-    """An immutable field of points with its limits and flight model.
+    """An immutable field of points with its limits, and the models it is flown in.
+
+    The bundle users pass around; each concern has its home (:mod:`uavplan.model`): the field
+    (points, kinds, ids, ``limits`` and ``limits_origin``) is this class, the flight model
+    :attr:`flight` (a :class:`~uavplan.model.FlightModel` of ``turn_radius``,
+    ``initial_heading``, ``approximate_turns``), the reliability model :attr:`reliability` (a
+    :class:`~uavplan.model.Reliability` of ``p_success``, ``fail_residual``; the per-point
+    ``unreliable`` flags are the field's) and the placement ``origin``.
 
     Parameters
     ----------
@@ -334,30 +338,14 @@ class Instance:
         return codes.astype(np.int8)
 
     def _check_model_options(self) -> None:
-        radius = _finite_number(self.turn_radius)
-        if radius is None or radius < 0:
-            raise InstanceError(f"turn radius must be a non-negative number of metres, got {self.turn_radius!r}")
-        probability = _finite_number(self.p_success)
-        if probability is None or not 0.0 <= probability <= 1.0:
-            raise InstanceError(f"success probability must lie in [0, 1], got {self.p_success!r}")
-        residual = _finite_number(self.fail_residual)
-        if residual is None or residual < 0:
-            raise InstanceError(f"fail residual must be a non-negative number, got {self.fail_residual!r}")
-        heading = self.initial_heading
-        if heading is not None:
-            try:
-                heading = np.asarray(heading, dtype=np.float64)
-            except (TypeError, ValueError):
-                heading = np.zeros(0)
-            norm = float(np.linalg.norm(heading)) if heading.shape == (3,) else 0.0
-            if heading.shape != (3,) or not math.isfinite(norm) or norm == 0:
-                raise InstanceError(f"initial heading must be a non-zero 3-vector, got {self.initial_heading!r}")
-            heading = tuple(float(c) / norm for c in heading)
-        object.__setattr__(self, "turn_radius", radius)
-        object.__setattr__(self, "initial_heading", heading)
-        object.__setattr__(self, "approximate_turns", bool(self.approximate_turns))
-        object.__setattr__(self, "p_success", probability)
-        object.__setattr__(self, "fail_residual", residual)
+        # The flight and reliability models validate (and normalise) their own settings.
+        flight = FlightModel(self.turn_radius, self.initial_heading, self.approximate_turns)
+        reliability = Reliability(self.p_success, self.fail_residual)
+        object.__setattr__(self, "turn_radius", flight.turn_radius)
+        object.__setattr__(self, "initial_heading", flight.initial_heading)
+        object.__setattr__(self, "approximate_turns", flight.approximate_turns)
+        object.__setattr__(self, "p_success", reliability.p_success)
+        object.__setattr__(self, "fail_residual", reliability.fail_residual)
 
     def __setstate__(self, state: dict) -> None:
         # Unpickled arrays come back writable; freeze them again so that numba sees the same
@@ -388,16 +376,25 @@ class Instance:
         return int(np.flatnonzero(self.kinds == KIND_B)[0])
 
     @property
-    def turn_aware(self) -> bool:
-        """Whether a turning radius or a heading at A is set (the options of the turn-aware
-        model); the legs are flown with turns only where :attr:`flight_model` is ``turning``."""
-        return self.turn_radius > 0 or self.initial_heading is not None
+    def flight(self) -> FlightModel:
+        """The flight model the field is flown in."""
+        return FlightModel(self.turn_radius, self.initial_heading, self.approximate_turns)
+
+    @property
+    def reliability(self) -> Reliability:
+        """What a correction at an unreliable point does."""
+        return Reliability(self.p_success, self.fail_residual)
 
     @property
     def flight_model(self) -> str:
-        """``turning`` with a minimum turning radius, else ``straight``: the one predicate of
-        the flight model (a heading at A without a radius flies straight legs)."""
-        return "turning" if self.turn_radius > 0 else "straight"
+        """``turning`` with a minimum turning radius, else ``straight`` (``flight.name``)."""
+        return self.flight.name
+
+    @property
+    def turn_aware(self) -> bool:
+        """Whether a turning radius or a heading at A is set. Kept for scripts written against
+        uavplan 0.2; whether legs are flown with turns is ``flight.turning``."""
+        return self.turn_radius > 0 or self.initial_heading is not None
 
     @property
     def has_unreliable(self) -> bool:
@@ -457,18 +454,34 @@ class Instance:
         return KIND_NAMES[int(self.kinds[index])]
 
     def with_options(self, **changes) -> "Instance":
-        """A copy with some fields changed (``turn_radius``, ``limits``, ``p_success`` ...)."""
+        """A copy with some fields changed (``turn_radius``, ``limits``, ``p_success`` ...).
+        New limits are ``given`` unless ``limits_origin`` says otherwise; every other field,
+        ``limits_origin`` included, is kept as it is."""
         if "limits" in changes and "limits_origin" not in changes:
             changes["limits_origin"] = "given"
         changes.setdefault("_index", None)
         return replace(self, **changes)
 
+    def with_flight(self, flight: FlightModel) -> "Instance":
+        """A copy flown in another flight model."""
+        return self.with_options(turn_radius=flight.turn_radius, initial_heading=flight.initial_heading,
+                                 approximate_turns=flight.approximate_turns)
+
+    def with_reliability(self, reliability: Reliability) -> "Instance":
+        """A copy with another reliability model."""
+        return self.with_options(p_success=reliability.p_success, fail_residual=reliability.fail_residual)
+
+    def subset(self, rows, name: str | None = None, ids=None) -> "Instance":
+        """The sub-field of the points at ``rows`` (A and B among them), every model and the
+        limits kept; ``ids`` replaces their ids (default: kept, so routes read the same)."""
+        rows = np.asarray(rows, dtype=np.int64)
+        return replace(self, coordinates=self.coordinates[rows], kinds=self.kinds[rows],
+                       unreliable=self.unreliable[rows], ids=self.ids[rows] if ids is None else ids,
+                       name=self.name if name is None else name, _index=None)
+
     def model_line(self) -> str:
         """The flight model in words."""
-        if self.flight_model == "turning":
-            model = f"turn radius {self.turn_radius:g} m"
-            return model + (" (Eq. 6 approximation)" if self.approximate_turns else "")
-        return "straight legs"
+        return self.flight.describe()
 
     def _summary(self) -> str:
         counts = {k: int(np.count_nonzero(self.kinds == c)) for c, k in ((KIND_V, "V"), (KIND_H, "H"))}
@@ -479,13 +492,3 @@ class Instance:
         counts = {k: int(np.count_nonzero(self.kinds == c)) for c, k in ((KIND_V, "V"), (KIND_H, "H"))}
         return (f"{self.name}: {self.n} points ({counts['V']} V, {counts['H']} H, "
                 f"{int(self.unreliable.sum())} unreliable), {self.model_line()}")
-
-
-def _finite_number(value) -> float | None:
-    if isinstance(value, bool):
-        return None
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        return None
-    return number if math.isfinite(number) else None

@@ -279,7 +279,7 @@ def _route_markers():
 
 def arcs_too_small(instance) -> bool:
     """Whether the turning arcs are under a pixel or so at the scale of the whole field."""
-    if not instance.turn_aware or instance.turn_radius <= 0:
+    if not instance.flight.turning:
         return False
     extent = float(np.max(np.ptp(instance.coordinates, axis=0)))
     return instance.turn_radius < 0.01 * extent

@@ -143,7 +143,7 @@ def paper_rows(comparison: Comparison) -> list[list] | None:
 
     instance = comparison.instance
     found = recognise(instance.ids, instance.kinds, instance.coordinates)
-    if found is None or found.name != "gmcm2019-1" or instance.limits != preset("gmcm2019-1") or instance.turn_aware:
+    if found is None or found.name != "gmcm2019-1" or instance.limits != preset("gmcm2019-1") or instance.flight.turning:
         return None
     rows = []
     for algorithm, results in comparison.runs.items():

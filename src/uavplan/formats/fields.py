@@ -276,8 +276,7 @@ class FieldText:
         if not geodetic:
             instance = instance_from_rows(data_rows(), limits, source)
             origin = origin or self.origin(mode)
-            return instance if origin is None else instance.with_options(origin=origin,
-                                                                         limits_origin=instance.limits_origin)
+            return instance if origin is None else instance.with_options(origin=origin)
         positions = instance_from_rows(data_rows(), limits, source, columns=("lat", "lon", "alt"))
         if origin is None:
             origin = self.origin(mode)

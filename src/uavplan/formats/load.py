@@ -116,4 +116,4 @@ def _origin(origin, altitude: str | None):
 
 
 def _placed(instance: Instance, origin) -> Instance:
-    return instance if origin is None else instance.with_options(origin=origin, limits_origin=instance.limits_origin)
+    return instance if origin is None else instance.with_options(origin=origin)

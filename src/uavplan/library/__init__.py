@@ -86,7 +86,7 @@ class LibraryInstance:
             if scale is not None:
                 recipe["box"] = tuple(side * scale for side in COMPETITION_BOX)
             instance = generate_field(limits=preset(recipe.pop("preset")), **recipe).instance
-        return instance.with_options(name=self.name, turn_radius=radius, limits_origin=instance.limits_origin)
+        return instance.with_options(name=self.name, turn_radius=radius)
 
     def as_dict(self) -> dict:
         return {"name": self.name, "family": self.family, "dataset": self.dataset, "recipe": self.recipe,

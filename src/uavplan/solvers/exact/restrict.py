@@ -27,11 +27,7 @@ def restricted_instance(instance: Instance, upper_bound: float) -> Instance:
     detour = np.linalg.norm(coordinates - a, axis=1) + np.linalg.norm(coordinates - b, axis=1)
     keep = np.flatnonzero(detour <= upper_bound * (1 + 1e-12) + 1e-6)
     keep = np.union1d(keep, [instance.a_index, instance.b_index])
-    return Instance(coordinates[keep], instance.kinds[keep], instance.unreliable[keep], instance.ids[keep],
-                    instance.limits, name=instance.name, turn_radius=instance.turn_radius,
-                    initial_heading=instance.initial_heading, approximate_turns=instance.approximate_turns,
-                    p_success=instance.p_success, fail_residual=instance.fail_residual, source=instance.source,
-                    limits_origin=instance.limits_origin)
+    return instance.subset(keep)
 
 
 def solve_restricted(instance: Instance, config: ExactConfig, solve: Callable[[Instance, ExactConfig], Result]
