@@ -21,13 +21,15 @@ import argparse
 import math
 import sys
 import textwrap
-from typing import Sequence
+from dataclasses import dataclass
+from typing import Any, Sequence
 
 from ..errors import UavplanError
+from ..model import FlightModel, Reliability
 
-__all__ = ["HelpFormatter", "add_command", "field_options", "output_options", "metaheuristic_options",
+__all__ = ["HelpFormatter", "add_command", "add_command_group", "field_options", "output_options", "metaheuristic_options",
            "metaheuristic_settings", "set_settings", "parse_triple", "seed_number", "count_number", "algorithm_list",
-           "field_options_checked", "load_field", "prepare_kernels", "check_output_paths", "write_outputs",
+           "FieldRequest", "field_options_checked", "load_field", "prepare_kernels", "check_output_paths", "write_outputs",
            "workbook_routes", "say", "wrote", "deprecated"]
 
 
@@ -68,6 +70,16 @@ def add_command(commands, name: str, summary: str, description: str, examples: S
     return parser
 
 
+def add_command_group(commands, name: str, summary: str, description: str, examples: Sequence[str] = (),
+                      dest: str = "", metavar: str = "SUBCOMMAND", aliases: Sequence[str] = ()):
+    """A command made of subcommands (``uavplan campaign run``): its parser as
+    :func:`add_command` makes it, and the subcommands' parsers to add to (one is required)."""
+    parser = add_command(commands, name, summary, description, examples, aliases=aliases)
+    subcommands = parser.add_subparsers(dest=dest or f"{name}_command", metavar=metavar)
+    subcommands.required = True
+    return subcommands
+
+
 #: Commands renamed, old spelling -> new: the old one keeps working, with a deprecation note.
 RENAMED_COMMANDS = {"benchmark": "library"}
 
@@ -89,37 +101,32 @@ def deprecated(args, old: str, new: str) -> None:
     say(args, f"note: {old} is deprecated and will be removed in uavplan 0.3; use {new}")
 
 
-def seed_number(text: str) -> int:
-    """An argparse type: a seed, a non-negative integer (numpy's SeedSequence takes no other)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"a seed is a non-negative integer, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"a seed is a non-negative integer, got {value}")
-    return value
+def _argument_type(name: str, convert, valid, expected: str, doc: str):
+    """An argparse type: ``convert`` the text, then require ``valid(value)``; both failures say
+    ``expected, got ...`` (the text as typed, or the number read from it)."""
+
+    def parse(text: str):
+        try:
+            value = convert(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{expected}, got {text!r}") from None
+        if not valid(value):
+            shown = text if convert is float else value
+            raise argparse.ArgumentTypeError(f"{expected}, got {shown!r}")
+        return value
+
+    parse.__name__, parse.__doc__ = name, doc
+    return parse
 
 
-def count_number(text: str) -> int:
-    """An argparse type: a count, a positive integer (upper limits are checked with the settings)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
-    return value
-
-
-def probability_number(text: str) -> float:
-    """An argparse type: a probability in [0, 1]."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a probability between 0 and 1, got {text!r}") from None
-    if not 0.0 <= value <= 1.0:
-        raise argparse.ArgumentTypeError(f"expected a probability between 0 and 1, got {text!r}")
-    return value
+seed_number = _argument_type("seed_number", int, lambda value: value >= 0, "a seed is a non-negative integer",
+                             "An argparse type: a seed, a non-negative integer (numpy's SeedSequence takes no other).")
+count_number = _argument_type("count_number", int, lambda value: value >= 1, "expected a positive integer",
+                              "An argparse type: a count, a positive integer (upper limits are checked with the "
+                              "settings).")
+probability_number = _argument_type("probability_number", float, lambda value: 0.0 <= value <= 1.0,
+                                    "expected a probability between 0 and 1", "An argparse type: a probability in "
+                                    "[0, 1].")
 
 
 def seconds_number(text: str) -> float:
@@ -376,17 +383,61 @@ def _limits(args):
     return None
 
 
-def field_options_checked(args):
-    """The limits asked for (None: the file's) and the flight-model options, all checked: bad
-    options are reported before anything is loaded or compiled."""
-    limits = _limits(args)
-    for name, value in MODEL_DEFAULTS.items():
-        if getattr(args, name, None) is None:
-            setattr(args, name, value)
-    if not math.isfinite(args.turn_radius) or args.turn_radius < 0:
-        raise UavplanError(f"--turn-radius must be a non-negative number of metres, got {args.turn_radius}")
-    heading = parse_triple(args.initial_heading, "--initial-heading", "three numbers X,Y,Z")
-    return limits, heading
+@dataclass(frozen=True)
+class FieldRequest:
+    """The field a command works on, as its arguments ask for it: parsed and checked once, at
+    the edge (nothing after reads the argparse namespace for it).
+
+    ``file`` None is the embedded generated field; ``limits`` None the file's own; ``origin``
+    None the file's (or none); ``altitude`` None the default frame.
+    """
+
+    file: str | None
+    limits: Any
+    flight: FlightModel
+    reliability: Reliability
+    origin: Any = None
+    altitude: str | None = None
+
+    @classmethod
+    def from_args(cls, args) -> "FieldRequest":
+        """The request of a command's arguments."""
+        from ..errors import InstanceError
+
+        limits = _limits(args)
+        radius = _given(args, "turn_radius")
+        if not math.isfinite(radius) or radius < 0:
+            raise UavplanError(f"--turn-radius must be a non-negative number of metres, got {radius}")
+        heading = parse_triple(getattr(args, "initial_heading", None), "--initial-heading", "three numbers X,Y,Z")
+        try:
+            flight = FlightModel(radius, heading, bool(getattr(args, "approximate_turns", False)))
+            reliability = Reliability(_given(args, "p_success"), _given(args, "fail_residual"))
+        except InstanceError as error:
+            raise UavplanError(str(error)) from None
+        origin, altitude = getattr(args, "origin", None), getattr(args, "altitude", None)
+        if origin is not None:
+            from ..geodesy import parse_origin
+
+            origin = parse_origin(origin, altitude or "tangent")
+        return cls(getattr(args, "file", None), limits, flight, reliability, origin, altitude)
+
+    def with_flight(self, flight: FlightModel) -> "FieldRequest":
+        """The same request flown in ``flight``."""
+        from dataclasses import replace
+
+        return replace(self, flight=flight)
+
+
+def _given(args, name: str) -> float:
+    """A model option as given, else its default (:data:`MODEL_DEFAULTS`)."""
+    value = getattr(args, name, None)
+    return MODEL_DEFAULTS[name] if value is None else value
+
+
+def field_options_checked(args) -> FieldRequest:
+    """The field the arguments ask for, every option checked: bad options are reported before
+    anything is loaded or compiled."""
+    return FieldRequest.from_args(args)
 
 
 def _read_standard_input(limits, origin=None, altitude=None):
@@ -399,31 +450,28 @@ def _read_standard_input(limits, origin=None, altitude=None):
     if len(data) > MAX_FILE_BYTES:
         raise UavplanError(f"<stdin>: larger than {MAX_FILE_BYTES:,} bytes, the most a field file may hold")
     instance = load_instance_bytes(data, limits, source="<stdin>", origin=origin, altitude=altitude)
-    return instance.with_options(name="stdin", limits_origin=instance.limits_origin)
+    return instance.with_options(name="stdin")
 
 
-def load_field(args) -> tuple:
-    """The instance named by the arguments, and the name of its limits' preset (or custom)."""
-    limits, heading = field_options_checked(args)
-    origin, altitude = getattr(args, "origin", None), getattr(args, "altitude", None)
-    if origin is not None:
-        from ..geodesy import parse_origin
-
-        origin = parse_origin(origin, altitude or "tangent")
-    if args.file == "-":
+def load_field(args, request: FieldRequest | None = None) -> tuple:
+    """The instance the arguments (or ``request``) name, and the name of its limits' preset
+    (or custom)."""
+    request = request or FieldRequest.from_args(args)
+    limits, origin, altitude = request.limits, request.origin, request.altitude
+    if request.file == "-":
         instance = _read_standard_input(limits, origin, altitude)
-    elif args.file:
+    elif request.file:
         from ..formats import load_instance
         from ..library import library_field
 
-        instance = library_field(args.file)  # a benchmark library name (small-box100-u24-s1 ...)
+        instance = library_field(request.file)  # a benchmark library name (small-box100-u24-s1 ...)
         if instance is None:
-            instance = load_instance(args.file, limits, origin=origin, altitude=altitude)
+            instance = load_instance(request.file, limits, origin=origin, altitude=altitude)
         else:
             if limits is not None:
                 instance = instance.with_options(limits=limits)
             if origin is not None:
-                instance = instance.with_options(origin=origin, limits_origin=instance.limits_origin)
+                instance = instance.with_options(origin=origin)
     else:
         from ..experiments.generate import default_instance
 
@@ -431,17 +479,10 @@ def load_field(args) -> tuple:
         if limits is not None:
             instance = instance.with_options(limits=limits)
         if origin is not None:
-            instance = instance.with_options(origin=origin, limits_origin=instance.limits_origin)
-    instance = instance.with_options(
-        turn_radius=args.turn_radius,
-        initial_heading=heading,
-        approximate_turns=bool(args.approximate_turns),
-        p_success=args.p_success,
-        fail_residual=args.fail_residual,
-        limits_origin=instance.limits_origin,
-    )
+            instance = instance.with_options(origin=origin)
+    instance = instance.with_flight(request.flight).with_reliability(request.reliability)
     if instance.limits_origin == "assumed":
-        say(args, f"note: {args.file if args.file != '-' else 'standard input'} does not say which limits apply; "
+        say(args, f"note: {request.file if request.file != '-' else 'standard input'} does not say which limits apply; "
                   f"using {instance.preset} (choose with --preset NAME or --limits A1,A2,B1,B2,THETA,DELTA)")
     return instance, instance.preset
 

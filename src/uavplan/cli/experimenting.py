@@ -9,7 +9,7 @@ from typing import Sequence
 
 from ..errors import UavplanError
 
-from .common import (add_command, algorithm_list, count_number, deprecated, field_options, load_field,
+from .common import (add_command, add_command_group, algorithm_list, count_number, deprecated, field_options, load_field,
                      metaheuristic_options, metaheuristic_settings, prepare_kernels, seed_number, wrote)
 
 __all__ = ["add_commands"]
@@ -188,7 +188,9 @@ def _command_campaign_run(args) -> int:
 
 
 def _prepare_campaign_kernels(spec, quiet: bool = False) -> None:
-    models = sorted({"turning" if item.turn_radius > 0 else "straight" for item in spec.instances})
+    from ..model import FlightModel
+
+    models = sorted({FlightModel(item.turn_radius).name for item in spec.instances})
     generated = any(item.generate for item in spec.instances)
     for algorithm in spec.algorithms:
         objective = dict(algorithm.settings).get("objective", "length")
@@ -235,6 +237,12 @@ def _command_campaign_export(args) -> int:
     return 0
 
 
+def _campaign_folder(parser, campaign_help: str) -> None:
+    """DIR, a campaign folder, and --campaign NAME, one campaign of it."""
+    parser.add_argument("folder", metavar="DIR", help="campaign folder given to campaign run --out")
+    parser.add_argument("--campaign", metavar="NAME", help=campaign_help)
+
+
 def add_commands(commands) -> None:
     from ..solvers.registry import algorithm_help
 
@@ -259,14 +267,12 @@ def add_commands(commands) -> None:
     runs.add_argument("--out", metavar="DIR", help="output folder (default compare-INSTANCE)")
     metaheuristic_options(compare, seed_help="root of the seed sequence (default 0)")
 
-    campaign = add_command(
+    campaign_commands = add_command_group(
         commands, "campaign", "run, report and export campaigns of many runs",
         "Campaigns: algorithms x instances x seeds into an SQLite store, resumable, on local processes or a Dask "
         "cluster.", ["uavplan campaign init --out my-campaign.toml",
                      "uavplan campaign run paper-dataset1 --out runs/paper", "uavplan campaign report runs/paper",
                      "uavplan campaign export runs/paper --out runs.csv"])
-    campaign_commands = campaign.add_subparsers(dest="campaign_command", metavar="SUBCOMMAND")
-    campaign_commands.required = True
     run = add_command(
         campaign_commands, "run", "run a campaign (skips runs already finished in DIR)",
         "Run every (instance, algorithm, seed) of a campaign not yet stored in DIR/results.sqlite. Each run is "
@@ -307,14 +313,15 @@ def add_commands(commands) -> None:
                       help="example (default), paper-dataset1 or improvements")
     init.add_argument("--out", metavar="FILE", help="the file to write (default NAME.toml)")
     init.add_argument("--force", action="store_true", help="replace --out if it exists")
+    # A command's arguments, then the next command: the shape of every parser declaration here
+    # and in research.py (uavplan verify, then uavplan library); tables of flags, no logic to share.
     report = add_command(
         campaign_commands, "report", "write the HTML report and Markdown summary of a campaign folder",
         "Write DIR/report.html (self-contained, works offline) and DIR/report.md: per instance and algorithm best / "
         "mean / worst / standard deviation of length, gap to the exact optimum, mean time, success rate; Wilcoxon "
         "signed-rank tests between algorithms on paired seeds; convergence and box plots; the best route in 3-D "
         "(PNG and interactive).", ["uavplan campaign report runs/paper"], _command_campaign_report)
-    report.add_argument("folder", metavar="DIR", help="campaign folder given to campaign run --out")
-    report.add_argument("--campaign", metavar="NAME", help="report this campaign only (a folder may hold several)")
+    _campaign_folder(report, "report this campaign only (a folder may hold several)")
     export = add_command(
         campaign_commands, "export", "write a campaign's runs as CSV or Parquet (one row per run)",
         "Write the runs of a campaign folder as a table for pandas, R or a spreadsheet: one row per run with its "
@@ -326,8 +333,7 @@ def add_commands(commands) -> None:
          "uavplan campaign export runs/paper --out runs.parquet    # needs pyarrow (pip install 'uavplan[parquet]')",
          "python -c \"import pandas; print(pandas.read_csv('runs.csv').groupby('algorithm').length_m.mean())\""],
         _command_campaign_export)
-    export.add_argument("folder", metavar="DIR", help="campaign folder given to campaign run --out")
+    _campaign_folder(export, "this campaign only")
     export.add_argument("--out", metavar="FILE", help="runs.csv or runs.parquet (default DIR/runs.csv)")
     export.add_argument("--format", choices=("csv", "parquet"), help="default: by the extension of --out, else csv")
-    export.add_argument("--campaign", metavar="NAME", help="this campaign only")
     export.add_argument("--all", action="store_true", help="every stored run, also those of older specs")

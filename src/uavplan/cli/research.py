@@ -6,7 +6,7 @@ import json
 import sys
 
 from ..errors import UavplanError
-from .common import add_command, field_options, say, wrote
+from .common import add_command, add_command_group, field_options, say, wrote
 
 __all__ = ["add_commands"]
 
@@ -289,7 +289,8 @@ def _command_verify(args) -> int:
 
 
 def _verify_instance(args, solution):
-    from .common import load_field
+    from ..model import FlightModel
+    from .common import FieldRequest, load_field
 
     radius = args.turn_radius
     approximate = bool(args.approximate_turns)
@@ -299,10 +300,17 @@ def _verify_instance(args, solution):
             raise UavplanError(f"{args.solution}: its MODEL (R {given_radius:g}) differs from --turn-radius "
                                f"{radius:g}; give one")
         radius, approximate = given_radius, given_approximate
-    args.turn_radius = 0.0 if radius is None else radius
-    instance, _ = load_field(args)  # a library name loads its field there too
-    return instance.with_options(turn_radius=args.turn_radius, approximate_turns=approximate,
-                                 limits_origin=instance.limits_origin)
+    request = FieldRequest.from_args(args)
+    request = request.with_flight(FlightModel(0.0 if radius is None else radius, request.flight.initial_heading,
+                                              approximate))
+    instance, _ = load_field(args, request)  # a library name loads its field there too
+    return instance
+
+
+def _instance_arguments(parser, models) -> None:
+    """NAME, a library instance, and --model, one of its certified models."""
+    parser.add_argument("name", metavar="NAME")
+    parser.add_argument("--model", choices=models)
 
 
 def add_commands(commands) -> None:
@@ -325,8 +333,8 @@ def add_commands(commands) -> None:
     verify.add_argument("solution", metavar="SOLUTION", help="the solution file (.sol text or JSON)")
     verify.add_argument("--one-based", action="store_true", help="read the ids as counted from 1 (default: recognised)")
     verify.add_argument("--json", metavar="FILE", help="write the verdict as JSON ('-': only JSON on stdout)")
-
-    benchmark = add_command(
+    # Same shape as the campaign parsers' declarations (experimenting.py): flags, no logic to share.
+    actions = add_command_group(
         commands, "library", "the benchmark library: instances with certified optima (was: benchmark)",
         "A library of named instances in families (official, small, medium, large), each with a certificate per "
         "model (straight, turn200, robust, reliability): the proven route, its length to the millimetre, how it "
@@ -334,9 +342,8 @@ def add_commands(commands) -> None:
         "bit-identically. See docs/benchmark-library.md.",
         ["uavplan library list", "uavplan library show gmcm2019-1 --model turn200",
          "uavplan library verify --family small --prove",
-         "uavplan library campaign small --algorithm ga,gavns --seeds 10 --out small.toml"], aliases=("benchmark",))
-    actions = benchmark.add_subparsers(dest="action", metavar="ACTION")
-    actions.required = True
+         "uavplan library campaign small --algorithm ga,gavns --seeds 10 --out small.toml"], dest="action",
+        metavar="ACTION", aliases=("benchmark",))
     listing = add_command(actions, "list", "the instances, by family", "List the library's instances.",
                           ["uavplan library list --family medium"], _command_list)
     listing.add_argument("--family", choices=families)
@@ -345,15 +352,13 @@ def add_commands(commands) -> None:
                        "Print an instance's recipe and its certificates: each model's certified length, corrections, "
                        "proof status and route (a front point by point); --json prints them in full.",
                        ["uavplan library show gmcm2019-2 --model reliability"], _command_show)
-    show.add_argument("name", metavar="NAME")
-    show.add_argument("--model", choices=models)
+    _instance_arguments(show, models)
     show.add_argument("--json", action="store_true", help="the recipe and certificates in full, as JSON")
     solve = add_command(actions, "solve", "solve a library instance and compare with its certificate",
                         "Solve a library instance under a model with an algorithm (a built-in or a plug-in) and "
                         "print the gap to the certified optimum.",
                         ["uavplan library solve medium-box1000-u24-s1 --algorithm gavns --seed 1"], _command_solve)
-    solve.add_argument("name", metavar="NAME")
-    solve.add_argument("--model", choices=models)
+    _instance_arguments(solve, models)
     solve.add_argument("--algorithm", metavar="NAME", default="exact", help=f"exact (default): {algorithm_help()}")
     solve.add_argument("--seed", type=int, default=0, metavar="S", help="seed of a metaheuristic run (default 0)")
     solve.add_argument("--json", metavar="FILE", help="write the result as JSON to FILE; '-' prints only JSON on stdout")

@@ -3,16 +3,18 @@
 from __future__ import annotations
 
 from ..errors import UavplanError
-from .common import (add_command, check_exports, check_output_paths, count_number, field_options, field_options_checked,
+from .common import (FieldRequest, add_command, check_exports, check_output_paths, count_number, field_options,
+                     field_options_checked,
                      geodetic_options, load_field, metaheuristic_options, metaheuristic_settings, output_options,
                      prepare_kernels, route_too_unlikely, say, workbook_routes, write_exports, write_outputs)
 
 __all__ = ["add_commands"]
 
 
-def _solve_request(args) -> tuple[str, str]:
+def _solve_request(args) -> tuple[str, str, FieldRequest]:
     """The algorithm and objective the flags ask for (``--policy adaptive`` is the adaptive
-    solver and its objective), checked against the registry before anything is loaded."""
+    solver and its objective) and the field, checked against the registry before anything is
+    loaded."""
     from ..solvers.registry import solver
 
     algorithm, objective = args.algorithm, args.objective
@@ -23,9 +25,9 @@ def _solve_request(args) -> tuple[str, str]:
             raise UavplanError("--policy adaptive has its own objective (the highest arrival probability, then the "
                                f"least expected length): drop --objective {objective}")
         algorithm, objective = "adaptive", "adaptive"
-    field_options_checked(args)
-    solver(algorithm).method_for(objective, "turning" if args.turn_radius > 0 else "straight")
-    return algorithm, objective
+    request = field_options_checked(args)
+    solver(algorithm).method_for(objective, request.flight.name)
+    return algorithm, objective, request
 
 
 def _command_solve(args) -> int:
@@ -34,7 +36,7 @@ def _command_solve(args) -> int:
     from ..solvers import make_config, solve
     from ..solvers.registry import solver
 
-    algorithm, objective = _solve_request(args)
+    algorithm, objective, request = _solve_request(args)
     spec = solver(algorithm)
     if spec.result_type(objective) == "policy":
         from .policies import solve_policy
@@ -49,9 +51,8 @@ def _command_solve(args) -> int:
     config = make_config(algorithm, objective=objective, **metaheuristic_settings(args))
     quiet = args.quiet or args.json == "-"
     if args.file is None:  # the default field is generated, which runs the label setting
-        prepare_kernels(algorithm, objective, "turning" if args.turn_radius > 0 else "straight", generated=True,
-                        quiet=args.quiet)
-    instance, preset_name = load_field(args)
+        prepare_kernels(algorithm, objective, request.flight.name, generated=True, quiet=args.quiet)
+    instance, preset_name = load_field(args, request)
     check_exports(args, instance)
     prepare_kernels(algorithm, objective, instance.flight_model, quiet=args.quiet)
     with generation_progress(not quiet and spec.builtin and not spec.exact, f"{algorithm} seed {args.seed}") as bar:
@@ -190,11 +191,9 @@ def _command_export(args) -> int:
                            f"export writes one route (its all-success branch alone would fly without the recourse)")
     instance = instance_of_result(data, args.field, args.result)
     if args.origin is not None:
-        instance = instance.with_options(origin=parse_origin(args.origin, args.altitude or "tangent"),
-                                         limits_origin=instance.limits_origin)
+        instance = instance.with_options(origin=parse_origin(args.origin, args.altitude or "tangent"))
     elif args.altitude is not None and instance.origin is not None:
-        instance = instance.with_options(origin=instance.origin.with_mode(args.altitude),
-                                         limits_origin=instance.limits_origin)
+        instance = instance.with_options(origin=instance.origin.with_mode(args.altitude))
     check_exports(args, instance)
     route = data.get("route") or None
     if route is not None and not (isinstance(route, list) and all(isinstance(i, int) and not isinstance(i, bool)

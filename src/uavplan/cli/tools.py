@@ -5,8 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import UavplanError
-from .common import (add_command, count_number, field_options, field_options_checked, load_field, parse_triple,
-                     seed_number, wrote)
+from .common import (add_command, add_command_group, count_number, field_options, field_options_checked, load_field,
+                     parse_triple, seed_number, wrote)
 
 __all__ = ["add_commands"]
 
@@ -38,13 +38,14 @@ def _route_of(args):
     given = _given_model_options(args)
     instance = instance_of_result(data, args.file, args.result)
     if given:
-        limits, heading = field_options_checked(args)
-        changes = {name: getattr(args, name) for name in ("turn_radius", "p_success", "fail_residual",
-                                                          "approximate_turns") if name in given}
-        if heading is not None:
-            changes["initial_heading"] = heading
-        if limits is not None:
-            changes["limits"] = limits
+        request = field_options_checked(args)
+        chosen = {"turn_radius": request.flight.turn_radius, "approximate_turns": request.flight.approximate_turns,
+                  "p_success": request.reliability.p_success, "fail_residual": request.reliability.fail_residual}
+        changes = {name: value for name, value in chosen.items() if name in given}
+        if request.flight.initial_heading is not None:
+            changes["initial_heading"] = request.flight.initial_heading
+        if request.limits is not None:
+            changes["limits"] = request.limits
         instance = instance.with_options(**changes)
     return instance, list(data["route"])
 
@@ -242,13 +243,13 @@ def add_commands(commands) -> None:
     generate.add_argument("--out", metavar="FILE.csv",
                           help="output CSV, or - for standard output (default generated-N-S.csv)")
 
-    plot = add_command(commands, "plot", "figures of routes, fronts and runs", "Figures of routes (from a route or a "
-                       "saved result), of Pareto and reliability fronts, and of one run's convergence.",
-                       ["uavplan plot route gmcm2019-1 --route 0,503,200,80,237,170,278,369,214,397,612",
-                        "uavplan solve gmcm2019-1 --objective pareto --json front.json && uavplan plot front front.json",
-                        "uavplan solve gmcm2019-1 --algorithm gavns --json run.json && uavplan plot convergence run.json"])
-    plot_commands = plot.add_subparsers(dest="plot_command", metavar="SUBCOMMAND")
-    plot_commands.required = True
+    plot_commands = add_command_group(
+        commands, "plot", "figures of routes, fronts and runs",
+        "Figures of routes (from a route or a saved result), of Pareto and reliability fronts, and of one run's "
+        "convergence.",
+        ["uavplan plot route gmcm2019-1 --route 0,503,200,80,237,170,278,369,214,397,612",
+         "uavplan solve gmcm2019-1 --objective pareto --json front.json && uavplan plot front front.json",
+         "uavplan solve gmcm2019-1 --algorithm gavns --json run.json && uavplan plot convergence run.json"])
     route = add_command(
         plot_commands, "route", "draw one route in 3-D",
         "Draw a route in 3-D: start and end, V and H points in two colours, straight pieces and turning arcs in two "
