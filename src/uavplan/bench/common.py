@@ -37,6 +37,20 @@ def timed(function: Callable, repeats: int = 5, warmup: int = 1) -> tuple[float,
     return statistics.median(times), min(times), result
 
 
+def exact_cases(objectives, repeats: int, numbers=(1, 2)):
+    """The official datasets ``numbers``, straight and at R = 200 m, solved exactly for each of
+    ``objectives``, timed: yields ``(case, median, best, result)``."""
+    from uavplan.config import ExactConfig
+    from uavplan.solvers.exact import solve_exact
+
+    for number in numbers:
+        for radius in (0.0, 200.0):
+            for objective in objectives:
+                instance = dataset(number, radius)
+                median, best, result = timed(lambda: solve_exact(instance, ExactConfig(objective=objective)), repeats)
+                yield f"dataset {number}, {'R = 200 m' if radius else 'straight'}, {objective}", median, best, result
+
+
 def machine() -> dict:
     """What a benchmark ran on: cores, CPU model, load averages, Python and library versions, when."""
     import os

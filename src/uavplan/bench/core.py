@@ -6,25 +6,17 @@ import subprocess
 import sys
 import time
 
-from .common import data_directory, dataset, print_rows, timed
+from .common import data_directory, dataset, exact_cases, print_rows, timed
 
 
 def run(repeats: int = 7) -> list[dict]:
-    from uavplan.config import ExactConfig
     from uavplan.solvers.exact import solve_exact
 
     rows = []
-    for number in (1, 2):
-        for radius in (0.0, 200.0):
-            for objective in ("length", "pareto"):
-                instance = dataset(number, radius)
-                median, best, result = timed(lambda: solve_exact(instance, ExactConfig(objective=objective)), repeats)
-                rows.append({
-                    "case": f"dataset {number}, {'R = 200 m' if radius else 'straight'}, {objective}",
-                    "median_ms": median * 1e3, "min_ms": best * 1e3, "length_m": result.length,
-                    "corrections": result.corrections, "optimal": result.optimal,
-                    "partial_routes": result.stats.get("partial_routes_expanded", ""),
-                })
+    for case, median, best, result in exact_cases(("length", "pareto"), repeats):
+        rows.append({"case": case, "median_ms": median * 1e3, "min_ms": best * 1e3, "length_m": result.length,
+                     "corrections": result.corrections, "optimal": result.optimal,
+                     "partial_routes": result.stats.get("partial_routes_expanded", "")})
     # From a fresh instance: candidate legs built inside the timing too.
     instance = dataset(1)
     median, best, result = timed(lambda: solve_exact(instance.with_options()), repeats)

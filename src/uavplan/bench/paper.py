@@ -21,6 +21,8 @@ LEGACY = {"gene_order": "file", "initial_population": "drawn", "replacement": "g
           "common_mutation": "gene"}
 LEGACY_VNS = {**LEGACY, "vns_moves": "best-block", "vns_result": "replace", "reselect_position": "route"}
 
+# The GA and GAVNS variant tables share their shape (a name, the settings it changes): data, one
+# row per reading measured.
 GA_VARIANTS = {
     "GA, 0.1.0 readings": {},
     "GA, gene_order=projection": {"gene_order": "projection"},

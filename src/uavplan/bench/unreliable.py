@@ -4,7 +4,7 @@ the front's points listed."""
 
 from __future__ import annotations
 
-from .common import dataset, print_rows, timed
+from .common import dataset, exact_cases, print_rows, timed
 
 
 def run(repeats: int = 5) -> list[dict]:
@@ -13,14 +13,10 @@ def run(repeats: int = 5) -> list[dict]:
 
     rows = []
     for number in (1, 2):
-        for radius in (0.0, 200.0):
-            for objective in ("robust", "robust-corrections"):
-                instance = dataset(number, radius)
-                median, best, result = timed(lambda: solve_exact(instance, ExactConfig(objective=objective)), repeats)
-                rows.append({"case": f"dataset {number}, {'R = 200 m' if radius else 'straight'}, {objective}",
-                             "median_s": median, "min_s": best, "length_m": result.length,
-                             "corrections": result.corrections, "success_probability": result.success_probability,
-                             "optimal": result.optimal})
+        for case, median, best, result in exact_cases(("robust", "robust-corrections"), repeats, numbers=(number,)):
+            rows.append({"case": case, "median_s": median, "min_s": best, "length_m": result.length,
+                         "corrections": result.corrections, "success_probability": result.success_probability,
+                         "optimal": result.optimal})
         for radius in (0.0, 200.0):
             instance = dataset(number, radius)
             median, best, result = timed(lambda: solve_exact(instance, ExactConfig(objective="reliability")),

@@ -41,6 +41,7 @@ import numpy as np
 from ..errors import ConfigError
 from ..formats.files import read_bytes
 from ..instance import Instance
+from .store import RunKey  # the store names runs; campaigns make their keys
 
 __all__ = ["seed_values", "packaged_campaigns", "InstanceSpec", "AlgorithmSpec", "CampaignSpec", "load_campaign",
            "campaign_from_flags", "RunKey"]
@@ -138,20 +139,6 @@ class AlgorithmSpec:
     @property
     def settings_hash(self) -> str:
         return hashlib.sha256(self.settings_json.encode()).hexdigest()[:16]
-
-
-@dataclass(frozen=True)
-class RunKey:
-    """Identity of one run in the store: the instance by label and content digest, the
-    algorithm by label and settings hash, the seed by index and value."""
-
-    campaign: str
-    instance: str
-    digest: str
-    algorithm: str
-    settings_hash: str
-    seed_index: int
-    seed: int
 
 
 @dataclass(frozen=True)

@@ -36,12 +36,21 @@ import numpy as np
 from ..errors import ConfigError
 from ..solvers.result import History, Result
 
-__all__ = ["Store", "RunRow", "store_files", "require_store", "write_stopped", "write_stopped_message",
+__all__ = ["Store", "RunKey", "RunRow", "store_files", "require_store", "write_stopped", "write_stopped_message",
            "DATABASE_NAME", "SCHEMA_VERSION", "encode_history", "decode_history",
            "instance_digest", "owner_token"]
 
 DATABASE_NAME = "results.sqlite"
 SCHEMA_VERSION = 2
+
+#: The columns that name a run (up to its seed), shared by the tables of runs and of claims.
+_RUN_COLUMNS = """    campaign TEXT NOT NULL,
+    instance TEXT NOT NULL,
+    digest TEXT NOT NULL,
+    algorithm TEXT NOT NULL,
+    settings_hash TEXT NOT NULL,
+    seed_index INTEGER NOT NULL,
+"""
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -63,13 +72,7 @@ CREATE TABLE IF NOT EXISTS instances (
     PRIMARY KEY (campaign, instance, digest)
 );
 CREATE TABLE IF NOT EXISTS runs (
-    campaign TEXT NOT NULL,
-    instance TEXT NOT NULL,
-    digest TEXT NOT NULL,
-    algorithm TEXT NOT NULL,
-    settings_hash TEXT NOT NULL,
-    seed_index INTEGER NOT NULL,
-    settings TEXT NOT NULL,
+{run_columns}    settings TEXT NOT NULL,
     seed INTEGER NOT NULL,
     status TEXT NOT NULL CHECK (status IN ('done', 'failed')),
     length_m REAL,
@@ -85,18 +88,12 @@ CREATE TABLE IF NOT EXISTS runs (
     PRIMARY KEY (campaign, instance, digest, algorithm, settings_hash, seed_index, seed)
 );
 CREATE TABLE IF NOT EXISTS claims (
-    campaign TEXT NOT NULL,
-    instance TEXT NOT NULL,
-    digest TEXT NOT NULL,
-    algorithm TEXT NOT NULL,
-    settings_hash TEXT NOT NULL,
-    seed_index INTEGER NOT NULL,
-    seed INTEGER NOT NULL,
+{run_columns}    seed INTEGER NOT NULL,
     owner TEXT NOT NULL,
     claimed_at REAL NOT NULL,
     PRIMARY KEY (campaign, instance, digest, algorithm, settings_hash, seed_index, seed)
 );
-"""
+""".format(run_columns=_RUN_COLUMNS)
 
 _RUN_KEY = "campaign, instance, digest, algorithm, settings_hash, seed_index, seed"
 
@@ -210,15 +207,24 @@ def _alive(owner: str, claimed_at: float) -> bool:
 
 
 @dataclass(frozen=True)
-class RunRow:
+class RunKey:
+    """Identity of one run in the store: the instance by label and content digest, the
+    algorithm by label and settings hash, the seed by index and value."""
+
     campaign: str
     instance: str
     digest: str
     algorithm: str
     settings_hash: str
     seed_index: int
-    settings: str
     seed: int
+
+
+@dataclass(frozen=True)
+class RunRow(RunKey):
+    """One stored run: its key, its settings and what it found."""
+
+    settings: str
     status: str
     length_m: float | None
     corrections: int | None
@@ -470,7 +476,7 @@ class Store:
             parameters.append(status)
         where = (" WHERE " + " AND ".join(conditions)) if conditions else ""
         rows = self._connection.execute(
-            "SELECT campaign, instance, digest, algorithm, settings_hash, seed_index, settings, seed, status, "
+            "SELECT campaign, instance, digest, algorithm, settings_hash, seed_index, seed, settings, status, "
             "length_m, corrections, feasible, optimal, seconds, evaluations, route, history, error FROM runs" + where +
             " ORDER BY campaign, instance, digest, algorithm, settings_hash, seed_index, seed", parameters).fetchall()
         return [RunRow(*row[:11], None if row[11] is None else bool(row[11]),

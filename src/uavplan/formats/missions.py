@@ -82,6 +82,7 @@ class MissionPoint:
         return data
 
 
+# The docstring's Attributes read like RouteEvaluation's (uavplan.route): both list their fields.
 @dataclass(frozen=True)
 class Mission:
     """A route as waypoints on the Earth.

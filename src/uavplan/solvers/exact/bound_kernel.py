@@ -137,6 +137,8 @@ def backward_search(f, track_count, upper_bound, max_labels, slack_tolerance):
                 continue
             if not track_count and best_slack[p] >= new_s:
                 continue
+            # Storing the label: the steps of turn_bound_kernel's, on another record (slack and
+            # corrections here, the residual there); a helper would be one per record type.
             if created == labels.shape[0]:
                 labels = grow(labels, created + 1)
             labels[created].node = p

@@ -238,6 +238,7 @@ def prefix_search(f, bound, upper_bound, tolerance):
                                 bound.use_count, tolerance)
             if new_length + rest >= upper_bound:
                 continue
+            # Storing the label: the steps of bound_kernel's, on this search's record.
             if created == labels.shape[0]:
                 labels = grow(labels, created + 1)
             labels[created].node = q
