@@ -13,7 +13,6 @@ import tempfile
 from pathlib import Path
 
 import pytest
-
 from paths import data_directory
 
 # Hypothesis keeps its example database and caches in ./.hypothesis: keep them in a temporary
@@ -41,3 +40,20 @@ def dataset2():
     from uavplan.formats import load_instance
 
     return load_instance("gmcm2019-2")
+
+
+@pytest.fixture
+def here(tmp_path, monkeypatch):
+    """A temporary working folder with a small field (limits recorded in it) and dataset 1 (the
+    hostile-input tests' folder: they change nothing outside it)."""
+    from hostile import FIELD
+
+    from uavplan.datasets import dataset_path
+    from uavplan.formats.fields import limits_comment
+    from uavplan.instance import preset
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "field.csv").write_text(f"{limits_comment(preset('gmcm2019-1'))}\n{FIELD}", encoding="utf-8")
+
+    (tmp_path / "d1.csv").write_bytes(dataset_path("gmcm2019-1").read_bytes())
+    return tmp_path
