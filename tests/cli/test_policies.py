@@ -1,4 +1,4 @@
-"""``solve --policy adaptive`` and ``evaluate --policy``: the JSON contract, round trips and
+"""``solve --objective adaptive`` and ``evaluate --policy``: the JSON contract, round trips and
 refusals (one line, exit 2, nothing written)."""
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ def saved(tmp_path_factory):
     path = folder / "policy.json"
     from uavplan.cli import main
 
-    assert main(["solve", "gmcm2019-1", "--policy", "adaptive", "--json", str(path), "-q"]) == 0
+    assert main(["solve", "gmcm2019-1", "--objective", "adaptive", "--json", str(path), "-q"]) == 0
     return path
 
 
@@ -36,7 +36,7 @@ def test_solve_writes_the_policy_and_evaluate_reads_it_back(saved, capsys, tmp_p
 
 
 def test_the_console_names_the_model(capsys):
-    code, stdout, _ = run_cli(capsys, "solve", "gmcm2019-2", "--policy", "adaptive", "--allow-revisits")
+    code, stdout, _ = run_cli(capsys, "solve", "gmcm2019-2", "--objective", "adaptive", "--allow-revisits")
     assert code == 0
     assert "revisits allowed" in stdout and "144,136.64 m" in stdout and "proven optimal" in stdout
     assert "best fixed route at that probability: 161,650.41 m" in stdout
@@ -44,7 +44,7 @@ def test_the_console_names_the_model(capsys):
 
 def test_a_policy_not_proven_is_exit_1_in_one_line(capsys, tmp_path):
     out = tmp_path / "p.json"
-    code, stdout, stderr = run_cli(capsys, "solve", "gmcm2019-2", "--policy", "adaptive", "--max-labels", "100000",
+    code, stdout, stderr = run_cli(capsys, "solve", "gmcm2019-2", "--objective", "adaptive", "--max-labels", "100000",
                                    "--json", out)
     assert not out.exists()
     assert code == 1 and "no policy proven: label limit 100,000 reached" in stderr and "--allow-revisits" in stderr
@@ -104,7 +104,6 @@ def test_a_policy_from_another_field_fails_its_checks_in_the_open(saved, capsys)
 
 @pytest.mark.parametrize("arguments, message", [
     (["--turn-radius", "200"], "straight legs only"),
-    (["--objective", "robust"], "its own objective"),
     (["--algorithm", "gavns"], "solved exactly"),
     (["--export", "m.plan", "--origin", "30,114"], "a policy is a tree"),
     (["--xlsx", "t.xlsx"], "a policy is a tree"),
@@ -114,7 +113,7 @@ def test_a_policy_from_another_field_fails_its_checks_in_the_open(saved, capsys)
 ])
 def test_solve_policy_refusals(capsys, tmp_path, monkeypatch, arguments, message):
     monkeypatch.chdir(tmp_path)
-    code, _, stderr = run_cli(capsys, "solve", "gmcm2019-1", "--policy", "adaptive", *arguments)
+    code, _, stderr = run_cli(capsys, "solve", "gmcm2019-1", "--objective", "adaptive", *arguments)
     assert code == 2 and message in stderr and len(stderr.strip().splitlines()) == 1
     assert list(tmp_path.iterdir()) == []
 
@@ -122,7 +121,7 @@ def test_solve_policy_refusals(capsys, tmp_path, monkeypatch, arguments, message
 @pytest.mark.parametrize("option", [["--allow-revisits"], ["--max-labels", "1000"]])
 def test_policy_options_need_the_adaptive_policy(capsys, option):
     code, _, stderr = run_cli(capsys, "solve", "gmcm2019-1", *option)
-    assert code == 2 and "--policy adaptive" in stderr
+    assert code == 2 and "--objective adaptive" in stderr
 
 
 def test_evaluate_takes_one_kind_of_input(saved, capsys):
@@ -135,3 +134,21 @@ def test_a_fixed_route_file_is_not_a_policy(capsys, tmp_path):
     assert run_cli(capsys, "solve", "gmcm2019-1", "--json", route, "-q")[0] == 0
     code, _, stderr = run_cli(capsys, "evaluate", "gmcm2019-1", "--policy", route)
     assert code == 2 and "not a policy" in stderr
+
+
+def test_policy_as_a_choice_of_solve_is_deprecated_for_the_adaptive_objective(capsys, tmp_path):
+    # --policy names a policy file (evaluate); solve's --policy adaptive is the objective's old spelling.
+    old, new = tmp_path / "old.json", tmp_path / "new.json"
+    code, _, stderr = run_cli(capsys, "solve", "gmcm2019-1", "--policy", "adaptive", "--json", str(old))
+    assert code == 0
+    assert "uavplan: note: solve --policy adaptive is deprecated and will be removed in uavplan 0.3; use " \
+           "--objective adaptive" in stderr
+    code, _, stderr = run_cli(capsys, "solve", "gmcm2019-1", "--objective", "adaptive", "--json", str(new))
+    assert code == 0 and "deprecated" not in stderr
+    drop = ("seconds",)
+    same = [{key: value for key, value in json.loads(path.read_text()).items() if key not in drop} for path in (old, new)]
+    assert same[0] == same[1]
+    code, _, stderr = run_cli(capsys, "solve", "gmcm2019-1", "--objective", "adaptive", "--algorithm", "gavns")
+    assert code == 2 and "--objective adaptive is solved exactly; --algorithm gavns does not apply" in stderr
+    code, _, stderr = run_cli(capsys, "solve", "gmcm2019-1", "--policy", "adaptive", "--objective", "robust")
+    assert code == 2 and "its own objective" in stderr.splitlines()[-1]

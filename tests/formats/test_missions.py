@@ -396,7 +396,7 @@ def test_a_placed_field_whose_points_leave_the_atmosphere_is_refused(optimum1):
 
 def test_an_adaptive_policy_is_not_exported_as_one_route(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    assert run(capsys, "solve", "gmcm2019-1", "--policy", "adaptive", "--json", "policy.json", "-q")[0] == 0
+    assert run(capsys, "solve", "gmcm2019-1", "--objective", "adaptive", "--json", "policy.json", "-q")[0] == 0
     code, _, err = run(capsys, "export", "policy.json", "--origin", "30.5,114.3", "--out", "m.plan")
     assert code == 2 and "an adaptive policy" in err and len(err.strip().splitlines()) == 1
     assert sorted(path.name for path in tmp_path.iterdir()) == ["policy.json"]
@@ -407,7 +407,7 @@ def test_an_unlikely_route_is_exported_with_a_warning_or_refused(tmp_path, capsy
     code, _, err = run(capsys, "solve", "gmcm2019-2", "--turn-radius", "200", "--origin", "30.5,114.3", "--export",
                        "m.plan")
     warning = [line for line in err.splitlines() if "warning: this mission arrives with probability 0.107374" in line]
-    assert code == 0 and len(warning) == 1 and "--objective robust" in warning[0] and "--policy adaptive" in warning[0]
+    assert code == 0 and len(warning) == 1 and "--objective robust" in warning[0] and "--objective adaptive" in warning[0]
     (tmp_path / "m.plan").unlink()
     code, _, err = run(capsys, "solve", "gmcm2019-2", "--turn-radius", "200", "--origin", "30.5,114.3", "--export",
                        "m.plan", "--json", "r.json", "--min-success", "0.9")

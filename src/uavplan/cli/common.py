@@ -254,7 +254,7 @@ def _success_probability(instance, route, known: float | None = None) -> float |
 def _safer_commands(args) -> str:
     field = getattr(args, "file", None) or "FIELD"
     return (f"uavplan solve {field} --objective robust gives a route that arrives whatever the unreliable points do; "
-            f"uavplan solve {field} --policy adaptive the best recourse, straight legs")
+            f"uavplan solve {field} --objective adaptive the best recourse, straight legs")
 
 
 def write_exports(args, instance, route, probability: float | None = None) -> None:

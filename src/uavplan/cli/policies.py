@@ -1,4 +1,4 @@
-"""``uavplan solve --policy adaptive`` and ``uavplan evaluate --policy FILE``: adaptive
+"""``uavplan solve --objective adaptive`` and ``uavplan evaluate --policy FILE``: adaptive
 policies from the command line (the JSON and console faces of :mod:`uavplan.policy`)."""
 
 from __future__ import annotations
@@ -125,7 +125,7 @@ def _bounds(instance, found) -> str:
 
 
 def solve_policy(args, algorithm: str = "adaptive") -> int:
-    """``solve --policy adaptive``: the registry's policy solver, and the policy's faces."""
+    """``solve --objective adaptive``: the registry's policy solver, and the policy's faces."""
     from ..config import AdaptiveConfig
     from ..solvers import solve
 

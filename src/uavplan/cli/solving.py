@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from ..errors import UavplanError
-from .common import (FieldRequest, add_command, check_exports, check_output_paths, count_number, field_options,
+from .common import (FieldRequest, add_command, check_exports, check_output_paths, count_number, deprecated,
+                     field_options,
                      field_options_checked,
                      geodetic_options, load_field, metaheuristic_options, metaheuristic_settings, output_options,
                      prepare_kernels, route_too_unlikely, say, workbook_routes, write_exports, write_outputs)
@@ -12,19 +13,24 @@ __all__ = ["add_commands"]
 
 
 def _solve_request(args) -> tuple[str, str, FieldRequest]:
-    """The algorithm and objective the flags ask for (``--policy adaptive`` is the adaptive
-    solver and its objective) and the field, checked against the registry before anything is
-    loaded."""
+    """The algorithm and objective the flags ask for (``--objective adaptive`` is the adaptive
+    solver and its objective; ``--policy adaptive``, its earlier spelling, still works with a
+    deprecation note) and the field, checked against the registry before anything is loaded."""
     from ..solvers.registry import solver
 
     algorithm, objective = args.algorithm, args.objective
-    if args.policy == "adaptive" or objective == "adaptive":
-        if algorithm not in ("exact", "adaptive"):
-            raise UavplanError(f"--policy adaptive is solved exactly; --algorithm {algorithm} does not apply")
+    if args.policy is not None:  # --policy names a policy FILE (evaluate); as a choice here it is deprecated
+        deprecated(args, f"solve --policy {args.policy}",
+                   "--objective adaptive" if args.policy == "adaptive" else "no flag (one fixed route is the default)")
+    if args.policy == "adaptive":
         if objective not in ("length", "adaptive"):
             raise UavplanError("--policy adaptive has its own objective (the highest arrival probability, then the "
                                f"least expected length): drop --objective {objective}")
-        algorithm, objective = "adaptive", "adaptive"
+        objective = "adaptive"
+    if objective == "adaptive":
+        if algorithm not in ("exact", "adaptive"):
+            raise UavplanError(f"--objective adaptive is solved exactly; --algorithm {algorithm} does not apply")
+        algorithm = "adaptive"
     request = field_options_checked(args)
     solver(algorithm).method_for(objective, request.flight.name)
     return algorithm, objective, request
@@ -43,9 +49,9 @@ def _command_solve(args) -> int:
 
         return solve_policy(args, algorithm)
     if args.allow_revisits:
-        raise UavplanError("--allow-revisits applies to --policy adaptive (a fixed route never revisits a point)")
+        raise UavplanError("--allow-revisits applies to --objective adaptive (a fixed route never revisits a point)")
     if args.max_labels is not None:
-        raise UavplanError("--max-labels applies to --policy adaptive (the route solvers size their own searches)")
+        raise UavplanError("--max-labels applies to --objective adaptive (the route solvers size their own searches)")
     check_output_paths(args, [args.file])
     check_exports(args, None)
     config = make_config(algorithm, objective=objective, **metaheuristic_settings(args))
@@ -221,13 +227,14 @@ def add_commands(commands) -> None:
          "uavplan solve gmcm2019-1 --algorithm gavns --seed 3 --time-limit 60",
          "uavplan generate --points 500 --seed 1 --out - | uavplan solve -",
          "uavplan solve gmcm2019-1 --origin 30.5,114.3,50 --export mission.plan --export route.geojson",
-         "uavplan solve gmcm2019-2 --policy adaptive --json policy.json   # replan after each outcome"],
+         "uavplan solve gmcm2019-2 --objective adaptive --json policy.json   # replan after each outcome"],
         _command_solve)
     field_options(solve)
     solve.add_argument("--objective", choices=tuple(OBJECTIVES), default="length",
                        help="length (default), corrections (fewest, then shortest), pareto (both), robust "
                             "(success probability 1), robust-corrections, reliability (probability/length front), "
-                            "adaptive (the same as --policy adaptive)")
+                            "adaptive (the optimal adaptive policy: the next point chosen after each outcome, "
+                            "highest probability of arriving, then least expected length; straight legs)")
     solve.add_argument("--algorithm", metavar="NAME", default="exact",
                        help=f"exact is the default; gavns+ the improved GAVNS. {algorithm_help()} "
                             f"(uavplan solvers lists them)")
@@ -236,10 +243,8 @@ def add_commands(commands) -> None:
     geodetic_options(solve)
     solve.add_argument("--verbose", action="store_true", help="a front prints every point's route table too")
     policy = solve.add_argument_group("adaptive policy (replanning after each correction's outcome)")
-    policy.add_argument("--policy", choices=("fixed", "adaptive"), default="fixed",
-                        help="fixed (default): one route flown whatever happens; adaptive: the exact optimal "
-                             "decision tree, the next point chosen after each outcome (highest probability of "
-                             "arriving, then least expected length; straight legs)")
+    policy.add_argument("--policy", choices=("fixed", "adaptive"), default=None,
+                        help="deprecated: use --objective adaptive (--policy names a policy file, as in evaluate)")
     policy.add_argument("--allow-revisits", action="store_true",
                         help="let a branch of the policy visit a point again (a failed point retried, each "
                              "visit's outcome independent); by default every branch visits a point once")
@@ -262,7 +267,7 @@ def add_commands(commands) -> None:
                           help="a .plan or .waypoints mission: its waypoints matched to the field's points by "
                                "position (arc and hand-added waypoints are skipped and counted)")
     evaluate.add_argument("--policy", metavar="FILE",
-                          help="an adaptive policy (solve --policy adaptive --json): every outcome flown exactly")
+                          help="an adaptive policy (solve --objective adaptive --json): every outcome flown exactly")
     evaluate.add_argument("--match-tolerance", metavar="M", type=float, default=1.0,
                           help="how near (m) a waypoint must be to a point to be that point (default 1)")
     output_options(evaluate)

@@ -128,7 +128,7 @@ class AlgorithmSpec:
         objective = settings.pop("objective", None) or solver(self.name).default_objective()
         if solver(self.name).result_type(objective) != "route":  # as the registry declares
             raise ConfigError(f"{self.label}: a campaign stores routes; {self.name} gives a policy (a decision tree): "
-                              f"solve it with uavplan solve --policy adaptive")
+                              f"solve it with uavplan solve --objective adaptive")
         return make_config(self.name, objective=objective, **settings)
 
     @property

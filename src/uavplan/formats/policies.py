@@ -72,7 +72,7 @@ def policy_from_dict(data: Any, where: str = "policy") -> PolicyNode:
         :func:`uavplan.policy.evaluate_policy`.)
     """
     if not isinstance(data, dict) or not isinstance(data.get("nodes"), list):
-        raise InstanceError(f"{where}: not a policy (no 'nodes' list; write one with solve --policy adaptive --json)")
+        raise InstanceError(f"{where}: not a policy (no 'nodes' list; write one with solve --objective adaptive --json)")
     rows = data["nodes"]
     if not rows or len(rows) > MAX_POLICY_NODES:
         raise InstanceError(f"{where}: a policy has 1 to {MAX_POLICY_NODES:,} nodes, this one {len(rows):,}")

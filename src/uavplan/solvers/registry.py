@@ -226,7 +226,7 @@ class SolverSpec:
                   and objective in spec.objectives()]
         hint = f"; use --algorithm {others[0]}" if others else ""
         if objective == "adaptive" and others:
-            hint = "; use --policy adaptive (algorithm adaptive)"
+            hint = "; the adaptive policy is algorithm adaptive (uavplan solve --objective adaptive)"
         return ConfigError(f"{self.name} supports the objectives {', '.join(self.objectives())}, "
                            f"not {objective!r}{hint}")
 
