@@ -245,7 +245,7 @@ def test_arrival_floors_lie_below_every_flight(seed, length):
 
     instance = _small(seed, corrections=6, length=length)
     f = field_arrays(instance)
-    floors = np.array(arrival_floors(f.indptr, f.indices, f.chords, f.kinds, f.lim, f.a))
+    floors = np.array(arrival_floors(f))
     least = _arrival_minima(instance)
     rows = instance.kinds != 0  # every point but A
     assert np.all(floors[:, rows] <= least[:, rows] + 1e-9)

@@ -278,8 +278,7 @@ def _tree_search(instance: Instance, searcher: Relaxation, max_states: int) -> t
         memory_indptr.append(len(memory_point))
     column = lambda values: np.ascontiguousarray(values[ids])  # noqa: E731
     status, states, count, actions = tree_search(
-        f.indptr, f.indices, f.chords, f.kinds, f.unreliable, f.lim, searcher.p, searcher.residual, int(f.a),
-        starts, column(records["weighted"]), column(records["sv"]), column(records["sh"]), column(records["mask"]),
+        f, starts, column(records["weighted"]), column(records["sv"]), column(records["sh"]), column(records["mask"]),
         column(plain), column(points), np.array(memory_indptr, np.int64), np.array(memory_point, np.int64),
         np.array(memory_bit, np.int64), int(max_states))
     bound = float(states[0]["bound"])
@@ -346,7 +345,7 @@ class Relaxation:
                 self.cap_h[q] = float(min(f.lim[3], self.residual)) if unreliable else 0.0
         # Per point: the least errors any flight leaves it with (a failure leaves at least what a
         # success does): the error the point corrects is 0, the other one at least its floor.
-        arrival_v, arrival_h = arrival_floors(f.indptr, f.indices, f.chords, f.kinds, f.lim, f.a)
+        arrival_v, arrival_h = arrival_floors(f)
         self.floor_v = np.where(f.kinds == KIND_V, 0.0, arrival_v).tolist()
         self.floor_h = np.where(f.kinds == KIND_H, 0.0, arrival_h).tolist()
         self.labels = _LabelView(np.empty(0, ADAPTIVE_LABEL))
@@ -369,9 +368,8 @@ class Relaxation:
                           np.int64)
         theta = math.nextafter(float(self.lim[4]), -math.inf)
         status, records, count, kept_at_a, self.kept = policy_search(
-            f.reverse_indptr, f.reverse_indices, f.reverse_chords, f.kinds, f.unreliable, f.lim, self.p,
-            self.residual, int(f.a), int(f.b), theta, memory, bit_of, np.array(self.cap_v), np.array(self.cap_h),
-            np.array(self.floor_v), np.array(self.floor_h), bool(self.give_up), int(self.max_labels), int(self.max_stages))
+            f, theta, memory, bit_of, np.array(self.cap_v), np.array(self.cap_h), np.array(self.floor_v),
+            np.array(self.floor_h), bool(self.give_up), int(self.max_labels), int(self.max_stages))
         self.labels = _LabelView(records[:count])
         if status == STATUS_LIMIT:
             raise MemoryError

@@ -49,7 +49,7 @@ ADAPTIVE_LABEL = np.dtype([
 
 
 @numba.njit(cache=True, nogil=True)
-def arrival_floors(indptr, indices, chords, kinds, lim, a):
+def arrival_floors(f):
     """The least vertical and the least horizontal error with which any flight from A can
     arrive at each point (inf where none can), each found alone over the legs.
 
@@ -61,6 +61,7 @@ def arrival_floors(indptr, indices, chords, kinds, lim, a):
     reached with, so a cheap arrival can be found after a dear one was passed on; a point is
     passed on again whenever its arrival error falls (one that resets, once).
     """
+    indptr, indices, chords, kinds, lim, a = f.indptr, f.indices, f.chords, f.kinds, f.lim, f.a
     n = kinds.shape[0]
     delta = lim[5]
     floors = np.full((2, n), np.inf)
@@ -141,9 +142,9 @@ def _orphan(kind, first, second, dead):
 
 
 @numba.njit(cache=True, nogil=True)
-def policy_search(reverse_indptr, reverse_indices, reverse_chords, kinds, unreliable, lim, p_success, residual,
-                  a, b, theta, memory, bit_of, cap_v, cap_h, floor_v, floor_h, give_up, max_labels, max_stages):
-    """The backward search of one relaxation (``give_up``: a failure may end the subtree).
+def policy_search(f, theta, memory, bit_of, cap_v, cap_h, floor_v, floor_h, give_up, max_labels, max_stages):
+    """The backward search of one relaxation of the field ``f`` (``give_up``: a failure may
+    end the subtree).
     ``cap_*`` and ``floor_*`` bound the errors a label's box is measured on, per point: above,
     what the point can leave; below, what any flight can leave it with.
 
@@ -151,6 +152,8 @@ def policy_search(reverse_indptr, reverse_indices, reverse_chords, kinds, unreli
     (ADAPTIVE_LABEL records), ``kept_at_a`` the labels kept at A in their kept order, ``kept``
     1 for every label kept at the end (empty where the limit stopped the search).
     """
+    reverse_indptr, reverse_indices, reverse_chords = f.reverse_indptr, f.reverse_indices, f.reverse_chords
+    kinds, unreliable, lim, p_success, residual, a, b = f.kinds, f.unreliable, f.lim, f.p_success, f.fail_residual, f.a, f.b
     n = kinds.shape[0]
     delta = lim[5]
     labels = np.empty(1024, ADAPTIVE_LABEL)

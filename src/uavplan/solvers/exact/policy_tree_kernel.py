@@ -130,9 +130,10 @@ def _back_up(states, actions, state, p_success):
 
 
 @numba.njit(cache=True, nogil=True)
-def tree_search(indptr, indices, chords, kinds, unreliable, lim, p_success, residual, a, starts, weighted, box_v,
-                box_h, masks, plain, points, memory_indptr, memory_point, memory_bit, max_states):
-    """The best-first search from A over elementary policy states (see the module Notes).
+def tree_search(f, starts, weighted, box_v, box_h, masks, plain, points, memory_indptr, memory_point, memory_bit,
+                max_states):
+    """The best-first search from A over elementary policy states of the field ``f`` (see the
+    module Notes).
 
     ``starts`` cuts the relaxation's probability-1 labels by point, each point's in increasing
     W, with their columns (``masks`` in the relaxation's compact bits, ``plain`` and ``points``
@@ -140,6 +141,8 @@ def tree_search(indptr, indices, chords, kinds, unreliable, lim, p_success, resi
     remembers and their compact bits. Returns ``(status, states, count, actions)``: state 0 is
     A's, solved unless more than ``max_states`` states were needed (``STATUS_LIMIT``).
     """
+    indptr, indices, chords, kinds, unreliable, lim = f.indptr, f.indices, f.chords, f.kinds, f.unreliable, f.lim
+    p_success, residual, a = f.p_success, f.fail_residual, f.a
     words = points.shape[1]
     visited = np.zeros(words, np.uint64)
     child_visited = np.zeros(words, np.uint64)
