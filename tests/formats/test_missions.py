@@ -82,16 +82,22 @@ def test_waypoints_load_in_pymavlink(tmp_path, turning1):
     path = tmp_path / "route.waypoints"
     write_mission(path, mission)
     loader = mavwp.MAVWPLoader()
-    assert loader.load(str(path)) == len(mission.points) + 1  # home, then every waypoint
+    assert loader.load(str(path)) == len(mission.points) + 3  # home, takeoff, every waypoint, loiter at B
     home = loader.wp(0)
-    assert (home.frame, home.x, home.y, home.z) == (0, ORIGIN.latitude, ORIGIN.longitude, ORIGIN.altitude)
+    below_a = enu_to_geodetic_by_hand(np.array([[*mission.points[0].local[:2], 0.0]]), ORIGIN)  # home: below A
+    assert home.frame == 0 and abs(home.x - below_a[0][0]) < 1e-9 and abs(home.y - below_a[1][0]) < 1e-9
+    assert abs(home.z - below_a[2][0]) < 1e-4
     expected = enu_to_geodetic_by_hand(np.array([point.local for point in mission.points]), ORIGIN)
-    for number in range(1, loader.count()):
+    takeoff, loiter = loader.wp(1), loader.wp(loader.count() - 1)
+    assert (takeoff.command, takeoff.x, takeoff.y) == (22, loader.wp(2).x, loader.wp(2).y)
+    assert (loiter.command, loiter.x, loiter.y, loiter.z) == (17, *(lambda w: (w.x, w.y, w.z))(loader.wp(loader.count() - 2)))
+    for number in range(2, loader.count() - 1):
         waypoint = loader.wp(number)
         assert waypoint.command == 16 and waypoint.frame == 3 and waypoint.seq == number
-        assert abs(waypoint.x - expected[0][number - 1]) < 1e-7
-        assert abs(waypoint.y - expected[1][number - 1]) < 1e-7
-        assert abs(waypoint.z - (expected[2][number - 1] - ORIGIN.altitude)) < 0.01
+        assert (waypoint.param1, waypoint.param2, waypoint.param3) == (0, 5, 0)  # fly through, reached within 5 m
+        assert abs(waypoint.x - expected[0][number - 2]) < 1e-7
+        assert abs(waypoint.y - expected[1][number - 2]) < 1e-7
+        assert abs(waypoint.z - (expected[2][number - 2] - home.z)) < 0.01
 
 
 def test_plan_matches_qgroundcontrols_format(tmp_path, turning1):
@@ -104,10 +110,14 @@ def test_plan_matches_qgroundcontrols_format(tmp_path, turning1):
     jsonschema.validate(plan, schema)
     items = plan["mission"]["items"]
     assert [item["uavplan"].get("id") for item in items if "id" in item["uavplan"]] == route
-    assert items[0]["uavplan"]["role"] == "A" and items[-1]["uavplan"]["role"] == "B"
+    assert [item["uavplan"]["role"] for item in items[:2]] == ["takeoff", "A"]
+    assert [item["uavplan"]["role"] for item in items[-2:]] == ["B", "loiter"]
+    assert [item["command"] for item in items[:2]] + [items[-1]["command"]] == [22, 16, 17]
+    items = items[1:-1]
     kinds = {item["uavplan"]["id"]: item["uavplan"]["kind"] for item in items if "id" in item["uavplan"]}
     assert all(kinds[point] == field.kind_name(field.index_of(point)) for point in route)
     assert {item["uavplan"]["role"] for item in items} == {"A", "B", "correction", "arc", "tangent"}
+    assert all(item["params"][:3] == [0, 5.0, 0] for item in items)
     broken = json.loads(json.dumps(plan))
     broken["mission"]["items"][3]["params"] = [0, 0, 0]
     with pytest.raises(jsonschema.ValidationError):  # the schema can fail
@@ -131,7 +141,10 @@ MAVSDK_IMPORT = textwrap.dedent("""
 """)
 
 
-def test_plan_loads_in_mavsdk(tmp_path, turning1):
+@pytest.mark.parametrize("autopilot", ["generic", "px4", "ardupilot"])
+def test_plan_loads_in_mavsdk(tmp_path, turning1, autopilot):
+    from uavplan.formats.autopilots import MissionOptions
+
     try:
         import mavsdk  # noqa: F401
     except Exception as error:  # pragma: no cover - depends on the platform's wheels
@@ -139,7 +152,7 @@ def test_plan_loads_in_mavsdk(tmp_path, turning1):
     import socket
 
     field, route = turning1
-    mission = build_mission(field, route, ORIGIN)
+    mission = build_mission(field, route, ORIGIN, options=MissionOptions(autopilot=autopilot))
     path = tmp_path / "mission.plan"
     write_mission(path, mission)
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
@@ -151,7 +164,8 @@ def test_plan_loads_in_mavsdk(tmp_path, turning1):
                           timeout=120, cwd=tmp_path)
     assert done.returncode == 0, done.stderr[-2000:]
     items = json.loads(done.stdout.strip().splitlines()[-1])
-    assert len(items) == len(mission.points)
+    assert len(items) == len(mission.points) + 2 and (items[0][0], items[-1][0]) == (22, 17)
+    items = items[1:-1]
     relative = mission.relative_altitude
     for number, (command, frame, x, y, z) in enumerate(items):
         assert (command, frame) == (16, 3)
@@ -201,9 +215,9 @@ def test_round_trip_keeps_the_length_and_feasibility(tmp_path, optimum1, capsys)
     write_mission(path, build_mission(placed, route, ORIGIN))
     loader = mavwp.MAVWPLoader()
     loader.load(str(path))
-    waypoints = [loader.wp(number) for number in range(1, loader.count())]
-    local = to_local([w.x for w in waypoints], [w.y for w in waypoints], [ORIGIN.altitude + w.z for w in waypoints],
-                     ORIGIN)
+    home = loader.wp(0)
+    waypoints = [loader.wp(number) for number in range(1, loader.count()) if loader.wp(number).command == 16]
+    local = to_local([w.x for w in waypoints], [w.y for w in waypoints], [home.z + w.z for w in waypoints], ORIGIN)
     coordinates = field.coordinates.copy()
     for point, position in zip(route, local):
         coordinates[field.index_of(point)] = position
@@ -306,7 +320,7 @@ def test_an_edited_mission_is_checked(tmp_path, optimum1, capsys):
     assert code == 1 and json.loads(out)["feasible"] is False and json.loads(out)["violation"]
     # move a correction point by 30 m: named, not silently dropped
     plan = json.loads(path.read_text())
-    item = plan["mission"]["items"][2]
+    item = plan["mission"]["items"][3]  # after the takeoff: A, the first correction point, this one
     item["params"][4] += 30 / 111_000
     path.write_text(json.dumps(plan))
     with pytest.raises(RouteError, match=r"waypoint 3 was point \d+, now [\d.]+ m from it"):
@@ -360,9 +374,9 @@ def test_a_moved_point_of_a_waypoints_file_is_named(tmp_path, optimum1, capsys):
     path = tmp_path / "moved.waypoints"
     write_mission(path, build_mission(placed, route, ORIGIN))
     lines = path.read_text().splitlines()
-    cells = lines[3].split()  # waypoint 2, the first correction point (after the header, home and A)
+    cells = lines[4].split()  # waypoint 2, the first correction point (after the header, home, takeoff and A)
     cells[8] = f"{float(cells[8]) + 20 / 111_000:.8f}"
-    lines[3] = "\t".join(cells)
+    lines[4] = "\t".join(cells)
     path.write_text("\n".join(lines) + "\n")
     with pytest.raises(RouteError, match=rf"waypoint 2 is 19\.9\d\d m from point {route[1]}, the nearest field point"):
         read_mission_route(path, placed)

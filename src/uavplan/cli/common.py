@@ -198,6 +198,45 @@ def geodetic_options(parser: argparse.ArgumentParser, export: bool = True) -> No
         group.add_argument("--arc-tolerance", metavar="M", type=float, default=1.0,
                            help="turn-aware arcs become waypoints no chord of which strays more than M metres from "
                                 "the arc, and whose path is at most M metres shorter than the plan (default 1)")
+        mission_options(group)
+
+
+def mission_options(group) -> None:
+    """The options that complete a mission for an autopilot (docs/missions.md)."""
+    from ..formats.autopilots import AUTOPILOTS, END_ACTIONS, START_MODES
+
+    group.add_argument("--autopilot", choices=tuple(AUTOPILOTS), default="generic",
+                       help="meet this autopilot's mission limits (docs/missions.md): long legs are split along "
+                            "the same line, what cannot be met is refused; generic (default) applies none")
+    group.add_argument("--home", metavar="LAT,LON[,ALT]",
+                       help="home (launch) position, ellipsoidal height in metres; default: on the ground below A")
+    group.add_argument("--start", choices=START_MODES, default="takeoff",
+                       help="takeoff (default): a takeoff item at A to A's altitude; airborne: already flying at A")
+    group.add_argument("--at-b", choices=END_ACTIONS, default="loiter",
+                       help="at B: land, loiter (default, unlimited) or rtl (return to launch)")
+    group.add_argument("--acceptance-radius", metavar="M", type=float, default=5.0,
+                       help="every waypoint is flown through and reached within M metres (default 5)")
+
+
+def mission_request(args):
+    """The mission options the arguments ask for (:class:`~uavplan.formats.autopilots.MissionOptions`),
+    checked once at the edge."""
+    from ..formats.autopilots import MissionOptions
+
+    home = getattr(args, "home", None)
+    if home is not None:
+        from ..geodesy import parse_origin
+
+        parsed = parse_origin(home, what="--home")
+        home = (parsed.latitude, parsed.longitude, parsed.altitude)
+    try:
+        return MissionOptions(autopilot=getattr(args, "autopilot", "generic"), start=getattr(args, "start", "takeoff"),
+                              at_b=getattr(args, "at_b", "loiter"),
+                              acceptance_radius=getattr(args, "acceptance_radius", 5.0),
+                              arc_tolerance=args.arc_tolerance, home=home)
+    except UavplanError as error:
+        message = str(error).replace("acceptance radius", "--acceptance-radius")
+        raise UavplanError(message) from None
 
 
 def check_exports(args, instance) -> None:
@@ -215,6 +254,7 @@ def check_exports(args, instance) -> None:
     tolerance = args.arc_tolerance
     if not (math.isfinite(tolerance) and tolerance > 0):
         raise UavplanError(f"--arc-tolerance must be a positive number of metres, got {tolerance}")
+    mission_request(args)
     if instance is not None and instance.origin is None:
         raise UavplanError(f"{option} needs the field's place on the Earth: give --origin LAT,LON[,ALT] "
                            "(or a '# origin:' comment in the field file)")
@@ -257,10 +297,22 @@ def _safer_commands(args) -> str:
             f"uavplan solve {field} --objective adaptive the best recourse, straight legs")
 
 
-def write_exports(args, instance, route, probability: float | None = None) -> None:
-    """Write each --export mission of ``route`` and say what its heights are; a route that may
-    not arrive (unreliable corrections failing) is written with one warning line
-    (``probability``: the route's, where the caller knows it)."""
+def build_exports(args, instance, route):
+    """The mission of ``route`` the --export files will hold, built (and checked against the
+    autopilot's limits) before any output is written; None when nothing is to be exported."""
+    exports = getattr(args, "export", None) or []
+    if not exports or not route:
+        return None
+    from ..formats.missions import build_mission
+
+    return build_mission(instance, route, instance.origin, options=mission_request(args))
+
+
+def write_exports(args, instance, route, probability: float | None = None, mission=None) -> None:
+    """Write each --export mission of ``route`` (``mission``: built by :func:`build_exports`)
+    and say what its heights are and what completing it changed; a route that may not arrive
+    (unreliable corrections failing) is written with one warning line (``probability``: the
+    route's, where the caller knows it)."""
     exports = getattr(args, "export", None) or []
     if not exports:
         return
@@ -268,13 +320,15 @@ def write_exports(args, instance, route, probability: float | None = None) -> No
         say(args, f"the route is not feasible, so {', '.join(exports)} {'was' if len(exports) == 1 else 'were'} "
                   f"not written (a mission is only written for a route that keeps the errors within bounds)")
         return
-    from ..formats.missions import build_mission, write_mission
+    from ..formats.missions import write_mission
 
-    mission = build_mission(instance, route, instance.origin, args.arc_tolerance)
+    mission = mission if mission is not None else build_exports(args, instance, route)
     for path in exports:
         write_mission(path, mission)
         wrote(args, path)
     say(args, f"mission: {mission.summary()}")
+    for change in mission.changes:
+        say(args, f"mission ({mission.options.autopilot}): {change}")
     probability = _success_probability(instance, route, probability)
     if probability is not None and probability < 1.0:
         say(args, f"warning: this mission arrives with probability {probability:.6f} (unreliable corrections may "

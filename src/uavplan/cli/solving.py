@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..errors import UavplanError
-from .common import (FieldRequest, add_command, check_exports, check_output_paths, count_number, deprecated,
+from .common import (FieldRequest, add_command, build_exports, check_exports, check_output_paths, count_number, deprecated,
                      field_options,
                      field_options_checked,
                      geodetic_options, load_field, metaheuristic_options, metaheuristic_settings, output_options,
@@ -67,8 +67,9 @@ def _command_solve(args) -> int:
     if route_too_unlikely(args, instance, route, probability):
         return 1
     data = result_to_dict(instance, result, preset_name)
+    mission = build_exports(args, instance, route)  # refused before anything is written
     write_outputs(args, instance, data, workbook_routes(result))
-    write_exports(args, instance, route, probability)
+    write_exports(args, instance, route, probability, mission)
     if not quiet:
         print_result(instance, result, preset_name, verbose=args.verbose)
     if args.xlsx and not result.feasible:
@@ -108,8 +109,9 @@ def _command_evaluate(args) -> int:
     route = list(evaluation.route) if evaluation.feasible else None
     if route_too_unlikely(args, instance, route, evaluation.success_probability):
         return 1
+    mission = build_exports(args, instance, route)  # refused before anything is written
     write_outputs(args, instance, data, [("evaluated route", evaluation.route)])
-    write_exports(args, instance, route, evaluation.success_probability)
+    write_exports(args, instance, route, evaluation.success_probability, mission)
     if args.json != "-" and not args.quiet:
         print_evaluation(instance, evaluation, preset_name)
     return 0 if evaluation.feasible else 1

@@ -2,7 +2,7 @@
 QGroundControl ``.plan``, a MAVLink ``QGC WPL 110`` waypoint file, GeoJSON or KML; and the way
 back, from a ``.plan`` or ``.waypoints`` file to a route of the field.
 
-A mission is built from a route in three steps (:func:`build_mission`):
+A mission is built from a route in five steps (:func:`build_mission`):
 
 1. **Points.** A first, then each correction point (its id, kind and reliability kept), B
    last. A turn-aware leg adds its arc as waypoints (see step 2) and its tangent point, so
@@ -11,13 +11,21 @@ A mission is built from a route in three steps (:func:`build_mission`):
    arc tolerance from the arc (the sagitta ``R (1 - cos(step / 2))``) *and* that the chords
    of all arcs together are at most the arc tolerance shorter than the arcs: the
    discretised path's length stays within the tolerance of the solved length.
-3. **Earth.** Local east-north-up metres become WGS84 positions around the field's origin
+3. **Splits.** A leg longer than the autopilot allows between waypoints
+   (:mod:`uavplan.formats.autopilots`) is cut into equal pieces along the same straight
+   line: the path, its length and so every error stay as planned.
+4. **Earth.** Local east-north-up metres become WGS84 positions around the field's origin
    (:mod:`uavplan.geodesy`; ``tangent`` or ``level`` altitudes).
+5. **Completion and checks.** A home (on the ground below A unless given), a takeoff at A or
+   an airborne start, every waypoint flown through with an explicit acceptance radius, and
+   the action at B (land, loiter or return to launch); then the autopilot's limits are
+   checked on the Earth positions, and what cannot be met is refused in one line naming it.
 
 Heights, per format:
 
 - ``.plan`` and ``.waypoints``: MAVLink frame 3 (``GLOBAL_RELATIVE_ALT``), metres above the
-  home position, which is the origin (its height is written as the planned home's altitude).
+  home position (the home's own height, written as the planned home's altitude, is
+  ellipsoidal: uavplan does not model the geoid).
 - GeoJSON: ``[longitude, latitude, height]`` with the height above the WGS84 ellipsoid, as
   RFC 7946 defines it.
 - KML: ``altitudeMode absolute`` with the ellipsoidal height. KML viewers read absolute as
@@ -40,9 +48,10 @@ import numpy as np
 from ..errors import InstanceError, RouteError
 from ..geodesy import Origin, check_heights, to_geodetic, to_local
 from ..instance import KIND_A, KIND_B, Instance
+from .autopilots import AutopilotProfile, MissionOptions
 
-__all__ = ["MISSION_FORMATS", "MissionPoint", "Mission", "build_mission", "mission_text", "write_mission",
-           "read_mission_route", "mission_format"]
+__all__ = ["MISSION_FORMATS", "MissionPoint", "Mission", "MissionOptions", "build_mission", "mission_text",
+           "write_mission", "read_mission_route", "mission_format"]
 
 #: Mission file types by extension.
 MISSION_FORMATS = {
@@ -51,8 +60,12 @@ MISSION_FORMATS = {
     ".geojson": "GeoJSON (RFC 7946)",
     ".kml": "KML",
 }
-#: MAVLink's MAV_CMD_NAV_WAYPOINT and MAV_FRAME_GLOBAL / GLOBAL_RELATIVE_ALT.
-NAV_WAYPOINT, FRAME_GLOBAL, FRAME_RELATIVE = 16, 0, 3
+#: MAVLink's MAV_CMD_NAV_WAYPOINT and MAV_FRAME_GLOBAL / GLOBAL_RELATIVE_ALT / MISSION.
+NAV_WAYPOINT, FRAME_GLOBAL, FRAME_RELATIVE, FRAME_MISSION = 16, 0, 3, 2
+#: MAVLink's MAV_CMD_NAV_LOITER_UNLIM, NAV_RETURN_TO_LAUNCH, NAV_LAND and NAV_TAKEOFF.
+NAV_LOITER_UNLIM, NAV_RETURN_TO_LAUNCH, NAV_LAND, NAV_TAKEOFF = 17, 20, 21, 22
+#: The MAVLink command of each action at B.
+END_COMMANDS = {"land": NAV_LAND, "loiter": NAV_LOITER_UNLIM, "rtl": NAV_RETURN_TO_LAUNCH}
 #: QGroundControl's MAV_AUTOPILOT_GENERIC and MAV_TYPE_GENERIC: the plan names no vehicle.
 FIRMWARE_GENERIC, VEHICLE_GENERIC = 0, 0
 
@@ -60,7 +73,8 @@ FIRMWARE_GENERIC, VEHICLE_GENERIC = 0, 0
 @dataclass(frozen=True)
 class MissionPoint:
     """One waypoint: its local position (m), what it is (``role``: ``A``, ``correction``,
-    ``arc``, ``tangent``, ``B``) and, for a point of the field, its id, kind and reliability."""
+    ``arc``, ``tangent``, ``split``, ``B``) and, for a point of the field, its id, kind and
+    reliability."""
 
     local: tuple[float, float, float]
     role: str
@@ -93,6 +107,13 @@ class Mission:
     latitude, longitude, height : numpy.ndarray
         WGS84 degrees and metres above the ellipsoid, one per point.
     origin : Origin
+    home : tuple of 3 floats
+        WGS84 latitude, longitude and ellipsoidal height of home, which the relative altitudes
+        are measured from.
+    options : MissionOptions
+        The autopilot, start, action at B, acceptance radius and arc tolerance.
+    changes : tuple of str
+        What completing the mission for its autopilot changed or added, one line each.
     evaluation : uavplan.route.RouteEvaluation
         The route's evaluation in the field (errors, lengths, feasibility).
     planned_length : float
@@ -117,17 +138,41 @@ class Mission:
     earth_length: float
     arc_tolerance: float
     name: str = "uavplan route"
+    home: tuple[float, float, float] | None = None
+    options: MissionOptions = field(default_factory=MissionOptions)
+    changes: tuple[str, ...] = ()
+
+    @property
+    def home_position(self) -> tuple[float, float, float]:
+        """Home (latitude, longitude, ellipsoidal height): ``home``, else the origin."""
+        return self.home if self.home is not None else (self.origin.latitude, self.origin.longitude,
+                                                        self.origin.altitude)
 
     @property
     def relative_altitude(self) -> np.ndarray:
-        """Heights above the origin's (the home position's), for MAVLink frame 3."""
-        return self.height - self.origin.altitude
+        """Heights above home's, for MAVLink frame 3."""
+        return self.height - self.home_position[2]
+
+    def items(self) -> list[tuple[int, int | None]]:
+        """The mission's items in order, ``(command, waypoint)``: the takeoff at A (a start
+        by takeoff, where the autopilot takes it as an item), a waypoint per point, and the
+        action at B (``waypoint`` None: return to launch, which has no position)."""
+        profile = self.options.profile
+        last = len(self.points) - 1
+        items = [(NAV_TAKEOFF, 0)] if self.options.start == "takeoff" and profile.items_for_ends else []
+        items += [(NAV_WAYPOINT, number) for number in range(len(self.points))]
+        if profile.items_for_ends:
+            command = END_COMMANDS[self.options.at_b]
+            items.append((command, None if command == NAV_RETURN_TO_LAUNCH else last))
+        return items
 
     def summary(self) -> str:
         """One line: what the heights are, and how far the mission's length is from the plan."""
         arcs = sum(point.role == "arc" for point in self.points)
+        splits = sum(point.role == "split" for point in self.points)
         difference = self.earth_length - self.planned_length
-        line = (f"{len(self.points)} waypoints ({arcs} on arcs), origin {self.origin.latitude:.7f}, "
+        added = f", {splits} splitting long legs" if splits else ""
+        line = (f"{len(self.points)} waypoints ({arcs} on arcs{added}), origin {self.origin.latitude:.7f}, "
                 f"{self.origin.longitude:.7f}, {self.origin.altitude:g} m; altitude {self.origin.mode}: ")
         if self.origin.mode == "tangent":
             line += "heights of the tangent plane, lengths exact on the Earth"
@@ -137,8 +182,8 @@ class Mission:
 
 
 def build_mission(instance: Instance, route: Sequence[int], origin: Origin | None = None,
-                  arc_tolerance: float = 1.0) -> Mission:
-    """Place ``route`` on the Earth as waypoints (see the module's Notes).
+                  arc_tolerance: float | None = None, options: MissionOptions | None = None) -> Mission:
+    """Place ``route`` on the Earth as a complete mission (see the module's Notes).
 
     Parameters
     ----------
@@ -148,14 +193,18 @@ def build_mission(instance: Instance, route: Sequence[int], origin: Origin | Non
         evaluation saying why; a leg that cannot be flown is refused).
     origin : Origin, optional
         The field's place; default ``instance.origin``.
-    arc_tolerance : float
+    arc_tolerance : float, optional
         Metres: the most a chord may stray from its arc, and the most the discretised path may
-        be shorter than the planned one.
+        be shorter than the planned one (default ``options.arc_tolerance``, 1 m).
+    options : MissionOptions, optional
+        The autopilot whose limits the mission meets, the start, the action at B, the
+        acceptance radius and home (default: generic, takeoff, loiter at B, 5 m, below A).
 
     Raises
     ------
     InstanceError
-        No origin, or a tolerance that is not a positive number.
+        No origin, a tolerance that is not a positive number, or a limit of the autopilot
+        the mission cannot meet (named).
     RouteError
         The route is not a route of the field, or one of its legs cannot be flown.
 
@@ -168,8 +217,10 @@ def build_mission(instance: Instance, route: Sequence[int], origin: Origin | Non
     ...                         Origin(30.0, 110.0, 0.0))
     >>> len(mission.points), abs(mission.earth_length - mission.planned_length) < 1e-6
     (11, True)
-    >>> mission.points[1].name, round(float(mission.relative_altitude[0]), 1)  # A: z 5000 m, 50 km out
-    ('V 503 unreliable', 5196.6)
+    >>> mission.points[1].name, round(float(mission.relative_altitude[0]))  # A: z = 5,000 m above home
+    ('V 503 unreliable', 5000)
+    >>> [command for command, _ in mission.items()][:2], mission.items()[-1][0]  # takeoff, waypoints, loiter
+    ([22, 16], 17)
     """
     from ..flight import leg_geometries
     from ..route import evaluate_route
@@ -177,9 +228,16 @@ def build_mission(instance: Instance, route: Sequence[int], origin: Origin | Non
     origin = origin if origin is not None else instance.origin
     if origin is None:
         raise InstanceError("a mission needs the field's place on the Earth: give --origin LAT,LON[,ALT]")
-    if isinstance(arc_tolerance, bool) or not isinstance(arc_tolerance, (int, float)) or not arc_tolerance > 0 \
-            or not math.isfinite(arc_tolerance):
+    if arc_tolerance is not None and (isinstance(arc_tolerance, bool) or not isinstance(arc_tolerance, (int, float))
+                                      or not arc_tolerance > 0 or not math.isfinite(arc_tolerance)):
         raise InstanceError(f"arc tolerance must be a positive number of metres, got {arc_tolerance!r}")
+    options = options or MissionOptions()
+    if arc_tolerance is not None and arc_tolerance != options.arc_tolerance:
+        from dataclasses import replace
+
+        options = replace(options, arc_tolerance=float(arc_tolerance))
+    arc_tolerance = options.arc_tolerance
+    profile = options.profile
     evaluation = evaluate_route(instance, route, probability=False)
     indices = instance.route_indices(route)
     legs = leg_geometries(instance, indices)
@@ -195,13 +253,134 @@ def build_mission(instance: Instance, route: Sequence[int], origin: Origin | Non
             points += [MissionPoint(_triple(leg.arc_point(angle)), "arc") for angle in angles]
             points.append(MissionPoint(_triple(leg.tangent_point), "tangent"))
         points.append(_field_point(instance, indices[position + 1]))
+    points, split_legs = _split_long_legs(points, profile)
     local = np.array([point.local for point in points])
     latitude, longitude, height = (np.asarray(values, dtype=np.float64) for values in to_geodetic(local, origin))
     check_heights(height, f"the mission of {instance.name}")
-    return Mission(points=tuple(points), latitude=latitude, longitude=longitude, height=height, origin=origin,
-                   evaluation=evaluation, planned_length=float(evaluation.length),
-                   path_length=_polyline_length(local), earth_length=_earth_length(latitude, longitude, height),
-                   arc_tolerance=float(arc_tolerance), name=str(instance.name))
+    if options.home is not None:
+        home = tuple(float(value) for value in options.home)
+    else:  # on the ground below A: the field's z = 0 there
+        below = np.array([[local[0][0], local[0][1], 0.0]])
+        home = tuple(float(np.asarray(values)[0]) for values in to_geodetic(below, origin))
+    mission = Mission(points=tuple(points), latitude=latitude, longitude=longitude, height=height, origin=origin,
+                      evaluation=evaluation, planned_length=float(evaluation.length),
+                      path_length=_polyline_length(local), earth_length=_earth_length(latitude, longitude, height),
+                      arc_tolerance=float(arc_tolerance), name=str(instance.name), home=home, options=options)
+    _check_limits(mission, profile)
+    return replace_changes(mission, _changes(mission, profile, split_legs))
+
+
+def replace_changes(mission: Mission, changes: Sequence[str]) -> Mission:
+    from dataclasses import replace
+
+    return replace(mission, changes=tuple(changes))
+
+
+def _split_long_legs(points: list[MissionPoint], profile: AutopilotProfile) -> tuple[list[MissionPoint], int]:
+    """Legs longer than ``profile.max_leg`` cut into equal pieces along the same straight line
+    (horizontal or 3-D length as the profile measures it; a thousandth to spare for the
+    Earth's positions, checked after): the points, and how many legs were cut."""
+    if profile.max_leg is None:
+        return points, 0
+    limit = profile.max_leg * (1.0 - 1e-3)
+    out, cut = [points[0]], 0
+    for point in points[1:]:
+        start, end = np.array(out[-1].local), np.array(point.local)
+        step = end - start
+        distance = float(np.linalg.norm(step if profile.legs_in_3d else step[:2]))
+        pieces = max(1, math.ceil(distance / limit))
+        if pieces > 1:
+            cut += 1
+            out += [MissionPoint(_triple(start + step * (k / pieces)), "split") for k in range(1, pieces)]
+        out.append(point)
+    return out, cut
+
+
+def _leg_distances(mission: Mission, in_3d: bool) -> np.ndarray:
+    """Distances on the Earth between consecutive waypoints (each in the east-north-up frame
+    of the first of the two)."""
+    import pymap3d
+
+    lat, lon, height = mission.latitude, mission.longitude, mission.height
+    east, north, up = pymap3d.geodetic2enu(lat[1:], lon[1:], height[1:], lat[:-1], lon[:-1], height[:-1])
+    squares = np.asarray(east) ** 2 + np.asarray(north) ** 2 + (np.asarray(up) ** 2 if in_3d else 0.0)
+    return np.sqrt(squares)
+
+
+def _home_distance(mission: Mission, number: int, in_3d: bool = False) -> float:
+    import pymap3d
+
+    home = mission.home_position
+    east, north, up = pymap3d.geodetic2enu(mission.latitude[number], mission.longitude[number],
+                                           mission.height[number], *home)
+    return float(math.sqrt(east ** 2 + north ** 2 + (up ** 2 if in_3d else 0.0)))
+
+
+def _check_limits(mission: Mission, profile: AutopilotProfile) -> None:
+    """Refuse, in one line naming the limit, a mission the profile does not allow."""
+    where = f"--autopilot {profile.name}"
+    items = len(mission.items())
+    if profile.max_items is not None and items > profile.max_items:
+        raise InstanceError(f"{where}: the mission needs {items:,} items, more than {profile.named('max_items')} "
+                            f"allows{_fewer_items_hint(mission)}")
+    legs = _leg_distances(mission, profile.legs_in_3d)
+    measure = "3-D" if profile.legs_in_3d else "horizontal"
+    if profile.max_leg is not None and legs.size and float(legs.max()) > profile.max_leg:
+        worst = int(np.argmax(legs))
+        raise InstanceError(f"{where}: waypoints {worst + 1} and {worst + 2} are {float(legs[worst]):,.1f} m apart "
+                            f"({measure}); {profile.named('max_leg')}")
+    if profile.min_leg > 0 and legs.size and float(legs.min()) < profile.min_leg:
+        worst = int(np.argmin(legs))
+        raise InstanceError(f"{where}: waypoints {worst + 1} and {worst + 2} are {float(legs[worst]):,.2f} m apart "
+                            f"({measure}); {profile.named('min_leg')} is the least")
+    if profile.max_first_leg is not None:
+        first = _home_distance(mission, 0)
+        if first > profile.max_first_leg:
+            raise InstanceError(f"{where}: the first waypoint is {first:,.1f} m from home (horizontal); "
+                                f"{profile.named('max_first_leg')}: fly from nearer, or drop --home")
+    if profile.max_total is not None:
+        total = (_home_distance(mission, 0, True) + float(_leg_distances(mission, True).sum())
+                 + _home_distance(mission, len(mission.points) - 1, True))
+        if total > profile.max_total:
+            raise InstanceError(f"{where}: the mission flies {total / 1000:,.1f} km from home and back "
+                                f"({mission.earth_length / 1000:,.1f} km of route); {profile.named('max_total')}")
+    if profile.altitude_range is not None:
+        relative = mission.relative_altitude
+        low, high = profile.altitude_range
+        if float(relative.min()) < low or float(relative.max()) > high:
+            worst = int(np.argmax(np.maximum(relative - high, low - relative)))
+            raise InstanceError(f"{where}: waypoint {worst + 1} is {float(relative[worst]):,.1f} m relative to home; "
+                                f"{profile.named('altitude_range')}")
+
+
+def _fewer_items_hint(mission: Mission) -> str:
+    arcs = sum(point.role == "arc" for point in mission.points)
+    return f" ({arcs:,} of them on arcs: a larger --arc-tolerance needs fewer)" if arcs else ""
+
+
+def _changes(mission: Mission, profile: AutopilotProfile, split_legs: int) -> list[str]:
+    """What completing the mission for ``profile`` added or changed, for the export to say."""
+    options, points = mission.options, mission.points
+    lines = []
+    splits = sum(point.role == "split" for point in points)
+    if splits:
+        lines.append(f"split {split_legs:,} leg{'s' if split_legs != 1 else ''} longer than {profile.max_leg:,.0f} m "
+                     f"into {splits:,} added waypoints on the same straight lines (length and errors unchanged)")
+    arcs = sum(point.role == "arc" for point in points)
+    if arcs:
+        lines.append(f"turns as {arcs:,} arc waypoints, no chord more than {options.arc_tolerance:g} m from its arc")
+    home = "below A (the field's z = 0)" if options.home is None else "at --home"
+    if options.start == "takeoff":
+        start = (f"takeoff at A to {float(mission.relative_altitude[0]):,.1f} m"
+                 + ("" if profile.items_for_ends else " (the autopilot's own takeoff: not an item)"))
+    else:
+        start = "airborne at A (no takeoff item)"
+    action = {"land": "land at B", "loiter": "loiter at B", "rtl": "return to launch after B"}[options.at_b]
+    if not profile.items_for_ends:
+        action += " (the mission's finish action, not an item)"
+    lines.append(f"home {home}; {start}; {action}; every waypoint flown through, acceptance radius "
+                 f"{options.acceptance_radius:g} m")
+    return lines
 
 
 def _triple(vector) -> tuple[float, float, float]:
@@ -316,31 +495,55 @@ def _metadata(mission: Mission) -> dict:
     from ..version import __version__
 
     evaluation = mission.evaluation
+    options = mission.options
+    latitude, longitude, height = mission.home_position
     return {"generator": f"uavplan {__version__}", "route": list(evaluation.route),
             "planned_length_m": mission.planned_length, "flown_length_m": mission.earth_length,
             "feasible": evaluation.feasible, "violation": evaluation.violation,
             "origin": mission.origin.as_dict(), "arc_tolerance_m": mission.arc_tolerance,
-            "altitude_reference": "above the origin's height (MAVLink frame 3)"}
+            "home": {"latitude": latitude, "longitude": longitude, "height_m": height},
+            "autopilot": options.autopilot, "start": options.start, "at_b": options.at_b,
+            "acceptance_radius_m": options.acceptance_radius, "changes": list(mission.changes),
+            "altitude_reference": "above home's height (MAVLink frame 3); home's height is ellipsoidal"}
+
+
+def _mavlink_items(mission: Mission) -> list[tuple[int, int, list, dict]]:
+    """Each item as ``(command, frame, params, tag)``: MAVLink's seven parameters (a waypoint
+    flown through: no hold, the acceptance radius, pass radius 0) and uavplan's tag."""
+    relative = mission.relative_altitude
+    radius = float(mission.options.acceptance_radius)
+    out = []
+    for command, number in mission.items():
+        if number is None:  # return to launch: no position
+            out.append((command, FRAME_MISSION, [0, 0, 0, 0, 0, 0, 0], {"role": "rtl"}))
+            continue
+        position = [float(mission.latitude[number]), float(mission.longitude[number]), float(relative[number])]
+        point = mission.points[number]
+        if command == NAV_WAYPOINT:
+            out.append((command, FRAME_RELATIVE, [0, radius, 0, None, *position], point.as_dict()))
+        elif command == NAV_TAKEOFF:
+            out.append((command, FRAME_RELATIVE, [0, 0, 0, None, *position], {"role": "takeoff"}))
+        elif command == NAV_LAND:
+            out.append((command, FRAME_RELATIVE, [0, 0, 0, None, position[0], position[1], 0.0], {"role": "land"}))
+        else:  # loiter unlimited at B, the autopilot's loiter radius (param 3 = 0)
+            out.append((command, FRAME_RELATIVE, [0, 0, 0, None, *position], {"role": "loiter"}))
+    return out
 
 
 def _plan_text(mission: Mission) -> str:
     items = []
-    relative = mission.relative_altitude
-    for number, point in enumerate(mission.points):
-        latitude, longitude, altitude = (float(mission.latitude[number]), float(mission.longitude[number]),
-                                         float(relative[number]))
+    for number, (command, frame, params, tag) in enumerate(_mavlink_items(mission)):
         items.append({
-            "AMSLAltAboveTerrain": None, "Altitude": altitude, "AltitudeMode": 1, "autoContinue": True,
-            "command": NAV_WAYPOINT, "doJumpId": number + 1, "frame": FRAME_RELATIVE,
-            "params": [0, 0, 0, None, latitude, longitude, altitude], "type": "SimpleItem",
-            "uavplan": point.as_dict(),
+            "AMSLAltAboveTerrain": None, "Altitude": params[6], "AltitudeMode": 1, "autoContinue": True,
+            "command": command, "doJumpId": number + 1, "frame": frame, "params": params, "type": "SimpleItem",
+            "uavplan": tag,
         })
-    origin = mission.origin
+    home = list(mission.home_position)
     plan = {
         "fileType": "Plan", "version": 1, "groundStation": "uavplan",
         "mission": {"version": 2, "firmwareType": FIRMWARE_GENERIC, "vehicleType": VEHICLE_GENERIC,
                     "cruiseSpeed": 15, "hoverSpeed": 5, "globalPlanAltitudeMode": 1,
-                    "plannedHomePosition": [origin.latitude, origin.longitude, origin.altitude], "items": items},
+                    "plannedHomePosition": home, "items": items},
         "geoFence": {"circles": [], "polygons": [], "version": 2},
         "rallyPoints": {"points": [], "version": 2},
         "uavplan": _metadata(mission),
@@ -349,15 +552,14 @@ def _plan_text(mission: Mission) -> str:
 
 
 def _waypoints_text(mission: Mission) -> str:
-    origin = mission.origin
+    latitude, longitude, height = mission.home_position
     lines = ["QGC WPL 110",
-             "\t".join(["0", "1", str(FRAME_GLOBAL), str(NAV_WAYPOINT), "0", "0", "0", "0", repr(origin.latitude),
-                        repr(origin.longitude), repr(origin.altitude), "1"])]
-    relative = mission.relative_altitude
-    for number in range(len(mission.points)):
-        lines.append("\t".join([str(number + 1), "0", str(FRAME_RELATIVE), str(NAV_WAYPOINT), "0", "0", "0", "0",
-                                repr(float(mission.latitude[number])), repr(float(mission.longitude[number])),
-                                repr(float(relative[number])), "1"]))
+             "\t".join(["0", "1", str(FRAME_GLOBAL), str(NAV_WAYPOINT), "0", "0", "0", "0", repr(latitude),
+                        repr(longitude), repr(height), "1"])]
+    for number, (command, frame, params, _) in enumerate(_mavlink_items(mission), 1):
+        cells = [0 if value is None else value for value in params]
+        lines.append("\t".join([str(number), "0", str(frame), str(command), *(repr(float(value)) if isinstance(
+            value, float) else str(value) for value in cells), "1"]))
     return "\n".join(lines) + "\n"
 
 
@@ -429,8 +631,8 @@ def read_mission_route(path: str | os.PathLike, instance: Instance, origin: Orig
                        tolerance: float = 1.0) -> tuple[list[int], list[str]]:
     """The route of ``instance`` that a ``.plan`` or ``.waypoints`` file flies, with notes.
 
-    Each waypoint is taken back to local metres (around ``origin``, else the file's home
-    position) and matched to the field point within ``tolerance`` metres; waypoints that
+    Each waypoint is taken back to local metres (around ``origin``, else the field's, else the
+    plan's own, else the one that puts the file's home below A, where uavplan puts it) and matched to the field point within ``tolerance`` metres; waypoints that
     match none (arc points, or points added by hand) are left out of the route and counted in
     the notes. A waypoint that uavplan wrote as a field point but that has moved away from it
     is an error.
@@ -457,7 +659,7 @@ def read_mission_route(path: str | os.PathLike, instance: Instance, origin: Orig
     if origin is None:
         if home is None:
             raise InstanceError(f"{path}: the file has no home position; give --origin LAT,LON[,ALT]")
-        origin = Origin(*home)
+        origin = origin_below_a(home, instance)
     if not items:
         raise InstanceError(f"{path}: the mission has no waypoints")
     latitude, longitude, height, tags = zip(*items)
@@ -480,9 +682,11 @@ def read_mission_route(path: str | os.PathLike, instance: Instance, origin: Orig
         if distance <= tolerance:
             if not route or route[-1] != point_id:
                 route.append(point_id)
-        elif not tagged and instance.flight_model == "straight" and distance <= MOVED_POINT_DISTANCE:
+        elif (not tagged and instance.flight_model == "straight" and distance <= MOVED_POINT_DISTANCE
+              and not _between_neighbours(local, number - 1, tolerance)):
             # An untagged file (.waypoints) of straight legs has no arc points: a waypoint this near a
-            # field point, and not on it, is that point moved, as the .plan's tags would say.
+            # field point, not on it and not on the straight line between its neighbours (where a
+            # long leg's split puts one), is that point moved, as the .plan's tags would say.
             raise RouteError(f"{path}: waypoint {number} is {distance:,.3f} m from point {point_id}, the nearest "
                              f"field point (tolerance {tolerance:g} m): was it moved? (--match-tolerance M takes "
                              f"a looser match)")
@@ -494,6 +698,33 @@ def read_mission_route(path: str | os.PathLike, instance: Instance, origin: Orig
                      f"tangent points or points added by hand); "
                      f"the evaluation flies the model's legs between the matched points")
     return route, notes
+
+
+def origin_below_a(home: Sequence[float], instance: Instance) -> Origin:
+    """The origin (tangent mode) that puts ``home`` on the ground below A, where uavplan puts
+    home by default: the fixed point of moving the origin by what the mapped home misses (the
+    map is nearly a translation in the origin, so a few steps reach 1e-9 m)."""
+    below = np.array([[instance.coordinates[instance.a_index][0], instance.coordinates[instance.a_index][1], 0.0]])
+    target = np.array([float(value) for value in home])
+    guess = target.copy()
+    for _ in range(20):
+        mapped = np.array([float(np.asarray(value)[0]) for value in to_geodetic(below, Origin(*guess))])
+        miss = target - mapped
+        guess = guess + miss
+        if abs(miss[0]) < 1e-13 and abs(miss[1]) < 1e-13 and abs(miss[2]) < 1e-9:
+            break
+    return Origin(*guess)
+
+
+def _between_neighbours(local: np.ndarray, index: int, tolerance: float) -> bool:
+    """Whether waypoint ``index`` lies within ``tolerance`` of the straight segment between the
+    waypoints before and after it (a point splitting a long leg)."""
+    if index == 0 or index + 1 >= len(local):
+        return False
+    start, end, point = local[index - 1], local[index + 1], local[index]
+    step = end - start
+    along = float(np.clip(np.dot(point - start, step) / max(float(np.dot(step, step)), 1e-12), 0.0, 1.0))
+    return float(np.linalg.norm(start + along * step - point)) <= tolerance
 
 
 def _plan_items(text: str, where: str):
