@@ -90,7 +90,8 @@ def test_waypoints_load_in_pymavlink(tmp_path, turning1):
     expected = enu_to_geodetic_by_hand(np.array([point.local for point in mission.points]), ORIGIN)
     takeoff, loiter = loader.wp(1), loader.wp(loader.count() - 1)
     assert (takeoff.command, takeoff.x, takeoff.y) == (22, loader.wp(2).x, loader.wp(2).y)
-    assert (loiter.command, loiter.x, loiter.y, loiter.z) == (17, *(lambda w: (w.x, w.y, w.z))(loader.wp(loader.count() - 2)))
+    b = loader.wp(loader.count() - 2)
+    assert (loiter.command, loiter.x, loiter.y, loiter.z) == (17, b.x, b.y, b.z)
     for number in range(2, loader.count() - 1):
         waypoint = loader.wp(number)
         assert waypoint.command == 16 and waypoint.frame == 3 and waypoint.seq == number

@@ -632,9 +632,10 @@ def read_mission_route(path: str | os.PathLike, instance: Instance, origin: Orig
     """The route of ``instance`` that a ``.plan`` or ``.waypoints`` file flies, with notes.
 
     Each waypoint is taken back to local metres (around ``origin``, else the field's, else the
-    plan's own, else the one that puts the file's home below A, where uavplan puts it) and matched to the field point within ``tolerance`` metres; waypoints that
-    match none (arc points, or points added by hand) are left out of the route and counted in
-    the notes. A waypoint that uavplan wrote as a field point but that has moved away from it
+    plan's own, else the one that puts the file's home below A, where uavplan puts it) and
+    matched to the field point within ``tolerance`` metres; waypoints that match none (arc
+    points, splits, or points added by hand) are left out of the route and counted in the
+    notes. A waypoint that uavplan wrote as a field point but that has moved away from it
     is an error.
 
     Raises
