@@ -409,8 +409,9 @@ class Instance:
         """Row index of a point id; raises KeyError for an unknown id."""
         return self._index[int(point_id)]
 
-    def route_indices(self, route: Sequence[int]) -> np.ndarray:
-        """Row indices of a route given in ids, checking its shape.
+    def route_indices(self, route: Sequence[int], from_a: bool = True) -> np.ndarray:
+        """Row indices of a route given in ids, checking its shape (``from_a`` False: a route's
+        continuation, which may start at any point but B).
 
         Raises
         ------
@@ -444,8 +445,10 @@ class Instance:
             seen[point] = position
             indices.append(index)
         kinds = self.kinds
-        if kinds[indices[0]] != KIND_A:
+        if from_a and kinds[indices[0]] != KIND_A:
             raise RouteError(f"route must start at A (id {self.ids[self.a_index]}), starts at {points[0]}")
+        if not from_a and kinds[indices[0]] == KIND_B:
+            raise RouteError(f"a continuation must start before B, starts at {points[0]}")
         if kinds[indices[-1]] != KIND_B:
             raise RouteError(f"route must end at B (id {self.ids[self.b_index]}), ends at {points[-1]}")
         return np.asarray(indices, dtype=np.int64)

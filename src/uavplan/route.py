@@ -128,6 +128,7 @@ def evaluate_route(
     route: Sequence[int],
     failures: Iterable[int] = (),
     probability: bool = True,
+    start: tuple[float, float] | None = None,
 ) -> RouteEvaluation:
     """Evaluate ``route`` (point ids from A to B) in the instance's flight model.
 
@@ -141,6 +142,10 @@ def evaluate_route(
         ``min(e, fail_residual)`` instead of 0). Empty: every correction succeeds.
     probability : bool
         Also compute the exact success probability when the instance has unreliable points.
+    start : (vertical, horizontal) or None
+        A continuation: the route starts at any point but B with these errors, as they are
+        right after that point's correction (or its failure); it is not corrected again, and
+        no success probability is computed.
 
     Returns
     -------
@@ -151,7 +156,7 @@ def evaluate_route(
     RouteError
         A malformed route (see :func:`route_indices`).
     """
-    indices = instance.route_indices(route)  # before the leg geometry (and numba) is imported
+    indices = instance.route_indices(route, from_a=start is None)  # before the leg geometry is imported
     route = tuple(int(instance.ids[index]) for index in indices)
 
     from .flight import flown_legs
@@ -161,7 +166,7 @@ def evaluate_route(
     delta = lim[5]
     legs = flown_legs(instance, indices)
     rows: list[PointRow] = []
-    vertical = horizontal = 0.0
+    vertical, horizontal = (0.0, 0.0) if start is None else (float(start[0]), float(start[1]))
     cumulative = 0.0
     violation = None
     violation_id = None
@@ -196,7 +201,9 @@ def evaluate_route(
             else:
                 note = f"not flown: the leg into point {unflown} cannot be flown"
         failed = point_id in failing and bool(instance.unreliable[index])
-        if kind == KIND_V:
+        if position == 0:
+            pass  # A, or a continuation's first point: its correction is behind it
+        elif kind == KIND_V:
             vertical = min(vertical, instance.fail_residual) if failed else 0.0
         elif kind == KIND_H:
             horizontal = min(horizontal, instance.fail_residual) if failed else 0.0
@@ -207,7 +214,7 @@ def evaluate_route(
                              y=float(instance.coordinates[index, 1]), z=float(instance.coordinates[index, 2])))
     corrections = int(np.count_nonzero((instance.kinds[indices] == KIND_V) | (instance.kinds[indices] == KIND_H)))
     success = None
-    if probability and instance.has_unreliable and not failing:
+    if probability and instance.has_unreliable and not failing and start is None:
         from .probability import success_probability
 
         success = success_probability(instance, route) if violation is None else 0.0

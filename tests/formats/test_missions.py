@@ -409,7 +409,7 @@ def test_a_placed_field_whose_points_leave_the_atmosphere_is_refused(optimum1):
         build_mission(high, route, ORIGIN)
 
 
-def test_an_adaptive_policy_is_not_exported_as_one_route(tmp_path, capsys, monkeypatch):
+def test_an_adaptive_policy_is_exported_as_a_folder_not_one_file(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert run(capsys, "solve", "gmcm2019-1", "--objective", "adaptive", "--json", "policy.json", "-q")[0] == 0
     code, _, err = run(capsys, "export", "policy.json", "--origin", "30.5,114.3", "--out", "m.plan")

@@ -178,7 +178,7 @@ def field_options(parser: argparse.ArgumentParser, file_required: bool = False, 
                        help="error left by a failed correction: min(e, E) (default 5)")
 
 
-def geodetic_options(parser: argparse.ArgumentParser, export: bool = True) -> None:
+def geodetic_options(parser: argparse.ArgumentParser, export: bool = True):
     """The field's place on the Earth, and mission exports."""
     group = parser.add_argument_group("on the Earth (mission exports; see docs/missions.md)")
     group.add_argument("--origin", metavar="LAT,LON[,ALT]",
@@ -199,6 +199,7 @@ def geodetic_options(parser: argparse.ArgumentParser, export: bool = True) -> No
                            help="turn-aware arcs become waypoints no chord of which strays more than M metres from "
                                 "the arc, and whose path is at most M metres shorter than the plan (default 1)")
         mission_options(group)
+    return group
 
 
 def mission_options(group) -> None:

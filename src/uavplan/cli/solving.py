@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 from ..errors import UavplanError
-from .common import (FieldRequest, add_command, build_exports, check_exports, check_output_paths, count_number, deprecated,
-                     field_options,
-                     field_options_checked,
-                     geodetic_options, load_field, metaheuristic_options, metaheuristic_settings, output_options,
-                     prepare_kernels, route_too_unlikely, say, workbook_routes, write_exports, write_outputs)
+from .common import (FieldRequest, add_command, build_exports, check_exports, check_output_paths, count_number,
+                    deprecated, field_options, field_options_checked, geodetic_options, load_field,
+                    metaheuristic_options, metaheuristic_settings, mission_options, output_options, prepare_kernels,
+                    route_too_unlikely, say, workbook_routes, write_exports, write_outputs, wrote)
 
 __all__ = ["add_commands"]
 
@@ -184,24 +183,18 @@ def _command_export(args) -> int:
     from ..formats import read_json
     from ..formats.missions import mission_format
     from ..formats.results import instance_of_result
-    from ..geodesy import parse_origin
 
     outputs = args.out
+    data = read_json(args.result, "result file")
+    if isinstance(data, dict) and (data.get("policy_model") == "adaptive" or "policy" in data):
+        return _export_policy(args, data)
     for path in outputs:
         if path == "-":
             raise UavplanError("--out needs a file path (its extension names the format)")
         mission_format(path)
     args.export, args.export_option = outputs, "--out"
     check_output_paths(args, [args.result, args.field])
-    data = read_json(args.result, "result file")
-    if isinstance(data, dict) and (data.get("policy_model") == "adaptive" or "policy" in data):
-        raise UavplanError(f"{args.result}: an adaptive policy (a tree of routes, one per outcome), not one route; "
-                           f"export writes one route (its all-success branch alone would fly without the recourse)")
-    instance = instance_of_result(data, args.field, args.result)
-    if args.origin is not None:
-        instance = instance.with_options(origin=parse_origin(args.origin, args.altitude or "tangent"))
-    elif args.altitude is not None and instance.origin is not None:
-        instance = instance.with_options(origin=instance.origin.with_mode(args.altitude))
+    instance = _placed(args, instance_of_result(data, args.field, args.result))
     check_exports(args, instance)
     route = data.get("route") or None
     if route is not None and not (isinstance(route, list) and all(isinstance(i, int) and not isinstance(i, bool)
@@ -212,6 +205,53 @@ def _command_export(args) -> int:
     if route_too_unlikely(args, instance, route):
         return 1
     write_exports(args, instance, route)
+    return 0
+
+
+def _placed(args, instance):
+    """The instance placed where --origin and --altitude say (else where its result says)."""
+    from ..geodesy import parse_origin
+
+    if args.origin is not None:
+        return instance.with_options(origin=parse_origin(args.origin, args.altitude or "tangent"))
+    if args.altitude is not None and instance.origin is not None:
+        return instance.with_options(origin=instance.origin.with_mode(args.altitude))
+    return instance
+
+
+def _export_policy(args, data) -> int:
+    """An adaptive policy as contingency missions: the nominal one, a continuation per decision
+    after a failed correction, and the manifest, in the folder --out names."""
+    from pathlib import Path
+
+    from ..formats.contingency import contingency_plan, manifest_table, write_contingency_missions
+    from ..formats.policies import policy_from_dict
+    from ..formats.results import instance_of_result
+    from ..policy import evaluate_policy
+    from .common import mission_request
+
+    if len(args.out) != 1 or args.out[0] == "-":
+        raise UavplanError("--out: a policy is exported as a folder of missions; give one folder path")
+    folder = Path(args.out[0])
+    if folder.suffix.lower() in (".plan", ".waypoints", ".geojson", ".kml"):
+        raise UavplanError(f"--out {folder}: an adaptive policy is a set of missions (the nominal one and a "
+                           f"continuation per failed correction), written into a folder; give a folder path")
+    if Path(args.result).resolve() == folder.resolve() or (args.field and Path(args.field).resolve() == folder.resolve()):
+        raise UavplanError(f"--out: {folder} is also an input; give another path")
+    instance = _placed(args, instance_of_result(data, args.field, args.result))
+    if instance.origin is None:
+        raise UavplanError("--out needs the field's place on the Earth: give --origin LAT,LON[,ALT] (or a '# origin:' "
+                           "comment in the field file)")
+    root = policy_from_dict(data.get("policy"), args.result)
+    outcome = evaluate_policy(instance, root)
+    plan = contingency_plan(instance, root, mission_request(args))
+    suffix = "." + args.mission_format
+    written = write_contingency_missions(folder, plan, suffix, outcome.probability)
+    wrote(args, folder, what=f"{len(plan)} missions: the nominal one and {len(plan) - 1} continuations, and the "
+                             f"manifest")
+    if not args.quiet:
+        print(manifest_table(plan, suffix), end="")
+    del written
     return 0
 
 
@@ -297,7 +337,12 @@ def add_commands(commands) -> None:
     export.add_argument("result", metavar="RESULT.json", help="a result written by solve --json")
     export.add_argument("--field", metavar="FILE", help="the result's field (default: the file or dataset it names)")
     export.add_argument("--out", metavar="FILE", action="append", required=True,
-                        help="the mission file; its extension names the format; repeat for several")
-    geodetic_options(export, export=False)
-    export.add_argument("--arc-tolerance", metavar="M", type=float, default=1.0,
-                        help="the most (m) a chord may stray from its arc, and the path be shorter (default 1)")
+                        help="the mission file; its extension names the format; repeat for several. For an "
+                             "adaptive policy: the folder of its contingency missions and manifest")
+    group = geodetic_options(export, export=False)
+    group.add_argument("--arc-tolerance", metavar="M", type=float, default=1.0,
+                       help="the most (m) a chord may stray from its arc, and the path be shorter (default 1)")
+    mission_options(group)
+    group.add_argument("--mission-format", choices=("plan", "waypoints", "geojson", "kml"), default="plan",
+                       help="an adaptive policy's missions are written as .plan (default), .waypoints, .geojson "
+                            "or .kml files"),

@@ -182,7 +182,8 @@ class Mission:
 
 
 def build_mission(instance: Instance, route: Sequence[int], origin: Origin | None = None,
-                  arc_tolerance: float | None = None, options: MissionOptions | None = None) -> Mission:
+                  arc_tolerance: float | None = None, options: MissionOptions | None = None,
+                  start: tuple[float, float] | None = None) -> Mission:
     """Place ``route`` on the Earth as a complete mission (see the module's Notes).
 
     Parameters
@@ -199,6 +200,9 @@ def build_mission(instance: Instance, route: Sequence[int], origin: Origin | Non
     options : MissionOptions, optional
         The autopilot whose limits the mission meets, the start, the action at B, the
         acceptance radius and home (default: generic, takeoff, loiter at B, 5 m, below A).
+    start : (vertical, horizontal), optional
+        A continuation (:mod:`uavplan.formats.contingency`): ``route`` starts at the point the
+        vehicle is at, with these errors (see :func:`uavplan.route.evaluate_route`).
 
     Raises
     ------
@@ -238,8 +242,8 @@ def build_mission(instance: Instance, route: Sequence[int], origin: Origin | Non
         options = replace(options, arc_tolerance=float(arc_tolerance))
     arc_tolerance = options.arc_tolerance
     profile = options.profile
-    evaluation = evaluate_route(instance, route, probability=False)
-    indices = instance.route_indices(route)
+    evaluation = evaluate_route(instance, route, probability=False, start=start)
+    indices = instance.route_indices(route, from_a=start is None)
     legs = leg_geometries(instance, indices)
     for position, leg in enumerate(legs):
         if not leg.flyable:
@@ -266,8 +270,12 @@ def build_mission(instance: Instance, route: Sequence[int], origin: Origin | Non
                       evaluation=evaluation, planned_length=float(evaluation.length),
                       path_length=_polyline_length(local), earth_length=_earth_length(latitude, longitude, height),
                       arc_tolerance=float(arc_tolerance), name=str(instance.name), home=home, options=options)
-    _check_limits(mission, profile)
-    return replace_changes(mission, _changes(mission, profile, split_legs))
+    _check_limits(mission, profile, continuation=start is not None)
+    changes = _changes(mission, profile, split_legs)
+    if start is not None and profile.max_first_leg is not None:
+        changes.append(f"a continuation starts where the vehicle is: {profile.named('max_first_leg')} is checked "
+                       f"against home on upload, so allow it on the vehicle before uploading this mission in flight")
+    return replace_changes(mission, changes)
 
 
 def replace_changes(mission: Mission, changes: Sequence[str]) -> Mission:
@@ -316,8 +324,9 @@ def _home_distance(mission: Mission, number: int, in_3d: bool = False) -> float:
     return float(math.sqrt(east ** 2 + north ** 2 + (up ** 2 if in_3d else 0.0)))
 
 
-def _check_limits(mission: Mission, profile: AutopilotProfile) -> None:
-    """Refuse, in one line naming the limit, a mission the profile does not allow."""
+def _check_limits(mission: Mission, profile: AutopilotProfile, continuation: bool = False) -> None:
+    """Refuse, in one line naming the limit, a mission the profile does not allow (a
+    ``continuation`` starts where the vehicle already is: no distance from home to check)."""
     where = f"--autopilot {profile.name}"
     items = len(mission.items())
     if profile.max_items is not None and items > profile.max_items:
@@ -333,7 +342,7 @@ def _check_limits(mission: Mission, profile: AutopilotProfile) -> None:
         worst = int(np.argmin(legs))
         raise InstanceError(f"{where}: waypoints {worst + 1} and {worst + 2} are {float(legs[worst]):,.2f} m apart "
                             f"({measure}); {profile.named('min_leg')} is the least")
-    if profile.max_first_leg is not None:
+    if profile.max_first_leg is not None and not continuation:
         first = _home_distance(mission, 0)
         if first > profile.max_first_leg:
             raise InstanceError(f"{where}: the first waypoint is {first:,.1f} m from home (horizontal); "

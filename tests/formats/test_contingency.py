@@ -1,0 +1,121 @@
+"""An adaptive policy exported as contingency missions: every branch of the policy flown
+through the files (the nominal mission, then the continuation the manifest names after each
+failed correction) is the policy's own and feasible, and the manifest's probabilities sum to
+the policy's arrival probability."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from commands import run_cli
+from hostile import refused
+from uavplan import load_instance, solve
+from uavplan.formats.autopilots import MissionOptions
+from uavplan.formats.contingency import contingency_plan
+from uavplan.formats.missions import read_mission_route
+from uavplan.geodesy import Origin
+from uavplan.policy import evaluate_policy
+from uavplan.route import evaluate_route
+
+ORIGIN = Origin(30.5, 114.3, 50.0)
+
+
+@pytest.fixture(scope="module")
+def policy1():
+    field = load_instance("gmcm2019-1").with_options(origin=ORIGIN)
+    return field, solve(field, "adaptive").root
+
+
+def test_every_branch_flown_through_the_files_is_the_policys_and_feasible(policy1):
+    import numpy as np
+
+    from uavplan.instance import KIND_B, KIND_H, KIND_V, arrival_passes
+
+    field, root = policy1
+    plan = contingency_plan(field, root, MissionOptions(autopilot="px4"))
+    by_name = {item.name: item for item in plan}
+    after = {(item.parent, item.failed_point): item for item in plan if item.parent is not None}
+    probability = evaluate_policy(field, root).probability
+    assert math.isclose(math.fsum(item.arrive for item in plan), probability, rel_tol=1e-12)
+    p, residual, lim = field.p_success, field.fail_residual, field.limits.as_tuple()
+
+    def corrected(kind, errors, failed):
+        v, h = errors
+        if kind == KIND_V:
+            return (min(v, residual), h) if failed else (0.0, h)
+        if kind == KIND_H:
+            return (v, min(h, residual)) if failed else (v, 0.0)
+        return errors
+
+    def flown(node, child, errors):
+        leg = float(np.linalg.norm(field.coordinates[field.index_of(child.point)]
+                                   - field.coordinates[field.index_of(node.point)]))
+        return (errors[0] + leg * lim[5], errors[1] + leg * lim[5])
+
+    arrived, branches = 0.0, 0
+    # Every outcome of the policy, flown through the files: (node, file, its position there,
+    # probability so far, errors on arrival at the node).
+    stack = [(root, by_name["nominal"], 0, 1.0, (0.0, 0.0))]
+    while stack:
+        node, mission, position, mass, errors = stack.pop()
+        row = field.index_of(node.point)
+        kind = int(field.kinds[row])
+        assert mission.route[position] == node.point  # the file flies the policy's next point
+        assert kind == 0 or arrival_passes(kind, errors[0], errors[1], lim)  # every check of every branch passes
+        if kind == KIND_B:
+            arrived, branches = arrived + mass, branches + 1
+            continue
+        unreliable = bool(field.unreliable[row])
+        success = corrected(kind, errors, False)
+        stack.append((node.success, mission, position + 1, mass * (p if unreliable else 1.0),
+                      flown(node, node.success, success)))
+        if unreliable and node.failure is not None:
+            follow = after[(mission.name, node.point)]  # the file the manifest names for this failure
+            failure = corrected(kind, errors, True)
+            assert follow.route[0] == node.point and np.allclose(follow.start_errors, failure, atol=1e-9)
+            stack.append((node.failure, follow, 1, mass * (1 - p), flown(node, node.failure, failure)))
+    assert branches >= len(plan) and math.isclose(arrived, probability, rel_tol=1e-12)
+    for item in plan:  # each file feasible from the errors it starts with, and within PX4's limits
+        start = None if item.parent is None else item.start_errors
+        assert evaluate_route(field, item.route, probability=False, start=start).feasible
+        assert item.mission.evaluation.feasible and len(item.mission.items()) <= 500
+
+
+def test_the_cli_writes_the_folder_and_its_manifest(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert run_cli(capsys, "solve", "gmcm2019-1", "--objective", "adaptive", "--json", "policy.json", "-q")[0] == 0
+    code, out, err = run_cli(capsys, "export", "policy.json", "--origin", "30.5,114.3,50", "--out", "missions",
+                             "--autopilot", "ardupilot", "--at-b", "land")
+    assert code == 0 and "every outcome that arrives" in out and "wrote missions" in err
+    manifest = json.loads((tmp_path / "missions" / "manifest.json").read_text())
+    files = {entry["file"] for entry in manifest["missions"]}
+    assert files == {path.name for path in (tmp_path / "missions").glob("*.plan")}
+    assert math.isclose(manifest["arrival_probability"], manifest["policy_arrival_probability"], rel_tol=1e-12)
+    assert (tmp_path / "missions" / "manifest.txt").read_text().splitlines()[0].startswith("file")
+    field = load_instance("gmcm2019-1").with_options(origin=ORIGIN)
+    nominal = next(entry for entry in manifest["missions"] if entry["after"] is None)
+    assert read_mission_route(tmp_path / "missions" / "nominal.plan", field)[0] == nominal["route"]
+    plan = json.loads((tmp_path / "missions" / manifest["missions"][1]["file"]).read_text())
+    commands = [item["command"] for item in plan["mission"]["items"]]
+    assert commands[0] == 16 and commands[-1] == 21  # a continuation: airborne, and it lands at B
+
+
+def test_hostile_policy_exports_are_one_line(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert run_cli(capsys, "solve", "gmcm2019-1", "--objective", "adaptive", "--json", "policy.json", "-q")[0] == 0
+    data = json.loads((tmp_path / "policy.json").read_text())
+    data["policy"] = {"nodes": "nope"}
+    (tmp_path / "broken.json").write_text(json.dumps(data))
+    (tmp_path / "full").mkdir()
+    (tmp_path / "full" / "keep.txt").write_text("mine")
+    origin = ["--origin", "30.5,114.3,50"]
+    refused(capsys, tmp_path, "export", "broken.json", *origin, "--out", "m", message="broken.json")
+    refused(capsys, tmp_path, "export", "policy.json", *origin, "--out", "full",
+            message="holds files already")
+    refused(capsys, tmp_path, "export", "policy.json", *origin, "--out", "m.plan", message="an adaptive policy is a set of missions")
+    refused(capsys, tmp_path, "export", "policy.json", "--out", "m", message="needs the field's place on the Earth")
+    refused(capsys, tmp_path, "export", "policy.json", *origin, "--out", "m", "--autopilot", "dji",
+            message="--autopilot dji")
