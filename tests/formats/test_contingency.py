@@ -115,7 +115,8 @@ def test_hostile_policy_exports_are_one_line(tmp_path, capsys, monkeypatch):
     refused(capsys, tmp_path, "export", "broken.json", *origin, "--out", "m", message="broken.json")
     refused(capsys, tmp_path, "export", "policy.json", *origin, "--out", "full",
             message="holds files already")
-    refused(capsys, tmp_path, "export", "policy.json", *origin, "--out", "m.plan", message="an adaptive policy is a set of missions")
+    refused(capsys, tmp_path, "export", "policy.json", *origin, "--out", "m.plan",
+            message="an adaptive policy is a set of missions")
     refused(capsys, tmp_path, "export", "policy.json", "--out", "m", message="needs the field's place on the Earth")
     refused(capsys, tmp_path, "export", "policy.json", *origin, "--out", "m", "--autopilot", "dji",
             message="--autopilot dji")
