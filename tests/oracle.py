@@ -62,8 +62,8 @@ def all_routes(instance: Instance, robust: bool = False):
                 leg, _, hx, hy, hz, *_ = turn_leg(*heading, *pp, *qq, radius, instance.approximate_turns)
             if not math.isfinite(leg):
                 continue
-            v = vertical + leg * limits.delta
-            h = horizontal + leg * limits.delta
+            v = vertical + (leg + instance.tracking_margin) * limits.delta  # a margin: each leg flown longer
+            h = horizontal + (leg + instance.tracking_margin) * limits.delta
             kind = instance.kinds[q]
             if not _passes(kind, v, h, limits):
                 continue
@@ -147,7 +147,8 @@ def best_policy_by_brute_force(instance: Instance, allow_revisits: bool = False,
                 if target == point:
                     continue
                 distance = float(np.linalg.norm(coordinates[target] - coordinates[point]))
-                v, h = vertical + distance * delta, horizontal + distance * delta
+                step = (distance + instance.tracking_margin) * delta
+                v, h = vertical + step, horizontal + step
                 if not _passes(kinds[target], v, h, limits):
                     continue
                 if kinds[target] == KIND_B:

@@ -307,7 +307,8 @@ def candidate_legs(instance: Instance, method: str = "auto") -> CandidateLegs:
         both methods give bit-identical legs.
     """
     n = instance.n
-    by_kind = np.array([instance.limits.leg_radius(kind) for kind in range(4)], dtype=np.float64)
+    by_kind = np.array([instance.limits.leg_radius(kind, instance.tracking_margin) for kind in range(4)],
+                       dtype=np.float64)
     radii = by_kind[instance.kinds]
     if method == "auto":
         method = "matrix" if n <= 2000 else "kdtree"

@@ -116,20 +116,21 @@ class Limits:
     def as_dict(self) -> dict[str, float]:
         return dict(zip(LIMIT_NAMES, self.as_tuple()))
 
-    def leg_radius(self, kind: int) -> float:
+    def leg_radius(self, kind: int, margin: float = 0.0) -> float:
         """Longest straight leg (m) that can end at a point of ``kind``.
 
         Both errors grow by at least ``delta`` per metre on every leg, so a leg into a V point
         is at most ``min(alpha1, alpha2) / delta`` long, into an H point ``min(beta1, beta2) /
-        delta`` and into B ``theta / delta``. Turn-aware legs are longer than their chord, so
-        the same radii bound their chords.
+        delta`` and into B ``theta / delta``; a tracking ``margin`` (m per leg) takes that
+        much off. Turn-aware legs are longer than their chord, so the same radii bound their
+        chords.
         """
         if kind == KIND_V:
-            return min(self.alpha1, self.alpha2) / self.delta
+            return max(min(self.alpha1, self.alpha2) / self.delta - margin, 0.0)
         if kind == KIND_H:
-            return min(self.beta1, self.beta2) / self.delta
+            return max(min(self.beta1, self.beta2) / self.delta - margin, 0.0)
         if kind == KIND_B:
-            return self.theta / self.delta
+            return max(self.theta / self.delta - margin, 0.0)
         return 0.0
 
     @property
@@ -260,6 +261,9 @@ class Instance:
     origin : uavplan.geodesy.Origin, optional
         Where the local (0, 0, 0) lies on the Earth (WGS84), for mission exports. It changes
         no solve.
+    tracking_margin : float
+        Metres each leg may be flown longer than planned, every check still holding (the
+        flight model's, :class:`~uavplan.model.FlightModel`); 0 plans the legs as flown exactly.
 
     Raises
     ------
@@ -282,6 +286,7 @@ class Instance:
     source: str | None = None
     limits_origin: str = "given"
     origin: Origin | None = None
+    tracking_margin: float = 0.0
     _index: dict = field(default=None, compare=False)  # id -> row index
 
     def __post_init__(self) -> None:
@@ -339,8 +344,10 @@ class Instance:
 
     def _check_model_options(self) -> None:
         # The flight and reliability models validate (and normalise) their own settings.
-        flight = FlightModel(self.turn_radius, self.initial_heading, self.approximate_turns)
+        flight = FlightModel(self.turn_radius, self.initial_heading, self.approximate_turns,
+                             getattr(self, "tracking_margin", 0.0))
         reliability = Reliability(self.p_success, self.fail_residual)
+        object.__setattr__(self, "tracking_margin", flight.tracking_margin)
         object.__setattr__(self, "turn_radius", flight.turn_radius)
         object.__setattr__(self, "initial_heading", flight.initial_heading)
         object.__setattr__(self, "approximate_turns", flight.approximate_turns)
@@ -378,7 +385,7 @@ class Instance:
     @property
     def flight(self) -> FlightModel:
         """The flight model the field is flown in."""
-        return FlightModel(self.turn_radius, self.initial_heading, self.approximate_turns)
+        return FlightModel(self.turn_radius, self.initial_heading, self.approximate_turns, self.tracking_margin)
 
     @property
     def reliability(self) -> Reliability:
@@ -468,7 +475,7 @@ class Instance:
     def with_flight(self, flight: FlightModel) -> "Instance":
         """A copy flown in another flight model."""
         return self.with_options(turn_radius=flight.turn_radius, initial_heading=flight.initial_heading,
-                                 approximate_turns=flight.approximate_turns)
+                                 approximate_turns=flight.approximate_turns, tracking_margin=flight.tracking_margin)
 
     def with_reliability(self, reliability: Reliability) -> "Instance":
         """A copy with another reliability model."""

@@ -48,16 +48,21 @@ class FlightModel:
         Heading at A with a turning radius (normalised); None leaves it free (first leg straight).
     approximate_turns : bool
         Use the paper's Eq. (6) leg length (turn angle taken as w) instead of the exact one.
+    tracking_margin : float
+        Metres each leg may be flown longer than planned (a vehicle off its path, a waypoint
+        passed within its acceptance radius): the errors grow by ``(leg + margin) * delta``
+        on every leg, so every check holds for such a flight. The length is still the planned one.
 
     Raises
     ------
     InstanceError
-        A negative or non-finite radius, or a heading that is not a non-zero 3-vector.
+        A negative or non-finite radius or margin, or a heading that is not a non-zero 3-vector.
     """
 
     turn_radius: float = 0.0
     initial_heading: tuple[float, float, float] | None = None
     approximate_turns: bool = False
+    tracking_margin: float = 0.0
 
     def __post_init__(self) -> None:
         radius = finite_number(self.turn_radius)
@@ -73,9 +78,14 @@ class FlightModel:
             if heading.shape != (3,) or not math.isfinite(norm) or norm == 0:
                 raise InstanceError(f"initial heading must be a non-zero 3-vector, got {self.initial_heading!r}")
             heading = tuple(float(c) / norm for c in heading)
+        margin = finite_number(self.tracking_margin)
+        if margin is None or margin < 0 or margin > 1e6:
+            raise InstanceError(f"tracking margin must be a non-negative number of metres (at most 1,000 km), got "
+                                f"{self.tracking_margin!r}")
         object.__setattr__(self, "turn_radius", radius)
         object.__setattr__(self, "initial_heading", heading)
         object.__setattr__(self, "approximate_turns", bool(self.approximate_turns))
+        object.__setattr__(self, "tracking_margin", margin)
 
     @property
     def turning(self) -> bool:
@@ -90,10 +100,11 @@ class FlightModel:
 
     def describe(self) -> str:
         """The flight model in words."""
+        margin = f", tracking margin {self.tracking_margin:g} m per leg" if self.tracking_margin else ""
         if self.turning:
             model = f"turn radius {self.turn_radius:g} m"
-            return model + (" (Eq. 6 approximation)" if self.approximate_turns else "")
-        return "straight legs"
+            return model + (" (Eq. 6 approximation)" if self.approximate_turns else "") + margin
+        return "straight legs" + margin
 
 
 @dataclass(frozen=True)

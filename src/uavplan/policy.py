@@ -183,7 +183,8 @@ def evaluate_policy(instance: Instance, root: PolicyNode) -> PolicyEvaluation:
             return memo[key]
         child = node.failure if failed else node.success
         distance = leg(node, child)
-        memo[key] = arrive(child, vertical + distance * delta, horizontal + distance * delta, distance)
+        step = (distance + instance.tracking_margin) * delta
+        memo[key] = arrive(child, vertical + step, horizontal + step, distance)
         return memo[key]
 
     def arrive(node: PolicyNode, vertical: float, horizontal: float, distance: float):

@@ -67,7 +67,7 @@ def success_probability(instance: Instance, route: Sequence[int]) -> float:
     for position in range(1, len(indices)):
         index = int(indices[position])
         kind = int(instance.kinds[index])
-        step = float(legs.lengths[position - 1]) * delta
+        step = (float(legs.lengths[position - 1]) + instance.tracking_margin) * delta
         if not np.isfinite(step):
             return 0.0
         unreliable = bool(instance.unreliable[index])

@@ -163,7 +163,7 @@ def evaluate_route(
 
     failing = {int(point) for point in failures}
     lim = instance.limits.as_tuple()
-    delta = lim[5]
+    delta, margin = lim[5], instance.tracking_margin
     legs = flown_legs(instance, indices)
     rows: list[PointRow] = []
     vertical, horizontal = (0.0, 0.0) if start is None else (float(start[0]), float(start[1]))
@@ -177,8 +177,8 @@ def evaluate_route(
         leg = 0.0 if position == 0 else float(legs.lengths[position - 1])
         if position > 0:
             cumulative += leg
-            vertical = vertical + leg * delta
-            horizontal = horizontal + leg * delta
+            vertical = vertical + (leg + margin) * delta
+            horizontal = horizontal + (leg + margin) * delta
         before = (vertical, horizontal)
         if violation is None and position > 0:
             if not math.isfinite(leg):

@@ -13,4 +13,5 @@ SUITES = {
     "unreliable": "robust exact planning and the exact probability/length front on both datasets",
     "adaptive": "the exact optimal adaptive policy on both datasets, without and with revisits",
     "startup": "cold (fresh numba cache) and warm command-line runs, each a separate process",
+    "margin": "what a tracking margin (legs flown up to M m longer) costs in length, both datasets, proven",
 }

@@ -10,7 +10,7 @@ Examples
 --------
 >>> from uavplan.bench.docs import TABLES
 >>> sorted({table.suite for table in TABLES.values()})
-['adaptive', 'core', 'ga', 'startup', 'unreliable']
+['adaptive', 'core', 'ga', 'margin', 'startup', 'unreliable']
 """
 
 from __future__ import annotations
@@ -71,6 +71,11 @@ TABLES: dict[str, Table] = {
         ("gap mean", "gap_mean_pct", lambda value: f"{float(value):.2f} %"),
         ("gap best", "gap_best_pct", lambda value: f"{float(value):.2f} %"), ("optimum hits", "optimum_hits", str),
         ("time per run", "seconds_per_run", _seconds))),
+    "margin": Table("margin", lambda row: "margin_m" in row, (
+        ("case", "case", str), ("margin M", "margin_m", lambda value: f"{float(value):g} m"),
+        ("shortest route", "length_m", _metres), ("extra length", "cost_m", _metres),
+        ("extra", "cost_pct", lambda value: f"{float(value):.2f} %"), ("corrections", "corrections", str),
+        ("proven", "optimal", str))),
     "startup": Table("startup", lambda row: "case" in row, (
         ("command", "case", str), ("wall time", "seconds", _seconds), ("load average before", "load_average", _load))),
 }

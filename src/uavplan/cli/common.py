@@ -149,7 +149,7 @@ def algorithm_list(values: Sequence[str] | None, option: str = "--algorithm") ->
 
 #: Defaults of the model options (kept None in the parser where a given value must be told from
 #: a default, as when they override a saved result's).
-MODEL_DEFAULTS = {"turn_radius": 0.0, "p_success": 0.8, "fail_residual": 5.0}
+MODEL_DEFAULTS = {"turn_radius": 0.0, "p_success": 0.8, "fail_residual": 5.0, "tracking_margin": 0.0}
 
 
 def field_options(parser: argparse.ArgumentParser, file_required: bool = False, defaults: bool = True) -> None:
@@ -172,6 +172,9 @@ def field_options(parser: argparse.ArgumentParser, file_required: bool = False, 
                        help="heading at A for the turn-aware model (default: free, first leg straight)")
     group.add_argument("--approximate-turns", action="store_true",
                        help="use the paper's Eq. (6) leg length (turn angle taken as w), an approximation")
+    group.add_argument("--tracking-margin", metavar="M", type=float, default=0.0 if defaults else None,
+                       help="plan so that every check still holds when each leg is flown up to M metres longer "
+                            "than planned (a waypoint passed within an acceptance radius r: M >= 2 r); default 0")
     group.add_argument("--p-success", metavar="P", type=float, default=0.8 if defaults else None,
                        help="success probability of an unreliable correction (default 0.8)")
     group.add_argument("--fail-residual", metavar="E", type=float, default=5.0 if defaults else None,
@@ -463,9 +466,12 @@ class FieldRequest:
         radius = _given(args, "turn_radius")
         if not math.isfinite(radius) or radius < 0:
             raise UavplanError(f"--turn-radius must be a non-negative number of metres, got {radius}")
+        margin = _given(args, "tracking_margin")
+        if not math.isfinite(margin) or margin < 0:
+            raise UavplanError(f"--tracking-margin must be a non-negative number of metres, got {margin}")
         heading = parse_triple(getattr(args, "initial_heading", None), "--initial-heading", "three numbers X,Y,Z")
         try:
-            flight = FlightModel(radius, heading, bool(getattr(args, "approximate_turns", False)))
+            flight = FlightModel(radius, heading, bool(getattr(args, "approximate_turns", False)), margin)
             reliability = Reliability(_given(args, "p_success"), _given(args, "fail_residual"))
         except InstanceError as error:
             raise UavplanError(str(error)) from None

@@ -302,7 +302,7 @@ def _verify_instance(args, solution):
         radius, approximate = given_radius, given_approximate
     request = FieldRequest.from_args(args)
     request = request.with_flight(FlightModel(0.0 if radius is None else radius, request.flight.initial_heading,
-                                              approximate))
+                                              approximate, request.flight.tracking_margin))
     instance, _ = load_field(args, request)  # a library name loads its field there too
     return instance
 

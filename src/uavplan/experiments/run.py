@@ -44,17 +44,13 @@ def _header(instance: Instance) -> dict:
 
 def rebuild_instance(record: dict) -> Instance:
     """The instance of a stored campaign, from the field and header kept in the store."""
+    from ..formats.results import with_header_models
+
     spec = record["spec"]
     header = spec["header"]
     limits = Limits(**header["limits"])
-    flight = header["flight_model"]
-    unreliable = header["unreliable_model"]
     instance = parse_csv_bytes(record["field_csv"].encode(), limits, record["instance"])
-    heading = flight.get("initial_heading")
-    return instance.with_options(name=record["instance"], turn_radius=flight["turn_radius_m"],
-                                 initial_heading=tuple(heading) if heading else None,
-                                 approximate_turns=flight["approximate_turns"], p_success=unreliable["p_success"],
-                                 fail_residual=unreliable["fail_residual"])
+    return with_header_models(instance, header).with_options(name=record["instance"])
 
 
 #: Seconds to wait for a Dask scheduler before reporting it unreachable.

@@ -170,6 +170,8 @@ def instance_digest(instance) -> str:
     model = {"limits": instance.limits.as_tuple(), "turn_radius": instance.turn_radius,
              "initial_heading": instance.initial_heading, "approximate_turns": instance.approximate_turns,
              "p_success": instance.p_success, "fail_residual": instance.fail_residual}
+    if instance.tracking_margin:  # added in 0.3: absent at 0, so earlier digests stay the same
+        model["tracking_margin"] = instance.tracking_margin
     digest.update(json.dumps(model, sort_keys=True).encode())
     return digest.hexdigest()[:16]
 
@@ -317,6 +319,7 @@ class Store:
         """Stores of uavplan 0.1.0 keyed runs by label only: give every stored instance and run
         the digest of the instance stored with them."""
         from ..formats import parse_csv_bytes
+        from ..formats.results import with_header_models
         from ..instance import Limits
 
         digests = {}
@@ -324,12 +327,7 @@ class Store:
                 "SELECT campaign, instance, spec, field FROM instances").fetchall():
             header = json.loads(spec)["header"]
             instance = parse_csv_bytes(zlib.decompress(field), Limits(**header["limits"]), label)
-            flight, unreliable = header["flight_model"], header["unreliable_model"]
-            heading = flight.get("initial_heading")
-            instance = instance.with_options(turn_radius=flight["turn_radius_m"],
-                                             initial_heading=tuple(heading) if heading else None,
-                                             approximate_turns=flight["approximate_turns"],
-                                             p_success=unreliable["p_success"], fail_residual=unreliable["fail_residual"])
+            instance = with_header_models(instance, header)
             digests[(campaign, label)] = instance_digest(instance)
         for old in ("instances", "runs"):
             self._connection.execute(f"ALTER TABLE {old} RENAME TO {old}_version_1")

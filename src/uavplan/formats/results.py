@@ -78,10 +78,26 @@ def instance_header(instance: Instance, preset_name: str | None = None) -> dict[
             "turn_radius_m": instance.turn_radius,
             "initial_heading": list(instance.initial_heading) if instance.initial_heading else None,
             "approximate_turns": instance.approximate_turns,
+            "tracking_margin_m": instance.tracking_margin,
         },
         "unreliable_model": {"p_success": instance.p_success, "fail_residual": instance.fail_residual},
         "origin": instance.origin.as_dict() if instance.origin is not None else None,
     }
+
+
+def with_header_models(instance: Instance, header: dict) -> Instance:
+    """``instance`` flown in the flight and reliability models a result's (or a stored
+    campaign's) header records; what the header leaves out keeps its default."""
+    from ..model import FlightModel, Reliability
+
+    flight = header.get("flight_model") or {}
+    unreliable = header.get("unreliable_model") or {}
+    heading = flight.get("initial_heading")
+    return instance.with_flight(FlightModel(float(flight.get("turn_radius_m", 0.0)), tuple(heading) if heading else None,
+                                            bool(flight.get("approximate_turns", False)),
+                                            float(flight.get("tracking_margin_m", 0.0)))).with_reliability(
+        Reliability(float(unreliable.get("p_success", instance.p_success)),
+                    float(unreliable.get("fail_residual", instance.fail_residual))))
 
 
 def instance_of_result(data: dict, field: str | os.PathLike | None = None, where: str = "result") -> Instance:
@@ -114,21 +130,13 @@ def instance_of_result(data: dict, field: str | os.PathLike | None = None, where
             raise InstanceError(f"{where}: its field {source or data.get('instance')!r} is not here; give FILE")
     try:
         limits = Limits(**data["limits"])
-        flight = data.get("flight_model") or {}
-        unreliable = data.get("unreliable_model") or {}
-        heading = flight.get("initial_heading")
         instance = load_instance(field, limits)
         placed = data.get("origin")
         if isinstance(placed, dict) and instance.origin is None:
             from ..geodesy import Origin
 
             instance = instance.with_options(origin=Origin.from_dict(placed), limits_origin="given")
-        return instance.with_options(turn_radius=float(flight.get("turn_radius_m", 0.0)),
-                                     initial_heading=tuple(heading) if heading else None,
-                                     approximate_turns=bool(flight.get("approximate_turns", False)),
-                                     p_success=float(unreliable.get("p_success", instance.p_success)),
-                                     fail_residual=float(unreliable.get("fail_residual", instance.fail_residual)),
-                                     limits_origin="given")
+        return with_header_models(instance, data).with_options(limits_origin="given")
     except (TypeError, ValueError, KeyError) as error:
         if isinstance(error, InstanceError):
             raise

@@ -26,7 +26,8 @@ FieldArrays = namedtuple("FieldArrays", [
 ])
 FieldArrays.__doc__ = """Arrays and scalars of one field, in the types every kernel expects.
 
-``lim`` is ``[alpha1, alpha2, beta1, beta2, theta, delta]``; ``a`` and ``b`` are row indices;
+``lim`` is ``[alpha1, alpha2, beta1, beta2, theta, delta, margin]`` (the tracking margin, m
+added to every leg's length in the errors it makes); ``a`` and ``b`` are row indices;
 ``radius`` 0 flies straight; ``indptr/indices/chords`` are the candidate legs by start point,
 ``reverse_*`` by end point; ``projection`` is each point's projection on AB and ``order`` the
 points sorted by it. ``flight`` is ``(a, radius, approximate, has_heading0)`` and ``outcomes``
@@ -51,7 +52,7 @@ def _legs_cache(coordinates: np.ndarray) -> dict:
 def legs_for(instance: Instance, method: str = "auto") -> CandidateLegs:
     """Candidate legs of ``instance``, built once per field, limits and method."""
     cache = _legs_cache(instance.coordinates)
-    key = (instance.kinds.tobytes(), instance.limits.as_tuple(), method)
+    key = (instance.kinds.tobytes(), instance.limits.as_tuple(), instance.tracking_margin, method)
     if key not in cache:
         cache[key] = candidate_legs(instance, method)
     return cache[key]
@@ -73,9 +74,9 @@ def field_arrays(instance: Instance, method: str = "auto") -> FieldArrays:
     bundle = FieldArrays(
         # Kinds as int64, like every other index or code the kernels pass around: one compiled
         # specialisation of each helper instead of one per integer width.
-        coordinates, instance.kinds.astype(np.int64), instance.unreliable, np.array(instance.limits.as_tuple()),
-        np.int64(a),
-        np.int64(b), float(instance.turn_radius), bool(instance.approximate_turns), heading,
+        coordinates, instance.kinds.astype(np.int64), instance.unreliable,
+        np.array(instance.limits.as_tuple() + (instance.tracking_margin,)), np.int64(a), np.int64(b),
+        float(instance.turn_radius), bool(instance.approximate_turns), heading,
         instance.initial_heading is not None, float(instance.fail_residual), float(instance.p_success),
         legs.indptr, legs.indices, legs.lengths, legs.reverse_indptr, legs.reverse_indices, legs.reverse_lengths,
         projection, order, (np.int64(a), float(instance.turn_radius), bool(instance.approximate_turns),

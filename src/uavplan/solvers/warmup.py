@@ -71,7 +71,7 @@ def _tiny(radius: float = 0.0):
     reverse_indptr = np.concatenate([[0], np.cumsum(np.bincount(columns, minlength=30))]).astype(np.int64)
     legs = CandidateLegs(indptr, columns.astype(np.int64), chords[rows, columns].copy(), reverse_indptr,
                          rows[backward].astype(np.int64), chords[rows, columns][backward].copy())
-    _legs_cache(instance.coordinates)[(instance.kinds.tobytes(), instance.limits.as_tuple(), "auto")] = legs
+    _legs_cache(instance.coordinates)[(instance.kinds.tobytes(), instance.limits.as_tuple(), 0.0, "auto")] = legs
     return instance, field_arrays(instance)
 
 

@@ -472,7 +472,8 @@ class Relaxation:
             word, bit = divmod(nxt, 64)
             if (int(visited[word]) >> bit) & 1:
                 return None
-            v, h = vertical + distance * self.delta, horizontal + distance * self.delta
+            step = (distance + float(f.lim[6])) * self.delta
+            v, h = vertical + step, horizontal + step
             seen = visited.copy()
             seen[word] |= np.uint64(1 << bit)
             good = (0.0, h) if int(self.kinds[nxt]) == KIND_V else (v, 0.0)

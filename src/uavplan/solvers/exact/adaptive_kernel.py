@@ -82,7 +82,7 @@ def arrival_floors(f):
             after = 0.0 if passes_zero else best[u]
             for edge in range(indptr[u], indptr[u + 1]):
                 w = indices[edge]
-                arrival = after + chords[edge] * delta
+                arrival = after + (chords[edge] + lim[6]) * delta
                 if kinds[w] == KIND_B:
                     limit = lim[4]
                 elif kinds[w] == KIND_V:
@@ -266,7 +266,7 @@ def policy_search(f, theta, memory, bit_of, cap_v, cap_h, floor_v, floor_h, give
                 if bit >= 0 and (mask >> bit) & 1:
                     continue
                 d = reverse_chords[edge]
-                step = d * delta
+                step = (d + lim[6]) * delta
                 slack_v, slack_h = box_v - step, box_h - step
                 if slack_v < 0.0 or slack_h < 0.0:
                     continue

@@ -129,7 +129,7 @@ def backward_search(f, track_count, upper_bound, max_labels, slack_tolerance):
         for edge in range(f.reverse_indptr[m], f.reverse_indptr[m + 1]):
             p = f.reverse_indices[edge]
             d = f.reverse_chords[edge]
-            new_s = _predecessor_slack(f.kinds[p], d * delta, cap_v, cap_h)
+            new_s = _predecessor_slack(f.kinds[p], (d + f.lim[6]) * delta, cap_v, cap_h)
             if new_s < 0.0:
                 continue
             new_l = length + d

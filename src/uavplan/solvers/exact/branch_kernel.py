@@ -142,8 +142,8 @@ def branch_and_bound(f, bound, turns, robust, max_corrections, upper_bound, max_
                                   f.radius, f.approximate)
             if not leg < math.inf:
                 continue
-            new_v = current.vertical + leg * delta
-            new_h = current.horizontal + leg * delta
+            new_v = current.vertical + (leg + f.lim[6]) * delta
+            new_h = current.horizontal + (leg + f.lim[6]) * delta
             kind = f.kinds[q]
             if not arrival_ok(kind, new_v, new_h, f.lim):
                 continue

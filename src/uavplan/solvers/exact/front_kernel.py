@@ -229,8 +229,8 @@ def front_search(f, bound, critical_bit, use_masks, max_labels, cycle_abort, tur
                 scratch_h = np.empty(4 * states)
                 scratch_m = np.empty(4 * states)
             written = propagate(_DISTRIBUTION, f.kinds[q], f.unreliable[q], f.lim, f.p_success,
-                                f.fail_residual, leg * delta, pool_v[start:], pool_h[start:], pool_m[start:], states,
-                                scratch_v, scratch_h, scratch_m)
+                                f.fail_residual, (leg + f.lim[6]) * delta, pool_v[start:], pool_h[start:],
+                                pool_m[start:], states, scratch_v, scratch_h, scratch_m)
             if written == 0:
                 continue
             probability = 0.0

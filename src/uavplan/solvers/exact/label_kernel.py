@@ -142,8 +142,8 @@ def forward_search(f, options):
             leg, ax, ay, az = fly(coords, node, j, f.chords[edge], hx, hy, hz, turning, f.radius, f.approximate)
             if not leg < math.inf:
                 continue
-            new_v = vertical + leg * delta
-            new_h = horizontal + leg * delta
+            new_v = vertical + (leg + lim[6]) * delta
+            new_h = horizontal + (leg + lim[6]) * delta
             kind = kinds[j]
             if not arrival_ok(kind, new_v, new_h, lim):
                 continue

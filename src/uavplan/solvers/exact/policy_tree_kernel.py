@@ -190,7 +190,7 @@ def tree_search(f, starts, weighted, box_v, box_h, masks, plain, points, memory_
             for edge in range(indptr[point], indptr[point + 1]):
                 nxt = indices[edge]
                 length = chords[edge]
-                v, h = v0 + length * delta, h0 + length * delta
+                v, h = v0 + (length + lim[6]) * delta, h0 + (length + lim[6]) * delta
                 kind = kinds[nxt]
                 if action_count == actions.shape[0]:
                     actions = grow(actions, action_count + 1)

@@ -40,9 +40,9 @@ def candidates(f, current, kind, vertical, horizontal, hx, hy, hz, used, out_poi
     Returns how many were written; weights are the projections K."""
     delta = f.lim[5]
     if kind == KIND_V:
-        reach = min(f.lim[0] - vertical, f.lim[1] - horizontal) / delta
+        reach = min(f.lim[0] - vertical, f.lim[1] - horizontal) / delta - f.lim[6]
     else:
-        reach = min(f.lim[2] - vertical, f.lim[3] - horizontal) / delta
+        reach = min(f.lim[2] - vertical, f.lim[3] - horizontal) / delta - f.lim[6]
     count = 0
     if reach < 0.0:
         return 0

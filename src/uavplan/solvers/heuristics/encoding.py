@@ -61,8 +61,8 @@ def step(coords, kinds, lim, flight, p, q, chord_length, vertical, horizontal, h
     if not leg < math.inf:
         return leg, vertical, horizontal, hx, hy, hz, False
     delta = lim[5]
-    new_v = vertical + leg * delta
-    new_h = horizontal + leg * delta
+    new_v = vertical + (leg + lim[6]) * delta
+    new_h = horizontal + (leg + lim[6]) * delta
     kind = kinds[q]
     ok = arrival_ok(kind, new_v, new_h, lim)
     if kind == KIND_V:
@@ -100,7 +100,7 @@ def advance(mode, work, source, count, target, kind, unreliable, lim, outcomes, 
                 for k in range(work.shape[2]):
                     larger[level, row, k] = work[level, row, k]
         work = larger
-    written = propagate(mode, kind, unreliable, lim, outcomes[0], outcomes[1], leg * lim[5],
+    written = propagate(mode, kind, unreliable, lim, outcomes[0], outcomes[1], (leg + lim[6]) * lim[5],
                         work[source, 0], work[source, 1], work[source, 2], count,
                         work[target, 0], work[target, 1], work[target, 2])
     return work, written
