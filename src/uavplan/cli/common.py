@@ -29,7 +29,8 @@ from ..model import FlightModel, Reliability
 
 __all__ = ["HelpFormatter", "add_command", "add_command_group", "field_options", "output_options", "metaheuristic_options",
            "metaheuristic_settings", "set_settings", "parse_triple", "seed_number", "count_number", "algorithm_list",
-           "FieldRequest", "field_options_checked", "load_field", "prepare_kernels", "check_output_paths", "write_outputs",
+           "FieldRequest", "field_options_checked", "load_field", "prepare_kernels",
+           "check_fits", "check_output_paths", "write_outputs",
            "workbook_routes", "say", "wrote", "deprecated"]
 
 
@@ -546,6 +547,16 @@ def load_field(args, request: FieldRequest | None = None) -> tuple:
         say(args, f"note: {request.file if request.file != '-' else 'standard input'} does not say which limits apply; "
                   f"using {instance.preset} (choose with --preset NAME or --limits A1,A2,B1,B2,THETA,DELTA)")
     return instance, instance.preset
+
+
+def check_fits(config, instance) -> None:
+    """Refuse settings too large for this field (a GA population beyond the memory limit) before
+    any kernel compiles, so the refusal is the only line printed."""
+    from ..config import GAConfig
+    from ..solvers.heuristics.ga import check_memory
+
+    if isinstance(config, GAConfig):
+        check_memory(config, instance.n)
 
 
 def prepare_kernels(algorithm: str, objective: str, flight_model: str, generated: bool = False,

@@ -9,8 +9,8 @@ from typing import Sequence
 
 from ..errors import UavplanError
 
-from .common import (add_command, add_command_group, algorithm_list, count_number, deprecated, field_options, load_field,
-                     metaheuristic_options, metaheuristic_settings, prepare_kernels, seed_number, wrote)
+from .common import (add_command, add_command_group, algorithm_list, check_fits, count_number, deprecated, field_options,
+                     load_field, metaheuristic_options, metaheuristic_settings, prepare_kernels, seed_number, wrote)
 
 __all__ = ["add_commands"]
 
@@ -46,9 +46,11 @@ def _command_compare(args) -> int:
         if solver(algorithm).exact:
             raise UavplanError(f"--algorithm: {algorithm} is not a metaheuristic (compare runs ga, gavns, gavns+ "
                                f"and plug-ins)")
-    for algorithm, settings in settings_per_algorithm(algorithms, options).items():
-        make_config(algorithm, **settings)  # settings checked before anything is loaded or run
+    configs = [make_config(algorithm, **settings)  # settings checked before anything is loaded or run
+               for algorithm, settings in settings_per_algorithm(algorithms, options).items()]
     instance, preset_name = load_field(args)
+    for config in configs:
+        check_fits(config, instance)
     out = out or Path(f"compare-{instance.name}")
     _check_folder(out, "--out")
     for algorithm in algorithms:  # the exact optimum too: the label setting

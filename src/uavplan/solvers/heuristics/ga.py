@@ -23,7 +23,7 @@ from .neighbourhoods import neighbourhood_names, shapes
 from .population import Population
 from .vns import vns_improve, vns_sample
 
-__all__ = ["solve_ga", "evolve", "Evaluation", "Operators", "operators_for", "ProgressCallback"]
+__all__ = ["solve_ga", "evolve", "check_memory", "Evaluation", "Operators", "operators_for", "ProgressCallback"]
 
 ProgressCallback = Callable[[int, int, float], None]
 
@@ -190,6 +190,33 @@ def _replace(config: GAConfig, population: Population, children: Population) -> 
     return merged.rows(np.argsort(merged.fitness, kind="stable")[: config.population])
 
 
+def check_memory(config: GAConfig, points: int) -> None:
+    """Refuse a population whose chromosomes would not fit the memory limit, before any work.
+
+    Raises
+    ------
+    ConfigError
+        When population (or pool) times ``points`` times three (population, pool, children)
+        exceeds :data:`uavplan.config.MAX_POPULATION_BYTES`.
+
+    Examples
+    --------
+    >>> from uavplan.config import GAConfig
+    >>> check_memory(GAConfig(population=100), 1_000)
+    >>> check_memory(GAConfig(population=100_000, pool_size=100_000), 30_000)
+    Traceback (most recent call last):
+    ...
+    uavplan.errors.ConfigError: population 100,000 (pool 100,000) x 30,000 points needs 8.4 GiB of ...
+    """
+    from ...config import MAX_POPULATION_BYTES
+
+    needed = max(config.population, config.pool_size) * points * 3  # population, pool, children
+    if needed > MAX_POPULATION_BYTES:
+        raise ConfigError(f"population {config.population:,} (pool {config.pool_size:,}) x {points:,} points needs "
+                          f"{needed / 2**30:,.1f} GiB of chromosomes; the most is {MAX_POPULATION_BYTES / 2**30:,.0f} "
+                          f"GiB")
+
+
 def evolve(instance: Instance, config: GAConfig, rng: np.random.Generator, *, reselect: bool, vns: bool,
            algorithm: str, local_search: Callable | None = None, progress: ProgressCallback | None = None) -> Result:
     """The generational loop of GA and GAVNS.
@@ -200,13 +227,7 @@ def evolve(instance: Instance, config: GAConfig, rng: np.random.Generator, *, re
     parents (jMetal 5's generational GA, the paper's framework, keeps two), then (GAVNS) the
     variable neighbourhood search on the best individual, and (gavns+) ``local_search``.
     """
-    from ...config import MAX_POPULATION_BYTES
-
-    needed = max(config.population, config.pool_size) * instance.n * 3  # population, pool, children
-    if needed > MAX_POPULATION_BYTES:
-        raise ConfigError(f"population {config.population:,} (pool {config.pool_size:,}) x {instance.n:,} points needs "
-                          f"{needed / 2**30:,.1f} GiB of chromosomes; the most is {MAX_POPULATION_BYTES / 2**30:,.0f} "
-                          f"GiB")
+    check_memory(config, instance.n)
     start = time.perf_counter()
     field = field_arrays(instance)
     correction_genes = np.flatnonzero((instance.kinds == KIND_V) | (instance.kinds == KIND_H))
