@@ -27,7 +27,7 @@ FLOORS = (
          "uavplan.model")),
     (2, ("uavplan.flight", "uavplan.route", "uavplan.probability", "uavplan.policy", "uavplan.formats",
          "uavplan.verification")),
-    (3, ("uavplan.solvers", "uavplan.plots")),
+    (3, ("uavplan.solvers", "uavplan.plots", "uavplan.simulation")),
     (4, ("uavplan.experiments", "uavplan.library", "uavplan.testing")),
     (5, ("uavplan.output", "uavplan.progress")),
     (6, ("uavplan.cli", "uavplan.bench")),

@@ -20,6 +20,7 @@ __all__ = [
     "route_plot_3d",
     "route_figure_plotly",
     "route_geometry",
+    "flight_plot",
     "arcs_too_small",
     "save_figure",
 ]
@@ -215,6 +216,37 @@ def route_geometry(instance, route: Sequence[int], samples_per_arc: int = 24):
         else:
             pieces.append(("straight", np.vstack([leg.start, leg.end])))
     return pieces
+
+
+def flight_plot(instance, route: Sequence[int], planned: np.ndarray, flown: np.ndarray, title: str = ""):
+    """A mission's planned path against the flown track: top view (x, y) and height against the
+    distance flown, with the route's points marked (V and H in two colours).
+
+    ``planned`` is the mission's polyline and ``flown`` the track, both (n, 3) local metres."""
+    plt = _pyplot()
+    planned, flown = np.asarray(planned, dtype=float), np.asarray(flown, dtype=float)
+    figure, (top, side) = plt.subplots(2, 1, figsize=(8.0, 7.0), layout="constrained",
+                                       gridspec_kw={"height_ratios": (2, 1)})
+    top.plot(planned[:, 0], planned[:, 1], color=_COLOURS[0], linewidth=1.2, label="planned")
+    top.plot(flown[:, 0], flown[:, 1], color=_COLOURS[1], linewidth=0.9, linestyle="--", label="flown")
+    indices = [instance.index_of(point) for point in route]
+    for kind, colour, label in ((1, _COLOURS[2], "V point"), (2, _COLOURS[3], "H point")):
+        chosen = [index for index in indices if instance.kinds[index] == kind]
+        if chosen:
+            top.scatter(instance.coordinates[chosen, 0], instance.coordinates[chosen, 1], s=18, color=colour,
+                        zorder=3, label=label)
+    top.set_xlabel("x (m)")
+    top.set_ylabel("y (m)")
+    top.set_aspect("equal", adjustable="datalim")
+    top.legend(loc="best", fontsize=8)
+    top.set_title(title or "planned and flown")
+    along_planned = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(planned, axis=0), axis=1))])
+    along_flown = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(flown, axis=0), axis=1))])
+    side.plot(along_planned / 1000.0, planned[:, 2], color=_COLOURS[0], linewidth=1.2, label="planned")
+    side.plot(along_flown / 1000.0, flown[:, 2], color=_COLOURS[1], linewidth=0.9, linestyle="--", label="flown")
+    side.set_xlabel("distance along the path (km)")
+    side.set_ylabel("z (m)")
+    return figure
 
 
 def route_plot_3d(instance, route: Sequence[int], title: str = "", show_field: bool = True, ax=None):

@@ -13,7 +13,7 @@ Every command has ``--help`` with examples. Exit statuses (also in the README an
 ====  ==========================================================================================
 
 The commands live in :mod:`.solving` (solve, evaluate), :mod:`.experimenting` (compare,
-campaign) and :mod:`.tools` (generate, plot, datasets, bench); each imports what it needs only
+campaign), :mod:`.simulating` (simulate) and :mod:`.tools` (generate, plot, datasets, bench); each imports what it needs only
 when it runs, so ``--help`` and bad input are quick.
 """
 
@@ -26,7 +26,7 @@ import sys
 from typing import Sequence
 
 from ..errors import UavplanError
-from . import experimenting, research, solving, tools
+from . import experimenting, research, simulating, solving, tools
 
 __all__ = ["main", "build_parser", "Parser", "EXIT_OK", "EXIT_NO_ROUTE", "EXIT_INPUT_ERROR", "EXIT_BUG",
            "EXIT_INTERRUPTED"]
@@ -72,7 +72,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"uavplan {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     commands.required = True
-    for module in (solving, experimenting, research, tools):
+    for module in (solving, experimenting, research, simulating, tools):
         module.add_commands(commands)
     return parser
 

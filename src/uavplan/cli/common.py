@@ -182,8 +182,9 @@ def field_options(parser: argparse.ArgumentParser, file_required: bool = False, 
                        help="error left by a failed correction: min(e, E) (default 5)")
 
 
-def geodetic_options(parser: argparse.ArgumentParser, export: bool = True):
-    """The field's place on the Earth, and mission exports."""
+def geodetic_options(parser: argparse.ArgumentParser, export: bool = True, success: bool = True):
+    """The field's place on the Earth, and mission exports (``export``) and the success floor
+    (``success``) where the command writes routes."""
     group = parser.add_argument_group("on the Earth (mission exports; see docs/missions.md)")
     group.add_argument("--origin", metavar="LAT,LON[,ALT]",
                        help="WGS84 latitude, longitude (degrees) and ellipsoidal height (m, default 0) of the "
@@ -192,9 +193,10 @@ def geodetic_options(parser: argparse.ArgumentParser, export: bool = True):
     group.add_argument("--altitude", choices=("tangent", "level"),
                        help="tangent (default): the field is the east-north-up plane at the origin, lengths exact; "
                             "level: z is held above the origin's level, as relative-altitude autopilots fly")
-    group.add_argument("--min-success", metavar="P", type=probability_number,
-                       help="write no mission (nor any other output) for a route whose success probability is below "
-                            "P (exit 1); a route below 1 is exported with a warning naming the safer commands")
+    if success:
+        group.add_argument("--min-success", metavar="P", type=probability_number,
+                           help="write no mission (nor any other output) for a route whose success probability is below "
+                                "P (exit 1); a route below 1 is exported with a warning naming the safer commands")
     if export:
         group.add_argument("--export", metavar="FILE", action="append", default=[],
                            help="write the route as a mission: .plan (QGroundControl), .waypoints (QGC WPL 110), "

@@ -51,7 +51,7 @@ from ..instance import KIND_A, KIND_B, Instance
 from .autopilots import AutopilotProfile, MissionOptions
 
 __all__ = ["MISSION_FORMATS", "MissionPoint", "Mission", "MissionOptions", "build_mission", "mission_text",
-           "write_mission", "read_mission_route", "mission_format"]
+           "write_mission", "read_mission_route", "read_mission_waypoints", "mission_format"]
 
 #: Mission file types by extension.
 MISSION_FORMATS = {
@@ -654,26 +654,7 @@ def read_mission_route(path: str | os.PathLike, instance: Instance, origin: Orig
     RouteError
         A moved field point, or a route that does not start at A and end at B.
     """
-    from .files import read_bytes
-
-    suffix = mission_format(path)
-    if suffix not in (".plan", ".waypoints"):
-        raise InstanceError(f"{path}: a route can be read back from .plan or .waypoints, not {suffix}")
-    raw = read_bytes(Path(path), 64 << 20, "mission file")
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as error:
-        raise InstanceError(f"{path}: mission file is not UTF-8 text (byte {error.start})") from None
-    home, items, written = (_plan_items if suffix == ".plan" else _waypoint_items)(text, str(path))
-    origin = origin or instance.origin or written
-    if origin is None:
-        if home is None:
-            raise InstanceError(f"{path}: the file has no home position; give --origin LAT,LON[,ALT]")
-        origin = origin_below_a(home, instance)
-    if not items:
-        raise InstanceError(f"{path}: the mission has no waypoints")
-    latitude, longitude, height, tags = zip(*items)
-    local = to_local(latitude, longitude, height, origin)
+    local, tags, _ = read_mission_waypoints(path, instance, origin)
     from scipy.spatial import cKDTree
 
     tree = cKDTree(instance.coordinates)
@@ -702,12 +683,45 @@ def read_mission_route(path: str | os.PathLike, instance: Instance, origin: Orig
                              f"a looser match)")
         else:
             unmatched += 1
-    notes = [f"{_count(len(items), 'waypoint')} read, {len(route)} matched to field points within {tolerance:g} m"]
+    notes = [f"{_count(len(local), 'waypoint')} read, {len(route)} matched to field points within {tolerance:g} m"]
     if unmatched:
         notes.append(f"{_count(unmatched, 'waypoint')} {'matches' if unmatched == 1 else 'match'} no point (arcs, "
                      f"tangent points or points added by hand); "
                      f"the evaluation flies the model's legs between the matched points")
     return route, notes
+
+
+def read_mission_waypoints(path: str | os.PathLike, instance: Instance, origin: Origin | None = None
+                           ) -> tuple[np.ndarray, list, Origin]:
+    """The waypoints of a ``.plan`` or ``.waypoints`` file in ``instance``'s local metres, in
+    flight order, with each one's uavplan tag (a dict, or None) and the origin used (``origin``,
+    else the field's, else the plan's own, else the one that puts the file's home below A).
+
+    Raises
+    ------
+    InstanceError
+        The file is not a mission of this kind, has no waypoints, or lacks an origin.
+    """
+    from .files import read_bytes
+
+    suffix = mission_format(path)
+    if suffix not in (".plan", ".waypoints"):
+        raise InstanceError(f"{path}: a route can be read back from .plan or .waypoints, not {suffix}")
+    raw = read_bytes(Path(path), 64 << 20, "mission file")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise InstanceError(f"{path}: mission file is not UTF-8 text (byte {error.start})") from None
+    home, items, written = (_plan_items if suffix == ".plan" else _waypoint_items)(text, str(path))
+    origin = origin or instance.origin or written
+    if origin is None:
+        if home is None:
+            raise InstanceError(f"{path}: the file has no home position; give --origin LAT,LON[,ALT]")
+        origin = origin_below_a(home, instance)
+    if not items:
+        raise InstanceError(f"{path}: the mission has no waypoints")
+    latitude, longitude, height, tags = zip(*items)
+    return to_local(latitude, longitude, height, origin), list(tags), origin
 
 
 def origin_below_a(home: Sequence[float], instance: Instance) -> Origin:

@@ -1,0 +1,170 @@
+"""``uavplan simulate``: fly an exported mission in JSBSim and re-check the route on the flown track."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from ..errors import UavplanError
+from .common import add_command, field_options, geodetic_options, load_field, say, seed_number, wrote
+
+__all__ = ["add_commands", "mission_route"]
+
+
+def _wind(text: str) -> tuple[float, float]:
+    try:
+        speed, direction = (float(value) for value in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected SPEED,FROM (m/s, degrees from north), got {text!r}") from None
+    return speed, direction
+
+
+def mission_route(path, instance, local, tags, tolerance: float) -> list[int]:
+    """The field points a mission is meant to pass, in order: its uavplan tags where it has them
+    (a waypoint may have been moved: the flight check measures how far it passes the point),
+    else the waypoints matched to field points within ``tolerance``.
+
+    Raises
+    ------
+    InstanceError
+        The mission is for another field (its tags name points this field lacks, or its first
+        and last waypoints are not this field's A and B).
+    """
+    import numpy as np
+
+    from ..errors import InstanceError
+    from ..formats.missions import read_mission_route
+
+    tagged = [tag for tag in tags if isinstance(tag, dict) and tag.get("role") in ("A", "B", "correction")]
+    if tagged:
+        route = []
+        for tag in tagged:
+            point = tag.get("id")
+            if not isinstance(point, int) or isinstance(point, bool) or point not in instance.ids:
+                raise InstanceError(f"{path}: waypoint tagged as point {point!r}, which this field lacks: a mission "
+                                    f"for another field?")
+            if not route or route[-1] != point:
+                route.append(point)
+    else:
+        route, _ = read_mission_route(path, instance, None, tolerance)
+    for end, where, point in (("A", local[0], instance.a_index), ("B", local[-1], instance.b_index)):
+        miss = float(np.linalg.norm(where - instance.coordinates[point]))
+        if miss > tolerance:
+            raise InstanceError(f"{path}: its {'first' if end == 'A' else 'last'} waypoint is {miss:,.1f} m from the "
+                                f"field's {end}: a mission for another field (or another --origin)?")
+    if route[0] != int(instance.ids[instance.a_index]) or route[-1] != int(instance.ids[instance.b_index]):
+        raise InstanceError(f"{path}: the mission does not fly from A to B of this field")
+    return route
+
+
+def _command_simulate(args) -> int:
+    import numpy as np
+
+    from ..formats import dumps, parse_route, write_json
+    from ..formats.missions import read_mission_waypoints
+    from ..formats.safe_write import check_outputs
+    from ..route import evaluate_route
+    from ..simulation import FlightSettings, GuidanceLaw, check_flight, fly_path, require_jsbsim
+
+    if not (args.capture_radius > 0 and math.isfinite(args.capture_radius)):
+        raise UavplanError(f"--capture-radius must be a positive number of metres, got {args.capture_radius}")
+    if not (args.match_tolerance > 0 and math.isfinite(args.match_tolerance)):
+        raise UavplanError(f"--match-tolerance must be a positive number of metres, got {args.match_tolerance}")
+    wind_speed, wind_from = args.wind or (0.0, 0.0)
+    settings = FlightSettings(GuidanceLaw(l1_distance=args.l1, max_bank_deg=args.max_bank, airspeed=args.airspeed),
+                              wind_speed=wind_speed, wind_from_deg=wind_from, turbulence=args.turbulence,
+                              seed=args.seed)
+    outputs = [(option, path) for option, path in (("--json", args.json), ("--plot", args.plot))
+               if path and path != "-"]
+    check_outputs(outputs, inputs=[args.mission] + ([args.file] if args.file != "-" else []))
+    require_jsbsim()
+    instance, _ = load_field(args)
+    local, tags, origin = read_mission_waypoints(args.mission, instance)
+    route = (parse_route(args.route) if args.route else
+             mission_route(args.mission, instance, local, tags, args.match_tolerance))
+    planned = evaluate_route(instance, route)
+    if not args.quiet:
+        say(args, f"flying {args.mission} ({len(local):,} waypoints, {planned.length:,.1f} m planned) in JSBSim's "
+                  f"c172x at {settings.law.airspeed:g} m/s ...")
+    track = fly_path(local, origin, settings)
+    # each route point's distance along the mission's path, for the search of its pass
+    follower_points = local[np.concatenate([[True], np.hypot(*np.diff(local, axis=0)[:, :2].T) > 1e-6])]
+    along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(follower_points, axis=0)[:, :2].T))])
+    point_progress = [float(along[np.argmin(np.linalg.norm(follower_points - instance.coordinates[instance.index_of(p)],
+                                                          axis=1))]) for p in route]
+    check = check_flight(instance, route, track.positions, args.capture_radius,
+                         [row.leg_length for row in planned.rows], track.progress, point_progress)
+    data = {"mission": str(args.mission), "field": instance.name, "route": route, "aircraft": settings.aircraft,
+            "guidance": {"law": "L1 (Park, Deyst and How 2004)", "l1_distance_m": settings.law.l1_distance,
+                         "max_bank_deg": settings.law.max_bank_deg, "airspeed_m_s": settings.law.airspeed},
+            "wind": {"speed_m_s": wind_speed, "from_deg": wind_from}, "turbulence": settings.turbulence,
+            "seed": settings.seed, "planned_feasible": planned.feasible, "flight": track.as_dict(),
+            "check": check.as_dict()}
+    if args.plot:
+        from ..plots import flight_plot, save_figure
+
+        save_figure(flight_plot(instance, route, local, track.positions, title=f"{args.mission}: planned and flown"),
+                    args.plot)
+        wrote(args, args.plot)
+    if args.json == "-":
+        print(dumps(data))
+    elif args.json:
+        write_json(args.json, data)
+        wrote(args, args.json)
+    if not args.quiet and args.json != "-":
+        _print_report(check, track)
+    return 0 if check.feasible and track.status == "finished" else 1
+
+
+def _print_report(check, track) -> None:
+    print(f"{'point':>7} {'kind':>4} {'planned leg':>12} {'flown leg':>11} {'extra':>8} {'passed at':>10} "
+          f"{'vertical':>9} {'horizontal':>10}  check")
+    for item in check.passes:
+        print(f"{item.id:>7} {item.kind:>4} {item.planned_leg_m:>12,.1f} {item.flown_leg_m:>11,.1f} "
+              f"{item.flown_leg_m - item.planned_leg_m:>+8,.1f} {item.pass_distance_m:>8,.1f} m "
+              f"{item.vertical_before:>9.2f} {item.horizontal_before:>10.2f}  {'ok' if item.passed_check else 'FAILS'}")
+    print(f"flown {check.flown_length_m:,.1f} m against {check.planned_length_m:,.1f} m planned "
+          f"({check.flown_length_m - check.planned_length_m:+,.1f} m); worst pass {check.worst_pass_m:,.1f} m "
+          f"(capture radius {check.capture_radius_m:g} m); worst cross-track "
+          f"{float(track.cross_track.max()):,.1f} m, worst height error {float(abs(track.height_error).max()):,.1f} m")
+    if track.status != "finished":
+        print(f"the flight did not finish: {track.status}")
+    print("flown route: feasible" if check.feasible else f"flown route: FAILS its check: {check.violation}")
+
+
+def add_commands(commands) -> None:
+    simulate = add_command(
+        commands, "simulate", "fly a mission in JSBSim and re-check the route on the flown track",
+        "Fly an exported mission (.plan or .waypoints) in a six-degree-of-freedom flight-dynamics model "
+        "(JSBSim's c172x; pip install \"uavplan[sim]\") with L1 path following, altitude and airspeed hold, "
+        "and re-evaluate the route's checks on the flown track: the errors grow along the length flown, and a "
+        "correction point counts only if passed within --capture-radius. Reports each leg's flown length "
+        "against the plan and the distance at which each point was passed. Exit 0 when the flown route keeps "
+        "every check, 1 when it does not. Deterministic for a mission, settings and seed. See docs/missions.md.",
+        ["uavplan solve gmcm2019-1 --turn-radius 200 --origin 30.5,114.3,50 --export d1.plan",
+         "uavplan simulate gmcm2019-1 d1.plan --turn-radius 200 --plot flight.png --json flight.json",
+         "uavplan simulate gmcm2019-1 d1.plan --turn-radius 200 --wind 8,270 --turbulence light --seed 3"],
+        _command_simulate)
+    field_options(simulate, file_required=True)
+    simulate.add_argument("mission", metavar="MISSION", help="the mission to fly: a .plan or .waypoints file")
+    group = simulate.add_argument_group("the flight")
+    group.add_argument("--route", metavar="IDS",
+                       help="the field points the mission is meant to pass (default: the mission's own tags, else "
+                            "its waypoints matched to field points)")
+    group.add_argument("--match-tolerance", metavar="M", type=float, default=1.0,
+                       help="how near (m) an untagged waypoint must be to a point to be that point (default 1)")
+    group.add_argument("--capture-radius", metavar="M", type=float, default=50.0,
+                       help="a correction point corrects only if passed within M metres (default 50)")
+    group.add_argument("--airspeed", metavar="V", type=float, default=45.0,
+                       help="true airspeed held, m/s (default 45)")
+    group.add_argument("--l1", metavar="M", type=float, default=150.0,
+                       help="L1 distance of the path following, m (default 150)")
+    group.add_argument("--max-bank", metavar="DEG", type=float, default=45.0, help="bank limit (default 45)")
+    group.add_argument("--wind", metavar="SPEED,FROM", type=_wind,
+                       help="a constant wind: m/s, and degrees from north it blows from (default none)")
+    group.add_argument("--turbulence", choices=("none", "light", "moderate", "severe"), default="none",
+                       help="MIL-F-8785C turbulence, drawn from --seed (default none)")
+    group.add_argument("--seed", type=seed_number, default=0, help="seed of the turbulence (default 0)")
+    group.add_argument("--json", metavar="FILE", help="write the report as JSON ('-' for standard output)")
+    group.add_argument("--plot", metavar="FILE", help="planned against flown, top view and height (.png, .svg, .pdf)")
+    geodetic_options(simulate, export=False, success=False)

@@ -1,0 +1,220 @@
+"""Flying a path in JSBSim: the c172x's flight dynamics, inner loops, and the guidance law on top.
+
+JSBSim (Berndt 2004; https://jsbsim.sourceforge.net) integrates the full six-degree-of-freedom
+dynamics of a bundled aircraft model, here the Cessna 172 ``c172x`` with its piston engine,
+aerodynamics, mass and atmosphere. On top of it:
+
+- **Guidance** (:mod:`uavplan.simulation.guidance`) at ``guidance_hz``: bank, climb and airspeed
+  commands from L1 path following.
+- **Inner loops** at JSBSim's own rate (120 Hz): aileron from the bank error (PI, with roll-rate
+  damping), elevator from the flight-path-angle error (PI, with pitch-rate damping; the
+  elevator command is negative nose up), throttle from the airspeed error (PI around the trim).
+  When the airspeed falls more than a few m/s below the command, the climb command is eased
+  (an aircraft at full throttle trades height for speed, not the reverse), so the c172x's real
+  climb performance shows in the report as a height error.
+
+The vehicle starts airborne at the path's first point, heading along the first leg, trimmed
+at the commanded airspeed. Winds (constant, ``wind``) and turbulence (JSBSim's MIL-F-8785C
+model, ``turbulence``, drawn from ``seed``) are optional. The run is deterministic for a
+given path, settings and seed.
+
+References
+----------
+J. S. Berndt, "JSBSim: An open source flight dynamics model in C++", AIAA Modeling and
+Simulation Technologies Conference, 2004, AIAA 2004-4923.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ConfigError, UavplanError
+from ..geodesy import Origin, to_geodetic, to_local
+from .guidance import GuidanceLaw, PathFollower
+
+__all__ = ["FlightSettings", "FlownTrack", "fly_path", "TURBULENCE", "require_jsbsim"]
+
+FEET = 0.3048
+KNOTS = 0.514444
+#: MIL-F-8785C severities JSBSim's turbulence model takes, by name (0: none).
+TURBULENCE = {"none": 0, "light": 3, "moderate": 4, "severe": 6}
+
+
+def require_jsbsim():
+    """The ``jsbsim`` module, or a one-line error saying how to install it."""
+    try:
+        import jsbsim
+    except ImportError:
+        raise UavplanError("uavplan simulate needs JSBSim: pip install \"uavplan[sim]\" (or pip install jsbsim)") \
+            from None
+    return jsbsim
+
+
+@dataclass(frozen=True)
+class FlightSettings:
+    """What the simulated flight is flown with (see the module).
+
+    Raises
+    ------
+    ConfigError
+        A setting outside its range.
+    """
+
+    law: GuidanceLaw = field(default_factory=GuidanceLaw)
+    aircraft: str = "c172x"
+    guidance_hz: float = 10.0
+    wind_speed: float = 0.0  # m/s
+    wind_from_deg: float = 0.0  # where the wind blows from, degrees clockwise from north
+    turbulence: str = "none"
+    seed: int = 0
+    time_limit_factor: float = 3.0  # give up after this many times the path's length at the airspeed
+
+    def __post_init__(self):
+        if self.aircraft != "c172x":
+            raise ConfigError(f"aircraft {self.aircraft!r}: the flight check flies the c172x (the bundled "
+                              f"JSBSim aircraft with a tuned set of inner loops)")
+        if self.turbulence not in TURBULENCE:
+            raise ConfigError(f"turbulence {self.turbulence!r}: choose {', '.join(TURBULENCE)}")
+        for name, low, high in (("guidance_hz", 1.0, 120.0), ("wind_speed", 0.0, 40.0),
+                                ("wind_from_deg", -360.0, 360.0), ("time_limit_factor", 1.2, 20.0)):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and low <= value <= high):
+                raise ConfigError(f"{name} must be a number in [{low:g}, {high:g}], got {value!r}")
+        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or not 0 <= self.seed < 2**31:
+            raise ConfigError(f"seed must be an integer in [0, 2^31), got {self.seed!r}")
+
+
+@dataclass(frozen=True)
+class FlownTrack:
+    """The flown path, sampled at the guidance rate: local metres, and what the guidance saw."""
+
+    times: np.ndarray  # s
+    positions: np.ndarray  # (n, 3) local metres
+    progress: np.ndarray  # m along the path (horizontal)
+    cross_track: np.ndarray  # m
+    height_error: np.ndarray  # m, planned minus flown
+    airspeed: np.ndarray  # m/s, true
+    bank_deg: np.ndarray
+    status: str  # "finished", "time limit" or "lost" (the aircraft left controlled flight)
+
+    def as_dict(self) -> dict:
+        return {"status": self.status, "samples": int(len(self.times)), "seconds": float(self.times[-1]),
+                "worst_cross_track_m": float(self.cross_track.max()),
+                "worst_height_error_m": float(np.abs(self.height_error).max()),
+                "lowest_airspeed_m_s": float(self.airspeed.min())}
+
+
+class _InnerLoops:
+    """Aileron, elevator and throttle from bank, climb and airspeed commands (PI with damping)."""
+
+    def __init__(self, dt: float, throttle_trim: float):
+        self.dt, self.throttle_trim = dt, throttle_trim
+        self.bank_sum = self.climb_sum = self.speed_sum = 0.0
+
+    def apply(self, fdm, bank: float, climb: float, airspeed: float, velocity: np.ndarray) -> None:
+        speed = fdm["velocities/vt-fps"] * FEET  # true airspeed
+        phi, roll_rate, pitch_rate = fdm["attitude/phi-rad"], fdm["velocities/p-rad_sec"], fdm["velocities/q-rad_sec"]
+        bank_error = bank - phi
+        self.bank_sum = min(max(self.bank_sum + bank_error * self.dt, -0.5), 0.5)
+        fdm["fcs/aileron-cmd-norm"] = min(max(2.0 * bank_error + 0.3 * self.bank_sum - 0.3 * roll_rate, -1.0), 1.0)
+        gamma = math.atan2(velocity[2], max(math.hypot(velocity[0], velocity[1]), 1e-6))
+        # a banked turn needs more lift for the same climb: a little more up-elevator
+        climb_error = climb - gamma + 0.05 * (1.0 / max(math.cos(phi), 0.3) - 1.0)
+        self.climb_sum = min(max(self.climb_sum + climb_error * self.dt, -0.5), 0.5)
+        fdm["fcs/elevator-cmd-norm"] = min(max(-(3.0 * climb_error + 1.0 * self.climb_sum) + 0.5 * pitch_rate,
+                                               -1.0), 1.0)
+        speed_error = airspeed - speed
+        self.speed_sum = min(max(self.speed_sum + speed_error * self.dt, -20.0), 20.0)
+        fdm["fcs/throttle-cmd-norm"] = min(max(self.throttle_trim + 0.1 * speed_error + 0.02 * self.speed_sum,
+                                               0.0), 1.0)
+
+
+def _start(jsbsim, points: np.ndarray, origin: Origin, settings: FlightSettings):
+    """A JSBSim run of the c172x, airborne at the path's first point, trimmed, engine running."""
+    jsbsim.FGJSBBase().debug_lvl = 0  # no start-up banner on standard output
+    fdm = jsbsim.FGFDMExec(None)  # None: the aircraft bundled with the jsbsim package
+    fdm.set_debug_level(0)
+    if not fdm.load_model(settings.aircraft):
+        raise UavplanError(f"JSBSim could not load the {settings.aircraft} model")
+    latitude, longitude, height = (float(np.asarray(value)[0]) for value in to_geodetic(points[:1], origin))
+    first_leg = points[1] - points[0]
+    heading = math.degrees(math.atan2(first_leg[0], first_leg[1])) % 360.0
+    fdm["simulation/randomseed"] = settings.seed
+    fdm["ic/lat-geod-deg"], fdm["ic/long-gc-deg"] = latitude, longitude
+    fdm["ic/h-sl-ft"] = height / FEET
+    fdm["ic/psi-true-deg"] = heading
+    fdm["ic/vt-kts"] = settings.law.airspeed / KNOTS
+    fdm["ic/gamma-deg"] = 0.0
+    towards = math.radians(settings.wind_from_deg + 180.0)
+    fdm["atmosphere/wind-north-fps"] = settings.wind_speed * math.cos(towards) / FEET
+    fdm["atmosphere/wind-east-fps"] = settings.wind_speed * math.sin(towards) / FEET
+    if not fdm.run_ic():
+        raise UavplanError("JSBSim refused the initial conditions")
+    if TURBULENCE[settings.turbulence]:
+        fdm["atmosphere/turb-type"] = 3  # MIL-F-8785C, as JSBSim's ttMilspec
+        fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_fps"] = max(settings.wind_speed, 5.0) / FEET
+        fdm["atmosphere/turbulence/milspec/severity"] = TURBULENCE[settings.turbulence]
+    fdm["propulsion/set-running"] = -1
+    fdm["fcs/mixture-cmd-norm"] = 0.87  # leaned for altitude
+    fdm["fcs/throttle-cmd-norm"] = 0.7
+    try:
+        fdm["simulation/do_simple_trim"] = 1
+    except Exception:  # an untrimmable start still flies: the inner loops take over from the first step
+        pass
+    return fdm
+
+
+def fly_path(points: np.ndarray, origin: Origin, settings: FlightSettings = FlightSettings()) -> FlownTrack:
+    """Fly the polyline ``points`` (local metres around ``origin``) and return the track.
+
+    Raises
+    ------
+    UavplanError
+        JSBSim is not installed or refuses the start.
+    ConfigError
+        A path of fewer than two distinct points.
+    """
+    jsbsim = require_jsbsim()
+    follower = PathFollower(points, settings.law)
+    fdm = _start(jsbsim, follower.points, origin, settings)
+    dt = fdm.get_delta_t()
+    steps = max(1, int(round(1.0 / (settings.guidance_hz * dt))))
+    loops = _InnerLoops(dt, float(fdm["fcs/throttle-cmd-norm"]))
+    time_limit = settings.time_limit_factor * follower.length / settings.law.airspeed + 120.0
+    rows, status = [], "time limit"
+
+    def here() -> np.ndarray:
+        return to_local(fdm["position/lat-geod-deg"], fdm["position/long-gc-deg"], fdm["position/h-sl-ft"] * FEET,
+                        origin)[0]
+
+    position = here()
+    velocity = settings.law.airspeed * np.array([*(follower.points[1, :2] - follower.points[0, :2]) /
+                                                 follower._lengths[0], 0.0])
+    while fdm.get_sim_time() < time_limit:
+        # 1. Guidance at its own rate, from the position in the field's frame.
+        command = follower.command(position, velocity)
+        rows.append((fdm.get_sim_time(), *position, command.progress_m, command.cross_track_m,
+                     command.height_error_m, fdm["velocities/vt-fps"] * FEET, math.degrees(fdm["attitude/phi-rad"])))
+        if command.finished:
+            status = "finished"
+            break
+        if not math.isfinite(position[2]) or abs(command.cross_track_m) > 5_000 or fdm["velocities/vt-fps"] * FEET < 15:
+            status = "lost"
+            break
+        slow = settings.law.airspeed - 4.0 - fdm["velocities/vt-fps"] * FEET
+        climb = command.climb_rad - 0.02 * max(0.0, slow)
+        # 2. The inner loops at JSBSim's rate, holding the commands until the next guidance step.
+        for _ in range(steps):
+            air = np.array([fdm["velocities/v-east-fps"], fdm["velocities/v-north-fps"],
+                            -fdm["velocities/v-down-fps"]]) * FEET
+            loops.apply(fdm, command.bank_rad, climb, command.airspeed, air)
+            fdm.run()
+        # 3. The new position; the velocity over the step, in the field's frame.
+        previous, position = position, here()
+        velocity = (position - previous) / (steps * dt)
+    table = np.array(rows, dtype=float)
+    return FlownTrack(table[:, 0], table[:, 1:4], table[:, 4], table[:, 5], table[:, 6], table[:, 7], table[:, 8],
+                      status)
