@@ -38,6 +38,7 @@ def _simulate(capsys, *arguments):
 
 
 def test_a_gentle_mission_flies_within_the_capture_radius(capsys, gentle_mission):
+    before = {path.name for path in gentle_mission.iterdir()}
     code, out, err = _simulate(capsys, "gentle.csv", "gentle.plan", "--preset", "gmcm2019-1", "--json", "flight.json",
                                "--plot", "flight.png")
     report = json.loads((gentle_mission / "flight.json").read_text())
@@ -47,6 +48,7 @@ def test_a_gentle_mission_flies_within_the_capture_radius(capsys, gentle_mission
     assert abs(report["check"]["flown_length_m"] - report["check"]["planned_length_m"]) < 50.0
     assert (gentle_mission / "flight.png").stat().st_size > 10_000
     assert "flown route: feasible" in out
+    assert {path.name for path in gentle_mission.iterdir()} - before == {"flight.json", "flight.png"}  # nothing else
 
 
 def test_a_correction_point_moved_two_km_off_the_flown_path_fails(capsys, gentle_mission):

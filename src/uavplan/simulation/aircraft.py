@@ -132,13 +132,19 @@ class _InnerLoops:
                                                0.0), 1.0)
 
 
-def _start(jsbsim, points: np.ndarray, origin: Origin, settings: FlightSettings):
-    """A JSBSim run of the c172x, airborne at the path's first point, trimmed, engine running."""
+def _start(jsbsim, points: np.ndarray, origin: Origin, settings: FlightSettings, scratch: str):
+    """A JSBSim run of the c172x, airborne at the path's first point, trimmed, engine running.
+
+    The model's own output directive opens a CSV file whatever :meth:`disable_output` says, so
+    its output path is ``scratch``, a private temporary folder removed after the flight: nothing
+    is written into the user's folders."""
     jsbsim.FGJSBBase().debug_lvl = 0  # no start-up banner on standard output
     fdm = jsbsim.FGFDMExec(None)  # None: the aircraft bundled with the jsbsim package
     fdm.set_debug_level(0)
+    fdm.set_output_path(scratch)
     if not fdm.load_model(settings.aircraft):
         raise UavplanError(f"JSBSim could not load the {settings.aircraft} model")
+    fdm.disable_output()
     latitude, longitude, height = (float(np.asarray(value)[0]) for value in to_geodetic(points[:1], origin))
     first_leg = points[1] - points[0]
     heading = math.degrees(math.atan2(first_leg[0], first_leg[1])) % 360.0
@@ -177,9 +183,20 @@ def fly_path(points: np.ndarray, origin: Origin, settings: FlightSettings = Flig
     ConfigError
         A path of fewer than two distinct points.
     """
+    import tempfile
+
     jsbsim = require_jsbsim()
     follower = PathFollower(points, settings.law)
-    fdm = _start(jsbsim, follower.points, origin, settings)
+    with tempfile.TemporaryDirectory(prefix="uavplan-jsbsim-") as scratch:
+        fdm = _start(jsbsim, follower.points, origin, settings, scratch)
+        try:
+            return _fly(fdm, follower, origin, settings)
+        finally:
+            del fdm  # closes the model's output file before its folder goes
+
+
+def _fly(fdm, follower: PathFollower, origin: Origin, settings: FlightSettings) -> FlownTrack:
+    """The guidance loop: guidance steps, inner-loop steps between them, the track."""
     dt = fdm.get_delta_t()
     steps = max(1, int(round(1.0 / (settings.guidance_hz * dt))))
     loops = _InnerLoops(dt, float(fdm["fcs/throttle-cmd-norm"]))
