@@ -17,6 +17,7 @@ import pytest
 
 from uavplan import load_instance, solve
 from commands import run_cli as run
+from hostile import refused
 from uavplan.errors import InstanceError, RouteError
 from uavplan.formats import csv_text
 from uavplan.formats.missions import build_mission, mission_text, read_mission_route, write_mission
@@ -432,3 +433,11 @@ def test_an_unlikely_route_is_exported_with_a_warning_or_refused(tmp_path, capsy
     assert code == 0 and "warning" not in err and (tmp_path / "m.plan").exists()  # probability 1: no warning
     code, _, err = run(capsys, "solve", "gmcm2019-1", "--min-success", "1.5")
     assert code == 2 and "expected a probability between 0 and 1" in err
+
+
+def test_a_mission_for_another_field_is_one_line(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run(capsys, "solve", "gmcm2019-1", "--origin", "30.5,114.3,50", "--export", "d1.plan", "-q")
+    assert code == 0, err
+    refused(capsys, tmp_path, "evaluate", "gmcm2019-2", "--route-file", "d1.plan", "--json", "x.json",
+            message="a mission for another field?")

@@ -666,8 +666,10 @@ def read_mission_route(path: str | os.PathLike, instance: Instance, origin: Orig
         if tagged and tag.get("role") in ("A", "B", "correction"):
             if tag["id"] != point_id or distance > tolerance:
                 wanted = instance.index_of(tag["id"]) if tag["id"] in instance.ids else None
-                away = (f"{float(np.linalg.norm(local[number - 1] - instance.coordinates[wanted])):,.3f} m from it"
-                        if wanted is not None else "not a point of this field")
+                if wanted is None:
+                    raise RouteError(f"{path}: waypoint {number} was point {tag['id']}, which this field lacks: a "
+                                     f"mission for another field?")
+                away = f"{float(np.linalg.norm(local[number - 1] - instance.coordinates[wanted])):,.3f} m from it"
                 raise RouteError(f"{path}: waypoint {number} was point {tag['id']}, now {away} "
                                  f"(tolerance {tolerance:g} m)")
         if distance <= tolerance:
