@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from uavplan.errors import ConfigError, RouteError
 from uavplan.instance import KIND_A, KIND_B, KIND_V, PRESETS, Instance
 from uavplan.simulation import FlightSettings, GuidanceLaw, PathFollower, check_flight
@@ -97,3 +99,35 @@ def test_without_jsbsim_the_command_says_how_to_install_it(capsys, here, monkeyp
     monkeypatch.setitem(sys.modules, "jsbsim", None)  # import jsbsim now raises ImportError
     (here / "m.plan").write_text("{}")
     refused(capsys, here, "simulate", "gmcm2019-1", "m.plan", "--json", "x.json", message="pip install")
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10_000), shuffle=st.integers(0, 10_000), offset=st.sampled_from([0.0, 0.0, 1.0, 40.0]))
+def test_a_track_along_the_route_gives_the_planners_verdict(seed, shuffle, offset):
+    # any route of a small field (feasible or not), flown exactly along its straight legs and
+    # sideways by less than the capture radius: the flight check agrees with evaluate_route
+    from oracle import all_routes, small_instance
+
+    from uavplan.route import evaluate_route
+
+    field = small_instance(seed, corrections=5)
+    rng = np.random.default_rng(shuffle)
+    feasible = all_routes(field)
+    if feasible and shuffle % 2 == 0:  # half the cases a feasible route (the brute force's), half any
+        route = feasible[shuffle // 2 % len(feasible)][2]
+    else:
+        middle = [int(point) for point in rng.permutation(field.ids[1:-1])[: rng.integers(0, 6)]]
+        route = [int(field.ids[field.a_index]), *middle, int(field.ids[field.b_index])]
+    corners = field.coordinates[[field.index_of(point) for point in route]]
+    track = np.vstack([np.linspace(corners[i], corners[i + 1], 200, endpoint=False) for i in range(len(route) - 1)]
+                      + [corners[-1:]])
+    track[:, 2] += offset  # flown a little high, never farther than the radius from a point
+    planned = evaluate_route(field, route)
+    check = check_flight(field, route, track, capture_radius=50.0)
+    assert check.worst_pass_m <= offset + 1e-9
+    if offset == 0.0:  # on the route itself: the planner's lengths and verdict, exactly
+        assert check.feasible == planned.feasible
+        assert check.flown_length_m == pytest.approx(planned.length, rel=1e-12)
+        assert [item.flown_leg_m for item in check.passes] == pytest.approx([row.leg_length for row in planned.rows])
+    else:  # a pass near a corner may fall on the neighbouring leg, moving the leg ends by less than the offset
+        assert abs(check.flown_length_m - planned.length) <= 2 * offset
