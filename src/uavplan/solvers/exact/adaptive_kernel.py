@@ -64,6 +64,7 @@ def arrival_floors(f):
     indptr, indices, chords, kinds, lim, a = f.indptr, f.indices, f.chords, f.kinds, f.lim, f.a
     n = kinds.shape[0]
     delta = lim[5]
+    margin = lim[6]  # the tracking margin, read once: the loops write arrays it might alias
     floors = np.full((2, n), np.inf)
     for error in range(2):  # 0: vertical, reset at V points; 1: horizontal, reset at H points
         reset = KIND_V if error == 0 else KIND_H
@@ -82,7 +83,7 @@ def arrival_floors(f):
             after = 0.0 if passes_zero else best[u]
             for edge in range(indptr[u], indptr[u + 1]):
                 w = indices[edge]
-                arrival = after + (chords[edge] + lim[6]) * delta
+                arrival = after + (chords[edge] + margin) * delta
                 if kinds[w] == KIND_B:
                     limit = lim[4]
                 elif kinds[w] == KIND_V:
@@ -156,6 +157,7 @@ def policy_search(f, theta, memory, bit_of, cap_v, cap_h, floor_v, floor_h, give
     kinds, unreliable, lim, p_success, residual, a, b = f.kinds, f.unreliable, f.lim, f.p_success, f.fail_residual, f.a, f.b
     n = kinds.shape[0]
     delta = lim[5]
+    margin = lim[6]  # the tracking margin, read once: the loops write arrays it might alias
     labels = np.empty(1024, ADAPTIVE_LABEL)
     count = 0
     dead = np.zeros(1024, np.uint8)
@@ -266,7 +268,7 @@ def policy_search(f, theta, memory, bit_of, cap_v, cap_h, floor_v, floor_h, give
                 if bit >= 0 and (mask >> bit) & 1:
                     continue
                 d = reverse_chords[edge]
-                step = (d + lim[6]) * delta
+                step = (d + margin) * delta
                 slack_v, slack_h = box_v - step, box_h - step
                 if slack_v < 0.0 or slack_h < 0.0:
                     continue

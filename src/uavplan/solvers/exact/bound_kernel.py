@@ -95,6 +95,7 @@ def backward_search(f, track_count, upper_bound, max_labels, slack_tolerance):
     """
     n = f.coords.shape[0]
     delta = f.lim[5]
+    margin = f.lim[6]  # the tracking margin, read once: the loops write arrays it might alias
     from_a = distances_to(f.coords, f.a)
     labels = np.empty(1024, BOUND_LABEL)
     permanent = np.empty(1024, np.int64)
@@ -129,7 +130,7 @@ def backward_search(f, track_count, upper_bound, max_labels, slack_tolerance):
         for edge in range(f.reverse_indptr[m], f.reverse_indptr[m + 1]):
             p = f.reverse_indices[edge]
             d = f.reverse_chords[edge]
-            new_s = _predecessor_slack(f.kinds[p], (d + f.lim[6]) * delta, cap_v, cap_h)
+            new_s = _predecessor_slack(f.kinds[p], (d + margin) * delta, cap_v, cap_h)
             if new_s < 0.0:
                 continue
             new_l = length + d

@@ -104,6 +104,7 @@ def branch_and_bound(f, bound, turns, robust, max_corrections, upper_bound, max_
     """
     n = f.coords.shape[0]
     delta = f.lim[5]
+    margin = f.lim[6]  # the tracking margin, read once: the loops write arrays it might alias
     nodes = root_label(f.a, f.heading0)
     stamp = np.full(n, -1, np.int64)
     heap_keys = np.empty(1024)
@@ -142,8 +143,8 @@ def branch_and_bound(f, bound, turns, robust, max_corrections, upper_bound, max_
                                   f.radius, f.approximate)
             if not leg < math.inf:
                 continue
-            new_v = current.vertical + (leg + f.lim[6]) * delta
-            new_h = current.horizontal + (leg + f.lim[6]) * delta
+            new_v = current.vertical + (leg + margin) * delta
+            new_h = current.horizontal + (leg + margin) * delta
             kind = f.kinds[q]
             if not arrival_ok(kind, new_v, new_h, f.lim):
                 continue

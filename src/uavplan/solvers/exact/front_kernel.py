@@ -149,6 +149,7 @@ def front_search(f, bound, critical_bit, use_masks, max_labels, cycle_abort, tur
     probability 1."""
     n = f.coords.shape[0]
     delta = f.lim[5]
+    margin = f.lim[6]  # the tracking margin, read once: the loops write arrays it might alias
     labels = np.zeros(1024, FRONT_LABEL)
     cycle_points = np.zeros(n, np.bool_)
     cycles_seen = False
@@ -229,7 +230,7 @@ def front_search(f, bound, critical_bit, use_masks, max_labels, cycle_abort, tur
                 scratch_h = np.empty(4 * states)
                 scratch_m = np.empty(4 * states)
             written = propagate(_DISTRIBUTION, f.kinds[q], f.unreliable[q], f.lim, f.p_success,
-                                f.fail_residual, (leg + f.lim[6]) * delta, pool_v[start:], pool_h[start:],
+                                f.fail_residual, (leg + margin) * delta, pool_v[start:], pool_h[start:],
                                 pool_m[start:], states, scratch_v, scratch_h, scratch_m)
             if written == 0:
                 continue

@@ -85,6 +85,7 @@ def forward_search(f, options):
     critical_bit = options.critical_bit
     scan = track_count or use_masks
     coords, kinds, lim, delta = f.coords, f.kinds, f.lim, f.lim[5]
+    margin = lim[6]  # the tracking margin, read once: the loops write arrays it might alias
     to_b = distances_to(coords, f.b)
     labels = root_label(f.a, f.heading0)
     arena, top, segments = new_arena(n)
@@ -142,8 +143,8 @@ def forward_search(f, options):
             leg, ax, ay, az = fly(coords, node, j, f.chords[edge], hx, hy, hz, turning, f.radius, f.approximate)
             if not leg < math.inf:
                 continue
-            new_v = vertical + (leg + lim[6]) * delta
-            new_h = horizontal + (leg + lim[6]) * delta
+            new_v = vertical + (leg + margin) * delta
+            new_h = horizontal + (leg + margin) * delta
             kind = kinds[j]
             if not arrival_ok(kind, new_v, new_h, lim):
                 continue

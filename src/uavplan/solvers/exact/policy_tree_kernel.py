@@ -147,6 +147,7 @@ def tree_search(f, starts, weighted, box_v, box_h, masks, plain, points, memory_
     visited = np.zeros(words, np.uint64)
     child_visited = np.zeros(words, np.uint64)
     delta = lim[5]
+    margin = lim[6]  # the tracking margin, read once: the loops write arrays it might alias
     states = np.empty(1024, POLICY_STATE)
     actions = np.empty(1024, POLICY_ACTION)
     action_count = 0
@@ -190,7 +191,7 @@ def tree_search(f, starts, weighted, box_v, box_h, masks, plain, points, memory_
             for edge in range(indptr[point], indptr[point + 1]):
                 nxt = indices[edge]
                 length = chords[edge]
-                v, h = v0 + (length + lim[6]) * delta, h0 + (length + lim[6]) * delta
+                v, h = v0 + (length + margin) * delta, h0 + (length + margin) * delta
                 kind = kinds[nxt]
                 if action_count == actions.shape[0]:
                     actions = grow(actions, action_count + 1)

@@ -201,6 +201,7 @@ def prefix_search(f, bound, upper_bound, tolerance):
     """
     n = f.coords.shape[0]
     delta = f.lim[5]
+    margin = f.lim[6]  # the tracking margin, read once: the loops write arrays it might alias
     best_residual = np.full(n, math.inf)
     labels = np.empty(1024, PREFIX_LABEL)
     permanent = np.empty(1024, np.int64)
@@ -224,7 +225,7 @@ def prefix_search(f, bound, upper_bound, tolerance):
         kind_p = f.kinds[p]
         for edge in range(f.indptr[p], f.indptr[p + 1]):
             q = f.indices[edge]
-            step = (f.chords[edge] + f.lim[6]) * delta
+            step = (f.chords[edge] + margin) * delta
             vertical = step if kind_p != KIND_H else residual + step
             horizontal = step if kind_p != KIND_V else residual + step
             kind = f.kinds[q]
@@ -296,6 +297,7 @@ def turn_search(f, prefix_pointer, prefix_lengths, prefix_residuals, upper_bound
     Returns the permanent :data:`TURN_LABEL` records, the labels created and the status.
     """
     delta = f.lim[5]
+    margin = f.lim[6]  # the tracking margin, read once: the loops write arrays it might alias
     radius = f.radius
     legs = f.reverse_indices.shape[0]
     head = np.full(legs + 1, -1, np.int64)  # the leg p -> m of a label: its index among the reverse legs
@@ -336,7 +338,7 @@ def turn_search(f, prefix_pointer, prefix_lengths, prefix_residuals, upper_bound
             o = f.reverse_indices[edge]
             chord = f.reverse_chords[edge]
             # Cheap cuts first: the floors only lengthen the suffix and shrink its slack.
-            slack, room = _leg_into(f.kinds[o], (chord + f.lim[6]) * delta, cap_v, cap_h)
+            slack, room = _leg_into(f.kinds[o], (chord + margin) * delta, cap_v, cap_h)
             if slack < 0.0 or base_length + chord + prefix_lookup(prefix_pointer, prefix_lengths, prefix_residuals, o,
                                                                   slack + tolerance) >= upper_bound:
                 continue
@@ -350,7 +352,7 @@ def turn_search(f, prefix_pointer, prefix_lengths, prefix_residuals, upper_bound
                 continue
             if growth > 0.0:
                 grown_v, grown_h = _arrival_caps(f.lim, f.kinds[p], base_slack - growth, tolerance)
-                slack, room = _leg_into(f.kinds[o], (chord + f.lim[6]) * delta, grown_v, grown_h)
+                slack, room = _leg_into(f.kinds[o], (chord + margin) * delta, grown_v, grown_h)
                 if slack < 0.0:
                     continue
             length = base_length + chord + turn_p + turn_m
