@@ -164,7 +164,7 @@ def add_commands(commands) -> None:
                        help="a constant wind: m/s, and degrees from north it blows from (default none)")
     group.add_argument("--turbulence", choices=("none", "light", "moderate", "severe"), default="none",
                        help="MIL-F-8785C turbulence, drawn from --seed (default none)")
-    group.add_argument("--seed", type=seed_number, default=0, help="seed of the turbulence (default 0)")
+    group.add_argument("--seed", metavar="S", type=seed_number, default=0, help="seed of the turbulence (default 0)")
     group.add_argument("--json", metavar="FILE", help="write the report as JSON ('-' for standard output)")
     group.add_argument("--plot", metavar="FILE", help="planned against flown, top view and height (.png, .svg, .pdf)")
     geodetic_options(simulate, export=False, success=False)
