@@ -10,6 +10,10 @@ from .common import add_command, field_options, geodetic_options, load_field, sa
 
 __all__ = ["add_commands", "mission_route"]
 
+EXAMPLES = ("uavplan solve gmcm2019-1 --turn-radius 200 --origin 30.5,114.3,50 --export d1.plan",
+            "uavplan simulate gmcm2019-1 d1.plan --turn-radius 200 --plot flight.png --json flight.json",
+            "uavplan simulate gmcm2019-1 d1.plan --turn-radius 200 --wind 8,270 --turbulence light --seed 3")
+
 
 def _wind(text: str) -> tuple[float, float]:
     try:
@@ -141,10 +145,7 @@ def add_commands(commands) -> None:
         "correction point counts only if passed within --capture-radius. Reports each leg's flown length "
         "against the plan and the distance at which each point was passed. Exit 0 when the flown route keeps "
         "every check, 1 when it does not. Deterministic for a mission, settings and seed. See docs/missions.md.",
-        ["uavplan solve gmcm2019-1 --turn-radius 200 --origin 30.5,114.3,50 --export d1.plan",
-         "uavplan simulate gmcm2019-1 d1.plan --turn-radius 200 --plot flight.png --json flight.json",
-         "uavplan simulate gmcm2019-1 d1.plan --turn-radius 200 --wind 8,270 --turbulence light --seed 3"],
-        _command_simulate)
+        EXAMPLES, _command_simulate)
     field_options(simulate, file_required=True)
     simulate.add_argument("mission", metavar="MISSION", help="the mission to fly: a .plan or .waypoints file")
     group = simulate.add_argument_group("the flight")

@@ -39,6 +39,21 @@ from ..instance import KIND_A, KIND_B, KIND_H, KIND_NAMES, KIND_V, Instance, arr
 __all__ = ["PointPass", "FlightCheck", "check_flight"]
 
 
+def _closest_approach(track: np.ndarray, target: np.ndarray, first: int, last: int) -> tuple[float, int, float]:
+    """The closest approach to ``target`` of the track's segments from sample ``first`` to
+    sample ``last``: (distance, sample index, parameter on the segment after it)."""
+    last = max(last, first + 1)
+    starts, ends = track[first:last], track[first + 1:last + 1]
+    steps = ends - starts
+    squared = np.einsum("ij,ij->i", steps, steps)
+    along = np.clip(np.einsum("ij,ij->i", target - starts, steps) / np.maximum(squared, 1e-12), 0.0, 1.0)
+    distances = np.linalg.norm(starts + along[:, None] * steps - target, axis=1)
+    if len(distances) == 0:
+        return float(np.linalg.norm(track[-1] - target)), len(track) - 1, 0.0
+    best = int(np.argmin(distances))
+    return float(distances[best]), first + best, float(along[best])
+
+
 @dataclass(frozen=True)
 class PointPass:
     """One route point as flown: where it was passed and what the errors were there."""
@@ -82,21 +97,6 @@ class FlightCheck:
         return {"feasible": self.feasible, "violation": self.violation, "flown_length_m": self.flown_length_m,
                 "planned_length_m": self.planned_length_m, "capture_radius_m": self.capture_radius_m,
                 "worst_pass_m": self.worst_pass_m, "points": [item.as_dict() for item in self.passes]}
-
-
-def _closest_approach(track: np.ndarray, target: np.ndarray, first: int, last: int) -> tuple[float, int, float]:
-    """The closest approach to ``target`` of the track's segments from sample ``first`` to
-    sample ``last``: (distance, sample index, parameter on the segment after it)."""
-    last = max(last, first + 1)
-    starts, ends = track[first:last], track[first + 1:last + 1]
-    steps = ends - starts
-    squared = np.einsum("ij,ij->i", steps, steps)
-    along = np.clip(np.einsum("ij,ij->i", target - starts, steps) / np.maximum(squared, 1e-12), 0.0, 1.0)
-    distances = np.linalg.norm(starts + along[:, None] * steps - target, axis=1)
-    if len(distances) == 0:
-        return float(np.linalg.norm(track[-1] - target)), len(track) - 1, 0.0
-    best = int(np.argmin(distances))
-    return float(distances[best]), first + best, float(along[best])
 
 
 def check_flight(instance: Instance, route: Sequence[int], track: np.ndarray, capture_radius: float,
