@@ -6,7 +6,7 @@ import sys
 from contextlib import contextmanager
 from typing import Iterator
 
-__all__ = ["generation_progress", "run_progress"]
+__all__ = ["generation_progress", "run_progress", "distance_progress"]
 
 
 def _enabled(requested: bool) -> bool:
@@ -64,3 +64,22 @@ def run_progress(enabled: bool, description: str, total: int, done: int = 0) -> 
                   TimeRemainingColumn(), console=_console()) as bar:
         task = bar.add_task(description, total=total, completed=done, failures=0)
         yield _RunBar(bar, task)
+
+
+@contextmanager
+def distance_progress(enabled: bool, description: str) -> Iterator:
+    """A callback ``(done_m, total_m)`` driving a bar of kilometres flown, or None when disabled."""
+    if not _enabled(enabled):
+        yield None
+        return
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+    with Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.fields[km]}"),
+                  TimeElapsedColumn(), TextColumn("left"), TimeRemainingColumn(), console=_console(),
+                  transient=True) as bar:
+        task = bar.add_task(description, total=None, km="")
+
+        def callback(done: float, total: float) -> None:
+            bar.update(task, total=total, completed=min(done, total), km=f"{done / 1000:,.1f} / {total / 1000:,.1f} km")
+
+        yield callback

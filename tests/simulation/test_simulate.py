@@ -116,3 +116,13 @@ def test_a_file_that_is_not_a_mission_is_refused(capsys, gentle_mission):
 def test_bad_flight_settings_are_refused(capsys, gentle_mission, option, value, message):
     refused(capsys, gentle_mission, "simulate", "gentle.csv", "gentle.plan", "--preset", "gmcm2019-1", option, value,
             "--json", "x.json", message=message)
+
+
+def test_the_flight_reports_its_progress_along_the_path(gentle_mission):
+    path = np.loadtxt(gentle_mission / "gentle.csv", delimiter=",", skiprows=1, usecols=(1, 2, 3))
+    heard = []
+    fly_path(path, ORIGIN, progress=lambda done, total: heard.append((done, total)))
+    total = heard[0][1]
+    assert total == pytest.approx(float(np.hypot(*np.diff(path, axis=0)[:, :2].T).sum()))
+    assert len(heard) > 100 and all(later[0] >= earlier[0] - 1.0 for earlier, later in zip(heard, heard[1:]))
+    assert heard[-1][0] >= 0.99 * total  # heard once a simulated second, to the end

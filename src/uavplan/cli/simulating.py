@@ -87,10 +87,12 @@ def _command_simulate(args) -> int:
     route = (parse_route(args.route) if args.route else
              mission_route(args.mission, instance, local, tags, args.match_tolerance))
     planned = evaluate_route(instance, route)
-    if not args.quiet:
-        say(args, f"flying {args.mission} ({len(local):,} waypoints, {planned.length:,.1f} m planned) in JSBSim's "
-                  f"c172x at {settings.law.airspeed:g} m/s ...")
-    track = fly_path(local, origin, settings)
+    from ..progress import distance_progress
+
+    say(args, f"flying {args.mission} ({len(local):,} waypoints, {planned.length:,.1f} m planned) in JSBSim's "
+              f"c172x at {settings.law.airspeed:g} m/s ...")
+    with distance_progress(not args.quiet, f"flying {args.mission}") as bar:
+        track = fly_path(local, origin, settings, progress=bar)
     # each route point's distance along the mission's path, for the search of its pass
     follower_points = local[np.concatenate([[True], np.hypot(*np.diff(local, axis=0)[:, :2].T) > 1e-6])]
     along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(follower_points, axis=0)[:, :2].T))])

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
@@ -173,8 +174,11 @@ def _start(jsbsim, points: np.ndarray, origin: Origin, settings: FlightSettings,
     return fdm
 
 
-def fly_path(points: np.ndarray, origin: Origin, settings: FlightSettings = FlightSettings()) -> FlownTrack:
-    """Fly the polyline ``points`` (local metres around ``origin``) and return the track.
+def fly_path(points: np.ndarray, origin: Origin, settings: FlightSettings = FlightSettings(),
+             progress: Callable[[float, float], None] | None = None) -> FlownTrack:
+    """Fly the polyline ``points`` (local metres around ``origin``) and return the track;
+    ``progress(done_m, total_m)`` hears how far along the path the aircraft is, once a second
+    of simulated flight.
 
     Raises
     ------
@@ -190,12 +194,12 @@ def fly_path(points: np.ndarray, origin: Origin, settings: FlightSettings = Flig
     with tempfile.TemporaryDirectory(prefix="uavplan-jsbsim-") as scratch:
         fdm = _start(jsbsim, follower.points, origin, settings, scratch)
         try:
-            return _fly(fdm, follower, origin, settings)
+            return _fly(fdm, follower, origin, settings, progress)
         finally:
             del fdm  # closes the model's output file before its folder goes
 
 
-def _fly(fdm, follower: PathFollower, origin: Origin, settings: FlightSettings) -> FlownTrack:
+def _fly(fdm, follower: PathFollower, origin: Origin, settings: FlightSettings, progress) -> FlownTrack:
     """The guidance loop: guidance steps, inner-loop steps between them, the track."""
     dt = fdm.get_delta_t()
     steps = max(1, int(round(1.0 / (settings.guidance_hz * dt))))
@@ -215,6 +219,8 @@ def _fly(fdm, follower: PathFollower, origin: Origin, settings: FlightSettings) 
         command = follower.command(position, velocity)
         rows.append((fdm.get_sim_time(), *position, command.progress_m, command.cross_track_m,
                      command.height_error_m, fdm["velocities/vt-fps"] * FEET, math.degrees(fdm["attitude/phi-rad"])))
+        if progress is not None and len(rows) % max(1, int(settings.guidance_hz)) == 0:
+            progress(command.progress_m, follower.length)
         if command.finished:
             status = "finished"
             break
