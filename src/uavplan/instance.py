@@ -345,7 +345,7 @@ class Instance:
     def _check_model_options(self) -> None:
         # The flight and reliability models validate (and normalise) their own settings.
         flight = FlightModel(self.turn_radius, self.initial_heading, self.approximate_turns,
-                             getattr(self, "tracking_margin", 0.0))
+                             self.tracking_margin)
         reliability = Reliability(self.p_success, self.fail_residual)
         object.__setattr__(self, "tracking_margin", flight.tracking_margin)
         object.__setattr__(self, "turn_radius", flight.turn_radius)

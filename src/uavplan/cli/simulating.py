@@ -62,13 +62,11 @@ def mission_route(path, instance, local, tags, tolerance: float) -> list[int]:
 
 
 def _command_simulate(args) -> int:
-    import numpy as np
-
     from ..formats import dumps, parse_route, write_json
     from ..formats.missions import read_mission_waypoints
     from ..formats.safe_write import check_outputs
     from ..route import evaluate_route
-    from ..simulation import FlightSettings, GuidanceLaw, check_flight, fly_path, require_jsbsim
+    from ..simulation import FlightSettings, GuidanceLaw, PathFollower, check_flight, fly_path, require_jsbsim
 
     if not (args.capture_radius > 0 and math.isfinite(args.capture_radius)):
         raise UavplanError(f"--capture-radius must be a positive number of metres, got {args.capture_radius}")
@@ -94,10 +92,8 @@ def _command_simulate(args) -> int:
     with distance_progress(not args.quiet, f"flying {args.mission}") as bar:
         track = fly_path(local, origin, settings, progress=bar)
     # each route point's distance along the mission's path, for the search of its pass
-    follower_points = local[np.concatenate([[True], np.hypot(*np.diff(local, axis=0)[:, :2].T) > 1e-6])]
-    along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(follower_points, axis=0)[:, :2].T))])
-    point_progress = [float(along[np.argmin(np.linalg.norm(follower_points - instance.coordinates[instance.index_of(p)],
-                                                          axis=1))]) for p in route]
+    point_progress = PathFollower(local, settings.law).vertex_progress(
+        instance.coordinates[[instance.index_of(point) for point in route]])
     check = check_flight(instance, route, track.positions, args.capture_radius,
                          [row.leg_length for row in planned.rows], track.progress, point_progress)
     data = {"mission": str(args.mission), "field": instance.name, "route": route, "aircraft": settings.aircraft,

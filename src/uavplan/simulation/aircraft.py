@@ -212,8 +212,8 @@ def _fly(fdm, follower: PathFollower, origin: Origin, settings: FlightSettings, 
                         origin)[0]
 
     position = here()
-    velocity = settings.law.airspeed * np.array([*(follower.points[1, :2] - follower.points[0, :2]) /
-                                                 follower._lengths[0], 0.0])
+    first_leg = follower.points[1, :2] - follower.points[0, :2]
+    velocity = settings.law.airspeed * np.array([*first_leg / np.hypot(*first_leg), 0.0])
     while fdm.get_sim_time() < time_limit:
         # 1. Guidance at its own rate, from the position in the field's frame.
         command = follower.command(position, velocity)

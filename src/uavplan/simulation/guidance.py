@@ -115,6 +115,13 @@ class PathFollower:
         fraction = (progress - self._start[segment]) / self._lengths[segment]
         return self.points[segment] + fraction * (self.points[segment + 1] - self.points[segment])
 
+    def vertex_progress(self, targets: np.ndarray) -> np.ndarray:
+        """For each target, the progress (m along the path) of the path's nearest waypoint: where
+        along the path a route point the mission flies through lies."""
+        targets = np.atleast_2d(np.asarray(targets, dtype=float))
+        nearest = np.argmin(np.linalg.norm(self.points[None, :, :] - targets[:, None, :], axis=2), axis=1)
+        return self._start[nearest]
+
     def _closest(self, position: np.ndarray) -> tuple[int, float]:
         """The segment and fraction of the closest point, searched forward from the last one
         (a few segments ahead), so a path that crosses itself is followed in order."""
