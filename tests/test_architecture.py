@@ -22,7 +22,7 @@ SOURCE = REPOSITORY / "src"
 
 #: The floors of the house: a module may import only from its own floor or the ones below.
 FLOORS = (
-    (0, ("uavplan.errors", "uavplan.version", "uavplan.processes")),
+    (0, ("uavplan.errors", "uavplan.version", "uavplan.processes", "uavplan._core")),
     (1, ("uavplan.instance", "uavplan.objectives", "uavplan.datasets", "uavplan.config", "uavplan.geodesy",
          "uavplan.model")),
     (2, ("uavplan.flight", "uavplan.route", "uavplan.probability", "uavplan.policy", "uavplan.formats",
@@ -43,6 +43,10 @@ def _floor(module: str) -> int:
                 best, length = floor, len(prefix)
     assert best is not None, f"{module} is on no floor: add it to FLOORS"
     return best
+
+
+#: Compiled modules (src/core, C++): on the ground floor, importing nothing of uavplan.
+COMPILED = ("uavplan._core",)
 
 
 def _modules() -> dict[str, Path]:
@@ -71,12 +75,12 @@ def _imports(module: str, path: Path, modules: dict[str, Path]) -> set[str]:
             else:
                 prefix = node.module or ""
             # "from package import submodule" imports the submodule.
-            names = [f"{prefix}.{alias.name}" if f"{prefix}.{alias.name}" in modules else prefix
+            names = [f"{prefix}.{alias.name}" if f"{prefix}.{alias.name}" in (*modules, *COMPILED) else prefix
                      for alias in node.names]
         else:
             continue
         for name in names:
-            while name and name not in modules:
+            while name and name not in modules and name not in COMPILED:
                 name = name.rpartition(".")[0]
             if name.startswith("uavplan") and name != module:
                 targets.add(name)
@@ -86,7 +90,8 @@ def _imports(module: str, path: Path, modules: dict[str, Path]) -> set[str]:
 @pytest.fixture(scope="module")
 def graph():
     modules = _modules()
-    return {module: _imports(module, path, modules) for module, path in modules.items()}
+    return {**{module: _imports(module, path, modules) for module, path in modules.items()},
+            **{module: set() for module in COMPILED}}
 
 
 def test_no_import_circle(graph):

@@ -71,13 +71,35 @@ def _uavplan(arguments, environment):
                           text=True, timeout=900)
 
 
+PROBE_NUMBA = ("import sys\nfrom uavplan.cli import main\ncode = main(sys.argv[1:])\n"
+               "print('numba' in sys.modules, file=sys.stderr)\nsys.exit(code)")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("arguments", [["solve", "gmcm2019-2"], ["solve", "gmcm2019-1", "--turn-radius", "200"],
+                                       ["solve", "gmcm2019-1", "--objective", "pareto"],
+                                       ["solve", "gmcm2019-1", "--objective", "reliability"]])
+def test_the_compiled_core_starts_cold_without_a_word(tmp_path, arguments):
+    # Label setting, the turn-aware proof and their bounds are compiled ahead of time: a first
+    # run with empty caches compiles nothing, says nothing and never imports numba.
+    environment = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    first = subprocess.run([sys.executable, "-c", PROBE_NUMBA, *arguments, "--json", "-"], env=environment,
+                           capture_output=True, text=True, timeout=900)
+    assert first.returncode == 0 and json.loads(first.stdout)["optimal"] is True
+    assert first.stderr == "False\n"
+    assert not (tmp_path / "numba").exists()
+
+
 @pytest.mark.slow
 def test_a_cold_start_announces_itself_once(tmp_path):
+    # The methods whose kernels are still numba's (here the GA's) say so once.
     environment = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
-    first = _uavplan(["solve", "gmcm2019-2", "--json", "-"], environment)
-    assert first.returncode == 0 and json.loads(first.stdout)["optimal"] is True
+    arguments = ["solve", "gmcm2019-1", "--algorithm", "ga", "--generations", "5", "--seed", "1", "--json", "-"]
+    first = _uavplan(arguments, environment)
+    assert first.returncode == 0 and json.loads(first.stdout)["feasible"] is True
     assert first.stderr.count("\n") == 1 and "first run: compiling the numba kernels" in first.stderr
-    again = _uavplan(["solve", "gmcm2019-2", "--json", "-"], environment)
+    assert "GA evaluation" in first.stderr
+    again = _uavplan(arguments, environment)
     assert again.returncode == 0 and again.stderr == ""
 
 

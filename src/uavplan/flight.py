@@ -26,10 +26,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 
-from .instance import KIND_A, KIND_B, KIND_H, KIND_V, Instance
+from . import _core
+from .instance import KIND_B, KIND_H, KIND_V, Instance
 
 __all__ = [
     "turn_leg",
@@ -44,9 +44,12 @@ __all__ = [
 ]
 
 
-@numba.njit(cache=True, nogil=True)
-def turn_leg(ux, uy, uz, px, py, pz, qx, qy, qz, radius, approximate):
+def turn_leg(ux: float, uy: float, uz: float, px: float, py: float, pz: float, qx: float, qy: float, qz: float,
+             radius: float, approximate: bool) -> tuple[float, float, float, float, float, float, float, float]:
     """Fly from p with unit heading u toward q with minimum turning radius ``radius`` (m).
+
+    The compiled core computes it (``src/core/core.hpp``, the same function every kernel
+    flies its legs with).
 
     Returns
     -------
@@ -58,68 +61,14 @@ def turn_leg(ux, uy, uz, px, py, pz, qx, qy, qz, radius, approximate):
         Unit heading on arrival at q.
     nx, ny, nz : float
         Unit normal of the turning plane toward q (for drawing the arc).
+
+    Examples
+    --------
+    >>> length, angle, *_ = turn_leg(1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1000.0, 0.0, 0.0, 200.0, False)
+    >>> length, angle
+    (1000.0, 0.0)
     """
-    cx = qx - px
-    cy = qy - py
-    cz = qz - pz
-    chord = math.sqrt(cx * cx + cy * cy + cz * cz)
-    if chord == 0.0:
-        # Already there: nothing flown, heading unchanged.
-        return 0.0, 0.0, ux, uy, uz, 0.0, 0.0, 0.0
-    if radius <= 0.0:
-        return chord, 0.0, cx / chord, cy / chord, cz / chord, 0.0, 0.0, 0.0
-    along = ux * cx + uy * cy + uz * cz
-    cos_w = along / chord
-    if cos_w > 1.0:
-        cos_w = 1.0
-    elif cos_w < -1.0:
-        cos_w = -1.0
-    # Component of c perpendicular to u; its length is L sin w, computed directly for accuracy.
-    nx = cx - along * ux
-    ny = cy - along * uy
-    nz = cz - along * uz
-    perpendicular = math.sqrt(nx * nx + ny * ny + nz * nz)
-    sin_w = perpendicular / chord
-    if sin_w > 1.0:
-        sin_w = 1.0
-    w = math.atan2(sin_w, cos_w)
-    if perpendicular <= 1e-12 * chord:
-        if cos_w > 0.0:
-            return chord, 0.0, ux, uy, uz, 0.0, 0.0, 0.0
-        # q straight behind: any turning plane will do; take one deterministically.
-        if abs(ux) <= abs(uy) and abs(ux) <= abs(uz):
-            ax, ay, az = 1.0, 0.0, 0.0
-        elif abs(uy) <= abs(uz):
-            ax, ay, az = 0.0, 1.0, 0.0
-        else:
-            ax, ay, az = 0.0, 0.0, 1.0
-        nx = uy * az - uz * ay
-        ny = uz * ax - ux * az
-        nz = ux * ay - uy * ax
-        perpendicular = math.sqrt(nx * nx + ny * ny + nz * nz)
-        sin_w = 0.0
-    nx /= perpendicular
-    ny /= perpendicular
-    nz /= perpendicular
-    tangent_squared = chord * chord - 2.0 * radius * chord * sin_w
-    if tangent_squared < 0.0:
-        return math.inf, 0.0, ux, uy, uz, nx, ny, nz
-    tangent = math.sqrt(tangent_squared)
-    a = chord * cos_w
-    b = radius - chord * sin_w
-    centre_distance = math.sqrt(radius * radius + tangent_squared)
-    t = math.asin(min(1.0, radius / centre_distance)) - math.atan2(b, a)
-    if t < 0.0:
-        t = 0.0 if t > -1e-12 else t + 2.0 * math.pi
-    hx = math.cos(t) * ux + math.sin(t) * nx
-    hy = math.cos(t) * uy + math.sin(t) * ny
-    hz = math.cos(t) * uz + math.sin(t) * nz
-    norm = math.sqrt(hx * hx + hy * hy + hz * hz)
-    hx /= norm
-    hy /= norm
-    hz /= norm
-    arc_angle = w if approximate else t
-    return radius * arc_angle + tangent, t, hx, hy, hz, nx, ny, nz
+    return _core.turn_leg(ux, uy, uz, px, py, pz, qx, qy, qz, radius, approximate)
 
 
 def leg_length(
@@ -195,65 +144,6 @@ class CandidateLegs:
         return self.indices[start:stop], self.lengths[start:stop]
 
 
-@numba.njit(cache=True, nogil=True)
-def _counting_order(keys, order, n):
-    """Stable counting sort: the permutation of ``order`` sorting ``keys[order]`` (keys < n)."""
-    start = np.zeros(n + 1, np.int64)
-    for k in range(order.shape[0]):
-        start[keys[order[k]] + 1] += 1
-    for i in range(n):
-        start[i + 1] += start[i]
-    out = np.empty_like(order)
-    for k in range(order.shape[0]):
-        key = keys[order[k]]
-        out[start[key]] = order[k]
-        start[key] += 1
-    return out, start
-
-
-@numba.njit(cache=True, nogil=True)
-def _build_legs(coordinates, kinds, radii, rows, columns, kind_a, kind_b):
-    """Filter candidate pairs (no self-legs, none into A or out of B, exact chord within the
-    target's radius) and return both compressed-row structures, sorted by (row, column) with
-    a two-pass radix sort (columns, then rows, both stable)."""
-    n = coordinates.shape[0]
-    keep = np.empty(rows.shape[0], np.int64)
-    chords = np.empty(rows.shape[0])
-    count = 0
-    for k in range(rows.shape[0]):
-        i = rows[k]
-        j = columns[k]
-        if i == j or kinds[j] == kind_a or kinds[i] == kind_b:
-            continue
-        cx = coordinates[j, 0] - coordinates[i, 0]
-        cy = coordinates[j, 1] - coordinates[i, 1]
-        cz = coordinates[j, 2] - coordinates[i, 2]
-        chord = math.sqrt(cx * cx + cy * cy + cz * cz)  # the expression turn_leg uses
-        if chord <= radii[j]:
-            keep[count] = k
-            chords[k] = chord
-            count += 1
-    keep = keep[:count]
-    by_column, _ = _counting_order(columns, keep, n)
-    forward, indptr = _counting_order(rows, by_column, n)
-    by_row, _ = _counting_order(rows, keep, n)
-    backward, reverse_indptr = _counting_order(columns, by_row, n)
-    indptr = np.concatenate((np.zeros(1, np.int64), indptr[:-1]))
-    reverse_indptr = np.concatenate((np.zeros(1, np.int64), reverse_indptr[:-1]))
-    indices = np.empty(count, np.int64)
-    lengths = np.empty(count)
-    reverse_indices = np.empty(count, np.int64)
-    reverse_lengths = np.empty(count)
-    for position in range(count):
-        k = forward[position]
-        indices[position] = columns[k]
-        lengths[position] = chords[k]
-        k = backward[position]
-        reverse_indices[position] = rows[k]
-        reverse_lengths[position] = chords[k]
-    return indptr, indices, lengths, reverse_indptr, reverse_indices, reverse_lengths
-
-
 def _search_radius(radius):
     # Pair searches use a slightly larger radius; the exact chord filter then decides, so the
     # matrix and the KD-tree select exactly the same legs despite their different rounding.
@@ -318,9 +208,10 @@ def candidate_legs(instance: Instance, method: str = "auto") -> CandidateLegs:
         rows, columns = _leg_pairs_kdtree(instance, radii)
     else:
         raise ValueError(f"unknown candidate-leg method {method!r}")
-    indptr, indices, chords, reverse_indptr, reverse_indices, reverse_chords = _build_legs(
-        instance.coordinates, instance.kinds, radii, np.ascontiguousarray(rows, dtype=np.int64),
-        np.ascontiguousarray(columns, dtype=np.int64), KIND_A, KIND_B)
+    # The exact chord filter and the sorts by start and by end point (src/core/legs.cpp).
+    indptr, indices, chords, reverse_indptr, reverse_indices, reverse_chords = _core.build_legs(
+        instance.coordinates, np.ascontiguousarray(instance.kinds, dtype=np.int64), radii,
+        np.ascontiguousarray(rows, dtype=np.int64), np.ascontiguousarray(columns, dtype=np.int64))
     return CandidateLegs(indptr, indices, chords, reverse_indptr, reverse_indices, reverse_chords)
 
 

@@ -555,9 +555,10 @@ def check_fits(config, instance) -> None:
     """Refuse settings too large for this field (a GA population beyond the memory limit) before
     any kernel compiles, so the refusal is the only line printed."""
     from ..config import GAConfig
-    from ..solvers.heuristics.ga import check_memory
 
-    if isinstance(config, GAConfig):
+    if isinstance(config, GAConfig):  # the GA's module loads its (numba) kernels: only for a GA
+        from ..solvers.heuristics.ga import check_memory
+
         check_memory(config, instance.n)
 
 

@@ -53,8 +53,8 @@ def _command_compare(args) -> int:
         check_fits(config, instance)
     out = out or Path(f"compare-{instance.name}")
     _check_folder(out, "--out")
-    for algorithm in algorithms:  # the exact optimum too: the label setting
-        prepare_kernels(algorithm, "length", instance.flight_model, also=("labels",), quiet=args.quiet)
+    for algorithm in algorithms:  # (the exact optimum's label setting is compiled ahead of time)
+        prepare_kernels(algorithm, "length", instance.flight_model, quiet=args.quiet)
     seeds = seed_values(args.seed, args.seeds)
     total = len(seeds) * len(algorithms)
     with run_progress(not args.quiet, f"compare on {instance.name}", total) as bar:
@@ -197,8 +197,7 @@ def _prepare_campaign_kernels(spec, quiet: bool = False) -> None:
     for algorithm in spec.algorithms:
         objective = dict(algorithm.settings).get("objective", "length")
         for model in models:
-            prepare_kernels(algorithm.name, objective, model, generated,
-                            also=("labels",) if spec.exact_reference else (), quiet=quiet)
+            prepare_kernels(algorithm.name, objective, model, generated, quiet=quiet)
 
 
 def _command_campaign_init(args) -> int:

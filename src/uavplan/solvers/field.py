@@ -16,7 +16,7 @@ import numpy as np
 from ..flight import CandidateLegs, candidate_legs
 from ..instance import Instance
 
-__all__ = ["FieldArrays", "field_arrays", "legs_for"]
+__all__ = ["FieldArrays", "field_arrays", "legs_for", "compiled_field"]
 
 FieldArrays = namedtuple("FieldArrays", [
     "coords", "kinds", "unreliable", "lim", "a", "b",
@@ -39,6 +39,7 @@ whole bundle (passing the bundle costs a reference-count update of every array i
 # are not hashable: the key is the array's id, dropped when the array is collected.
 _LEGS: dict[int, dict] = {}
 _BUNDLES: "weakref.WeakKeyDictionary[Instance, FieldArrays]" = weakref.WeakKeyDictionary()
+_COMPILED: "weakref.WeakKeyDictionary[Instance, dict]" = weakref.WeakKeyDictionary()
 
 
 def _legs_cache(coordinates: np.ndarray) -> dict:
@@ -86,3 +87,19 @@ def field_arrays(instance: Instance, method: str = "auto") -> FieldArrays:
     if method == "auto":
         _BUNDLES[instance] = bundle
     return bundle
+
+
+def compiled_field(instance: Instance, method: str = "auto"):
+    """The compiled core's view of :func:`field_arrays` (``uavplan._core.Field``): the same
+    arrays, checked once at the core's boundary and held without copies (cached per instance
+    and leg method)."""
+    from .. import _core
+
+    cache = _COMPILED.setdefault(instance, {})
+    if method not in cache:
+        f = field_arrays(instance, method)
+        cache[method] = _core.Field(
+            f.coords, f.kinds, f.unreliable, f.lim, int(f.a), int(f.b), f.radius, f.approximate, f.heading0,
+            f.has_heading0, f.fail_residual, f.p_success, f.indptr, f.indices, f.chords, f.reverse_indptr,
+            f.reverse_indices, f.reverse_chords)
+    return cache[method]

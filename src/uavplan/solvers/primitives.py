@@ -1,5 +1,7 @@
-"""Numba primitives shared by every kernel family: growable stores, a binary heap, the leg
-flown between two points, the arrival check and the step of an error-state distribution.
+"""Numba primitives shared by the kernels not yet in the compiled core (the reliability fronts,
+the adaptive search, the GA's): growable stores, a binary heap, the leg flown between two
+points, the arrival check and the step of an error-state distribution. The compiled core
+(``src/core/core.hpp``) has its own of each.
 
 Conventions shared by every kernel (and by :mod:`uavplan.route`, :mod:`uavplan.probability`):
 
@@ -17,21 +19,95 @@ import math
 import numba
 import numpy as np
 
-from ..flight import turn_leg
 from ..instance import KIND_H, KIND_V, arrival_passes
+from .status import STATUS_CYCLES, STATUS_DONE, STATUS_LIMIT, STATUS_UNSETTLED
 from ..objectives import EVALUATION_ALL_FAIL, EVALUATION_DISTRIBUTION
 
-__all__ = ["STATUS_DONE", "STATUS_LIMIT", "STATUS_CYCLES", "STATUS_UNSETTLED", "grow", "append", "heap_push",
-           "heap_pop", "push_label", "arrival_ok",
-           "chord", "fly", "leg_from", "distances_to", "propagate", "total_mass"]
+__all__ = ["turn_leg", "STATUS_DONE", "STATUS_LIMIT", "STATUS_CYCLES", "STATUS_UNSETTLED", "grow",
+           "append", "heap_push", "heap_pop", "push_label", "arrival_ok", "chord", "fly", "leg_from", "distances_to",
+           "propagate", "total_mass"]
 
-#: The status codes every kernel returns, one vocabulary: finished; stopped at its label (or
-#: state) limit; stopped on cycles the caller makes elementary (the reliability fronts);
-#: stopped before its stages settled (the adaptive search).
-STATUS_DONE = 0
-STATUS_LIMIT = 1
-STATUS_CYCLES = 2
-STATUS_UNSETTLED = 3
+
+@numba.njit(cache=True, nogil=True)
+def turn_leg(ux, uy, uz, px, py, pz, qx, qy, qz, radius, approximate):
+    """:func:`uavplan.flight.turn_leg` for the kernels still in numba (bound, branch, fronts,
+    adaptive, GA): the compiled core's ``turn_leg`` line for line, until those kernels move to
+    the core and this copy moves to the tests as an oracle (tests/core/test_boundary.py checks
+    that both agree to the bit).
+
+    Returns
+    -------
+    length : float
+        Flown length (m); ``inf`` if q lies inside the turning circle.
+    turn_angle : float
+        Arc angle t (radians); the arc is ``radius * t`` long.
+    hx, hy, hz : float
+        Unit heading on arrival at q.
+    nx, ny, nz : float
+        Unit normal of the turning plane toward q (for drawing the arc).
+    """
+    cx = qx - px
+    cy = qy - py
+    cz = qz - pz
+    chord = math.sqrt(cx * cx + cy * cy + cz * cz)
+    if chord == 0.0:
+        # Already there: nothing flown, heading unchanged.
+        return 0.0, 0.0, ux, uy, uz, 0.0, 0.0, 0.0
+    if radius <= 0.0:
+        return chord, 0.0, cx / chord, cy / chord, cz / chord, 0.0, 0.0, 0.0
+    along = ux * cx + uy * cy + uz * cz
+    cos_w = along / chord
+    if cos_w > 1.0:
+        cos_w = 1.0
+    elif cos_w < -1.0:
+        cos_w = -1.0
+    # Component of c perpendicular to u; its length is L sin w, computed directly for accuracy.
+    nx = cx - along * ux
+    ny = cy - along * uy
+    nz = cz - along * uz
+    perpendicular = math.sqrt(nx * nx + ny * ny + nz * nz)
+    sin_w = perpendicular / chord
+    if sin_w > 1.0:
+        sin_w = 1.0
+    w = math.atan2(sin_w, cos_w)
+    if perpendicular <= 1e-12 * chord:
+        if cos_w > 0.0:
+            return chord, 0.0, ux, uy, uz, 0.0, 0.0, 0.0
+        # q straight behind: any turning plane will do; take one deterministically.
+        if abs(ux) <= abs(uy) and abs(ux) <= abs(uz):
+            ax, ay, az = 1.0, 0.0, 0.0
+        elif abs(uy) <= abs(uz):
+            ax, ay, az = 0.0, 1.0, 0.0
+        else:
+            ax, ay, az = 0.0, 0.0, 1.0
+        nx = uy * az - uz * ay
+        ny = uz * ax - ux * az
+        nz = ux * ay - uy * ax
+        perpendicular = math.sqrt(nx * nx + ny * ny + nz * nz)
+        sin_w = 0.0
+    nx /= perpendicular
+    ny /= perpendicular
+    nz /= perpendicular
+    tangent_squared = chord * chord - 2.0 * radius * chord * sin_w
+    if tangent_squared < 0.0:
+        return math.inf, 0.0, ux, uy, uz, nx, ny, nz
+    tangent = math.sqrt(tangent_squared)
+    a = chord * cos_w
+    b = radius - chord * sin_w
+    centre_distance = math.sqrt(radius * radius + tangent_squared)
+    t = math.asin(min(1.0, radius / centre_distance)) - math.atan2(b, a)
+    if t < 0.0:
+        t = 0.0 if t > -1e-12 else t + 2.0 * math.pi
+    hx = math.cos(t) * ux + math.sin(t) * nx
+    hy = math.cos(t) * uy + math.sin(t) * ny
+    hz = math.cos(t) * uz + math.sin(t) * nz
+    norm = math.sqrt(hx * hx + hy * hy + hz * hz)
+    hx /= norm
+    hy /= norm
+    hz /= norm
+    arc_angle = w if approximate else t
+    return radius * arc_angle + tangent, t, hx, hy, hz, nx, ny, nz
+
 
 #: instance.arrival_passes compiled: the one arrival check of every kernel.
 arrival_ok = numba.njit(cache=True, nogil=True)(arrival_passes)

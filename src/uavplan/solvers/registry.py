@@ -55,6 +55,8 @@ one place that imports a module by its name.
 
 from __future__ import annotations
 
+import functools
+
 import difflib
 import importlib
 import time
@@ -375,10 +377,19 @@ def load_plugins() -> None:
 def installed_plugin_names() -> tuple[str, ...]:
     """Names of the installed plug-ins (the entry points of :data:`ENTRY_POINT_GROUP`), read
     from the packages' metadata without importing any of them (for help texts)."""
+    import sys
+
+    # Read once per search path: every command's help asks, and reading every installed
+    # package's metadata is most of a command's start-up.
+    return tuple(sorted(set(_entry_point_names(tuple(sys.path))) - set(_REGISTRY)))
+
+
+@functools.lru_cache(maxsize=4)
+def _entry_point_names(search_path: tuple[str, ...]) -> tuple[str, ...]:
     from importlib.metadata import entry_points
 
     try:
-        return tuple(sorted({point.name for point in entry_points(group=ENTRY_POINT_GROUP)} - set(_REGISTRY)))
+        return tuple(point.name for point in entry_points(group=ENTRY_POINT_GROUP))
     except Exception:  # broken metadata must not break a help text
         return ()
 

@@ -1,5 +1,8 @@
 """Compiling the numba kernels ahead of a first run, in parallel, and saying so.
 
+Only the kernels not yet in the compiled core (``uavplan._core``, built at install time) are
+numba's: the adaptive search and the GA's.
+
 numba compiles a kernel the first time it is called and caches the machine code on disk, so
 only the first run of each kind of solve pays. The kernels fall into groups (:data:`GROUPS`);
 each group is warmed by calling its kernels on a tiny field, in exactly the types the solvers
@@ -11,17 +14,20 @@ once.
 Examples
 --------
 >>> from uavplan.solvers.warmup import GROUPS, groups_for
+>>> groups_for("exact", "length", "straight")
+()
 >>> groups_for("exact", "length", "turning")
-('legs', 'labels', 'bound', 'branch', 'turns')
+()
+>>> groups_for("exact", "reliability", "straight")
+()
 >>> groups_for("gavns", "length", "straight")
-('legs', 'construction', 'evaluation', 'vns')
+('construction', 'evaluation', 'vns')
 >>> groups_for("adaptive", "adaptive", "straight")
-('legs', 'adaptive')
+('adaptive',)
 """
 
 from __future__ import annotations
 
-import math
 import os
 import subprocess
 import sys
@@ -77,69 +83,6 @@ def _tiny(radius: float = 0.0):
 
 # -- warm-ups, one per group ---------------------------------------------------------------------
 
-def _warm_legs() -> None:
-    from ..flight import candidate_legs
-
-    instance, _ = _tiny()
-    candidate_legs(instance, "matrix")
-
-
-def _warm_turns() -> None:
-    from ..flight import flown_legs
-
-    instance, _ = _tiny(200.0)
-    flown_legs(instance, np.array([0, 1, 2, 29]))
-
-
-def _label_options(n: int, track_count: bool = False):
-    from .exact.label_kernel import LabelOptions
-
-    return LabelOptions(bool(track_count), False, False, np.full(n, -1, np.int64), math.inf, int(50_000_000))
-
-
-def _warm_labels() -> None:
-    from .exact.label_kernel import forward_search
-
-    for radius in (0.0, 200.0):
-        instance, field = _tiny(radius)
-        forward_search(field, _label_options(instance.n))
-
-
-def _bound(instance):
-    from .exact.bound import straight_bound
-
-    return straight_bound(instance)
-
-
-def _warm_bound() -> None:
-    _bound(_tiny()[0])
-
-
-def _warm_branch() -> None:
-    from .exact.branch_kernel import branch_and_bound
-    from .exact.turn_bound import turn_bound
-
-    instance, field = _tiny(200.0)
-    bound = _bound(instance)
-    turns = turn_bound(instance, bound, 1e9)
-    branch_and_bound(field, bound.table(), turns.table, False, int(instance.n + 1), math.inf, int(5_000_000))
-
-
-def _warm_front() -> None:
-    from .exact.front_kernel import reliability_front
-
-    instance, field = _tiny()
-    reliability_front(field, _bound(instance).table(), np.full(instance.n, -1, np.int64), False, int(50_000_000),
-                      int(20_000))
-
-
-def _warm_turn_front() -> None:
-    from .exact.front_kernel import turn_aware_front
-
-    instance, field = _tiny(200.0)
-    turn_aware_front(field, _bound(instance).table(), int(50_000_000))
-
-
 def _warm_adaptive() -> None:
     from .exact.adaptive import optimal_policy
 
@@ -183,49 +126,6 @@ def _warm_vns() -> None:
 
 # -- the kernels of each group (imported when asked) -------------------------------------------------
 
-def _leg_kernels() -> tuple:
-    from ..flight import _build_legs
-
-    return (_build_legs,)
-
-
-def _turn_kernels() -> tuple:
-    from ..flight import turn_leg
-
-    return (turn_leg,)
-
-
-def _label_kernels() -> tuple:
-    from .exact.label_kernel import forward_search
-
-    return (forward_search,)
-
-
-def _bound_kernels() -> tuple:
-    from .exact.bound_kernel import backward_search
-
-    return (backward_search,)
-
-
-def _branch_kernels() -> tuple:
-    from .exact.branch_kernel import branch_and_bound
-    from .exact.turn_bound_kernel import prefix_search, turn_search
-
-    return (branch_and_bound, turn_search, prefix_search)
-
-
-def _front_kernels() -> tuple:
-    from .exact.front_kernel import reliability_front
-
-    return (reliability_front,)
-
-
-def _turn_front_kernels() -> tuple:
-    from .exact.front_kernel import turn_aware_front
-
-    return (turn_aware_front,)
-
-
 def _adaptive_kernels() -> tuple:
     from .exact.adaptive_kernel import arrival_floors, policy_search, subtree_points
     from .exact.policy_tree_kernel import tree_search
@@ -254,15 +154,8 @@ def _vns_kernels() -> tuple:
 
 #: The kernel groups, each with what it compiles.
 GROUPS: dict[str, Group] = {
-    # costs: seconds measured alone in a fresh process with an empty cache (bound includes the
+    # costs: seconds measured alone in a fresh process with an empty cache (each includes the
     # shared primitives, which whichever group comes first compiles)
-    "legs": Group(_leg_kernels, _warm_legs, 1.3, "candidate legs"),
-    "turns": Group(_turn_kernels, _warm_turns, 0.5, "turn-aware legs"),
-    "labels": Group(_label_kernels, _warm_labels, 5.0, "label setting"),
-    "bound": Group(_bound_kernels, _warm_bound, 2.5, "cost-to-go bound"),
-    "branch": Group(_branch_kernels, _warm_branch, 6.0, "turn-aware proof"),
-    "front": Group(_front_kernels, _warm_front, 3.0, "reliability front"),
-    "turnfront": Group(_turn_front_kernels, _warm_turn_front, 2.5, "turn-aware reliability front"),
     "adaptive": Group(_adaptive_kernels, _warm_adaptive, 12.0, "adaptive policy search"),
     # the GA's kernels in two groups that two processes can compile at once: construction and
     # mutation, and evaluation (which vns compiles too when it comes first); the costs above
@@ -274,20 +167,21 @@ GROUPS: dict[str, Group] = {
 
 
 def groups_for(algorithm: str, objective: str, flight_model: str, generated: bool = False) -> tuple[str, ...]:
-    """The kernel groups a solve of ``algorithm`` for ``objective`` in ``flight_model`` needs,
-    as the registry declares them (``generated``: the field is drawn by the generator, whose
-    feasibility check runs the label setting). A solve the registry refuses needs none."""
+    """The numba kernel groups a solve of ``algorithm`` for ``objective`` in ``flight_model``
+    needs, as the registry declares them (the compiled core's groups, and ``generated``'s
+    feasibility check, which runs the compiled label setting, need none). A solve the registry
+    refuses needs none."""
     from ..errors import ConfigError
     from .registry import solver
 
-    names = ["legs"] + (["labels"] if generated else [])
+    names = []
     try:
         names += solver(algorithm).method_for(objective, flight_model).kernels
     except ConfigError:
         pass  # the solve itself says why
-    if flight_model == "turning":
-        names.append("turns")
-    return tuple(dict.fromkeys(names))
+    # The compiled core's kernels (legs, labels, bound, branch, turns, front, turnfront) need
+    # no warming: only numba's groups.
+    return tuple(name for name in dict.fromkeys(names) if name in GROUPS)
 
 
 def _cached(dispatcher) -> bool:

@@ -46,10 +46,19 @@ from ...config import AdaptiveConfig, ExactConfig
 from ...instance import Instance
 from ..registry import solver
 from ..result import Result
-from .bound import StraightBound, straight_bound
 from .restrict import restricted_instance
 
 __all__ = ["solve_exact", "solve_adaptive", "straight_bound", "StraightBound", "restricted_instance"]
+
+
+def __getattr__(name: str):
+    # The straight bound's kernel is still numba's: it loads when a method needs it, not with
+    # this package (the label setting, the compiled core's, needs no numba at all).
+    if name in ("StraightBound", "straight_bound"):
+        from . import bound
+
+        return getattr(bound, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def solve_exact(instance: Instance, config: ExactConfig | None = None, rng: np.random.Generator | None = None) -> Result:

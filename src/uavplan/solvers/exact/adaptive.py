@@ -98,7 +98,7 @@ from ...config import AdaptiveConfig
 from ...instance import KIND_H, KIND_V, Instance
 from ...policy import PolicyEvaluation, PolicyNode, evaluate_policy, repeating_branches
 from ..field import field_arrays
-from ..primitives import STATUS_DONE, STATUS_LIMIT, STATUS_UNSETTLED
+from ..status import STATUS_DONE, STATUS_LIMIT, STATUS_UNSETTLED
 from .adaptive_kernel import ADAPTIVE_LABEL, ARRIVAL_END, ARRIVAL_ONE, arrival_floors, policy_search, subtree_points
 from .policy_tree_kernel import tree_search
 

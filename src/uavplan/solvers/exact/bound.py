@@ -10,8 +10,8 @@ import numpy as np
 
 from ...config import ExactConfig
 from ...instance import Instance
-from ..field import field_arrays
-from ..primitives import STATUS_DONE
+from ..field import compiled_field
+from ..status import STATUS_DONE
 from .bound_kernel import bound_lookup, backward_search
 from .branch_kernel import Bound
 
@@ -60,7 +60,7 @@ def straight_bound(instance: Instance, with_count: bool = False, upper_bound: fl
         The search needs more than ``config.max_labels`` labels.
     """
     config = config or ExactConfig()
-    labels, created, status = backward_search(field_arrays(instance, config.legs), bool(with_count),
+    labels, created, status = backward_search(compiled_field(instance, config.legs), bool(with_count),
                                               float(upper_bound), int(config.max_labels), SLACK_TOLERANCE)
     if status != STATUS_DONE:
         raise MemoryError(f"the straight bound needs more than {config.max_labels} labels")

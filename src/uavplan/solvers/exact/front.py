@@ -13,8 +13,8 @@ from ...config import ExactConfig
 from ...instance import Instance
 from ...objectives import objective as objective_named
 from ...probability import success_probability
-from ..field import field_arrays
-from ..primitives import STATUS_CYCLES, STATUS_DONE
+from ..field import compiled_field
+from ..status import STATUS_CYCLES, STATUS_DONE
 from ..result import Result
 from .bound import straight_bound
 from .front_kernel import reliability_front
@@ -35,7 +35,7 @@ def _search(instance: Instance, config: ExactConfig):
     route it finds is elementary, that is the front), else making repeated and cycle points
     elementary until every front route is elementary (or the room for critical points is
     spent)."""
-    field = field_arrays(instance, config.legs)
+    field = compiled_field(instance, config.legs)
     bound = straight_bound(instance, config=config).table()
     labels, front, created, expanded, status, _ = reliability_front(
         field, bound, critical_bits(instance.n, []), False, int(min(config.max_labels, _FIRST_RUN_LABELS)),
@@ -76,7 +76,7 @@ def _turn_aware_search(instance: Instance, config: ExactConfig):
     """Run the turn-aware front kernel (a branch and bound over elementary partial routes)."""
     from .front_kernel import turn_aware_front
 
-    field = field_arrays(instance, config.legs)
+    field = compiled_field(instance, config.legs)
     bound = straight_bound(instance.with_options(turn_radius=0.0, initial_heading=None), config=config).table()
     labels, front, created, expanded, status = turn_aware_front(field, bound, int(config.max_labels))
     paths = [path_of(labels["node"], labels["parent"], int(label)) for label in front]

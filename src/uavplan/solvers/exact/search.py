@@ -10,8 +10,8 @@ import numpy as np
 
 from ...config import ExactConfig
 from ...instance import KIND_H, KIND_V, Instance
-from ..field import field_arrays
-from ..primitives import STATUS_DONE
+from ..field import compiled_field
+from ..status import STATUS_DONE
 from ..result import Result
 from .label_kernel import LabelOptions, forward_search
 
@@ -73,7 +73,7 @@ def forward(instance: Instance, config: ExactConfig, track_count: bool, robust: 
     may not visit them again. Repeat until every returned route is elementary; then it is
     optimal for the elementary problem too (Righini and Salani's DSSR).
     """
-    field = field_arrays(instance, config.legs)
+    field = compiled_field(instance, config.legs)
     critical: list[int] = []
     created_total = expanded_total = runs = 0
     turning = instance.flight_model == "turning"
@@ -109,7 +109,7 @@ def infeasible_reason(instance: Instance, robust: bool) -> str:
     straight = instance.with_options(turn_radius=0.0, initial_heading=None)
     options = LabelOptions(False, bool(robust), False, critical_bits(instance.n, []), math.inf,
                            int(ExactConfig().max_labels))
-    labels, _, _, _, _ = forward_search(field_arrays(straight), options)
+    labels, _, _, _, _ = forward_search(compiled_field(straight), options)
     reached = np.unique(labels["node"])
     reached = reached[reached != instance.b_index]
     distances = np.linalg.norm(instance.coordinates[reached] - instance.coordinates[instance.b_index], axis=1)

@@ -23,8 +23,8 @@ import numpy as np
 from ...config import ExactConfig
 from ...instance import Instance
 from ...objectives import objective as objective_named
-from ..field import field_arrays
-from ..primitives import STATUS_DONE
+from ..field import compiled_field
+from ..status import STATUS_DONE
 from ..result import Result
 from .bound import StraightBound, straight_bound
 from .restrict import restricting
@@ -74,7 +74,7 @@ def prove(instance: Instance, config: ExactConfig, bound: StraightBound, robust:
     """
     limit = instance.n + 1 if max_corrections is None else int(max_corrections)
     table = bound.table(use_count=bound.with_count and max_corrections is not None)
-    field = field_arrays(instance, config.legs)
+    field = compiled_field(instance, config.legs)
     cap = int(config.max_partial_routes)
     straight_only = no_turn_table(instance.n)
     if turns is None or not turns.applies:  # no floors: one pass, not the quick one twice

@@ -11,8 +11,8 @@ import numpy as np
 
 from ...config import ExactConfig
 from ...instance import Instance
-from ..field import field_arrays
-from ..primitives import STATUS_DONE
+from ..field import compiled_field
+from ..status import STATUS_DONE
 from .bound import SLACK_TOLERANCE, StraightBound
 from .branch_kernel import TurnTable, no_turn_table
 from .turn_bound_kernel import prefix_search, turn_search
@@ -59,7 +59,7 @@ def turn_bound(instance: Instance, straight: StraightBound, upper_bound: float,
     config = config or ExactConfig()
     if not uses_turn_floors(instance) or not math.isfinite(upper_bound):
         return TurnBound(no_turn_table(instance.n), 0, 0)
-    field = field_arrays(instance, config.legs)
+    field = compiled_field(instance, config.legs)
     prefixes, prefix_created = prefix_search(field, straight.table(), float(upper_bound),
                                              SLACK_TOLERANCE)
     node, length, residual = prefixes["node"], prefixes["length"], prefixes["residual"]

@@ -1,4 +1,5 @@
-"""Per-point sets of permanent labels, for the label settings' dominance checks.
+"""The numba label setting's per-point sets of permanent labels (as they were in src before the
+compiled core), kept as the oracle's.
 
 Every point owns a segment of one shared arena of label numbers (``segments[point]`` is its
 ``start, size, capacity``); a full segment moves to the top of the arena with twice the room.
@@ -13,7 +14,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from ..primitives import grow
+from uavplan.solvers.primitives import grow
 
 __all__ = ["LABEL", "root_label", "append_label", "new_arena", "arena_reserve", "arena_append", "staircase_dominated",
            "staircase_insert", "scan_dominated"]
@@ -30,7 +31,7 @@ LABEL = np.dtype([
 _START, _SIZE, _CAPACITY = 0, 1, 2
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+@numba.njit(nogil=True, no_cpython_wrapper=True)
 def root_label(a, heading0):
     """A label store whose label 0 is the root: at A, nothing flown, both errors 0, no
     corrections, the initial heading (zeros when free)."""
@@ -42,7 +43,7 @@ def root_label(a, heading0):
     return labels
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+@numba.njit(nogil=True, no_cpython_wrapper=True)
 def append_label(labels, created, parent, point, length, vertical, horizontal, corrections, mask, hx, hy, hz):
     """Store a new label at index ``created``; returns the (possibly grown) store."""
     if created == labels.shape[0]:
@@ -61,13 +62,13 @@ def append_label(labels, created, parent, point, length, vertical, horizontal, c
     return labels
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+@numba.njit(nogil=True, no_cpython_wrapper=True)
 def new_arena(n):
     """An empty arena for ``n`` points: ``(arena, top, segments)``."""
     return np.empty(4 * n + 64, np.int64), np.int64(0), np.zeros((n, 3), np.int64)
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+@numba.njit(nogil=True, no_cpython_wrapper=True)
 def arena_reserve(arena, top, segments, node):
     """Make room for one more entry in ``node``'s segment; returns ``(arena, top)``."""
     if segments[node, _SIZE] < segments[node, _CAPACITY]:
@@ -82,7 +83,7 @@ def arena_reserve(arena, top, segments, node):
     return arena, top + new_capacity
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+@numba.njit(nogil=True, no_cpython_wrapper=True)
 def arena_append(arena, top, segments, node, label):
     """Append ``label`` to ``node``'s segment; returns ``(arena, top)``."""
     arena, top = arena_reserve(arena, top, segments, node)
@@ -91,7 +92,7 @@ def arena_append(arena, top, segments, node, label):
     return arena, top
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+@numba.njit(nogil=True, no_cpython_wrapper=True)
 def staircase_dominated(arena, segments, node, vertical, horizontal, labels):
     """True if a permanent label at ``node`` has both errors at most these (O(log k))."""
     lo = segments[node, _START]
@@ -108,7 +109,7 @@ def staircase_dominated(arena, segments, node, vertical, horizontal, labels):
     return lo > first and labels[arena[lo - 1]].horizontal <= horizontal
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+@numba.njit(nogil=True, no_cpython_wrapper=True)
 def staircase_insert(arena, top, segments, node, label, labels):
     """Insert a non-dominated label, dropping the entries it dominates; returns ``(arena, top)``."""
     vertical = labels[label].vertical
@@ -146,7 +147,7 @@ def staircase_insert(arena, top, segments, node, label, labels):
     return arena, top
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+@numba.njit(nogil=True, no_cpython_wrapper=True)
 def scan_dominated(arena, segments, node, length, vertical, horizontal, corrections, mask, labels):
     """True if a permanent label at ``node`` is no worse in length, both errors, corrections
     and visited critical points (used with the corrections resource or elementarity masks)."""

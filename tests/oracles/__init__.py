@@ -1,0 +1,1 @@
+"""Second implementations kept as oracles: the numba kernels the compiled core replaced."""
