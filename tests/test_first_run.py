@@ -78,7 +78,8 @@ PROBE_NUMBA = ("import sys\nfrom uavplan.cli import main\ncode = main(sys.argv[1
 @pytest.mark.slow
 @pytest.mark.parametrize("arguments", [["solve", "gmcm2019-2"], ["solve", "gmcm2019-1", "--turn-radius", "200"],
                                        ["solve", "gmcm2019-1", "--objective", "pareto"],
-                                       ["solve", "gmcm2019-1", "--objective", "reliability"]])
+                                       ["solve", "gmcm2019-1", "--objective", "reliability"],
+                                       ["solve", "gmcm2019-1", "--objective", "adaptive"]])
 def test_the_compiled_core_starts_cold_without_a_word(tmp_path, arguments):
     # Label setting, the turn-aware proof and their bounds are compiled ahead of time: a first
     # run with empty caches compiles nothing, says nothing and never imports numba.

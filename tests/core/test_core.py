@@ -273,3 +273,91 @@ def test_the_front_kernel_is_the_oracles_on_the_datasets(name):
     instance = load_instance(name)
     assert _front_pair(instance)[1].size >= 2
     assert _front_pair(instance.with_options(turn_radius=200.0), turn_aware=True)[1].size >= 1
+
+
+# -- the adaptive policy: the relaxation's backward search and the tree search ------------------------
+
+def _field_of(core_field, instances):
+    """The numba bundle of the instance whose compiled field this is."""
+    for instance in instances:
+        if compiled_field(instance) is core_field:
+            return field_arrays(instance)
+    raise AssertionError("a compiled field of no known instance")
+
+
+@pytest.fixture
+def adaptive_against_the_oracles(monkeypatch):
+    """Every call the adaptive solver makes to the compiled kernels is made to the numba
+    oracles too, with the same arguments, and must give the same answer to the bit."""
+    from oracles import adaptive as oracle_adaptive
+    from oracles import policy_tree as oracle_tree
+
+    from uavplan.solvers.exact import adaptive
+
+    instances, calls = [], {"policy_search": 0, "tree_search": 0, "arrival_floors": 0, "subtree_points": 0}
+    mine_policy, mine_tree = adaptive.policy_search, adaptive.tree_search
+    mine_floors, mine_points = adaptive.arrival_floors, adaptive.subtree_points
+
+    def policy_search(core, *arguments):
+        mine = mine_policy(core, *arguments)
+        theirs = oracle_adaptive.policy_search(_field_of(core, instances), *arguments)
+        calls["policy_search"] += 1
+        assert mine[0] == theirs[0] and mine[2] == theirs[2]
+        assert mine[1].tobytes() == theirs[1][:theirs[2]].tobytes()
+        assert mine[3].tolist() == theirs[3].tolist() and mine[4].tolist() == theirs[4].tolist()
+        return mine
+
+    def tree_search(core, *arguments):
+        mine = mine_tree(core, *arguments)
+        theirs = oracle_tree.tree_search(_field_of(core, instances), *arguments)
+        calls["tree_search"] += 1
+        assert mine[0] == theirs[0] and mine[2] == theirs[2]
+        assert mine[1].tobytes() == theirs[1][:theirs[2]].tobytes()
+        assert mine[3].tobytes() == theirs[3][:len(mine[3])].tobytes()
+        return mine
+
+    def arrival_floors(core):
+        mine = mine_floors(core)
+        theirs = oracle_adaptive.arrival_floors(_field_of(core, instances))
+        calls["arrival_floors"] += 1
+        assert mine[0].tobytes() == theirs[0].tobytes() and mine[1].tobytes() == theirs[1].tobytes()
+        return mine
+
+    def subtree_points(*arguments):
+        mine = mine_points(*arguments)
+        theirs = oracle_adaptive.subtree_points(*arguments)
+        calls["subtree_points"] += 1
+        assert mine[0].tobytes() == theirs[0].tobytes() and mine[1].tolist() == theirs[1].tolist()
+        return mine
+
+    for name, function in [("policy_search", policy_search), ("tree_search", tree_search),
+                           ("arrival_floors", arrival_floors), ("subtree_points", subtree_points)]:
+        monkeypatch.setattr(adaptive, name, function)
+    return instances, calls
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_the_adaptive_kernels_are_the_oracles_on_small_fields(adaptive_against_the_oracles, seed):
+    from uavplan.solvers.exact import solve_adaptive
+
+    instances, calls = adaptive_against_the_oracles
+    instance = small_instance(seed, corrections=9, unreliable_share=0.6)
+    instances.append(instance)
+    solve_adaptive(instance)
+    if seed in (1, 3, 5, 6):  # the others' revisit searches run to their limits (seconds, unsettled)
+        solve_adaptive(instance, allow_revisits=True)
+    assert calls["policy_search"] >= 1 and calls["arrival_floors"] >= 1
+
+
+@pytest.mark.parametrize("name, revisits", [("gmcm2019-1", False), ("gmcm2019-1", True), ("gmcm2019-2", False)])
+def test_the_adaptive_kernels_are_the_oracles_on_the_datasets(adaptive_against_the_oracles, name, revisits):
+    from uavplan.formats import load_instance
+    from uavplan.solvers.exact import solve_adaptive
+
+    instances, calls = adaptive_against_the_oracles
+    instance = load_instance(name)
+    instances.append(instance)
+    found = solve_adaptive(instance, allow_revisits=revisits)
+    assert found.optimal and calls["policy_search"] >= 1
+    if name == "gmcm2019-2":  # its relaxations repeat points: the tree search closes them
+        assert calls["tree_search"] >= 1 and calls["subtree_points"] >= 1

@@ -1,7 +1,8 @@
 """Compiling the numba kernels ahead of a first run, in parallel, and saying so.
 
 Only the kernels not yet in the compiled core (``uavplan._core``, built at install time) are
-numba's: the adaptive search and the GA's.
+numba's: the GA's (construction, evaluation and mutation, and the variable neighbourhood
+search).
 
 numba compiles a kernel the first time it is called and caches the machine code on disk, so
 only the first run of each kind of solve pays. The kernels fall into groups (:data:`GROUPS`);
@@ -23,7 +24,7 @@ Examples
 >>> groups_for("gavns", "length", "straight")
 ('construction', 'evaluation', 'vns')
 >>> groups_for("adaptive", "adaptive", "straight")
-('adaptive',)
+()
 """
 
 from __future__ import annotations
@@ -83,13 +84,6 @@ def _tiny(radius: float = 0.0):
 
 # -- warm-ups, one per group ---------------------------------------------------------------------
 
-def _warm_adaptive() -> None:
-    from .exact.adaptive import optimal_policy
-
-    instance, _ = _tiny()
-    optimal_policy(instance, tree_after=0)  # the relaxation kernels, then the tree search
-
-
 def _warm_construction() -> None:
     from .heuristics import construction, encoding, operators
 
@@ -126,13 +120,6 @@ def _warm_vns() -> None:
 
 # -- the kernels of each group (imported when asked) -------------------------------------------------
 
-def _adaptive_kernels() -> tuple:
-    from .exact.adaptive_kernel import arrival_floors, policy_search, subtree_points
-    from .exact.policy_tree_kernel import tree_search
-
-    return (policy_search, arrival_floors, subtree_points, tree_search)
-
-
 def _construction_kernels() -> tuple:
     from .heuristics.construction import construct_individual
     from .heuristics.operators import reselect_mutation
@@ -156,7 +143,6 @@ def _vns_kernels() -> tuple:
 GROUPS: dict[str, Group] = {
     # costs: seconds measured alone in a fresh process with an empty cache (each includes the
     # shared primitives, which whichever group comes first compiles)
-    "adaptive": Group(_adaptive_kernels, _warm_adaptive, 12.0, "adaptive policy search"),
     # the GA's kernels in two groups that two processes can compile at once: construction and
     # mutation, and evaluation (which vns compiles too when it comes first); the costs above
     # only split the work between the two processes
@@ -179,8 +165,8 @@ def groups_for(algorithm: str, objective: str, flight_model: str, generated: boo
         names += solver(algorithm).method_for(objective, flight_model).kernels
     except ConfigError:
         pass  # the solve itself says why
-    # The compiled core's kernels (legs, labels, bound, branch, turns, front, turnfront) need
-    # no warming: only numba's groups.
+    # The compiled core's kernels (legs, labels, bound, branch, turns, front, turnfront,
+    # adaptive) need no warming: only numba's groups.
     return tuple(name for name in dict.fromkeys(names) if name in GROUPS)
 
 

@@ -241,10 +241,10 @@ def test_arrival_floors_lie_below_every_flight(seed, length):
     import numpy as np
 
     from uavplan.solvers.exact.adaptive_kernel import arrival_floors
-    from uavplan.solvers.field import field_arrays
+    from uavplan.solvers.field import compiled_field
 
     instance = _small(seed, corrections=6, length=length)
-    f = field_arrays(instance)
+    f = compiled_field(instance)
     floors = np.array(arrival_floors(f))
     least = _arrival_minima(instance)
     rows = instance.kinds != 0  # every point but A

@@ -97,7 +97,7 @@ import numpy as np
 from ...config import AdaptiveConfig
 from ...instance import KIND_H, KIND_V, Instance
 from ...policy import PolicyEvaluation, PolicyNode, evaluate_policy, repeating_branches
-from ..field import field_arrays
+from ..field import compiled_field, field_arrays
 from ..status import STATUS_DONE, STATUS_LIMIT, STATUS_UNSETTLED
 from .adaptive_kernel import ADAPTIVE_LABEL, ARRIVAL_END, ARRIVAL_ONE, arrival_floors, policy_search, subtree_points
 from .policy_tree_kernel import tree_search
@@ -278,9 +278,9 @@ def _tree_search(instance: Instance, searcher: Relaxation, max_states: int) -> t
         memory_indptr.append(len(memory_point))
     column = lambda values: np.ascontiguousarray(values[ids])  # noqa: E731
     status, states, count, actions = tree_search(
-        f, starts, column(records["weighted"]), column(records["sv"]), column(records["sh"]), column(records["mask"]),
-        column(plain), column(points), np.array(memory_indptr, np.int64), np.array(memory_point, np.int64),
-        np.array(memory_bit, np.int64), int(max_states))
+        searcher.core, starts, column(records["weighted"]), column(records["sv"]), column(records["sh"]),
+        column(records["mask"]), column(plain), column(points), np.array(memory_indptr, np.int64),
+        np.array(memory_point, np.int64), np.array(memory_bit, np.int64), int(max_states))
     bound = float(states[0]["bound"])
     if status != STATUS_DONE or bound == math.inf:
         return None, bound, int(count)
@@ -316,6 +316,7 @@ class Relaxation:
                  upper: bool = False):
         f = field_arrays(instance)
         self.f = f
+        self.core = compiled_field(instance)  # what the kernels read
         self.upper = upper
         self.kinds = f.kinds
         self.unreliable = f.unreliable
@@ -345,7 +346,7 @@ class Relaxation:
                 self.cap_h[q] = float(min(f.lim[3], self.residual)) if unreliable else 0.0
         # Per point: the least errors any flight leaves it with (a failure leaves at least what a
         # success does): the error the point corrects is 0, the other one at least its floor.
-        arrival_v, arrival_h = arrival_floors(f)
+        arrival_v, arrival_h = arrival_floors(self.core)
         self.floor_v = np.where(f.kinds == KIND_V, 0.0, arrival_v).tolist()
         self.floor_h = np.where(f.kinds == KIND_H, 0.0, arrival_h).tolist()
         self.labels = _LabelView(np.empty(0, ADAPTIVE_LABEL))
@@ -359,7 +360,6 @@ class Relaxation:
         """Runs the stages until they keep nothing new at an unreliable point (or
         ``max_stages`` ran: ``unsettled``); returns the labels kept at A, sets ``labels`` and
         ``kept``, and raises MemoryError at the label limit."""
-        f = self.f
         n = len(self.kinds)
         remembered = _remembered_points(self.memory, n)
         bit_of = np.full(n, -1, np.int64)
@@ -368,7 +368,7 @@ class Relaxation:
                           np.int64)
         theta = math.nextafter(float(self.lim[4]), -math.inf)
         status, records, count, kept_at_a, self.kept = policy_search(
-            f, theta, memory, bit_of, np.array(self.cap_v), np.array(self.cap_h), np.array(self.floor_v),
+            self.core, theta, memory, bit_of, np.array(self.cap_v), np.array(self.cap_h), np.array(self.floor_v),
             np.array(self.floor_h), bool(self.give_up), int(self.max_labels), int(self.max_stages))
         self.labels = _LabelView(records[:count])
         if status == STATUS_LIMIT:
