@@ -177,8 +177,9 @@ def arrival_passes(kind, vertical, horizontal, lim):
 
     ``lim`` is ``(alpha1, alpha2, beta1, beta2, theta, delta)`` (a tuple or an array): ``<=``
     at V and H points, ``<`` at B, A checks nothing. Plain arithmetic on purpose: route
-    evaluation and success probabilities call this function, and numba compiles this very
-    function for every kernel (``uavplan.solvers.primitives.arrival_ok``).
+    evaluation and success probabilities call this function, numba compiles this very
+    function for the GA's kernels (``uavplan.solvers.primitives.arrival_ok``) and the compiled
+    core has it line for line (``arrival_ok`` in ``src/core/core.hpp``).
     """
     if kind == KIND_V:
         return vertical <= lim[0] and horizontal <= lim[1]

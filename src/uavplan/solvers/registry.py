@@ -442,7 +442,7 @@ def solver(name: str) -> SolverSpec:
 
 
 # -- the built-in methods -------------------------------------------------------------------------
-# Each loader imports its method when the method is first used (numba kernels load with it).
+# Each loader imports its method when the method is first used (its kernels load with it).
 
 def _label_setting():
     from .exact.labels import solve_label_setting

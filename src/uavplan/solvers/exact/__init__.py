@@ -7,19 +7,18 @@ module                   what it holds
 =======================  ======================================================================
 ``labels``               the label-setting objectives with straight legs
 ``search``               forward label setting made elementary (DSSR), shared helpers
-``label_kernel``         its numba kernel
+``label_kernel``         its kernel (compiled core, labels.cpp)
 ``bound``                the backward label setting: straight cost-to-go of every point
-``bound_kernel``         its numba kernel
+``bound_kernel``         its kernel (compiled core, bound.cpp)
 ``turn_aware``           the same objectives with a turning radius: incumbent and proof
 ``turn_bound``           the turn-aware cost-to-go: the straight one plus a floor on every turn
-``turn_bound_kernel``    its numba kernels (turn floors, prefix search, backward search over legs)
-``branch_kernel``        the branch and bound over partial routes
+``turn_bound_kernel``    its kernels (turn floors, prefix search, backward search over legs)
+``branch_kernel``        the branch and bound over partial routes (compiled core, branch.cpp)
 ``front``                the exact (success probability, length) fronts, straight and turning
-``front_kernel``         its numba kernel over error-state distributions
+``front_kernel``         its kernel over error-state distributions (compiled core, front.cpp)
 ``adaptive``             the optimal adaptive policy (backward search over subtrees, DSSR)
-``adaptive_kernel``      its numba kernel at probability 1
+``adaptive_kernel``      its kernels (compiled core, adaptive.cpp); ``policy_tree_kernel`` the tree search
 ``restrict``             ellipsoids around A-B for large fields (a wrapper of both label methods)
-``dominance``            per-point sets of permanent labels (staircase, scan)
 =======================  ======================================================================
 
 Which module solves which objective in which flight model is declared in the solver
@@ -46,19 +45,10 @@ from ...config import AdaptiveConfig, ExactConfig
 from ...instance import Instance
 from ..registry import solver
 from ..result import Result
+from .bound import StraightBound, straight_bound
 from .restrict import restricted_instance
 
 __all__ = ["solve_exact", "solve_adaptive", "straight_bound", "StraightBound", "restricted_instance"]
-
-
-def __getattr__(name: str):
-    # The straight bound's kernel is still numba's: it loads when a method needs it, not with
-    # this package (the label setting, the compiled core's, needs no numba at all).
-    if name in ("StraightBound", "straight_bound"):
-        from . import bound
-
-        return getattr(bound, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def solve_exact(instance: Instance, config: ExactConfig | None = None, rng: np.random.Generator | None = None) -> Result:
