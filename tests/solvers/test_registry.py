@@ -71,3 +71,28 @@ def test_seeds_are_checked(dataset2):
     for seed in (-1, True, "3"):
         with pytest.raises(ConfigError, match="seed must be a non-negative integer"):
             solve("ga", dataset2, {"generations": 1}, seed=seed)
+
+
+def test_plugin_names_for_help_texts_are_importlib_metadatas(tmp_path):
+    # Help texts list the installed plug-ins from the entry_points.txt files on the search
+    # path, as importlib.metadata reads them, without importing it.
+    from importlib.metadata import distributions
+
+    from uavplan.solvers.registry import ENTRY_POINT_GROUP, _entry_point_names
+
+    for name, text in [("good-1.0.dist-info", f"[{ENTRY_POINT_GROUP}]\nGreedy = good:solve\nsecond=good:other\n"
+                                              "[console_scripts]\ngood = good:main\n"),
+                       ("other-2.0.dist-info", "[console_scripts]\nother = other:main\n"),
+                       ("broken-0.1.dist-info", "[uavplan.solvers\nthis is not = an ini file ][\n")]:
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "METADATA").write_text(f"Name: {name.split('-')[0]}\nVersion: 1\n", encoding="utf-8")
+        (tmp_path / name / "entry_points.txt").write_text(text, encoding="utf-8")
+    names = _entry_point_names((str(tmp_path), str(tmp_path / "missing")))
+    assert names == ("Greedy", "second")
+    expected = []
+    for distribution in distributions(path=[str(tmp_path)]):
+        try:
+            expected += [point.name for point in distribution.entry_points if point.group == ENTRY_POINT_GROUP]
+        except Exception:  # importlib.metadata fails on the broken file; the help text skips it
+            pass
+    assert sorted(expected) == sorted(names)

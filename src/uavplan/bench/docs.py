@@ -77,7 +77,9 @@ TABLES: dict[str, Table] = {
         ("extra", "cost_pct", lambda value: f"{float(value):.2f} %"), ("corrections", "corrections", str),
         ("proven", "optimal", str))),
     "startup": Table("startup", lambda row: "case" in row, (
-        ("command", "case", str), ("wall time", "seconds", _seconds), ("load average before", "load_average", _load))),
+        ("command", "case", str), ("wall time (median)", "seconds", _seconds),
+        ("ratio to the yardstick", "ratio", lambda value: "" if value is None else f"{float(value):.2f}"),
+        ("load average before", "load_average", _load))),
 }
 
 

@@ -386,12 +386,27 @@ def installed_plugin_names() -> tuple[str, ...]:
 
 @functools.lru_cache(maxsize=4)
 def _entry_point_names(search_path: tuple[str, ...]) -> tuple[str, ...]:
-    from importlib.metadata import entry_points
+    """The names in the plug-in group of every installed distribution's ``entry_points.txt``
+    on ``search_path``: what ``importlib.metadata.entry_points`` reads, without importing it
+    (it and the email parser it loads are a fifth of a help text's start-up)."""
+    import configparser
+    import glob
+    import os
 
-    try:
-        return tuple(point.name for point in entry_points(group=ENTRY_POINT_GROUP))
-    except Exception:  # broken metadata must not break a help text
-        return ()
+    names = []
+    for folder in search_path:
+        if not folder or not os.path.isdir(folder):
+            continue
+        for path in sorted(glob.glob(os.path.join(glob.escape(folder), "*.*-info", "entry_points.txt"))):
+            parser = configparser.ConfigParser(delimiters=("=",), interpolation=None)
+            parser.optionxform = str  # entry point names keep their case
+            try:
+                parser.read(path, encoding="utf-8")
+            except (configparser.Error, OSError, UnicodeDecodeError):  # a broken file must not break a help text
+                continue
+            if parser.has_section(ENTRY_POINT_GROUP):
+                names.extend(name.strip() for name in parser.options(ENTRY_POINT_GROUP))
+    return tuple(dict.fromkeys(names))
 
 
 def algorithm_help(names: tuple[str, ...] | None = None) -> str:
