@@ -115,11 +115,16 @@ def test_turn_leg_is_the_numba_copys_to_the_bit(values, radius, approximate):
 @settings(max_examples=200, deadline=None)
 @given(st.tuples(*([anything] * 9)), anything, st.booleans())
 def test_turn_leg_takes_any_float(values, radius, approximate):
-    # NaN, infinities and zero headings give numbers (NaN included), never a crash; the copy
-    # still in numba answers the same.
+    # NaN, infinities, zero chords and zero headings give eight numbers (NaN included), never a
+    # crash. Where the numba copy answers too (it raises on a division by zero), the numbers
+    # agree, NaN for NaN (a NaN's sign bit is the compiler's choice).
     mine = turn_leg(*values, radius, approximate)
-    theirs = primitives.turn_leg(*values, radius, approximate)
-    assert np.array(mine).tobytes() == np.array(theirs, dtype=np.float64).tobytes()
+    assert len(mine) == 8 and all(isinstance(value, float) for value in mine)
+    try:
+        theirs = primitives.turn_leg(*values, radius, approximate)
+    except ZeroDivisionError:
+        return
+    assert np.array_equal(np.array(mine), np.array(theirs, dtype=np.float64), equal_nan=True)
 
 
 def test_one_status_vocabulary():
