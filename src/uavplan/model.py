@@ -25,8 +25,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
 from .errors import InstanceError
 
 __all__ = ["FLIGHT_MODELS", "FlightModel", "Reliability"]
@@ -70,6 +68,8 @@ class FlightModel:
             raise InstanceError(f"turn radius must be a non-negative number of metres, got {self.turn_radius!r}")
         heading = self.initial_heading
         if heading is not None:
+            import numpy as np  # here, not at the top: a help text or a bad argument needs no numpy
+
             try:
                 heading = np.asarray(heading, dtype=np.float64)
             except (TypeError, ValueError):

@@ -21,11 +21,13 @@ this package does not import numba (only the GA's methods do).
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping
 
 from ..errors import ConfigError
 from .registry import SolverSpec, register, solver, solver_names, solvers
-from .result import History, Result
+
+if TYPE_CHECKING:
+    from .result import History, Result
 
 __all__ = [
     "ALGORITHMS", "Result", "History", "SolverSpec", "register", "solver", "solver_names", "solvers",
@@ -38,7 +40,9 @@ ALGORITHMS = solver_names()
 def __getattr__(name: str):
     # The solver functions import their kernels (the compiled core; numba for the GA's), so they
     # load on first use.
-    if name in ("solve_exact", "solve_adaptive"):
+    if name in ("Result", "History"):  # numpy's: a help text loads neither
+        from . import result as module
+    elif name in ("solve_exact", "solve_adaptive"):
         from . import exact as module
     elif name in ("solve_ga", "solve_gavns", "solve_gavns_plus"):
         from . import heuristics as module
@@ -124,11 +128,12 @@ def solve(algorithm: str, instance, config: Any = None, seed: int | None = None,
         spec.method_for(getattr(config, "objective", None) or spec.default_objective(), instance.flight_model)
         return _solve_plugin(spec, spec.load(), instance, config, rng, seed).with_changes(settings=settings)
     result = spec.run(instance, config, rng, progress=progress)
+    from .result import Result, with_success_probability
+
     if not isinstance(result, Result):  # a policy
         return result
     if spec.exact:
         return result.with_changes(settings=settings)
-    from .result import with_success_probability
 
     return with_success_probability(instance, result.with_changes(seed=_recorded_seed(seed), settings=settings))
 

@@ -65,7 +65,7 @@ from typing import Any, Callable, Mapping
 
 from ..config import GAVNS_PLUS_DEFAULTS, AdaptiveConfig, ExactConfig, GAConfig, GAVNSConfig
 from ..errors import ConfigError, known
-from ..instance import FLIGHT_MODELS
+from ..model import FLIGHT_MODELS
 
 __all__ = ["Method", "SolverSpec", "register", "solver", "solver_names", "solvers", "load_plugins",
            "installed_plugin_names", "algorithm_help",
