@@ -2,13 +2,25 @@
 #pragma once
 
 #include <cstdint>
-#include <vector>
+#include <memory>
 
 namespace uavplan {
 
+// An array the core fills and Python then owns (uninitialised until written: the legs of a
+// dense field run to tens of millions, and zeroing them first would cost a pass each).
+template <typename T>
+struct Buffer {
+    std::unique_ptr<T[]> data;
+    std::size_t size = 0;
+    Buffer() = default;
+    explicit Buffer(std::size_t count) : data(new T[count > 0 ? count : 1]), size(count) {}
+    T& operator[](std::size_t k) { return data[k]; }
+    const T& operator[](std::size_t k) const { return data[k]; }
+};
+
 struct LegRows {
-    std::vector<int64_t> indptr, indices, reverse_indptr, reverse_indices;
-    std::vector<double> lengths, reverse_lengths;
+    Buffer<int64_t> indptr, indices, reverse_indptr, reverse_indices;
+    Buffer<double> lengths, reverse_lengths;
 };
 
 // Filter candidate pairs (no self-legs, none into A or out of B, exact chord within the

@@ -70,6 +70,14 @@ void expect_rows(const Vector<int64_t>& indptr, const Vector<int64_t>& indices, 
 }
 
 template <typename T>
+nb::ndarray<nb::numpy, T, nb::ndim<1>> to_numpy(uavplan::Buffer<T>&& values) {
+    T* data = values.data.release();
+    const std::size_t size = values.size;
+    nb::capsule owner(data, [](void* pointer) noexcept { delete[] static_cast<T*>(pointer); });
+    return nb::ndarray<nb::numpy, T, nb::ndim<1>>(data, {size}, owner);
+}
+
+template <typename T>
 nb::ndarray<nb::numpy, T, nb::ndim<1>> to_numpy(std::vector<T>&& values) {
     auto* owned = new std::vector<T>(std::move(values));
     nb::capsule owner(owned, [](void* pointer) noexcept { delete static_cast<std::vector<T>*>(pointer); });
