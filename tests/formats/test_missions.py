@@ -14,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from uavplan import load_instance, solve
 from commands import run_cli as run
@@ -441,3 +443,13 @@ def test_a_mission_for_another_field_is_one_line(tmp_path, capsys, monkeypatch):
     assert code == 0, err
     refused(capsys, tmp_path, "evaluate", "gmcm2019-2", "--route-file", "d1.plan", "--json", "x.json",
             message="a mission for another field?")
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.text())
+def test_kml_escaping_is_the_standard_librarys(text):
+    from xml.sax.saxutils import escape as standard
+
+    from uavplan.formats.missions import escape
+
+    assert escape(text) == standard(text)

@@ -41,7 +41,6 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
-from xml.sax.saxutils import escape
 
 import numpy as np
 
@@ -49,6 +48,13 @@ from ..errors import InstanceError, RouteError
 from ..geodesy import Origin, check_heights, to_geodetic, to_local
 from ..instance import KIND_A, KIND_B, Instance
 from .autopilots import AutopilotProfile, MissionOptions
+
+
+def escape(text: str) -> str:
+    """``&``, ``<`` and ``>`` as XML entities (what ``xml.sax.saxutils.escape`` does; importing
+    it loads urllib and the email parser, a tenth of an export's start-up)."""
+    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+
 
 __all__ = ["MISSION_FORMATS", "MissionPoint", "Mission", "MissionOptions", "build_mission", "mission_text",
            "write_mission", "read_mission_route", "read_mission_waypoints", "mission_format"]
