@@ -30,22 +30,10 @@ __all__ = ["turn_leg", "STATUS_DONE", "STATUS_LIMIT", "STATUS_CYCLES", "STATUS_U
 
 @numba.njit(cache=True, nogil=True)
 def turn_leg(ux, uy, uz, px, py, pz, qx, qy, qz, radius, approximate):
-    """:func:`uavplan.flight.turn_leg` for the kernels still in numba (bound, branch, fronts,
-    adaptive, GA): the compiled core's ``turn_leg`` line for line, until those kernels move to
-    the core and this copy moves to the tests as an oracle (tests/core/test_boundary.py checks
-    that both agree to the bit).
-
-    Returns
-    -------
-    length : float
-        Flown length (m); ``inf`` if q lies inside the turning circle.
-    turn_angle : float
-        Arc angle t (radians); the arc is ``radius * t`` long.
-    hx, hy, hz : float
-        Unit heading on arrival at q.
-    nx, ny, nz : float
-        Unit normal of the turning plane toward q (for drawing the arc).
-    """
+    """:func:`uavplan.flight.turn_leg` (same arguments, same eight results) for the GA's kernels,
+    still numba's: the compiled core's ``turn_leg`` line for line, until those kernels move to
+    the core and this copy moves to the tests as an oracle (tests/core/test_core.py checks that
+    both agree to the bit)."""
     cx = qx - px
     cy = qy - py
     cz = qz - pz
