@@ -91,7 +91,8 @@ LegRows build_legs(int64_t n, const double* coordinates, const int64_t* kinds, c
     // Phase 2: stable counting sorts, columns then rows for the forward rows and rows then
     // columns for the backward ones; a pass whose keys are already in order is skipped (it
     // would leave the order as it is: the matrix method's pairs come sorted by row and column).
-    bool by_row_and_column = sorted_by(rows, kept);
+    const bool by_row = sorted_by(rows, kept);
+    bool by_row_and_column = by_row;
     for (std::size_t k = 1; by_row_and_column && k < count; ++k)
         if (rows[kept[k]] == rows[kept[k - 1]] && columns[kept[k]] < columns[kept[k - 1]]) by_row_and_column = false;
     LegRows out;
@@ -102,8 +103,7 @@ LegRows build_legs(int64_t n, const double* coordinates, const int64_t* kinds, c
         forward = &forward_sorted;
     }
     out.indptr = run_starts(rows, kept, n);
-    const Buffer<int64_t> backward =
-        sorted_by(rows, kept) ? counting_order(columns, kept, n) : sorted_pairs(columns, rows, kept, n);
+    const Buffer<int64_t> backward = by_row ? counting_order(columns, kept, n) : sorted_pairs(columns, rows, kept, n);
     out.reverse_indptr = run_starts(columns, kept, n);
     // Phase 3: the rows.
     out.indices = Buffer<int64_t>(count);

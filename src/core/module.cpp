@@ -11,7 +11,6 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
 
-#include <cstring>
 #include <initializer_list>
 #include <string>
 #include <vector>
@@ -77,19 +76,28 @@ nb::ndarray<nb::numpy, T, nb::ndim<1>> to_numpy(uavplan::Buffer<T>&& values) {
     return nb::ndarray<nb::numpy, T, nb::ndim<1>>(data, {size}, owner);
 }
 
+// A vector handed to numpy without a copy, its elements viewed as `View` (a record store as
+// bytes, uint8 flags as bool), one-dimensional, or in rows of `columns` where given.
+template <typename View, typename Stored>
+nb::ndarray<nb::numpy, View> handed_over(std::vector<Stored>&& values, std::size_t columns = 0) {
+    static_assert(sizeof(Stored) % sizeof(View) == 0, "a stored element must hold whole view elements");
+    auto* owned = new std::vector<Stored>(std::move(values));
+    nb::capsule owner(owned, [](void* pointer) noexcept { delete static_cast<std::vector<Stored>*>(pointer); });
+    const std::size_t count = owned->size() * (sizeof(Stored) / sizeof(View));
+    View* data = reinterpret_cast<View*>(owned->data());
+    if (columns == 0) return nb::ndarray<nb::numpy, View>(data, {count}, owner);
+    return nb::ndarray<nb::numpy, View>(data, {count / columns, columns}, owner);
+}
+
 template <typename T>
-nb::ndarray<nb::numpy, T, nb::ndim<1>> to_numpy(std::vector<T>&& values) {
-    auto* owned = new std::vector<T>(std::move(values));
-    nb::capsule owner(owned, [](void* pointer) noexcept { delete static_cast<std::vector<T>*>(pointer); });
-    return nb::ndarray<nb::numpy, T, nb::ndim<1>>(owned->data(), {owned->size()}, owner);
+nb::ndarray<nb::numpy, T> to_numpy(std::vector<T>&& values) {
+    return handed_over<T>(std::move(values));
 }
 
 // A record store as bytes (Python views them as the record dtype of the same layout).
 template <typename Record>
-nb::ndarray<nb::numpy, uint8_t, nb::ndim<1>> records(const std::vector<Record>& store) {
-    std::vector<uint8_t> bytes(store.size() * sizeof(Record));
-    if (!bytes.empty()) std::memcpy(bytes.data(), store.data(), bytes.size());
-    return to_numpy(std::move(bytes));
+nb::ndarray<nb::numpy, uint8_t> records(std::vector<Record>&& store) {
+    return handed_over<uint8_t>(std::move(store));
 }
 
 // Sorted groups: `pointer` has n + 1 entries from 0, never decreasing, ending at most at `size`.
@@ -165,7 +173,7 @@ nb::tuple forward_search(const CoreField& field, bool track_count, bool robust, 
         nb::gil_scoped_release released;
         search = uavplan::forward_search(field.field(), options);
     }
-    return nb::make_tuple(records(search.labels), to_numpy(std::move(search.front)), search.created, search.expanded,
+    return nb::make_tuple(records(std::move(search.labels)), to_numpy(std::move(search.front)), search.created, search.expanded,
                           search.status);
 }
 
@@ -209,7 +217,7 @@ nb::tuple backward_search(const CoreField& field, bool track_count, double upper
         nb::gil_scoped_release released;
         search = uavplan::backward_search(field.field(), track_count, upper_bound, max_labels, slack_tolerance);
     }
-    return nb::make_tuple(records(search.labels), search.created, search.status);
+    return nb::make_tuple(records(std::move(search.labels)), search.created, search.status);
 }
 
 double bound_lookup(Vector<int64_t> pointer, Vector<double> length, Vector<double> slack, Vector<int64_t> count,
@@ -234,7 +242,7 @@ nb::tuple prefix_search(const CoreField& field, Vector<int64_t> pointer, Vector<
         nb::gil_scoped_release released;
         search = uavplan::prefix_search(field.field(), bound, upper_bound, tolerance);
     }
-    return nb::make_tuple(records(search.labels), search.created);
+    return nb::make_tuple(records(std::move(search.labels)), search.created);
 }
 
 nb::tuple turn_search(const CoreField& field, Vector<int64_t> prefix_pointer, Vector<double> prefix_lengths,
@@ -248,7 +256,7 @@ nb::tuple turn_search(const CoreField& field, Vector<int64_t> prefix_pointer, Ve
         search = uavplan::turn_search(field.field(), prefix_pointer.data(), prefix_lengths.data(),
                                       prefix_residuals.data(), upper_bound, max_labels, tolerance);
     }
-    return nb::make_tuple(records(search.labels), search.created, search.status);
+    return nb::make_tuple(records(std::move(search.labels)), search.created, search.status);
 }
 
 nb::tuple branch_and_bound(const CoreField& field, Vector<int64_t> pointer, Vector<double> length,
@@ -284,12 +292,8 @@ nb::tuple front_search(const CoreField& field, Vector<int64_t> pointer, Vector<d
         search = uavplan::front_search(field.field(), bound, critical_bit.data(), use_masks, max_labels, cycle_abort,
                                        turn_aware);
     }
-    auto* flags = new std::vector<uint8_t>(std::move(search.cycle_points));
-    nb::capsule owner(flags, [](void* pointer) noexcept { delete static_cast<std::vector<uint8_t>*>(pointer); });
-    nb::ndarray<nb::numpy, bool, nb::ndim<1>> cycle_points(reinterpret_cast<bool*>(flags->data()), {flags->size()},
-                                                           owner);
-    return nb::make_tuple(records(search.labels), to_numpy(std::move(search.front)), search.created, search.expanded,
-                          search.status, cycle_points);
+    return nb::make_tuple(records(std::move(search.labels)), to_numpy(std::move(search.front)), search.created,
+                          search.expanded, search.status, handed_over<bool>(std::move(search.cycle_points)));
 }
 
 template <typename T>
@@ -321,10 +325,8 @@ nb::tuple policy_search(const CoreField& field, double theta, Vector<int64_t> me
         search = uavplan::policy_search(field.field(), input);
     }
     const int64_t count = static_cast<int64_t>(search.labels.size());
-    auto* flags = new std::vector<uint8_t>(std::move(search.kept));
-    nb::capsule owner(flags, [](void* pointer) noexcept { delete static_cast<std::vector<uint8_t>*>(pointer); });
-    nb::ndarray<nb::numpy, uint8_t, nb::ndim<1>> kept(flags->data(), {flags->size()}, owner);
-    return nb::make_tuple(search.status, records(search.labels), count, to_numpy(std::move(search.kept_at_a)), kept);
+    return nb::make_tuple(search.status, records(std::move(search.labels)), count,
+                          to_numpy(std::move(search.kept_at_a)), to_numpy(std::move(search.kept)));
 }
 
 nb::tuple arrival_floors(const CoreField& field) {
@@ -353,19 +355,15 @@ nb::tuple subtree_points(Vector<int64_t> kind, Vector<int64_t> point, Vector<int
             value_error("second: a child outside the labels");
     }
     const int64_t words = (n + 63) / 64;
-    auto* points = new std::vector<uint64_t>(count * words);
-    auto* plain = new std::vector<uint8_t>(count);
+    std::vector<uint64_t> points(count * words);
+    std::vector<uint8_t> plain(count);
     {
         nb::gil_scoped_release released;
         uavplan::subtree_points(static_cast<int64_t>(count), kind.data(), point.data(), first.data(), second.data(),
-                                words, points->data(), reinterpret_cast<bool*>(plain->data()));
+                                words, points.data(), reinterpret_cast<bool*>(plain.data()));
     }
-    nb::capsule points_owner(points, [](void* p) noexcept { delete static_cast<std::vector<uint64_t>*>(p); });
-    nb::capsule plain_owner(plain, [](void* p) noexcept { delete static_cast<std::vector<uint8_t>*>(p); });
-    return nb::make_tuple(
-        nb::ndarray<nb::numpy, uint64_t, nb::ndim<2>>(points->data(), {count, static_cast<std::size_t>(words)},
-                                                     points_owner),
-        nb::ndarray<nb::numpy, bool, nb::ndim<1>>(reinterpret_cast<bool*>(plain->data()), {count}, plain_owner));
+    return nb::make_tuple(handed_over<uint64_t>(std::move(points), static_cast<std::size_t>(words)),
+                          handed_over<bool>(std::move(plain)));
 }
 
 nb::tuple tree_search(const CoreField& field, Vector<int64_t> starts, Vector<double> weighted, Vector<double> box_v,
@@ -392,8 +390,8 @@ nb::tuple tree_search(const CoreField& field, Vector<int64_t> starts, Vector<dou
         nb::gil_scoped_release released;
         search = uavplan::tree_search(field.field(), input);
     }
-    return nb::make_tuple(search.status, records(search.states), static_cast<int64_t>(search.states.size()),
-                          records(search.actions));
+    return nb::make_tuple(search.status, records(std::move(search.states)), static_cast<int64_t>(search.states.size()),
+                          records(std::move(search.actions)));
 }
 
 // A field of points only (the floors and the turn lookup read nothing else).
