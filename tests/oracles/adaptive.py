@@ -8,37 +8,15 @@ import numpy as np
 
 from uavplan.instance import KIND_B, KIND_H, KIND_V
 from uavplan.solvers.primitives import STATUS_DONE, STATUS_LIMIT, STATUS_UNSETTLED, grow, heap_pop, heap_push
+from uavplan.solvers.exact.adaptive_kernel import ADAPTIVE_LABEL, ARRIVAL_END, ARRIVAL_ONE, ARRIVAL_PAIR
 
 __all__ = ["ADAPTIVE_LABEL", "ARRIVAL_END", "ARRIVAL_ONE", "ARRIVAL_PAIR", "arrival_floors",
            "policy_search", "subtree_points"]
 
-#: What the label's subtree does at its next point: ends at B, flies on with one child label,
-#: or (unreliable) pairs a success child with a failure child.
-ARRIVAL_END, ARRIVAL_ONE, ARRIVAL_PAIR = 0, 1, 2
-
-#: A label at ``node``: probability, E[length; arrive], the box of entering errors, the
-#: remembered points its subtree visits after ``node`` (compact bits), and its arrival
-#: (``kind`` at ``point`` with children ``first`` and ``second``, -1 where none).
-ADAPTIVE_LABEL = np.dtype([
-    ("probability", np.float64), ("weighted", np.float64), ("sv", np.float64), ("sh", np.float64),
-    ("mask", np.int64), ("node", np.int64), ("kind", np.int64), ("point", np.int64),
-    ("first", np.int64), ("second", np.int64),
-])
-
 
 @numba.njit(nogil=True)
 def arrival_floors(f):
-    """The least vertical and the least horizontal error with which any flight from A can
-    arrive at each point (inf where none can), each found alone over the legs.
-
-    A failed correction leaves an error at least as large as a successful one, so no branch of
-    any policy arrives with less; and checking one error at a time only lets more flights
-    through, so these are floors. A label whose box lies below its point's floor is useless.
-
-    Label correcting, not Dijkstra: a point that resets the error passes on 0 whatever it was
-    reached with, so a cheap arrival can be found after a dear one was passed on; a point is
-    passed on again whenever its arrival error falls (one that resets, once).
-    """
+    """The numba kernel ``arrival_floors`` replaced: see the src module's docstring."""
     indptr, indices, chords, kinds, lim, a = f.indptr, f.indices, f.chords, f.kinds, f.lim, f.a
     n = kinds.shape[0]
     delta = lim[5]
@@ -122,15 +100,7 @@ def _orphan(kind, first, second, dead):
 
 @numba.njit(nogil=True)
 def policy_search(f, theta, memory, bit_of, cap_v, cap_h, floor_v, floor_h, give_up, max_labels, max_stages):
-    """The backward search of one relaxation of the field ``f`` (``give_up``: a failure may
-    end the subtree).
-    ``cap_*`` and ``floor_*`` bound the errors a label's box is measured on, per point: above,
-    what the point can leave; below, what any flight can leave it with.
-
-    Returns ``(status, labels, count, kept_at_a, kept)``: ``labels[:count]`` every label created
-    (ADAPTIVE_LABEL records), ``kept_at_a`` the labels kept at A in their kept order, ``kept``
-    1 for every label kept at the end (empty where the limit stopped the search).
-    """
+    """The numba kernel ``policy_search`` replaced: see the src module's docstring."""
     reverse_indptr, reverse_indices, reverse_chords = f.reverse_indptr, f.reverse_indices, f.reverse_chords
     kinds, unreliable, lim, p_success, residual, a, b = f.kinds, f.unreliable, f.lim, f.p_success, f.fail_residual, f.a, f.b
     n = kinds.shape[0]
@@ -389,12 +359,7 @@ def _pairs(labels, kept_p, kept_stage, stage, p, kind, own, lim, p_success, resi
 
 @numba.njit(nogil=True)
 def subtree_points(kind, point, first, second, n):
-    """Per label: the points its subtree flies to (bits by row, ``ceil(n / 64)`` words), and
-    whether no branch of it repeats a point (``plain``).
-
-    One pass in label order: a label is built from labels made before it, so its children are
-    summarised when it is reached (a label whose child comes later is marked not plain, which
-    only keeps it out of the repair that reads these arrays)."""
+    """The numba kernel ``subtree_points`` replaced: see the src module's docstring."""
     count = kind.shape[0]
     words = (n + 63) // 64
     points = np.zeros((count, words), np.uint64)

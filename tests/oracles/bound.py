@@ -11,12 +11,9 @@ import numpy as np
 from uavplan.instance import KIND_A, KIND_H, KIND_V
 from uavplan.solvers.primitives import STATUS_DONE, STATUS_LIMIT, append, distances_to, grow, heap_pop, heap_push, push_label
 from oracles.dominance import arena_append, new_arena
+from uavplan.solvers.exact.bound_kernel import BOUND_LABEL
 
 __all__ = ["BOUND_LABEL", "backward_search", "bound_lookup"]
-
-#: A label of the backward search: point, suffix length, slack, corrections.
-BOUND_LABEL = np.dtype([("node", np.int64), ("length", np.float64), ("slack", np.float64),
-                        ("corrections", np.int64)])
 
 
 @numba.njit(nogil=True, no_cpython_wrapper=True)
@@ -69,18 +66,7 @@ def _predecessor_slack(kind_p, step, cap_v, cap_h):
 
 @numba.njit(nogil=True)
 def backward_search(f, track_count, upper_bound, max_labels, slack_tolerance):
-    """Label setting from B backwards over straight legs, relaxed (points may repeat).
-
-    Labels are popped by L, so dominance is "a permanent label with slack at least S" (with
-    corrections: also at most k). Suffixes whose length plus the chord from A reaches
-    ``upper_bound`` are cut; a label with more corrections than the field has points is a
-    relaxation cycle and is cut too, which keeps the search finite.
-
-    Returns
-    -------
-    labels : BOUND_LABEL records of the permanent labels, in pop order
-    created, status
-    """
+    """The numba kernel ``backward_search`` replaced: see the src module's docstring."""
     n = f.coords.shape[0]
     delta = f.lim[5]
     margin = f.lim[6]  # the tracking margin, read once: the loops write arrays it might alias
@@ -146,9 +132,7 @@ def backward_search(f, track_count, upper_bound, max_labels, slack_tolerance):
 @numba.njit(nogil=True)
 def bound_lookup(bound_ptr, bound_l, bound_s, bound_k, point, residual, corrections_left, use_count,
                  slack_tolerance):
-    """Shortest straight suffix from ``point`` whose slack admits ``residual`` (and uses at most
-    ``corrections_left`` corrections); ``inf`` if none. Labels of a point are sorted by length;
-    without corrections their slacks increase too, so a binary search finds the answer."""
+    """The numba kernel ``bound_lookup`` replaced: see the src module's docstring."""
     lo = bound_ptr[point]
     hi = bound_ptr[point + 1]
     need = residual - slack_tolerance

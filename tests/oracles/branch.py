@@ -4,7 +4,6 @@ agree with to the bit (tests/core)."""
 from __future__ import annotations
 
 import math
-from collections import namedtuple
 
 import numba
 import numpy as np
@@ -14,25 +13,9 @@ from uavplan.solvers.primitives import STATUS_DONE, STATUS_LIMIT, arrival_ok, fl
 from oracles.bound import bound_lookup
 from oracles.dominance import append_label, root_label
 from oracles.turn_bound import turn_lookup
+from uavplan.solvers.exact.branch_kernel import Bound, no_turn_table, TurnTable
 
 __all__ = ["Bound", "TurnTable", "no_turn_table", "branch_and_bound"]
-
-Bound = namedtuple("Bound", ["pointer", "length", "slack", "count", "use_count", "slack_tolerance"])
-Bound.__doc__ = """The cost-to-go table of :func:`bound_lookup`: per point (``pointer``) the
-permanent backward labels sorted by length, with slacks and corrections."""
-
-TurnTable = namedtuple("TurnTable", ["use", "point_start", "group_next", "group_start", "group_end",
-                                     "group_shortest", "length", "slack", "room"])
-TurnTable.__doc__ = """The turn-aware cost-to-go of :func:`.turn_bound_kernel.turn_lookup`: the
-labels of the backward search over legs, grouped by first leg (``group_next``: its end point)
-and the groups of a point (``point_start``) in increasing shortest label; ``use`` False: none."""
-
-
-def no_turn_table(n: int) -> TurnTable:
-    """The table of a search without turn floors (straight model, or the paper's approximation)."""
-    empty = np.zeros(0, np.int64)
-    nothing = np.zeros(0)
-    return TurnTable(False, np.zeros(n + 1, np.int64), empty, empty, empty, nothing, nothing, nothing, nothing)
 
 
 @numba.njit(nogil=True, no_cpython_wrapper=True)
@@ -78,16 +61,7 @@ def _rest(f, bound, turns, q, hx, hy, hz, residual, corrections_left, enough):
 
 @numba.njit(nogil=True)
 def branch_and_bound(f, bound, turns, robust, max_corrections, upper_bound, max_nodes):
-    """Best-first branch and bound over elementary partial routes in the field's flight model.
-
-    Returns
-    -------
-    route : int64 array of point indices of the best route found (empty if none)
-    best_length : float
-    lower_bound : float
-        Smallest key left when the search stopped (``>= best_length`` when proven).
-    expanded, created, status
-    """
+    """The numba kernel ``branch_and_bound`` replaced: see the src module's docstring."""
     n = f.coords.shape[0]
     delta = f.lim[5]
     margin = f.lim[6]  # the tracking margin, read once: the loops write arrays it might alias

@@ -15,18 +15,11 @@ import numba
 import numpy as np
 
 from uavplan.solvers.primitives import grow
+from uavplan.solvers.exact.label_kernel import LABEL
 
 __all__ = ["LABEL", "root_label", "append_label", "new_arena", "arena_reserve", "arena_append", "staircase_dominated",
            "staircase_insert", "scan_dominated"]
 
-#: A label of the forward label setting (and of the branch and bound's partial routes): the
-#: point, the label it extends, its length, both errors after the point's correction, its
-#: corrections, the critical points it visited (a bit mask), its arrival heading.
-LABEL = np.dtype([
-    ("node", np.int64), ("parent", np.int64), ("length", np.float64), ("vertical", np.float64),
-    ("horizontal", np.float64), ("corrections", np.int64), ("mask", np.int64),
-    ("hx", np.float64), ("hy", np.float64), ("hz", np.float64),
-])
 
 _START, _SIZE, _CAPACITY = 0, 1, 2
 

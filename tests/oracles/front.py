@@ -13,19 +13,12 @@ from uavplan.objectives import EVALUATION_DISTRIBUTION
 from oracles.bound import bound_lookup
 from uavplan.solvers.primitives import (STATUS_CYCLES, STATUS_DONE, STATUS_LIMIT, append, fly, grow, heap_pop,
                                         heap_push, propagate, push_label)
+from uavplan.solvers.exact.front_kernel import FRONT_LABEL
 
 __all__ = ["FRONT_LABEL", "dominates", "front_search", "on_path", "reliability_front", "turn_aware_front"]
 
 _TOLERANCE = 1e-12
 _DISTRIBUTION = np.int64(EVALUATION_DISTRIBUTION)  # typed: a literal argument would compile apart
-#: A front label: point, parent label, length, probability so far, its states in the pool
-#: (``start``, ``count``), visited critical points, depth, the next permanent label at its point
-#: (straight legs), its arrival heading (turn-aware).
-FRONT_LABEL = np.dtype([
-    ("node", np.int64), ("parent", np.int64), ("length", np.float64), ("probability", np.float64),
-    ("start", np.int64), ("count", np.int64), ("mask", np.int64), ("depth", np.int64),
-    ("next_permanent", np.int64), ("hx", np.float64), ("hy", np.float64), ("hz", np.float64),
-])
 
 
 @numba.njit(nogil=True, no_cpython_wrapper=True)
@@ -94,28 +87,13 @@ def on_path(labels, label, point):
 
 @numba.njit(nogil=True)
 def reliability_front(f, bound, critical_bit, use_masks, max_labels, cycle_abort):
-    """Every (success probability, length) pair of the front, straight legs.
-
-    Points may repeat (a relaxation), but a label with more corrections than the field has
-    points is cut, so the search ends. A cycle through reliable points keeps the probability
-    and need not be dominated, so cycles can make it long: a label returning to a point of
-    its own path marks the point in ``cycle_points``, and once ``cycle_abort`` labels exist
-    with cycles seen the run stops (``STATUS_CYCLES``) for the caller to make them elementary.
-
-    Returns
-    -------
-    labels : FRONT_LABEL records of the created labels
-    front : int64 labels at B, in increasing length and probability
-    created, expanded, status, cycle_points
-    """
+    """The numba kernel ``reliability_front`` replaced: see the src module's docstring."""
     return front_search(f, bound, critical_bit, use_masks, max_labels, cycle_abort, False)
 
 
 @numba.njit(nogil=True)
 def turn_aware_front(f, bound, max_labels):
-    """Every (success probability, length) pair of the front, legs flown turn-aware, over
-    elementary partial routes (``bound`` the straight cost-to-go). Returns what
-    :func:`reliability_front` returns but ``cycle_points``."""
+    """The numba kernel ``turn_aware_front`` replaced: see the src module's docstring."""
     critical_bit = np.full(f.coords.shape[0], -1, np.int64)
     labels, front, created, expanded, status, _ = front_search(f, bound, critical_bit, False, max_labels,
                                                                np.iinfo(np.int64).max, True)
@@ -124,9 +102,7 @@ def turn_aware_front(f, bound, max_labels):
 
 @numba.njit(nogil=True)
 def front_search(f, bound, critical_bit, use_masks, max_labels, cycle_abort, turn_aware):
-    """The front search of both flight models (see the module docstring); ``turn_aware``
-    flies legs with ``f.radius``, skips the settling and revisits, and stops at a route of
-    probability 1."""
+    """The numba kernel ``front_search`` replaced: see the src module's docstring."""
     n = f.coords.shape[0]
     delta = f.lim[5]
     margin = f.lim[6]  # the tracking margin, read once: the loops write arrays it might alias

@@ -1,26 +1,11 @@
 """The numba forward label setting, as it was in src before the compiled core: the oracle the
-compiled ``forward_search`` must agree with to the bit (tests/core). Kernel of the forward
-label setting: A*-ordered labels over (length, vertical error, horizontal error[,
-corrections][, visited critical points]).
-
-Phases, in the order :func:`forward_search` runs them for every label it pops:
-
-1. *arrival at B*: a label at B ends the search (length objective) or extends the
-   (corrections, length) front;
-2. *settling*: a label dominated by a permanent label at its point is dropped, otherwise it
-   becomes permanent (a staircase insert, or an append to the scanned list);
-3. *extension*: every candidate leg out of the point gives a child label, kept when its
-   arrival check passes, its bound can still beat the best route at B, and no permanent
-   label at its point dominates it.
-
-The per-leg work stays in the kernel's body (its phases marked there): a helper taking the
-field bundle would touch the reference counts of all its arrays on every leg.
+compiled ``forward_search`` must agree with to the bit (tests/core). Its phases are those of
+:mod:`uavplan.solvers.exact.label_kernel`.
 """
 
 from __future__ import annotations
 
 import math
-from collections import namedtuple
 
 import numba
 import numpy as np
@@ -30,17 +15,9 @@ from oracles.dominance import (append_label, arena_append, new_arena, root_label
                                staircase_dominated, staircase_insert)
 from uavplan.solvers.primitives import (STATUS_DONE, STATUS_LIMIT, append, arrival_ok, distances_to, fly, heap_pop,
                                         heap_push, push_label)
+from uavplan.solvers.exact.label_kernel import LabelOptions
 
 __all__ = ["LabelOptions", "forward_search"]
-
-LabelOptions = namedtuple("LabelOptions", ["track_count", "robust", "use_masks", "critical_bit", "upper_bound",
-                                           "max_labels"])
-LabelOptions.__doc__ = """Settings of one forward label setting.
-
-``track_count``: corrections are a resource (the Pareto front); ``robust``: every unreliable
-correction fails; ``use_masks``: labels record the critical points of ``critical_bit`` (point ->
-bit, -1 for none) and may not revisit them; ``upper_bound``: labels whose bound reaches it are
-cut; ``max_labels``: the search stops (``STATUS_LIMIT``) when it has created this many."""
 
 
 @numba.njit(nogil=True, no_cpython_wrapper=True)
@@ -63,24 +40,7 @@ def _settle(labels, label, arena, top, segments, scan):
 
 @numba.njit(nogil=True)
 def forward_search(f, options):
-    """A*-ordered label setting from A to B over (length, vertical, horizontal[, corrections]).
-
-    Labels are popped in nondecreasing ``length + |p - B|`` (a consistent bound), so every
-    permanent label at a point is no longer than any later one there and dominance reduces to
-    the errors (and corrections): a staircase query in O(log k), or a scan when corrections or
-    elementarity masks are resources. Without ``track_count`` the first label popped at B is
-    the shortest route; with it, labels popped at B with fewer corrections than every earlier
-    one form the (corrections, length) Pareto front, in increasing length.
-
-    With ``f.radius > 0`` labels carry their heading and legs are flown turn-aware; dominance
-    then ignores the heading, so the result is a good route, not a proof (see branch_kernel).
-
-    Returns
-    -------
-    labels : LABEL records of the created labels
-    front : int64 array of labels at B (one for the length objective)
-    created, expanded, status
-    """
+    """The numba kernel ``forward_search`` replaced: see the src module's docstring."""
     n = f.coords.shape[0]
     track_count = options.track_count
     robust = options.robust

@@ -8,22 +8,10 @@ import numpy as np
 
 from uavplan.instance import KIND_B, KIND_V
 from uavplan.solvers.primitives import STATUS_DONE, STATUS_LIMIT, arrival_ok, grow
+from uavplan.solvers.exact.policy_tree_kernel import POLICY_ACTION, POLICY_STATE
 
 __all__ = ["POLICY_ACTION", "POLICY_STATE", "tree_search"]
 
-#: A state of the decision tree: the point just corrected and the errors it leaves, its bound
-#: and whether that bound is its exact value, its parent state and depth, its actions (once
-#: expanded: ``first_action`` to ``first_action + action_count``, ``best`` the least, -1 where
-#: none) and, where solved by a label, that label.
-POLICY_STATE = np.dtype([
-    ("v", np.float64), ("h", np.float64), ("bound", np.float64), ("point", np.int32), ("parent", np.int32),
-    ("depth", np.int32), ("first_action", np.int32), ("action_count", np.int32), ("best", np.int32),
-    ("label", np.int32), ("solved", np.uint8), ("expanded", np.uint8),
-])
-
-#: An action of a state: fly ``length`` to ``point``; ``success`` (weight p at an unreliable
-#: point, 1 at a reliable one) and ``failure`` are the states after it, -1 where none (B).
-POLICY_ACTION = np.dtype([("length", np.float64), ("point", np.int32), ("success", np.int32), ("failure", np.int32)])
 
 #: What :func:`tree_search` returns: A's state solved, or the state limit reached first.
 
@@ -106,15 +94,7 @@ def _back_up(states, actions, state, p_success):
 @numba.njit(nogil=True)
 def tree_search(f, starts, weighted, box_v, box_h, masks, plain, points, memory_indptr, memory_point, memory_bit,
                 max_states):
-    """The best-first search from A over elementary policy states of the field ``f`` (see the
-    module Notes).
-
-    ``starts`` cuts the relaxation's probability-1 labels by point, each point's in increasing
-    W, with their columns (``masks`` in the relaxation's compact bits, ``plain`` and ``points``
-    from :func:`.adaptive_kernel.subtree_points`); ``memory_*`` lists, per point, the points it
-    remembers and their compact bits. Returns ``(status, states, count, actions)``: state 0 is
-    A's, solved unless more than ``max_states`` states were needed (``STATUS_LIMIT``).
-    """
+    """The numba kernel ``tree_search`` replaced: see the src module's docstring."""
     indptr, indices, chords, kinds, unreliable, lim = f.indptr, f.indices, f.chords, f.kinds, f.unreliable, f.lim
     p_success, residual, a = f.p_success, f.fail_residual, f.a
     words = points.shape[1]

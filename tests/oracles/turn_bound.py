@@ -11,19 +11,11 @@ import numpy as np
 from uavplan.instance import KIND_B, KIND_H, KIND_V
 from uavplan.solvers.primitives import STATUS_DONE, STATUS_LIMIT, append, arrival_ok, grow, heap_pop, heap_push, turn_leg
 from oracles.bound import _arrival_caps, _predecessor_slack, bound_lookup
+from uavplan.solvers.exact.turn_bound_kernel import PREFIX_LABEL, TURN_LABEL
 
 __all__ = ["TURN_LABEL", "PREFIX_LABEL", "excess_of_turn", "excess_floor", "cone_floor", "four_point_floor",
            "prefix_search", "prefix_lookup", "turn_search", "turn_lookup"]
 
-#: A label of the backward search over legs: the suffix starts at ``node``, flies to ``next``,
-#: then to ``after``; ``slack``/``room`` are what the uncorrected/corrected error at ``node``
-#: may be; ``pending`` caps what the four-point floor may still add to the turn at ``next``.
-TURN_LABEL = np.dtype([("node", np.int64), ("next", np.int64), ("after", np.int64), ("leg", np.int64),
-                       ("length", np.float64), ("slack", np.float64), ("room", np.float64),
-                       ("pending", np.float64)])
-
-#: A label of the forward straight prefix search: shortest prefix to ``node`` leaving ``residual``.
-PREFIX_LABEL = np.dtype([("node", np.int64), ("length", np.float64), ("residual", np.float64)])
 
 #: Angles are taken this much in the floor's favour of the flight (rounding never raises it).
 _ANGLE_SAFETY = 1e-9
@@ -31,8 +23,7 @@ _ANGLE_SAFETY = 1e-9
 
 @numba.njit(nogil=True)
 def excess_of_turn(chord, angle, radius):
-    """Metres a leg of ``chord`` flies beyond the chord when its heading is ``angle`` off it
-    (exact model; at the edge of the impossible zone, its limit)."""
+    """The numba kernel ``excess_of_turn`` replaced: see the src module's docstring."""
     if angle <= 0.0:
         return 0.0
     sin_w = math.sin(angle)
@@ -48,7 +39,7 @@ def excess_of_turn(chord, angle, radius):
 
 @numba.njit(nogil=True)
 def excess_floor(chord, angle, radius):
-    """A floor on the excess of a leg of ``chord`` whose heading is at least ``angle`` off it."""
+    """The numba kernel ``excess_floor`` replaced: see the src module's docstring."""
     angle = min(angle, math.pi) - _ANGLE_SAFETY
     if angle <= 0.0:
         return 0.0
@@ -92,8 +83,7 @@ def _widest_deviation(chord, radius):
 
 @numba.njit(nogil=True)
 def cone_floor(coords, p, m, s, radius):
-    """Floor of the excess of leg m -> s arriving at m from p, whatever the heading at p, and
-    a cap on what :func:`four_point_floor` can exceed it by: ``(floor, pending)``."""
+    """The numba kernel ``cone_floor`` replaced: see the src module's docstring."""
     ux, uy, uz, to_m = _direction(coords, p, m)
     vx, vy, vz, to_s = _direction(coords, m, s)
     theta = _angle(ux, uy, uz, vx, vy, vz)
@@ -105,22 +95,7 @@ def cone_floor(coords, p, m, s, radius):
 
 @numba.njit(nogil=True)
 def four_point_floor(coords, o, p, m, s, radius):
-    """Floor of the excess of leg m -> s after the legs o -> p -> m, whatever the heading at o.
-
-    Notes
-    -----
-    1. The heading at p lies within ``eps = asin(2R/|op|)`` of the chord o -> p, so the angle
-       w_p of the leg p -> m is ``theta_p +- eps`` and its arc angle t_p lies in
-       ``[w_p low, w_p high + asin(2R/|pm|)]``; the deviation beta at m lies between the
-       deviations of those arcs.
-    2. beta turns the heading away from the heading at p, across the chord p -> m: along
-       ``n``, the part of ``-u_p`` square to that chord. With u_p only known to ``eps``,
-       ``n`` is known to ``gamma = asin(2 sin(eps/2) / |n_est|)``.
-    3. The heading at m is ``cos(beta) c + sin(beta) n``; with the next chord at theta from c
-       and ``kappa = n . e`` (e: the next chord's part square to c), ``cos w = cos(beta)
-       cos(theta) + sin(beta) sin(theta) kappa``. The floor takes the largest kappa the
-       uncertainty allows and the worst beta in its range: endpoints or the stationary point.
-    """
+    """The numba kernel ``four_point_floor`` replaced: see the src module's docstring."""
     ax, ay, az, to_p = _direction(coords, o, p)
     cx, cy, cz, to_m = _direction(coords, p, m)
     dx, dy, dz, to_s = _direction(coords, m, s)
@@ -167,12 +142,7 @@ def four_point_floor(coords, o, p, m, s, radius):
 
 @numba.njit(nogil=True)
 def prefix_search(f, bound, upper_bound, tolerance):
-    """Forward label setting over straight legs: for every point, the shortest prefix from A
-    for each residual error, keeping only prefixes that the straight cost-to-go ``bound``
-    (a :class:`~.branch_kernel.Bound`) does not cut at ``upper_bound``.
-
-    Returns the permanent :data:`PREFIX_LABEL` records and the labels created.
-    """
+    """The numba kernel ``prefix_search`` replaced: see the src module's docstring."""
     n = f.coords.shape[0]
     delta = f.lim[5]
     margin = f.lim[6]  # the tracking margin, read once: the loops write arrays it might alias
@@ -266,10 +236,7 @@ def _dominated(labels, head, chain, leg, after, length, slack, room):
 
 @numba.njit(nogil=True)
 def turn_search(f, prefix_pointer, prefix_lengths, prefix_residuals, upper_bound, max_labels, tolerance):
-    """Backward label setting from B over legs, with turn floors (see the module's phases).
-
-    Returns the permanent :data:`TURN_LABEL` records, the labels created and the status.
-    """
+    """The numba kernel ``turn_search`` replaced: see the src module's docstring."""
     delta = f.lim[5]
     margin = f.lim[6]  # the tracking margin, read once: the loops write arrays it might alias
     radius = f.radius
@@ -352,13 +319,7 @@ def turn_search(f, prefix_pointer, prefix_lengths, prefix_residuals, upper_bound
 
 @numba.njit(nogil=True)
 def turn_lookup(table, coords, delta, radius, approximate, q, hx, hy, hz, use_heading, residual, tolerance):
-    """Cost-to-go from ``q`` with arrival heading ``h`` and uncorrected error ``residual``:
-    over the legs q -> s of the table, the first leg's exact excess (it knows the heading)
-    plus the shortest suffix label that admits the errors that leg leaves; ``inf`` if none.
-
-    ``table`` is a :class:`~.branch_kernel.TurnTable`; legs are grouped per point in
-    increasing shortest label, so the scan stops when no group can do better.
-    """
+    """The numba kernel ``turn_lookup`` replaced: see the src module's docstring."""
     best = math.inf
     for group in range(table.point_start[q], table.point_start[q + 1]):
         if table.group_shortest[group] >= best:
