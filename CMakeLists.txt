@@ -21,7 +21,9 @@ nanobind_add_module(_core NB_STATIC
   src/core/turn_bound.cpp
   src/core/branch.cpp
   src/core/front.cpp
-  src/core/adaptive.cpp)
+  src/core/adaptive.cpp
+  src/core/ga.cpp
+  src/core/vns.cpp)
 target_include_directories(_core PRIVATE src/core)
 
 # Answers must not depend on the compiler's choices: no fused multiply-adds (gcc contracts them

@@ -66,11 +66,6 @@ def test_datasets_and_example_campaigns(capsys, tmp_path):
     assert load_campaign("paper-dataset1").total_runs == 60
 
 
-def _uavplan(arguments, environment):
-    return subprocess.run([sys.executable, "-m", "uavplan", *arguments], env=environment, capture_output=True,
-                          text=True, timeout=900)
-
-
 PROBE_NUMBA = ("import sys\nfrom uavplan.cli import main\ncode = main(sys.argv[1:])\n"
                "print('numba' in sys.modules, file=sys.stderr)\nsys.exit(code)")
 
@@ -92,16 +87,17 @@ def test_the_compiled_core_starts_cold_without_a_word(tmp_path, arguments):
 
 
 @pytest.mark.slow
-def test_a_cold_start_announces_itself_once(tmp_path):
-    # The methods whose kernels are still numba's (here the GA's) say so once.
+@pytest.mark.parametrize("algorithm", ["ga", "gavns", "gavns+"])
+def test_the_metaheuristics_start_cold_without_a_word(tmp_path, algorithm):
+    # The GA's kernels are compiled ahead of time too: nothing compiles, nothing is announced.
     environment = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
-    arguments = ["solve", "gmcm2019-1", "--algorithm", "ga", "--generations", "5", "--seed", "1", "--json", "-"]
-    first = _uavplan(arguments, environment)
+    arguments = ["solve", "gmcm2019-1", "--algorithm", algorithm, "--generations", "5", "--seed", "1",
+                 "--turn-radius", "200", "--json", "-"]
+    first = subprocess.run([sys.executable, "-c", PROBE_NUMBA, *arguments], env=environment, capture_output=True,
+                           text=True, timeout=900)
     assert first.returncode == 0 and json.loads(first.stdout)["feasible"] is True
-    assert first.stderr.count("\n") == 1 and "first run: compiling the numba kernels" in first.stderr
-    assert "GA evaluation" in first.stderr
-    again = _uavplan(arguments, environment)
-    assert again.returncode == 0 and again.stderr == ""
+    assert first.stderr == "False\n"
+    assert not (tmp_path / "numba").exists()
 
 
 def test_help_version_and_bad_input_import_no_numba():

@@ -44,6 +44,11 @@ struct Field {
     const int64_t* reverse_indices = nullptr;
     const double* reverse_chords = nullptr;
     int64_t legs = 0;  // m
+    int64_t widest = 0;  // the most legs out of one point (rows may repeat a leg)
+    // The projection on AB and the points sorted by it (the GA's decoding; null for the
+    // exact kernels, which never read them).
+    const double* projection = nullptr;  // (n,)
+    const int64_t* order = nullptr;  // (n,)
 
     double x(int64_t p) const { return coords[3 * p]; }
     double y(int64_t p) const { return coords[3 * p + 1]; }

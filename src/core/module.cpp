@@ -7,11 +7,13 @@
 // ValueError naming the argument. Kernels run with the GIL released.
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
+#include <nanobind/stl/optional.h>
 #include <nanobind/stl/pair.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
 
 #include <initializer_list>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +22,7 @@
 #include "branch.hpp"
 #include "core.hpp"
 #include "front.hpp"
+#include "ga.hpp"
 #include "labels.hpp"
 #include "legs.hpp"
 #include "turn_bound.hpp"
@@ -118,7 +121,8 @@ class CoreField {
     CoreField(Points coords, Vector<int64_t> kinds, Vector<bool> unreliable, Vector<double> lim, int64_t a, int64_t b,
               double radius, bool approximate, Vector<double> heading0, bool has_heading0, double fail_residual,
               double p_success, Vector<int64_t> indptr, Vector<int64_t> indices, Vector<double> chords,
-              Vector<int64_t> reverse_indptr, Vector<int64_t> reverse_indices, Vector<double> reverse_chords)
+              Vector<int64_t> reverse_indptr, Vector<int64_t> reverse_indices, Vector<double> reverse_chords,
+              std::optional<Vector<double>> projection, std::optional<Vector<int64_t>> order)
         : coords_(coords), kinds_(kinds), unreliable_(unreliable), lim_(lim), heading0_(heading0), indptr_(indptr),
           indices_(indices), chords_(chords), reverse_indptr_(reverse_indptr), reverse_indices_(reverse_indices),
           reverse_chords_(reverse_chords) {
@@ -141,6 +145,23 @@ class CoreField {
                        heading0.data(), has_heading0, fail_residual, p_success, indptr.data(), indices.data(),
                        chords.data(), reverse_indptr.data(), reverse_indices.data(), reverse_chords.data(),
                        static_cast<int64_t>(indices.shape(0))};
+        for (int64_t i = 0; i < n; ++i)
+            field_.widest = std::max(field_.widest, indptr.data()[i + 1] - indptr.data()[i]);
+        if (projection.has_value() != order.has_value()) value_error("projection, order: give both or neither");
+        if (projection) {
+            expect_length(*projection, n, "projection");
+            expect_length(*order, n, "order");
+            expect_indices(*order, n, "order");
+            std::vector<uint8_t> seen(n, 0);
+            for (int64_t k = 0; k < n; ++k) {
+                if (seen[order->data()[k]]) value_error("order: point " + std::to_string(order->data()[k]) + " twice");
+                seen[order->data()[k]] = 1;
+            }
+            projection_ = *projection;
+            order_ = *order;
+            field_.projection = projection_.data();
+            field_.order = order_.data();
+        }
     }
 
     const Field& field() const { return field_; }
@@ -157,6 +178,8 @@ class CoreField {
     Vector<double> chords_;
     Vector<int64_t> reverse_indptr_, reverse_indices_;
     Vector<double> reverse_chords_;
+    Vector<double> projection_;
+    Vector<int64_t> order_;
     Field field_;
 };
 
@@ -463,6 +486,163 @@ nb::tuple turn_leg(double ux, double uy, double uz, double px, double py, double
     return nb::make_tuple(leg.length, leg.turn_angle, leg.hx, leg.hy, leg.hz, leg.nx, leg.ny, leg.nz);
 }
 
+// -- the GA's kernels --------------------------------------------------------------------------
+
+template <typename T>
+using Rows = nb::ndarray<T, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+using Shapes = nb::ndarray<const int64_t, nb::shape<-1, 2>, nb::c_contig, nb::device::cpu>;
+
+// The field with the projection order the GA decodes routes by.
+const Field& ga_field(const CoreField& field) {
+    if (field.field().order == nullptr)
+        value_error("field: built without projection and order, which the GA's kernels read");
+    return field.field();
+}
+
+// The bitgen_t of a numpy Generator or BitGenerator (its capsule). The argument keeps the
+// generator, and so the state the capsule points into, alive for the call; the caller holds
+// the generator's lock (uavplan.solvers.heuristics.draws).
+uavplan::BitGenerator* bit_generator(nb::handle rng) {
+    nb::handle generator = nb::hasattr(rng, "bit_generator") ? nb::handle(rng.attr("bit_generator")) : rng;
+    if (!nb::hasattr(generator, "capsule")) type_error("rng: expected a numpy.random.Generator or BitGenerator");
+    nb::object capsule = generator.attr("capsule");
+    if (!PyCapsule_IsValid(capsule.ptr(), "BitGenerator"))
+        type_error("rng: its bit generator has no BitGenerator capsule");
+    return static_cast<uavplan::BitGenerator*>(PyCapsule_GetPointer(capsule.ptr(), "BitGenerator"));
+}
+
+void expect_mode(int64_t mode) {
+    if (mode < uavplan::EVALUATION_NOMINAL || mode > uavplan::EVALUATION_DISTRIBUTION)
+        value_error("mode: not an evaluation mode (0 nominal, 1 all-fail, 2 distribution)");
+}
+
+template <typename T>
+void expect_genes(const Rows<T>& population, int64_t n) {
+    if (static_cast<int64_t>(population.shape(1)) != n)
+        type_error("population: expected " + std::to_string(n) + " genes a row, got " +
+                   std::to_string(population.shape(1)));
+}
+
+void expect_route(const Vector<int64_t>& route, int64_t n) {
+    if (route.shape(0) < 2) value_error("route: at least A and B");
+    expect_indices(route, n, "route");
+}
+
+void expect_shapes(const Shapes& shapes) {
+    for (std::size_t k = 0; k < shapes.shape(0); ++k)
+        if (shapes(k, 0) < 0 || shapes(k, 1) < 0 || shapes(k, 1) > 4)
+            value_error("shapes: row " + std::to_string(k) + " is not (removed >= 0, inserted 0..4)");
+}
+
+nb::ndarray<nb::numpy, int64_t> decode(const CoreField& field, Vector<uint8_t> genes) {
+    const Field& f = ga_field(field);
+    expect_length(genes, f.n, "genes");
+    std::vector<int64_t> route(f.n + 2);
+    route.resize(uavplan::decode(f, genes.data(), route.data()));
+    return to_numpy(std::move(route));
+}
+
+nb::tuple route_value(const CoreField& field, int64_t mode, double penalty, Vector<int64_t> route) {
+    const Field& f = ga_field(field);
+    expect_mode(mode);
+    expect_route(route, f.n);
+    uavplan::RouteValue value;
+    {
+        nb::gil_scoped_release released;
+        uavplan::States work(2, 8);
+        value = uavplan::route_value(f, mode, penalty, route.data(), static_cast<int64_t>(route.shape(0)), work);
+    }
+    return nb::make_tuple(value.length, value.probability, value.fitness);
+}
+
+nb::tuple evaluate_population(const CoreField& field, int64_t mode, double penalty, Rows<const uint8_t> population) {
+    const Field& f = ga_field(field);
+    expect_mode(mode);
+    expect_genes(population, f.n);
+    const std::size_t rows = population.shape(0);
+    std::vector<double> lengths(rows), probabilities(rows), fitness(rows);
+    {
+        nb::gil_scoped_release released;
+        uavplan::evaluate_population(f, mode, penalty, population.data(), static_cast<int64_t>(rows), lengths.data(),
+                                     probabilities.data(), fitness.data());
+    }
+    return nb::make_tuple(to_numpy(std::move(lengths)), to_numpy(std::move(probabilities)),
+                          to_numpy(std::move(fitness)));
+}
+
+nb::ndarray<nb::numpy, uint8_t> initial_population(const CoreField& field, nb::handle rng, int64_t rows,
+                                                   int64_t backtracks, int64_t draws) {
+    const Field& f = ga_field(field);
+    uavplan::Random random(bit_generator(rng));
+    if (rows < 0) value_error("rows: at least 0");
+    if (draws < 1) value_error("draws: at least 1");
+    std::vector<uint8_t> population(static_cast<std::size_t>(rows * f.n), 0);
+    {
+        nb::gil_scoped_release released;
+        uavplan::initial_population(f, random, rows, backtracks, draws, population.data());
+    }
+    return handed_over<uint8_t>(std::move(population), static_cast<std::size_t>(f.n));
+}
+
+nb::ndarray<nb::numpy, int64_t> reselect_rows(const CoreField& field, nb::handle rng, Rows<uint8_t> population,
+                                              Vector<int64_t> chosen, bool any_gene) {
+    const Field& f = ga_field(field);
+    uavplan::Random random(bit_generator(rng));
+    expect_genes(population, f.n);
+    expect_indices(chosen, static_cast<int64_t>(population.shape(0)), "chosen");
+    if (f.n < 3) value_error("field: the mutation draws a correction gene, and A and B are all there is");
+    std::vector<int64_t> outcomes(chosen.shape(0));
+    {
+        nb::gil_scoped_release released;
+        uavplan::reselect_rows(f, random, population.data(), chosen.data(), static_cast<int64_t>(chosen.shape(0)),
+                               any_gene, outcomes.data());
+    }
+    return to_numpy(std::move(outcomes));
+}
+
+void remove_route_points(const CoreField& field, nb::handle rng, Rows<uint8_t> population, Vector<int64_t> chosen) {
+    const Field& f = ga_field(field);
+    uavplan::Random random(bit_generator(rng));
+    expect_genes(population, f.n);
+    expect_indices(chosen, static_cast<int64_t>(population.shape(0)), "chosen");
+    nb::gil_scoped_release released;
+    uavplan::remove_route_points(f, random, population.data(), chosen.data(), static_cast<int64_t>(chosen.shape(0)));
+}
+
+nb::tuple improved(uavplan::Improved&& result) {
+    return nb::make_tuple(to_numpy(std::move(result.route)), result.value, result.evaluations);
+}
+
+nb::tuple vns_improve(const CoreField& field, int64_t mode, double penalty, Vector<int64_t> route, Shapes shapes) {
+    const Field& f = ga_field(field);
+    expect_mode(mode);
+    expect_route(route, f.n);
+    expect_shapes(shapes);
+    uavplan::Improved result;
+    {
+        nb::gil_scoped_release released;
+        result = uavplan::vns_improve(f, mode, penalty, route.data(), static_cast<int64_t>(route.shape(0)),
+                                      shapes.data(), static_cast<int64_t>(shapes.shape(0)));
+    }
+    return improved(std::move(result));
+}
+
+nb::tuple vns_sample(const CoreField& field, int64_t mode, double penalty, Vector<int64_t> route, Shapes shapes,
+                     nb::handle rng, int64_t attempts) {
+    const Field& f = ga_field(field);
+    uavplan::Random random(bit_generator(rng));
+    expect_mode(mode);
+    expect_route(route, f.n);
+    expect_shapes(shapes);
+    uavplan::Improved result;
+    {
+        nb::gil_scoped_release released;
+        result = uavplan::vns_sample(f, mode, penalty, route.data(), static_cast<int64_t>(route.shape(0)),
+                                     shapes.data(), static_cast<int64_t>(shapes.shape(0)), random, attempts);
+    }
+    return improved(std::move(result));
+}
+
 }  // namespace
 
 NB_MODULE(_core, m) {
@@ -473,10 +653,12 @@ NB_MODULE(_core, m) {
     nb::class_<CoreField>(m, "Field", "One field's arrays as the kernels read them, checked once, held without copies.")
         .def(nb::init<Points, Vector<int64_t>, Vector<bool>, Vector<double>, int64_t, int64_t, double, bool,
                       Vector<double>, bool, double, double, Vector<int64_t>, Vector<int64_t>, Vector<double>,
-                      Vector<int64_t>, Vector<int64_t>, Vector<double>>(),
+                      Vector<int64_t>, Vector<int64_t>, Vector<double>, std::optional<Vector<double>>,
+                      std::optional<Vector<int64_t>>>(),
              nb::arg("coords").noconvert(), nb::arg("kinds").noconvert(), nb::arg("unreliable").noconvert(), nb::arg("lim").noconvert(), "a"_a, "b"_a, "radius"_a, "approximate"_a, nb::arg("heading0").noconvert(),
              "has_heading0"_a, "fail_residual"_a, "p_success"_a, nb::arg("indptr").noconvert(), nb::arg("indices").noconvert(), nb::arg("chords").noconvert(),
-             nb::arg("reverse_indptr").noconvert(), nb::arg("reverse_indices").noconvert(), nb::arg("reverse_chords").noconvert())
+             nb::arg("reverse_indptr").noconvert(), nb::arg("reverse_indices").noconvert(), nb::arg("reverse_chords").noconvert(),
+             nb::arg("projection").noconvert().none() = nb::none(), nb::arg("order").noconvert().none() = nb::none())
         .def_prop_ro("n", &CoreField::n)
         .def_prop_ro("legs", &CoreField::legs);
 
@@ -536,6 +718,24 @@ NB_MODULE(_core, m) {
     m.def("build_legs", &build_legs, nb::arg("coordinates").noconvert(), nb::arg("kinds").noconvert(), nb::arg("radii").noconvert(), nb::arg("rows").noconvert(), nb::arg("columns").noconvert(),
           "Candidate legs from candidate pairs: (indptr, indices, lengths, reverse_indptr, reverse_indices, "
           "reverse_lengths).");
+    m.def("decode", &decode, "field"_a, nb::arg("genes").noconvert(),
+          "The route of a chromosome: A, its chosen points by projection on AB, B.");
+    m.def("route_value", &route_value, "field"_a, "mode"_a, "penalty"_a, nb::arg("route").noconvert(),
+          "(length, probability, fitness) of a route.");
+    m.def("evaluate_population", &evaluate_population, "field"_a, "mode"_a, "penalty"_a,
+          nb::arg("population").noconvert(), "(lengths, probabilities, fitness) of every row.");
+    m.def("initial_population", &initial_population, "field"_a, "rng"_a, "rows"_a, "backtracks"_a, "draws"_a,
+          "Rows by the space-vector projection construction, drawing from rng (a numpy Generator or BitGenerator).");
+    m.def("reselect_rows", &reselect_rows, "field"_a, "rng"_a, nb::arg("population").noconvert(),
+          nb::arg("chosen").noconvert(), "any_gene"_a,
+          "The reselected mutation of the chosen rows, in place; 1 where a point was reselected.");
+    m.def("remove_route_points", &remove_route_points, "field"_a, "rng"_a, nb::arg("population").noconvert(),
+          nb::arg("chosen").noconvert(), "Each chosen row loses one correction point of its route, in place.");
+    m.def("vns_improve", &vns_improve, "field"_a, "mode"_a, "penalty"_a, nb::arg("route").noconvert(),
+          nb::arg("shapes").noconvert(), "Algorithm 2, every neighbour enumerated: (route, value, evaluations).");
+    m.def("vns_sample", &vns_sample, "field"_a, "mode"_a, "penalty"_a, nb::arg("route").noconvert(),
+          nb::arg("shapes").noconvert(), "rng"_a, "attempts"_a,
+          "Algorithm 2, one sampled neighbour per neighbourhood: (route, value, evaluations).");
     m.def("turn_leg", &turn_leg, "ux"_a, "uy"_a, "uz"_a, "px"_a, "py"_a, "pz"_a, "qx"_a, "qy"_a, "qz"_a, "radius"_a,
           "approximate"_a, "One turn-aware leg: (length, turn_angle, hx, hy, hz, nx, ny, nz).");
 }

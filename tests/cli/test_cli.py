@@ -170,24 +170,3 @@ def test_compare_writes_figures_and_tables(capsys, tmp_path, data_dir):
     assert table.startswith("| no. (paper, 1-based) | id | vertical before")
     assert "| 1 | 0 | 0.00 | 0.00 | 0.00 | 0.00 | A |" in table
     assert (out / "table_ga.csv").read_text().count("\n") >= 4
-
-
-def test_kernels_load_from_the_cache_in_a_new_process(tmp_path):
-    """numba cannot cache recursive functions (numba#6061, a segfault on load): run every
-    kernel twice in fresh processes, the second loading what the first cached."""
-    script = (
-        "import numpy as np\n"
-        "from uavplan.experiments.generate import generate_field\n"
-        "from uavplan.solvers import solve, make_config\n"
-        "field = generate_field(200, 3).instance\n"
-        "for radius in (0.0, 200.0):\n"
-        "    f = field.with_options(turn_radius=radius)\n"
-        "    solve('exact', f)\n"
-        "    for a in ('ga', 'gavns', 'gavns+'):\n"
-        "        solve(a, f, make_config(a, generations=5, population=10, pool_size=10), seed=1)\n"
-        "print('ok')\n"
-    )
-    for _ in range(2):
-        completed = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600)
-        assert completed.returncode == 0, completed.stderr[-2000:]
-        assert completed.stdout.strip().endswith("ok")

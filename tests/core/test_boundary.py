@@ -168,3 +168,118 @@ def test_an_empty_field_and_a_huge_label_limit():
         _core.Field(**{**arguments, "coords": np.zeros((1, 3)), "kinds": np.zeros(1, np.int64),
                        "unreliable": np.zeros(1, bool), "indptr": np.zeros(2, np.int64),
                        "reverse_indptr": np.zeros(2, np.int64)})
+
+
+# -- the GA's kernels ---------------------------------------------------------------------------
+
+def _ga_field(instance=None):
+    instance = instance or small_instance(2, corrections=12)
+    f = field_arrays(instance)
+    return _core.Field(**_arguments(instance), projection=f.projection, order=f.order), instance.n
+
+
+def test_the_ga_kernels_check_what_crosses():
+    field, n = _ga_field()
+    rng = np.random.default_rng(0)
+    population = _core.initial_population(field, rng.bit_generator, 4, 0, 1)
+    assert population.shape == (4, n) and population.dtype == np.uint8 and population.flags.writeable
+    route = _core.decode(field, population[0])
+    shapes = np.array([[1, 1], [1, 0]], np.int64)
+    with pytest.raises(ValueError, match="projection and order"):
+        _core.decode(_core.Field(**_arguments()), population[0])
+    with pytest.raises(ValueError, match="both or neither"):
+        _core.Field(**_arguments(), projection=np.zeros(12))
+    arguments = _arguments()
+    points = arguments["coords"].shape[0]
+    with pytest.raises(ValueError, match="order: point 0 twice"):
+        _core.Field(**arguments, projection=np.zeros(points), order=np.zeros(points, np.int64))
+    assert _core.initial_population(field, rng, 4, 0, 1).shape == (4, n)  # a Generator or its BitGenerator
+    with pytest.raises(TypeError, match="rng"):
+        _core.initial_population(field, rng.bit_generator.capsule, 4, 0, 1)  # a capsule keeps no generator alive
+    with pytest.raises(TypeError, match="rng"):
+        _core.vns_sample(field, 0, 1e7, route, shapes, object(), 5)
+    with pytest.raises(TypeError, match="genes a row"):
+        _core.evaluate_population(field, 0, 1e7, population[:, :-1].copy())
+    with pytest.raises(TypeError):
+        _core.evaluate_population(field, 0, 1e7, population.astype(np.int64))  # dtype
+    with pytest.raises(TypeError):
+        _core.reselect_rows(field, rng, np.asfortranarray(population), np.arange(2), False)  # layout
+    with pytest.raises(ValueError, match="mode"):
+        _core.evaluate_population(field, 3, 1e7, population)
+    with pytest.raises(ValueError, match="chosen"):
+        _core.reselect_rows(field, rng, population, np.array([4], np.int64), False)
+    with pytest.raises(ValueError, match="chosen"):
+        _core.remove_route_points(field, rng, population, np.array([-1], np.int64))
+    with pytest.raises(ValueError, match="route"):
+        _core.vns_improve(field, 0, 1e7, np.array([0, n], np.int64), shapes)
+    with pytest.raises(ValueError, match="at least A and B"):
+        _core.route_value(field, 0, 1e7, np.array([0], np.int64))
+    with pytest.raises(ValueError, match="shapes"):
+        _core.vns_improve(field, 0, 1e7, route, np.array([[1, 5]], np.int64))
+    with pytest.raises(TypeError):
+        _core.vns_improve(field, 0, 1e7, route, np.array([1, 1], np.int64))  # not rows of two
+    with pytest.raises(ValueError, match="draws"):
+        _core.initial_population(field, rng, 4, 0, 0)
+    read_only = population.copy()
+    read_only.flags.writeable = False
+    with pytest.raises(TypeError):
+        _core.reselect_rows(field, rng, read_only, np.arange(2), False)  # written in place: never a copy
+
+
+def test_a_field_of_a_and_b_only_is_refused_for_the_mutation():
+    coords = np.array([[0.0, 0.0, 0.0], [1_000.0, 0.0, 0.0]])
+    kinds = np.array([0, 3], np.int64)
+    indptr = np.array([0, 1, 1], np.int64)
+    field = _core.Field(coords, kinds, np.zeros(2, bool), np.ones(7), 0, 1, 0.0, False, np.zeros(3), False, 0.0, 1.0,
+                        indptr, np.array([1], np.int64), np.array([1_000.0]), np.array([0, 0, 1], np.int64),
+                        np.array([0], np.int64), np.array([1_000.0]), np.array([0.0, 1_000.0]),
+                        np.array([0, 1], np.int64))
+    rng = np.random.default_rng(0).bit_generator
+    population = _core.initial_population(field, rng, 2, 5, 3)
+    assert population.tolist() == [[1, 1], [1, 1]]
+    with pytest.raises(ValueError, match="A and B are all there is"):
+        _core.reselect_rows(field, rng, population, np.arange(2), True)
+
+
+@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(n=st.integers(3, 25), data=st.data())
+def test_fuzzed_fields_never_crash_the_ga_kernels(n, data):
+    # Odd coordinates, limits, chords, projections and kinds, well-formed rows: every GA kernel
+    # answers (or refuses in a line), whatever the numbers.
+    coords = data.draw(hnp.arrays(np.float64, (n, 3), elements=odd_floats))
+    kinds = data.draw(hnp.arrays(np.int64, n, elements=st.integers(0, 3)))
+    lim = data.draw(hnp.arrays(np.float64, 7, elements=odd_floats))
+    degree = data.draw(hnp.arrays(np.int64, n, elements=st.integers(0, 5)))
+    indptr = np.concatenate([[0], np.cumsum(degree)]).astype(np.int64)
+    m = int(indptr[-1])
+    indices = data.draw(hnp.arrays(np.int64, m, elements=st.integers(0, n - 1)))
+    chords = data.draw(hnp.arrays(np.float64, m, elements=odd_floats))
+    a = data.draw(st.integers(0, n - 1))
+    b = data.draw(st.integers(0, n - 1).filter(lambda value: value != a))
+    projection = data.draw(hnp.arrays(np.float64, n, elements=odd_floats))
+    order = np.array(data.draw(st.permutations(range(n))), np.int64)
+    radius = data.draw(st.sampled_from([0.0, 200.0, math.nan, math.inf, -1.0]))
+    unreliable = data.draw(hnp.arrays(np.bool_, n))
+    field = _core.Field(coords, kinds, unreliable, lim, a, b, radius, data.draw(st.booleans()),
+                        np.array([0.0, 1.0, 0.0]), data.draw(st.booleans()), data.draw(odd_floats),
+                        data.draw(st.floats(0.0, 1.0)), indptr, indices, chords, indptr, indices, chords, projection,
+                        order)
+    rng = np.random.default_rng(data.draw(st.integers(0, 2**32)))
+    population = _core.initial_population(field, rng, 3, data.draw(st.integers(0, 50)), 2)
+    assert population.shape == (3, n) and np.all(population[:, [a, b]] == 1)
+    for mode in (0, 1, 2):
+        lengths, probabilities, fitness = _core.evaluate_population(field, mode, 1e7, population)
+        assert lengths.shape == probabilities.shape == fitness.shape == (3,)
+    outcomes = _core.reselect_rows(field, rng, population, np.arange(3), data.draw(st.booleans()))
+    assert set(outcomes.tolist()) <= {0, 1}
+    _core.remove_route_points(field, rng, population, np.arange(3))
+    shapes = np.array(data.draw(st.lists(st.tuples(st.integers(0, 3), st.integers(0, 4)), min_size=1, max_size=5)),
+                      np.int64)
+    for genes in population:
+        route = _core.decode(field, genes)
+        assert route[0] == a and route[-1] == b and len(route) == 2 + int(np.count_nonzero(np.delete(genes, [a, b])))
+        for mode in (0, 2):
+            improved, value, evaluations = _core.vns_improve(field, mode, 1e7, route, shapes)
+            assert evaluations >= 1 and np.all((0 <= improved) & (improved < n))
+            improved, value, evaluations = _core.vns_sample(field, mode, 1e7, route, shapes, rng, 5)
+            assert evaluations >= 1 and np.all((0 <= improved) & (improved < n))

@@ -15,13 +15,14 @@ from hypothesis import strategies as st
 from oracle import small_instance
 from oracles.labels import LabelOptions as OracleOptions
 from oracles.labels import forward_search as oracle_forward_search
+from oracles import primitives
 from oracles.legs import build_legs as oracle_build_legs
 
 from uavplan import _core
 from uavplan.experiments.generate import generate_field
 from uavplan.flight import candidate_legs, turn_leg
 from uavplan.instance import KIND_A, KIND_B
-from uavplan.solvers import primitives, status
+from uavplan.solvers import status
 from uavplan.solvers.exact.label_kernel import LABEL, LabelOptions, forward_search
 from uavplan.solvers.field import compiled_field, field_arrays
 

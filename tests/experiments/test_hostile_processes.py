@@ -76,16 +76,6 @@ def test_kill_9_of_the_main_process_leaves_no_worker(tmp_path, data_dir):
                 pass
 
 
-def test_the_compile_helper_ends_when_its_parent_is_gone():
-    # Started for a parent that is not (or no longer) its parent, it stops before compiling.
-    completed = subprocess.run([sys.executable, "-m", "uavplan.solvers.warmup", f"--parent={2**22 + 4321}", "vns"],
-                               capture_output=True, text=True, timeout=120)
-    assert completed.returncode == 1 and completed.stderr == ""
-    completed = subprocess.run([sys.executable, "-m", "uavplan.solvers.warmup", f"--parent={os.getpid()}", "evaluation"],
-                               capture_output=True, text=True, timeout=600)
-    assert completed.returncode == 0, completed.stderr
-
-
 def test_two_runners_on_one_folder_split_the_work(tmp_path, data_dir):
     from campaigns import campaign_text
 

@@ -7,7 +7,7 @@ import numba
 import numpy as np
 
 from uavplan.instance import KIND_B, KIND_H, KIND_V
-from uavplan.solvers.primitives import STATUS_DONE, STATUS_LIMIT, STATUS_UNSETTLED, grow, heap_pop, heap_push
+from oracles.primitives import STATUS_DONE, STATUS_LIMIT, STATUS_UNSETTLED, grow, heap_pop, heap_push
 from uavplan.solvers.exact.adaptive_kernel import ADAPTIVE_LABEL, ARRIVAL_END, ARRIVAL_ONE, ARRIVAL_PAIR
 
 __all__ = ["ADAPTIVE_LABEL", "ARRIVAL_END", "ARRIVAL_ONE", "ARRIVAL_PAIR", "arrival_floors",

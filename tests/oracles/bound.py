@@ -9,7 +9,7 @@ import numba
 import numpy as np
 
 from uavplan.instance import KIND_A, KIND_H, KIND_V
-from uavplan.solvers.primitives import STATUS_DONE, STATUS_LIMIT, append, distances_to, grow, heap_pop, heap_push, push_label
+from oracles.primitives import STATUS_DONE, STATUS_LIMIT, append, distances_to, grow, heap_pop, heap_push, push_label
 from oracles.dominance import arena_append, new_arena
 from uavplan.solvers.exact.bound_kernel import BOUND_LABEL
 

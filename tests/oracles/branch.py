@@ -9,7 +9,7 @@ import numba
 import numpy as np
 
 from uavplan.instance import KIND_B, KIND_V
-from uavplan.solvers.primitives import STATUS_DONE, STATUS_LIMIT, arrival_ok, fly, heap_pop, heap_push
+from oracles.primitives import STATUS_DONE, STATUS_LIMIT, arrival_ok, fly, heap_pop, heap_push
 from oracles.bound import bound_lookup
 from oracles.dominance import append_label, root_label
 from oracles.turn_bound import turn_lookup

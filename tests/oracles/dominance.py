@@ -14,7 +14,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from uavplan.solvers.primitives import grow
+from oracles.primitives import grow
 from uavplan.solvers.exact.label_kernel import LABEL
 
 __all__ = ["LABEL", "root_label", "append_label", "new_arena", "arena_reserve", "arena_append", "staircase_dominated",

@@ -11,7 +11,7 @@ import numpy as np
 from uavplan.instance import KIND_V
 from uavplan.objectives import EVALUATION_DISTRIBUTION
 from oracles.bound import bound_lookup
-from uavplan.solvers.primitives import (STATUS_CYCLES, STATUS_DONE, STATUS_LIMIT, append, fly, grow, heap_pop,
+from oracles.primitives import (STATUS_CYCLES, STATUS_DONE, STATUS_LIMIT, append, fly, grow, heap_pop,
                                         heap_push, propagate, push_label)
 from uavplan.solvers.exact.front_kernel import FRONT_LABEL
 

@@ -13,7 +13,7 @@ import numpy as np
 from uavplan.instance import KIND_B, KIND_H, KIND_V
 from oracles.dominance import (append_label, arena_append, new_arena, root_label, scan_dominated,
                                staircase_dominated, staircase_insert)
-from uavplan.solvers.primitives import (STATUS_DONE, STATUS_LIMIT, append, arrival_ok, distances_to, fly, heap_pop,
+from oracles.primitives import (STATUS_DONE, STATUS_LIMIT, append, arrival_ok, distances_to, fly, heap_pop,
                                         heap_push, push_label)
 from uavplan.solvers.exact.label_kernel import LabelOptions
 

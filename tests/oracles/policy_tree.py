@@ -7,7 +7,7 @@ import numba
 import numpy as np
 
 from uavplan.instance import KIND_B, KIND_V
-from uavplan.solvers.primitives import STATUS_DONE, STATUS_LIMIT, arrival_ok, grow
+from oracles.primitives import STATUS_DONE, STATUS_LIMIT, arrival_ok, grow
 from uavplan.solvers.exact.policy_tree_kernel import POLICY_ACTION, POLICY_STATE
 
 __all__ = ["POLICY_ACTION", "POLICY_STATE", "tree_search"]

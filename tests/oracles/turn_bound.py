@@ -9,7 +9,7 @@ import numba
 import numpy as np
 
 from uavplan.instance import KIND_B, KIND_H, KIND_V
-from uavplan.solvers.primitives import STATUS_DONE, STATUS_LIMIT, append, arrival_ok, grow, heap_pop, heap_push, turn_leg
+from oracles.primitives import STATUS_DONE, STATUS_LIMIT, append, arrival_ok, grow, heap_pop, heap_push, turn_leg
 from oracles.bound import _arrival_caps, _predecessor_slack, bound_lookup
 from uavplan.solvers.exact.turn_bound_kernel import PREFIX_LABEL, TURN_LABEL
 

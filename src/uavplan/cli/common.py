@@ -29,7 +29,7 @@ from ..model import FlightModel, Reliability
 
 __all__ = ["HelpFormatter", "add_command", "add_command_group", "field_options", "output_options", "metaheuristic_options",
            "metaheuristic_settings", "set_settings", "parse_triple", "seed_number", "count_number", "algorithm_list",
-           "FieldRequest", "field_options_checked", "load_field", "prepare_kernels",
+           "FieldRequest", "field_options_checked", "load_field",
            "check_fits", "check_output_paths", "write_outputs",
            "workbook_routes", "say", "wrote", "deprecated"]
 
@@ -553,23 +553,13 @@ def load_field(args, request: FieldRequest | None = None) -> tuple:
 
 def check_fits(config, instance) -> None:
     """Refuse settings too large for this field (a GA population beyond the memory limit) before
-    any kernel compiles, so the refusal is the only line printed."""
+    any work, so the refusal is the only line printed."""
     from ..config import GAConfig
 
-    if isinstance(config, GAConfig):  # the GA's module loads its (numba) kernels: only for a GA
+    if isinstance(config, GAConfig):  # the GA's module is imported only for a GA
         from ..solvers.heuristics.ga import check_memory
 
         check_memory(config, instance.n)
-
-
-def prepare_kernels(algorithm: str, objective: str, flight_model: str, generated: bool = False,
-                    also: Sequence[str] = (), quiet: bool = False) -> None:
-    """Compile the kernels a solve needs (as the registry declares them, and the groups
-    ``also``) if this is their first run, saying so in one line."""
-    from ..solvers.warmup import groups_for, prepare
-
-    groups = tuple(dict.fromkeys(groups_for(algorithm, objective, flight_model, generated) + tuple(also)))
-    prepare(groups, announce=None if quiet else lambda line: print(f"uavplan: {line}", file=sys.stderr, flush=True))
 
 
 def check_output_paths(args, inputs: Sequence = ()) -> None:

@@ -10,7 +10,7 @@ from typing import Sequence
 from ..errors import UavplanError
 
 from .common import (add_command, add_command_group, algorithm_list, check_fits, count_number, deprecated, field_options,
-                     load_field, metaheuristic_options, metaheuristic_settings, prepare_kernels, seed_number, wrote)
+                     load_field, metaheuristic_options, metaheuristic_settings, seed_number, wrote)
 
 __all__ = ["add_commands"]
 
@@ -53,8 +53,6 @@ def _command_compare(args) -> int:
         check_fits(config, instance)
     out = out or Path(f"compare-{instance.name}")
     _check_folder(out, "--out")
-    for algorithm in algorithms:  # (the exact optimum's label setting is compiled ahead of time)
-        prepare_kernels(algorithm, "length", instance.flight_model, quiet=args.quiet)
     seeds = seed_values(args.seed, args.seeds)
     total = len(seeds) * len(algorithms)
     with run_progress(not args.quiet, f"compare on {instance.name}", total) as bar:
@@ -155,7 +153,6 @@ def _command_campaign_run(args) -> int:
         check_count(args.workers, "--workers", 1, 1024)
     out = Path(args.out) if args.out else Path("runs") / spec.name
     _check_folder(out, "--out")
-    _prepare_campaign_kernels(spec, args.quiet)
     console = make_console(stderr=True)
     state = {}
 
@@ -187,17 +184,6 @@ def _command_campaign_run(args) -> int:
               file=sys.stderr)
         return 1
     return 0
-
-
-def _prepare_campaign_kernels(spec, quiet: bool = False) -> None:
-    from ..model import FlightModel
-
-    models = sorted({FlightModel(item.turn_radius).name for item in spec.instances})
-    generated = any(item.generate for item in spec.instances)
-    for algorithm in spec.algorithms:
-        objective = dict(algorithm.settings).get("objective", "length")
-        for model in models:
-            prepare_kernels(algorithm.name, objective, model, generated, quiet=quiet)
 
 
 def _command_campaign_init(args) -> int:

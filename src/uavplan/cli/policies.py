@@ -138,9 +138,6 @@ def solve_policy(args, algorithm: str = "adaptive") -> int:
     instance, preset_name = load_field(args)
     if not instance.has_unreliable:
         say(args, "no unreliable points: the policy is the shortest route")
-    from .common import prepare_kernels
-
-    prepare_kernels(algorithm, "adaptive", instance.flight_model, quiet=args.quiet)
     found = solve(algorithm, instance, config)
     if found.root is None:
         if not found.optimal:

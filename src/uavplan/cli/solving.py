@@ -5,7 +5,7 @@ from __future__ import annotations
 from ..errors import UavplanError
 from .common import (FieldRequest, add_command, build_exports, check_exports, check_fits, check_output_paths,
                     count_number, deprecated, field_options, field_options_checked, geodetic_options, load_field,
-                    metaheuristic_options, metaheuristic_settings, mission_options, output_options, prepare_kernels,
+                    metaheuristic_options, metaheuristic_settings, mission_options, output_options,
                     route_too_unlikely, say, workbook_routes, write_exports, write_outputs, wrote)
 
 __all__ = ["add_commands"]
@@ -55,12 +55,9 @@ def _command_solve(args) -> int:
     check_exports(args, None)
     config = make_config(algorithm, objective=objective, **metaheuristic_settings(args))
     quiet = args.quiet or args.json == "-"
-    if args.file is None:  # the default field is generated, which runs the label setting
-        prepare_kernels(algorithm, objective, request.flight.name, generated=True, quiet=args.quiet)
     instance, preset_name = load_field(args, request)
     check_exports(args, instance)
-    check_fits(config, instance)  # refused in one line before anything compiles
-    prepare_kernels(algorithm, objective, instance.flight_model, quiet=args.quiet)
+    check_fits(config, instance)  # refused in one line before any work
     with generation_progress(not quiet and spec.builtin and not spec.exact, f"{algorithm} seed {args.seed}") as bar:
         result = solve(algorithm, instance, config, seed=None if spec.exact else args.seed, progress=bar)
     route, probability = (result.route, result.success_probability) if result.feasible else (None, None)

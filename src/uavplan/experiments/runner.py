@@ -43,11 +43,13 @@ def execute(task: Task):
 
 
 def warm_up() -> None:
-    """Load every solver kernel once in a fresh worker, so that run times measure the runs
-    (the parent compiles what a command needs beforehand; workers load it from numba's cache)."""
-    from ..solvers.warmup import GROUPS, warm
+    """Import every built-in method once in a fresh worker, so that a worker's first run time
+    measures the run, not the imports (the kernels themselves are compiled ahead of time)."""
+    from ..solvers.registry import solvers
 
-    warm(GROUPS)
+    for spec in solvers().values():
+        for method in spec.all_methods():
+            method.load()
 
 
 def default_workers() -> int:

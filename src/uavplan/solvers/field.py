@@ -91,8 +91,8 @@ def field_arrays(instance: Instance, method: str = "auto") -> FieldArrays:
 
 def compiled_field(instance: Instance, method: str = "auto"):
     """The compiled core's view of :func:`field_arrays` (``uavplan._core.Field``): the same
-    arrays, checked once at the core's boundary and held without copies (cached per instance
-    and leg method)."""
+    arrays (the projection order the GA decodes by included), checked once at the core's
+    boundary and held without copies (cached per instance and leg method)."""
     from .. import _core
 
     cache = _COMPILED.setdefault(instance, {})
@@ -101,5 +101,5 @@ def compiled_field(instance: Instance, method: str = "auto"):
         cache[method] = _core.Field(
             f.coords, f.kinds, f.unreliable, f.lim, int(f.a), int(f.b), f.radius, f.approximate, f.heading0,
             f.has_heading0, f.fail_residual, f.p_success, f.indptr, f.indices, f.chords, f.reverse_indptr,
-            f.reverse_indices, f.reverse_chords)
+            f.reverse_indices, f.reverse_chords, f.projection, f.order)
     return cache[method]

@@ -2,8 +2,8 @@
 
 Which method solves which objective, in which flight model, returning what, with which
 kernels: all of it is declared here, once, and :func:`uavplan.solve`, the command line's
-choices and refusals, ``uavplan solvers``, compare, campaigns, the kernel warm-up and the
-conformance checks (:mod:`uavplan.testing`) read it.
+choices and refusals, ``uavplan solvers``, compare, campaigns and the conformance checks
+(:mod:`uavplan.testing`) read it.
 
 Two levels:
 
@@ -11,8 +11,8 @@ Two levels:
   reliability fronts, the adaptive policy search, GA, GAVNS, gavns+. It declares the
   objectives it solves, its flight models (``straight``, ``turning``), its result type
   (``route``: a :class:`~uavplan.solvers.result.Result`, which may carry a front;
-  ``policy``: an :class:`~uavplan.solvers.exact.adaptive.AdaptivePolicy`), the kernel groups it
-  runs (:mod:`.warmup`) and how to load its function;
+  ``policy``: an :class:`~uavplan.solvers.exact.adaptive.AdaptivePolicy`), the compiled
+  core's kernels it runs and how to load its function;
 - a :class:`SolverSpec` is a name ``--algorithm`` takes (``exact``, ``gavns``, ``ga``,
   ``gavns+``, ``adaptive``, plug-ins) with its config class and its methods;
   :meth:`SolverSpec.method_for` picks the method for an objective and a flight model, or
@@ -117,7 +117,7 @@ class Method:
     result : {"route", "policy"}
         What the function returns.
     kernels : tuple of str
-        The kernel groups (:data:`uavplan.solvers.warmup.GROUPS`) it runs.
+        The compiled core's kernels it runs, by source file (``src/core/NAME.cpp``).
     refusals : mapping
         Flight model -> the sentence that refuses it (a model it does not support).
     progress : bool
@@ -512,20 +512,20 @@ def _gavns_plus():
 
 _LABEL_OBJECTIVES = ("length", "corrections", "pareto", "robust", "robust-corrections")
 _BOTH = ("straight", "turning")
-_GA_KERNELS = ("legs", "construction", "evaluation")
+_GA_KERNELS = ("legs", "ga")
 
 LABEL_SETTING = Method(
     "label-setting", "forward label setting with A* keys, made elementary by DSSR", _LABEL_OBJECTIVES,
     ("straight",), _label_setting, kernels=("legs", "labels"))
 BRANCH_AND_BOUND = Method(
     "branch-and-bound", "best-first branch and bound over partial routes, with turn-aware cost-to-go floors",
-    _LABEL_OBJECTIVES, ("turning",), _branch_and_bound, kernels=("legs", "labels", "bound", "branch", "turns"))
+    _LABEL_OBJECTIVES, ("turning",), _branch_and_bound, kernels=("legs", "labels", "bound", "turn_bound", "branch"))
 RELIABILITY_FRONT = Method(
     "reliability-front", "best-first label setting over error-state distributions",
     ("reliability",), ("straight",), _reliability_front, kernels=("legs", "bound", "front"))
 TURN_RELIABILITY_FRONT = Method(
     "turn-aware-reliability-front", "best-first search over elementary partial routes with their heading",
-    ("reliability",), ("turning",), _turn_reliability_front, kernels=("legs", "bound", "turnfront", "turns"))
+    ("reliability",), ("turning",), _turn_reliability_front, kernels=("legs", "bound", "turn_bound", "front"))
 ADAPTIVE_POLICY = Method(
     "adaptive-policy", "backward search over policy subtrees (DSSR relaxations), closed by AO* over the decision tree",
     ("adaptive",), ("straight",), _adaptive_policy, result="policy", kernels=("legs", "adaptive"),

@@ -16,7 +16,7 @@ from uavplan.route import evaluate_route
 from uavplan.objectives import EVALUATION_NOMINAL
 from uavplan.solvers import make_config, solve
 from uavplan.solvers.exact import solve_exact
-from uavplan.solvers.field import field_arrays
+from uavplan.solvers.field import compiled_field, field_arrays
 from uavplan.solvers.heuristics import construction, encoding, operators, vns
 from uavplan.solvers.heuristics.ga import solve_ga
 from uavplan.solvers.heuristics.gavns import solve_gavns, solve_gavns_plus
@@ -25,20 +25,19 @@ from uavplan.solvers.heuristics.neighbourhoods import GROWING, PAPER, shapes
 PENALTY = 1e7
 
 
-def _length_and_feasible(field, route, count):
-    length, probability, _, _ = encoding.route_value(field, EVALUATION_NOMINAL, PENALTY, route, count,
-                                                     encoding.new_states(2, 8))
+def _length_and_feasible(field, route):
+    length, probability, _ = encoding.route_value(field, EVALUATION_NOMINAL, PENALTY, route)
     return length, probability > 0
 
 
-def _vns(field, route, count, names):
-    return vns.vns_improve(field, EVALUATION_NOMINAL, PENALTY, route, count, shapes(names))
+def _vns(field, route, names):
+    return vns.vns_improve(field, EVALUATION_NOMINAL, PENALTY, route, shapes(names))
 
 
 def _field(seed: int, corrections: int = 30, radius: float = 0.0):
     instance = small_instance(seed, corrections=corrections, length=60_000.0, width=15_000.0, height=3_000.0,
                               radius=radius)
-    return instance, field_arrays(instance)
+    return instance, compiled_field(instance)
 
 
 @settings(max_examples=100, deadline=None)
@@ -47,9 +46,7 @@ def test_decoding_orders_by_projection(seed, data):
     instance, field = _field(seed)
     genes = np.array(data.draw(st.lists(st.integers(0, 1), min_size=instance.n, max_size=instance.n)), np.uint8)
     genes[instance.a_index] = genes[instance.b_index] = 1
-    route = np.empty(instance.n + 2, np.int64)
-    count = encoding.decode(field, genes, route)
-    route = route[:count]
+    route = encoding.decode(field, genes)
     assert route[0] == instance.a_index and route[-1] == instance.b_index
     middle = route[1:-1]
     assert sorted(middle.tolist()) == sorted(np.flatnonzero(genes[1:-1]) + 1)
@@ -57,7 +54,7 @@ def test_decoding_orders_by_projection(seed, data):
     projection = (instance.coordinates[middle] - instance.coordinates[instance.a_index]) @ axis
     assert np.all(np.diff(projection) >= 0)
     # The kernel's length and feasibility are the reference evaluation's.
-    length, feasible = _length_and_feasible(field, route, count)
+    length, feasible = _length_and_feasible(field, route)
     reference = evaluate_route(instance, [int(instance.ids[p]) for p in route], probability=False)
     assert feasible == reference.feasible and length == pytest.approx(reference.length, rel=1e-12)
 
@@ -81,7 +78,7 @@ def test_operators_keep_length_and_end_genes(seed, radius):
     _keeps_shape_and_ends(population, instance, shape)
     children = operators.single_point_crossover(population, 1.0, rng)
     _keeps_shape_and_ends(children, instance, shape)
-    children = operators.single_point_crossover(population, 1.0, rng, field.order)
+    children = operators.single_point_crossover(population, 1.0, rng, field_arrays(instance).order)
     _keeps_shape_and_ends(children, instance, shape)
     corrections = np.flatnonzero((instance.kinds == KIND_V) | (instance.kinds == KIND_H))
     operators.common_mutation(children, 1.0, corrections, rng)
@@ -120,7 +117,7 @@ def test_reselected_mutation_follows_table_1(seed, radius):
 
 
 def test_reselected_mutation_mostly_reselects(dataset1):
-    field = field_arrays(dataset1)
+    field = compiled_field(dataset1)
     population = construction.initial_population(field, np.random.default_rng(0), 100, 0)
     rng = np.random.default_rng(1)
     outcomes = [operators.reselect_mutation(field, rng, genes) for genes in population]
@@ -133,28 +130,26 @@ def test_reselected_mutation_mostly_reselects(dataset1):
 def test_vns_never_returns_a_worse_route(seed, radius, neighbourhoods):
     instance, field = _field(seed, radius=radius)
     population = _population(field, seed, size=8, backtracks=100)
-    route = np.empty(instance.n + 2, np.int64)
     for genes in population:
-        count = encoding.decode(field, genes, route)
-        length, feasible = _length_and_feasible(field, route, count)
-        improved, new_count, new_length, _ = _vns(field, route, count, neighbourhoods)
+        route = encoding.decode(field, genes)
+        length, feasible = _length_and_feasible(field, route)
+        improved, new_length, _ = _vns(field, route, neighbourhoods)
         if not feasible:
-            assert new_length == length + PENALTY and new_count == count  # the fitness, returned unchanged
+            # The fitness, and the route, returned unchanged.
+            assert new_length == length + PENALTY and improved.tolist() == route.tolist()
             continue
         assert new_length <= length
-        check = evaluate_route(instance, [int(instance.ids[p]) for p in improved[:new_count]], probability=False)
+        check = evaluate_route(instance, [int(instance.ids[p]) for p in improved], probability=False)
         assert check.feasible and check.length == pytest.approx(new_length, rel=1e-12)
 
 
 def test_vns_from_initial_routes_on_dataset1(dataset1):
-    field = field_arrays(dataset1)
+    field = compiled_field(dataset1)
     population = construction.initial_population(field, np.random.default_rng(0), 30, 0)
     lengths, probabilities, _ = encoding.evaluate_population(field, EVALUATION_NOMINAL, PENALTY, population)
     feasible = probabilities > 0
-    route = np.empty(dataset1.n + 2, np.int64)
     for genes, length, ok in zip(population, lengths, feasible):
-        count = encoding.decode(field, genes, route)
-        _, _, new_length, _ = _vns(field, route, count, PAPER)
+        _, new_length, _ = _vns(field, encoding.decode(field, genes), PAPER)
         assert new_length <= length if ok else new_length == length + PENALTY
         if ok:
             assert new_length >= 103_516.886 - 1e-6  # never below the exact optimum

@@ -15,7 +15,7 @@ from uavplan.experiments.campaign import AlgorithmSpec
 from uavplan.objectives import EVALUATION_NOMINAL
 from uavplan.route import evaluate_route
 from uavplan.solvers import make_config, solve
-from uavplan.solvers.field import field_arrays
+from uavplan.solvers.field import compiled_field
 from uavplan.solvers.heuristics import construction, encoding, operators, vns
 from uavplan.solvers.heuristics.ga import _replace
 from uavplan.solvers.heuristics.population import Population
@@ -28,7 +28,7 @@ LEGACY = {"gene_order": "file", "initial_population": "drawn", "vns_moves": "bes
 
 def _field(seed: int, radius: float = 0.0):
     instance = small_instance(seed, corrections=30, length=60_000.0, width=15_000.0, height=3_000.0, radius=radius)
-    return instance, field_arrays(instance)
+    return instance, compiled_field(instance)
 
 
 def _feasible(field, population):
@@ -52,7 +52,7 @@ def test_legacy_readings_keep_old_run_identities():
 
 
 def test_a_feasible_initial_population(dataset1):
-    field = field_arrays(dataset1)
+    field = compiled_field(dataset1)
     drawn = construction.initial_population(field, np.random.default_rng(0), 100, 0)
     feasible = construction.initial_population(field, np.random.default_rng(0), 100, 0, feasible=True)
     assert 0.3 < 1 - _feasible(field, drawn).mean() < 0.6  # about 40 % of the paper's draws meet a dead end
@@ -116,29 +116,26 @@ def test_reselection_of_any_gene_follows_table_1(seed, radius):
 def test_sampled_vns_never_returns_a_worse_route(seed, radius, attempts):
     instance, field = _field(seed, radius)
     population = construction.initial_population(field, np.random.default_rng(seed), 6, 100, feasible=True)
-    route = np.empty(instance.n + 2, np.int64)
     rng = np.random.default_rng(seed)
     for genes in population:
-        count = encoding.decode(field, genes, route)
-        length, probability, value, _ = encoding.route_value(field, EVALUATION_NOMINAL, PENALTY, route, count,
-                                                             encoding.new_states(2, 8))
-        improved, new_count, new_value, evaluations = vns.vns_sample(field, EVALUATION_NOMINAL, PENALTY, route, count,
-                                                                     shapes(PAPER), rng, attempts)
+        route = encoding.decode(field, genes)
+        length, probability, value = encoding.route_value(field, EVALUATION_NOMINAL, PENALTY, route)
+        improved, new_value, evaluations = vns.vns_sample(field, EVALUATION_NOMINAL, PENALTY, route, shapes(PAPER), rng,
+                                                          attempts)
         assert new_value <= value and evaluations >= 1
         if probability > 0:
-            check = evaluate_route(instance, [int(instance.ids[p]) for p in improved[:new_count]], probability=False)
+            check = evaluate_route(instance, [int(instance.ids[p]) for p in improved], probability=False)
             assert check.feasible and check.length == pytest.approx(new_value, rel=1e-12)
-            assert improved[0] == instance.a_index and improved[new_count - 1] == instance.b_index
+            assert improved[0] == instance.a_index and improved[-1] == instance.b_index
 
 
 def test_sampled_vns_draws_at_random(dataset1):
-    field = field_arrays(dataset1)
+    field = compiled_field(dataset1)
     population = construction.initial_population(field, np.random.default_rng(4), 1, 0, feasible=True)
-    route = np.empty(dataset1.n + 2, np.int64)
-    count = encoding.decode(field, population[0], route)
-    results = {round(vns.vns_sample(field, EVALUATION_NOMINAL, PENALTY, route, count, shapes(PAPER),
-                                    np.random.default_rng(seed), 50)[2], 6) for seed in range(6)}
-    enumerated = vns.vns_improve(field, EVALUATION_NOMINAL, PENALTY, route, count, shapes(PAPER))[2]
+    route = encoding.decode(field, population[0])
+    results = {round(vns.vns_sample(field, EVALUATION_NOMINAL, PENALTY, route, shapes(PAPER),
+                                    np.random.default_rng(seed), 50)[1], 6) for seed in range(6)}
+    enumerated = vns.vns_improve(field, EVALUATION_NOMINAL, PENALTY, route, shapes(PAPER))[1]
     assert len(results) > 1 and min(results) >= 103_516.886 - 1e-6 and enumerated >= 103_516.886 - 1e-6
 
 
@@ -189,7 +186,7 @@ def test_the_operators_are_chosen_once_from_the_config(dataset1):
     from uavplan.errors import ConfigError
     from uavplan.solvers.heuristics.ga import Evaluation, operators_for
 
-    field = field_arrays(dataset1)
+    field = compiled_field(dataset1)
     corrections = np.flatnonzero(np.isin(dataset1.kinds, (1, 2)))
     plain = operators_for(GAConfig(), field, Evaluation(field, GAConfig()), corrections, reselect=False, vns=False)
     assert plain.improve is None and plain.construction_backtracks == 0 and plain.stall_generations == 0

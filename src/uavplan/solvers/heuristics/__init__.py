@@ -19,7 +19,8 @@ from __future__ import annotations
 __all__ = ["solve_ga", "solve_gavns", "solve_gavns_plus", "PLUS_DEFAULTS"]
 
 def __getattr__(name: str):
-    # The kernels (numba) load on first use; the neighbourhood table is importable without them.
+    # The methods load on first use; the neighbourhood table is importable without numpy's
+    # arrays of the run.
     if name == "solve_ga":
         from .ga import solve_ga
 

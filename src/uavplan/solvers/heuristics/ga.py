@@ -15,7 +15,7 @@ from ...config import GAConfig, GAVNSConfig
 from ...errors import ConfigError
 from ...instance import KIND_H, KIND_V, Instance
 from ...objectives import EVALUATION_DISTRIBUTION, objective as objective_named
-from ..field import field_arrays
+from ..field import compiled_field, field_arrays
 from ..result import History, Result
 from . import encoding, operators
 from .construction import initial_population
@@ -94,8 +94,7 @@ def operators_for(config: GAConfig, field, evaluation: Evaluation, correction_ge
 
 
 def _reselect_children(field, children, rng, *, probability, any_gene):
-    for child in np.flatnonzero(rng.random(children.shape[0]) < probability):
-        operators.reselect_mutation(field, rng, children[child], any_gene)
+    operators.reselect_rows(field, rng, children, np.flatnonzero(rng.random(children.shape[0]) < probability), any_gene)
 
 
 def _gene_flip(field, children, rng, *, probability, correction_genes):
@@ -114,12 +113,12 @@ def _bit_flip(field, children, rng, *, probability, correction_genes):
 _COMMON_MUTATIONS = {"gene": _gene_flip, "route": _route_point, "bitflip": _bit_flip}
 
 
-def _sampled_vns(field, mode, penalty, neighbourhood_shapes, attempts, route, count, rng):
-    return vns_sample(field, mode, penalty, route, count, neighbourhood_shapes, rng, attempts)
+def _sampled_vns(field, mode, penalty, neighbourhood_shapes, attempts, route, rng):
+    return vns_sample(field, mode, penalty, route, neighbourhood_shapes, rng, attempts)
 
 
-def _enumerating_vns(field, mode, penalty, neighbourhood_shapes, route, count, rng):
-    return vns_improve(field, mode, penalty, route, count, neighbourhood_shapes)
+def _enumerating_vns(field, mode, penalty, neighbourhood_shapes, route, rng):
+    return vns_improve(field, mode, penalty, route, neighbourhood_shapes)
 
 
 @dataclass
@@ -144,13 +143,11 @@ class _Record:
         self.probability = 0.0
         self.stall = 0
 
-    def note(self, generation: int, field, population: Population, evaluations: int, seconds: float,
-             route_buffer: np.ndarray) -> None:
+    def note(self, generation: int, field, population: Population, evaluations: int, seconds: float) -> None:
         index = int(np.argmin(population.fitness))
         if population.feasible[index] and population.fitness[index] < self.best_value:
             self.best_value = float(population.fitness[index])
-            count = encoding.decode(field, population.genes[index], route_buffer)
-            self.best_route = route_buffer[:count].copy()
+            self.best_route = encoding.decode(field, population.genes[index])
             self.best_generation = generation
             self.length = float(population.lengths[index])
             self.probability = float(population.probabilities[index])
@@ -229,9 +226,9 @@ def evolve(instance: Instance, config: GAConfig, rng: np.random.Generator, *, re
     """
     check_memory(config, instance.n)
     start = time.perf_counter()
-    field = field_arrays(instance)
+    field = compiled_field(instance)
     correction_genes = np.flatnonzero((instance.kinds == KIND_V) | (instance.kinds == KIND_H))
-    gene_order = field.order if config.gene_order == "projection" else None
+    gene_order = field_arrays(instance).order if config.gene_order == "projection" else None
     evaluation = Evaluation(field, config)
     chosen = operators_for(config, field, evaluation, correction_genes, reselect=reselect, vns=vns)
     population = evaluation.evaluate(initial_population(field, rng, config.population, chosen.construction_backtracks,
@@ -240,10 +237,9 @@ def evolve(instance: Instance, config: GAConfig, rng: np.random.Generator, *, re
     generations = config.generations
     record = _Record(generations, evaluation.records_probability)
     searched: set[bytes] = set()  # genomes already through VNS (deterministic: no second try)
-    route_buffer = np.empty(instance.n + 2, np.int64)
 
     def note(generation: int) -> None:
-        record.note(generation, field, population, evaluations, time.perf_counter() - start, route_buffer)
+        record.note(generation, field, population, evaluations, time.perf_counter() - start)
         if progress is not None:
             progress(generation, generations, record.length)
 
@@ -255,7 +251,7 @@ def evolve(instance: Instance, config: GAConfig, rng: np.random.Generator, *, re
         evaluations += len(children)
         population = _replace(config, population, children)
         if chosen.improve is not None:
-            evaluations += _vns_step(evaluation, chosen, population, searched, config, route_buffer, rng)
+            evaluations += _vns_step(evaluation, chosen, population, searched, config, rng)
         if local_search is not None:
             evaluations += local_search(field, population)
         note(generation)
@@ -288,7 +284,7 @@ def _result(instance, config, algorithm, record: _Record, completed, evaluations
 
 
 def _vns_step(evaluation: Evaluation, chosen: Operators, population: Population, searched: set[bytes],
-              config: GAVNSConfig, route_buffer, rng) -> int:
+              config: GAVNSConfig, rng) -> int:
     """VNS on the best ``vns_individuals`` feasible individuals not searched before (the paper:
     the best one); an improvement takes the searched individual's place (``vns_result=
     "replace"``) or the worst individual's (``"add"``). Returns evaluations."""
@@ -306,14 +302,13 @@ def _vns_step(evaluation: Evaluation, chosen: Operators, population: Population,
             if individuals == 1:
                 break  # the paper searches the best only: nothing new to do
             continue
-        count = encoding.decode(evaluation.field, genes[index], route_buffer)
-        route, count, value, used = chosen.improve(route_buffer, count, rng)
+        route, value, used = chosen.improve(encoding.decode(evaluation.field, genes[index]), rng)
         evaluations += int(used)
         if remember:
             searched.add(key)
         if value < population.fitness[index]:
             target = int(np.argmax(population.fitness)) if adding else index
-            encoding.route_to_genes(evaluation.field, route, count, genes[target])
+            encoding.route_to_genes(route, genes[target])
             population.rescore(target, evaluation.evaluate(genes[target:target + 1]))
             if remember:
                 searched.add(genes[target].tobytes())

@@ -50,16 +50,14 @@ class CorridorSearch:
         if not population.feasible[index] or key == self._last:
             return 0
         instance = self.instance
-        route = np.empty(instance.n + 2, np.int64)
-        count = encoding.decode(field, genes[index], route)
-        path = route[:count]
+        path = encoding.decode(field, genes[index])
         keep = np.union1d(corridor_points(instance.coordinates, path, self.radius), path)
         sub = instance.subset(keep, name=f"{instance.name} corridor", ids=keep)  # ids: the field's rows
         result = self.exact(sub, ExactConfig(objective="length"))
         used = int(result.evaluations)
         if result.feasible and result.length < fitness[index]:
             better = np.asarray(result.route, dtype=np.int64)  # ids of the sub-field are rows of the field
-            encoding.route_to_genes(field, better, better.shape[0], genes[index])
+            encoding.route_to_genes(better, genes[index])
             fitness[index] = population.lengths[index] = result.length
             population.feasible[index] = True
         self._last = genes[index].tobytes()

@@ -20,20 +20,19 @@ What the paper (section 3.3) leaves open, and what we chose:
   off-route position1 is swapped in for a route point of its type whose predecessor reaches
   it (Table 1's second row), else flipped.
 
-Random choices take the run's ``numpy.random.Generator`` (numba advances the same generator).
+Random choices take the run's ``numpy.random.Generator``; the reselected and the route-point
+mutations are the compiled core's (``src/core/ga.cpp``), drawing from the same generator.
 """
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
-from ..primitives import chord
-from .construction import candidates, draw_weighted
-from .encoding import decode, step
+from ... import _core
+from .draws import drawing_from
 
 __all__ = ["linear_rank_selection", "single_point_crossover", "common_mutation", "route_point_mutation",
-           "bit_flip_mutation", "reselect_mutation"]
+           "bit_flip_mutation", "reselect_mutation", "reselect_rows"]
 
 
 def linear_rank_selection(fitness: np.ndarray, pool_size: int, rng: np.random.Generator) -> np.ndarray:
@@ -78,17 +77,9 @@ def route_point_mutation(f, population: np.ndarray, probability: float, rng: np.
     """The common mutation on a route position (``common_mutation="route"``): each individual
     chosen with probability Pm loses one uniformly chosen correction point of its route."""
     chosen = np.flatnonzero(rng.random(population.shape[0]) < probability)
-    _remove_route_points(f, rng, population, chosen)
+    with drawing_from(rng) as bit_generator:
+        _core.remove_route_points(f, bit_generator, population, chosen)
     return chosen
-
-
-@numba.njit(cache=True, nogil=True)
-def _remove_route_points(f, rng, population, chosen):
-    route = np.empty(f.coords.shape[0] + 2, np.int64)
-    for individual in chosen:
-        count = decode(f, population[individual], route)
-        if count > 2:
-            population[individual, route[1 + rng.integers(0, count - 2)]] = 0
 
 
 def bit_flip_mutation(population: np.ndarray, probability: float, correction_genes: np.ndarray,
@@ -99,88 +90,29 @@ def bit_flip_mutation(population: np.ndarray, probability: float, correction_gen
     population[:, correction_genes] ^= flips.astype(np.uint8)
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
-def _swap_in(f, rng, genes, route, count, position1):
-    """Reselected mutation of an off-route gene (``reselect_position="gene"``): position1 takes
-    the place of a route point of its type whose predecessor reaches it (Table 1: position1
-    reversed, position2 set to what position1 was); with none, position1 is flipped."""
-    kind = f.kinds[position1]
-    options = np.empty(count, np.int64)
-    found = 0
-    vertical = 0.0
-    horizontal = 0.0
-    hx, hy, hz = f.heading0[0], f.heading0[1], f.heading0[2]
-    for slot in range(1, count - 1):
-        predecessor = route[slot - 1]
-        if f.kinds[route[slot]] == kind and f.projection[position1] > f.projection[predecessor]:
-            _, _, _, _, _, _, ok = step(f.coords, f.kinds, f.lim, f.flight, predecessor, position1,
-                                        chord(f.coords, predecessor, position1), vertical, horizontal, hx, hy, hz)
-            if ok:
-                options[found] = slot
-                found += 1
-        _, vertical, horizontal, hx, hy, hz, _ = step(f.coords, f.kinds, f.lim, f.flight, predecessor, route[slot],
-                                                      chord(f.coords, predecessor, route[slot]), vertical, horizontal,
-                                                      hx, hy, hz)
-    genes[position1] = 1
-    if found == 0:
-        return 0
-    genes[route[options[rng.integers(0, found)]]] = 0
-    return 1
+def reselect_rows(f, rng: np.random.Generator, population: np.ndarray, chosen: np.ndarray,
+                  any_gene: bool = False) -> np.ndarray:
+    """The paper's reselected mutation of the ``chosen`` rows of ``population``, in place, in
+    that order; per row 1 if a point was reselected, 0 if the common mutation was applied.
+    ``any_gene``: position1 is any correction gene (``reselect_position="gene"``), else a
+    point of the route.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from uavplan import load_instance
+    >>> from uavplan.solvers.field import compiled_field
+    >>> from uavplan.solvers.heuristics.construction import initial_population
+    >>> field = compiled_field(load_instance("gmcm2019-1"))
+    >>> rng = np.random.default_rng(0)
+    >>> population = initial_population(field, rng, 5, 0)
+    >>> reselect_rows(field, rng, population, np.arange(5)).tolist()
+    [1, 1, 1, 1, 1]
+    """
+    with drawing_from(rng) as bit_generator:
+        return _core.reselect_rows(f, bit_generator, population, np.asarray(chosen, dtype=np.int64), bool(any_gene))
 
 
-@numba.njit(cache=True, nogil=True)
-def reselect_mutation(f, rng, genes, any_gene=False):
-    """The paper's reselected mutation of one individual, in place; returns 1 if a point was
-    reselected, 0 if the common mutation was applied. ``any_gene``: position1 is any
-    correction gene (``reselect_position="gene"``), else a point of the route."""
-    n = f.coords.shape[0]
-    route = np.empty(n + 2, np.int64)
-    count = decode(f, genes, route)
-    if any_gene:
-        while True:
-            position1 = rng.integers(0, n)
-            if position1 != f.a and position1 != f.b:
-                break
-        if genes[position1] == 0:
-            return _swap_in(f, rng, genes, route, count, position1)
-        slot = 1
-        while route[slot] != position1:
-            slot += 1
-        return _reselect_at(f, rng, genes, route, count, slot)
-    if count <= 2:
-        # No correction point to reselect: flip a random correction gene.
-        while True:
-            position = rng.integers(0, n)
-            if position != f.a and position != f.b:
-                genes[position] ^= 1
-                return 0
-    return _reselect_at(f, rng, genes, route, count, 1 + rng.integers(0, count - 2))
-
-
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
-def _reselect_at(f, rng, genes, route, count, slot):
-    """Reselect the route point at ``slot`` among its predecessor's candidates of its type."""
-    n = f.coords.shape[0]
-    position1 = route[slot]
-    # State after the predecessor's correction.
-    vertical = 0.0
-    horizontal = 0.0
-    hx, hy, hz = f.heading0[0], f.heading0[1], f.heading0[2]  # zeros when free
-    for k in range(1, slot):
-        _, vertical, horizontal, hx, hy, hz, _ = step(f.coords, f.kinds, f.lim, f.flight, route[k - 1], route[k],
-                                                      chord(f.coords, route[k - 1], route[k]),
-                                                       vertical, horizontal, hx, hy, hz)
-    predecessor = route[slot - 1]
-    used = np.zeros(n, np.bool_)
-    for k in range(count):
-        used[route[k]] = True
-    points = np.empty(n, np.int64)
-    weights = np.empty(n)
-    found = candidates(f, predecessor, f.kinds[position1], vertical, horizontal, hx, hy, hz, used, points, weights)
-    if found == 0:
-        genes[position1] = 0
-        return 0
-    position2 = points[draw_weighted(rng, weights, found)]
-    genes[position1] = 0
-    genes[position2] = 1
-    return 1
+def reselect_mutation(f, rng: np.random.Generator, genes: np.ndarray, any_gene: bool = False) -> int:
+    """:func:`reselect_rows` of one chromosome ``genes`` (a row, changed in place)."""
+    return int(reselect_rows(f, rng, genes[None, :], np.zeros(1, np.int64), any_gene)[0])

@@ -1,16 +1,8 @@
-"""Numba primitives shared by the kernels not yet in the compiled core (the reliability fronts,
-the adaptive search, the GA's): growable stores, a binary heap, the leg flown between two
-points, the arrival check and the step of an error-state distribution. The compiled core
-(``src/core/core.hpp``) has its own of each.
-
-Conventions shared by every kernel (and by :mod:`uavplan.route`, :mod:`uavplan.probability`):
-
-- ``lim`` is ``[alpha1, alpha2, beta1, beta2, theta, delta]``; errors are in error units and a
-  leg of ``d`` metres adds ``d * delta`` to both errors.
-- Kind codes are :mod:`uavplan.instance`'s (0 A, 1 V, 2 H, 3 B).
-- The first leg from A is straight unless an initial heading is given (``has_heading0``).
-- Kernels take one :class:`~uavplan.solvers.field.FieldArrays` bundle ``f``.
-"""
+"""The numba primitives the oracles share (growable stores, the binary heap, the leg flown
+between two points, the arrival check, the step of an error-state distribution), as they
+were in src before the compiled core; the core's own are in ``src/core/core.hpp`` and
+``src/core/ga_detail.hpp``. Conventions are the core's (``lim``, kind codes, the first leg
+from A straight unless an initial heading is given)."""
 
 from __future__ import annotations
 
@@ -19,21 +11,20 @@ import math
 import numba
 import numpy as np
 
-from ..instance import KIND_H, KIND_V, arrival_passes
-from .status import STATUS_CYCLES, STATUS_DONE, STATUS_LIMIT, STATUS_UNSETTLED
-from ..objectives import EVALUATION_ALL_FAIL, EVALUATION_DISTRIBUTION
+from uavplan.instance import KIND_H, KIND_V, arrival_passes
+from uavplan.solvers.status import STATUS_CYCLES, STATUS_DONE, STATUS_LIMIT, STATUS_UNSETTLED
+from uavplan.objectives import EVALUATION_ALL_FAIL, EVALUATION_DISTRIBUTION
 
 __all__ = ["turn_leg", "STATUS_DONE", "STATUS_LIMIT", "STATUS_CYCLES", "STATUS_UNSETTLED", "grow",
            "append", "heap_push", "heap_pop", "push_label", "arrival_ok", "chord", "fly", "leg_from", "distances_to",
            "propagate", "total_mass"]
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(nogil=True)
 def turn_leg(ux, uy, uz, px, py, pz, qx, qy, qz, radius, approximate):
-    """:func:`uavplan.flight.turn_leg` (same arguments, same eight results) for the GA's kernels,
-    still numba's: the compiled core's ``turn_leg`` line for line, until those kernels move to
-    the core and this copy moves to the tests as an oracle (tests/core/test_core.py checks that
-    both agree to the bit)."""
+    """:func:`uavplan.flight.turn_leg` (same arguments, same eight results) for the numba
+    oracles: the compiled core's ``turn_leg`` line for line (tests/core/test_core.py checks
+    that both agree to the bit)."""
     cx = qx - px
     cy = qy - py
     cz = qz - pz
@@ -98,10 +89,10 @@ def turn_leg(ux, uy, uz, px, py, pz, qx, qy, qz, radius, approximate):
 
 
 #: instance.arrival_passes compiled: the one arrival check of every kernel.
-arrival_ok = numba.njit(cache=True, nogil=True)(arrival_passes)
+arrival_ok = numba.njit(nogil=True)(arrival_passes)
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+@numba.njit(nogil=True, no_cpython_wrapper=True)
 def grow(store, needed):
     """``store`` (any 1-D array, records included) copied into one with room for ``needed``
     entries (at least doubled, so appends stay amortised O(1))."""
@@ -111,7 +102,7 @@ def grow(store, needed):
     return out
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+@numba.njit(nogil=True, no_cpython_wrapper=True)
 def append(store, size, value):
     """Put ``value`` at ``store[size]`` (growing the store if full); returns ``(store, size + 1)``."""
     if size == store.shape[0]:
@@ -120,7 +111,7 @@ def append(store, size, value):
     return store, size + 1
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+@numba.njit(nogil=True, no_cpython_wrapper=True)
 def _before(key_a, value_a, key_b, value_b):
     """The heap's order: by key, ties by value (as Python's heapq orders ``(key, value)``
     tuples, so that equal keys leave in the order their values give, not as the heap's shape
@@ -128,7 +119,7 @@ def _before(key_a, value_a, key_b, value_b):
     return key_a < key_b or (key_a == key_b and value_a < value_b)
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+@numba.njit(nogil=True, no_cpython_wrapper=True)
 def heap_push(keys, values, size, key, value):
     """Push ``(key, value)``; returns the (possibly reallocated) arrays and the new size. The one
     binary heap of every kernel."""
@@ -148,7 +139,7 @@ def heap_push(keys, values, size, key, value):
     return keys, values, size + 1
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+@numba.njit(nogil=True, no_cpython_wrapper=True)
 def push_label(keys, values, size, key, created, max_labels):
     """Push the label just created (number ``created``) with ``key``; returns the heap, the
     new label count and the status (``STATUS_LIMIT`` once ``max_labels`` labels exist)."""
@@ -157,7 +148,7 @@ def push_label(keys, values, size, key, created, max_labels):
     return keys, values, size, created, STATUS_LIMIT if created >= max_labels else STATUS_DONE
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+@numba.njit(nogil=True, no_cpython_wrapper=True)
 def heap_pop(keys, values, size):
     """Pop the smallest key; returns ``(key, value, new_size)``."""
     top_key = keys[0]
@@ -183,7 +174,7 @@ def heap_pop(keys, values, size):
     return top_key, top_value, size
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+@numba.njit(nogil=True, no_cpython_wrapper=True)
 def chord(coords, p, q):
     """Straight distance (m) from point p to point q."""
     cx = coords[q, 0] - coords[p, 0]
@@ -192,7 +183,7 @@ def chord(coords, p, q):
     return math.sqrt(cx * cx + cy * cy + cz * cz)
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+@numba.njit(nogil=True, no_cpython_wrapper=True)
 def distances_to(coords, point):
     """Straight distance from every point to ``point``."""
     n = coords.shape[0]
@@ -205,7 +196,7 @@ def distances_to(coords, point):
     return out
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+@numba.njit(nogil=True, no_cpython_wrapper=True)
 def fly(coords, p, q, chord_length, hx, hy, hz, turning, radius, approximate):
     """Length and arrival heading of the leg p -> q; ``turning`` False flies the chord."""
     if not turning:
@@ -224,7 +215,7 @@ def fly(coords, p, q, chord_length, hx, hy, hz, turning, radius, approximate):
     return length, ax, ay, az
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+@numba.njit(nogil=True, no_cpython_wrapper=True)
 def leg_from(coords, flight, p, q, chord_length, hx, hy, hz):
     """The leg p -> q in the flight model ``flight = (a, radius, approximate, has_heading0)``
     (straight out of A without an initial heading)."""
@@ -233,7 +224,7 @@ def leg_from(coords, flight, p, q, chord_length, hx, hy, hz):
     return fly(coords, p, q, chord_length, hx, hy, hz, turning, radius, approximate)
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+@numba.njit(nogil=True, no_cpython_wrapper=True)
 def propagate(mode, kind, unreliable, lim, p_success, fail_residual, step, in_v, in_h, in_m, count,
               out_v, out_h, out_m):
     """Fly a leg adding ``step`` (error units) to every state of a distribution, check the
@@ -287,7 +278,7 @@ def propagate(mode, kind, unreliable, lim, p_success, fail_residual, step, in_v,
     return written
 
 
-@numba.njit(cache=True, nogil=True, no_cpython_wrapper=True)
+@numba.njit(nogil=True, no_cpython_wrapper=True)
 def total_mass(masses, count):
     """Probability held by a distribution (its total mass, at most 1)."""
     total = 0.0
