@@ -177,9 +177,8 @@ def arrival_passes(kind, vertical, horizontal, lim):
 
     ``lim`` is ``(alpha1, alpha2, beta1, beta2, theta, delta)`` (a tuple or an array): ``<=``
     at V and H points, ``<`` at B, A checks nothing. Plain arithmetic on purpose: route
-    evaluation and success probabilities call this function, numba compiles this very
-    function for the GA's kernels (``uavplan.solvers.primitives.arrival_ok``) and the compiled
-    core has it line for line (``arrival_ok`` in ``src/core/core.hpp``).
+    evaluation and success probabilities call this function, and the compiled core has it line
+    for line (``arrival_ok`` in ``src/core/core.hpp``).
     """
     if kind == KIND_V:
         return vertical <= lim[0] and horizontal <= lim[1]
@@ -356,8 +355,8 @@ class Instance:
         object.__setattr__(self, "fail_residual", reliability.fail_residual)
 
     def __setstate__(self, state: dict) -> None:
-        # Unpickled arrays come back writable; freeze them again so that numba sees the same
-        # (read-only) array types in worker processes and reuses its compiled kernels.
+        # Unpickled arrays come back writable; freeze them again, as the instance's arrays are
+        # everywhere else (nothing may change a field a cached kernel view holds).
         for key, value in state.items():
             if isinstance(value, np.ndarray):
                 value.setflags(write=False)

@@ -32,7 +32,7 @@ from .errors import known
 __all__ = ["Objective", "OBJECTIVES", "objective", "metaheuristic_objectives", "route_objectives",
            "EVALUATION_NOMINAL", "EVALUATION_ALL_FAIL", "EVALUATION_DISTRIBUTION"]
 
-#: Evaluation modes of the route kernels (solvers.primitives.propagate): every correction
+#: Evaluation modes of the route kernels (``propagate`` in src/core/core.hpp): every correction
 #: succeeds; every unreliable correction fails; the distribution of both outcomes.
 EVALUATION_NOMINAL, EVALUATION_ALL_FAIL, EVALUATION_DISTRIBUTION = 0, 1, 2
 

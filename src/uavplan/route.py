@@ -5,7 +5,7 @@ The arithmetic here is the reference every solver matches: errors are kept in er
 each leg adds ``delta * leg_length`` to both, a V point sets the vertical error to 0 and an H
 point the horizontal one. :func:`~uavplan.instance.arrival_passes` is *the* arrival check:
 route evaluation and success probabilities call it, and the kernels have the same function
-(``arrival_ok`` in the compiled core, ``uavplan.solvers.primitives.arrival_ok`` in numba's).
+(``arrival_ok`` in the compiled core).
 Checks use ``<=`` at correction points and ``<`` at B. After a violation the evaluation goes on
 (the correction is still applied) so the table stays informative; ``violation`` names the
 first failed check.

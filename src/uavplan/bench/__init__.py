@@ -12,7 +12,7 @@ SUITES = {
     "scale": "exact and GAVNS on dense and long generated fields of 1k-100k points: time, memory, labels",
     "unreliable": "robust exact planning and the exact probability/length front on both datasets",
     "adaptive": "the exact optimal adaptive policy on both datasets, without and with revisits",
-    "startup": "cold (fresh numba cache) and warm command-line runs, each a separate process paired with "
+    "startup": "cold (fresh cache folder) and warm command-line runs, each a separate process paired with "
                "python -c 'import numpy'",
     "margin": "what a tracking margin (legs flown up to M m longer) costs in length, both datasets, proven",
 }

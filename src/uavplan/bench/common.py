@@ -74,19 +74,29 @@ def machine() -> dict:
         numba_version = None
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     load = os.getloadavg() if hasattr(os, "getloadavg") else (None, None, None)
+    from uavplan import _core
     from uavplan.version import __version__
 
     return {"cores": cores, "cpu": model, "load_average": [round(value, 2) for value in load],
             "python": platform.python_version(), "numpy": numpy.__version__, "numba": numba_version,
-            "uavplan": __version__, "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
+            "engine": getattr(_core, "ENGINE", None), "uavplan": __version__,
+            "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
 
 
 def machine_line(info: dict) -> str:
     """One line naming the machine of a stored run (for the docs tables)."""
     load = info.get("load_average") or []
     return (f"{info.get('cores')} cores, {info.get('cpu')}, load average {' / '.join(str(v) for v in load)} "
-            f"(1/5/15 min) when it started; Python {info.get('python')}, numpy {info.get('numpy')}, numba "
-            f"{info.get('numba')}; {info.get('date')}")
+            f"(1/5/15 min) when it started; Python {info.get('python')}, numpy {info.get('numpy')}, "
+            f"{_engine(info)}; {info.get('date')}")
+
+
+def _engine(info: dict) -> str:
+    """What ran the kernels: the compiled core (its engine version) or numba (runs stored by
+    versions before the core)."""
+    if info.get("engine"):
+        return f"compiled core {info['engine']}"
+    return f"numba {info.get('numba')}"
 
 
 def write_run(path: Path, suite: str, rows: list[dict], started: dict) -> None:

@@ -23,7 +23,7 @@ def run(repeats: int = 7) -> list[dict]:
     rows.append({"case": "dataset 1, straight, length, legs rebuilt each time", "median_ms": median * 1e3,
                  "min_ms": best * 1e3, "length_m": result.length, "corrections": result.corrections,
                  "optimal": result.optimal})
-    # Whole command, start-up included (numba's compiled code comes from its cache).
+    # Whole command, start-up included.
     command = [sys.executable, "-m", "uavplan", "solve", str(data_directory() / "gmcm2019-f-dataset1.csv")]
     subprocess.run(command, capture_output=True, check=True)  # warm the caches once
     walls = []

@@ -1,9 +1,10 @@
 """Start-up: command-line runs as a new user meets them, each in a fresh process, each paired
 with the yardstick ``python -c "import numpy"`` from the same environment.
 
-Cold: a fresh, empty ``NUMBA_CACHE_DIR`` for every run, so every numba kernel the command
-needs (the GA's; the exact methods' kernels are compiled at install time) is compiled. Warm:
-one shared cache, filled beforehand. Every run of a command is followed by a run of the
+Cold: a fresh, empty cache folder (``NUMBA_CACHE_DIR``) for every run: a first run after
+installing. uavplan's kernels are compiled at install time and cache nothing, so cold and warm
+differ only for a version that still compiled numba kernels at run time (measured side by
+side against one). Warm: one shared cache folder, filled beforehand. Every run of a command is followed by a run of the
 yardstick and the ratio is taken pair by pair (the median of the pairs' ratios), which keeps
 it meaningful while the machine's speed drifts. Each row states the load average before it.
 """

@@ -8,15 +8,14 @@ package / module   what it holds
 ``heuristics``     construction, operators, one VNS, GA, GAVNS, gavns+
 ``registry``       the one table: every method, its objectives, flight models, result, kernels
 ``result``         the Result every solver returns, and the per-generation History
-``field``          the arrays bundle every kernel takes, and the compiled core's view of it
+``field``          the arrays bundle of a field, and the compiled core's view of it
 ``status``         the status codes every kernel returns
-``primitives``     numba pieces of the GA's kernels (the exact ones are in ``uavplan._core``)
 =================  =========================================================================
 
 :func:`solve` finds the algorithm (the CLI's ``--algorithm``) in the registry, which picks
 the method for the objective and the field's flight model; it builds the generator from the
 seed and records the seed in the result. The methods are loaded on first use, so importing
-this package does not import numba (only the GA's methods do).
+this package loads no kernel (every kernel is in the compiled core, ``uavplan._core``).
 """
 
 from __future__ import annotations
@@ -38,8 +37,7 @@ __all__ = [
 ALGORITHMS = solver_names()
 
 def __getattr__(name: str):
-    # The solver functions import their kernels (the compiled core; numba for the GA's), so they
-    # load on first use.
+    # The solver functions import their kernels (the compiled core), so they load on first use.
     if name in ("Result", "History"):  # numpy's: a help text loads neither
         from . import result as module
     elif name in ("solve_exact", "solve_adaptive"):

@@ -1,4 +1,4 @@
-"""The status codes every kernel returns, one vocabulary (the compiled core's and numba's).
+"""The status codes every kernel returns, one vocabulary (the compiled core's ``STATUS_*``).
 
 Finished; stopped at its label (or state) limit; stopped on cycles the caller makes
 elementary (the reliability fronts); stopped before its stages settled (the adaptive search).
