@@ -79,6 +79,7 @@ TABLES: dict[str, Table] = {
     "startup": Table("startup", lambda row: "case" in row, (
         ("command", "case", str), ("wall time (median)", "seconds", _seconds),
         ("ratio to the yardstick", "ratio", lambda value: "" if value is None else f"{float(value):.2f}"),
+        ("ratio, the run's own time taken off", "ratio_less_run", lambda value: f"{float(value):.2f}"),
         ("load average before", "load_average", _load))),
 }
 

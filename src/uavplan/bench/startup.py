@@ -1,6 +1,9 @@
 """Start-up: command-line runs as a new user meets them, each in a fresh process, each paired
 with the yardstick ``python -c "import numpy"`` from the same environment.
 
+A metaheuristic's row also gives the ratio with the run's own time (its JSON ``seconds``)
+taken off the wall time: what the command adds to the work it asked for.
+
 Cold: a fresh, empty cache folder (``NUMBA_CACHE_DIR``) for every run: a first run after
 installing. uavplan's kernels are compiled at install time and cache nothing, so cold and warm
 differ only for a version that still compiled numba kernels at run time (measured side by
@@ -56,18 +59,32 @@ def _wall(command: list[str], cache: str) -> tuple[float, int]:
     return time.perf_counter() - start, completed.returncode
 
 
+def _run_seconds(path: Path) -> float:
+    """The solve's own time, as the command's JSON reports it."""
+    return float(json.loads(path.read_text(encoding="utf-8"))["seconds"])
+
+
 def _paired(arguments: list[str], repeats: int, cache_for) -> dict:
-    """``repeats`` runs of ``uavplan ARGUMENTS``, each followed by the yardstick."""
+    """``repeats`` runs of ``uavplan ARGUMENTS``, each followed by the yardstick. A
+    metaheuristic's run also writes its JSON, whose ``seconds`` (the run itself) taken off the
+    wall time gives the start-up's own ratio (``ratio_less_run``)."""
     load = os.getloadavg()[0]
-    times, ratios, statuses = [], [], []
+    times, ratios, statuses, less_run = [], [], [], []
+    timed_run = "--algorithm" in arguments
     for _ in range(repeats):
         with cache_for() as cache:
-            seconds, status = _wall([sys.executable, "-m", "uavplan", *arguments], cache)
+            report = Path(cache) / "run.json"
+            command = [sys.executable, "-m", "uavplan", *arguments, *(["--json", str(report)] if timed_run else [])]
+            seconds, status = _wall(command, cache)
+            run_seconds = _run_seconds(report) if timed_run and status == 0 else None
         baseline, _ = _wall(BASELINE, tempfile.gettempdir())
         times.append(seconds)
         ratios.append(seconds / baseline)
         statuses.append(status)
-    return {"seconds": statistics.median(times), "min_seconds": min(times), "ratio": statistics.median(ratios),
+        if run_seconds is not None:
+            less_run.append((seconds - run_seconds) / baseline)
+    extra = {"ratio_less_run": statistics.median(less_run)} if less_run else {}
+    return {"seconds": statistics.median(times), "min_seconds": min(times), "ratio": statistics.median(ratios), **extra,
             "runs": repeats, "load_average": load, "exit": statuses[0]}
 
 
@@ -99,6 +116,7 @@ def run(warm_repeats: int = 7, cold_repeats: int = 3) -> list[dict]:
     rows = []
     with tempfile.TemporaryDirectory(prefix="uavplan-bench-startup-") as work:
         shared = str(Path(work) / "cache")
+        Path(shared).mkdir()
         files = {"result": str(Path(work) / "result.json"), "mission": str(Path(work) / "mission.plan"),
                  "solution": str(Path(work) / "solution.txt")}
         Path(files["solution"]).write_text(_SOLUTION, encoding="utf-8")
