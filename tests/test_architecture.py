@@ -4,7 +4,7 @@
 - No import that runs up a floor: the model sits below the formats, the solvers below the
   experiments, the faces (output, CLI) on top.
 - The algorithms never import plotting.
-- No function over 120 lines, except numba kernels (which are split into named phases).
+- No function over 120 lines (the kernels, in src/core, are split into named phases).
 - No string dispatch: no module is imported by its name (``importlib.import_module``,
   ``__import__``) except by the plug-in loader, so every import is one the layering checks see.
 """
@@ -140,19 +140,11 @@ def test_algorithms_never_import_plotting(graph):
             assert not (graph[module] & plotting), module
 
 
-def _is_kernel(node: ast.FunctionDef) -> bool:
-    for decorator in node.decorator_list:
-        target = decorator.func if isinstance(decorator, ast.Call) else decorator
-        if isinstance(target, ast.Attribute) and target.attr == "njit":
-            return True
-    return False
-
-
 def test_no_function_over_120_lines():
     long = []
     for module, path in _modules().items():
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and not _is_kernel(node):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 lines = node.end_lineno - node.lineno + 1
                 if lines > 120:
                     long.append(f"{module}.{node.name}: {lines} lines")

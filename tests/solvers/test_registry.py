@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+from paths import REPOSITORY
 
 from uavplan.config import ExactConfig, GAVNSConfig
 from uavplan.errors import ConfigError
@@ -96,3 +97,11 @@ def test_plugin_names_for_help_texts_are_importlib_metadatas(tmp_path):
         except Exception:  # importlib.metadata fails on the broken file; the help text skips it
             pass
     assert sorted(expected) == sorted(names)
+
+
+def test_every_declared_kernel_is_a_core_source_file():
+    # The registry's kernels column names the compiled core's sources (src/core/NAME.cpp).
+    sources = {path.stem for path in (REPOSITORY / "src" / "core").glob("*.cpp")}
+    declared = {kernel for spec in solvers().values() for method in spec.all_methods() for kernel in method.kernels}
+    assert declared and declared <= sources, sorted(declared - sources)
+    assert {"ga", "vns"} <= declared
