@@ -613,11 +613,16 @@ nb::tuple improved(uavplan::Improved&& result) {
     return nb::make_tuple(to_numpy(std::move(result.route)), result.value, result.evaluations);
 }
 
+// What both VNS kernels take: an evaluation mode, a route of the field, rows (removed, inserted).
+void expect_search(int64_t mode, const Vector<int64_t>& route, const Shapes& shapes, int64_t n) {
+    expect_mode(mode);
+    expect_route(route, n);
+    expect_shapes(shapes);
+}
+
 nb::tuple vns_improve(const CoreField& field, int64_t mode, double penalty, Vector<int64_t> route, Shapes shapes) {
     const Field& f = ga_field(field);
-    expect_mode(mode);
-    expect_route(route, f.n);
-    expect_shapes(shapes);
+    expect_search(mode, route, shapes, f.n);
     uavplan::Improved result;
     {
         nb::gil_scoped_release released;
@@ -631,9 +636,7 @@ nb::tuple vns_sample(const CoreField& field, int64_t mode, double penalty, Vecto
                      nb::handle rng, int64_t attempts) {
     const Field& f = ga_field(field);
     uavplan::Random random(bit_generator(rng));
-    expect_mode(mode);
-    expect_route(route, f.n);
-    expect_shapes(shapes);
+    expect_search(mode, route, shapes, f.n);
     uavplan::Improved result;
     {
         nb::gil_scoped_release released;

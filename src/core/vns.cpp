@@ -179,6 +179,16 @@ bool draw_block(const Field& f, Random& rng, const std::vector<int64_t>& route, 
     return true;
 }
 
+// What both searches start from: the route's copy to improve and its value (one evaluation).
+struct Start {
+    std::vector<int64_t> route;
+    RouteValue value;
+};
+
+Start start(const Field& f, int64_t mode, double penalty, const int64_t* route, int64_t count, States& work) {
+    return {std::vector<int64_t>(route, route + count), route_value(f, mode, penalty, route, count, work)};
+}
+
 void mark(std::vector<uint8_t>& used, const std::vector<int64_t>& route, int64_t count) {
     std::fill(used.begin(), used.end(), uint8_t{0});
     for (int64_t position = 0; position < count; ++position) used[route[position]] = 1;
@@ -189,11 +199,11 @@ void mark(std::vector<uint8_t>& used, const std::vector<int64_t>& route, int64_t
 Improved vns_improve(const Field& f, int64_t mode, double penalty, const int64_t* route, int64_t count,
                      const int64_t* shapes, int64_t shape_count) {
     States work(LEVELS, 8), deletion_work(2, 8);
-    std::vector<int64_t> current_route(route, route + count);
-    const RouteValue start = route_value(f, mode, penalty, route, count, deletion_work);
-    double current = start.fitness;
+    Start from = start(f, mode, penalty, route, count, deletion_work);
+    std::vector<int64_t>& current_route = from.route;
+    double current = from.value.fitness;
     int64_t evaluations = 1;
-    if (start.probability <= 0.0) return {current_route, current, evaluations};
+    if (from.value.probability <= 0.0) return {current_route, current, evaluations};
     std::vector<uint8_t> used(f.n);
     int64_t chosen_block[MOST_INSERTED] = {0, 0, 0, 0};
     int64_t k = 0;
@@ -258,11 +268,11 @@ Improved vns_improve(const Field& f, int64_t mode, double penalty, const int64_t
 Improved vns_sample(const Field& f, int64_t mode, double penalty, const int64_t* route, int64_t count,
                     const int64_t* shapes, int64_t shape_count, Random& rng, int64_t attempts) {
     States work(2, 8);
-    std::vector<int64_t> current_route(route, route + count);
-    const RouteValue start = route_value(f, mode, penalty, route, count, work);
-    double current = start.fitness;
+    Start from = start(f, mode, penalty, route, count, work);
+    std::vector<int64_t>& current_route = from.route;
+    double current = from.value.fitness;
     int64_t evaluations = 1;
-    if (start.probability <= 0.0) return {current_route, current, evaluations};
+    if (from.value.probability <= 0.0) return {current_route, current, evaluations};
     std::vector<uint8_t> used(f.n);
     std::vector<int64_t> options(std::max(f.n, f.widest)), candidate(count + MOST_INSERTED);
     int64_t block[MOST_INSERTED] = {0, 0, 0, 0};

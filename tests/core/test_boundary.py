@@ -129,15 +129,13 @@ def test_legs_boundary():
 odd_floats = st.floats(allow_nan=True, allow_infinity=True, width=64)
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(n=st.integers(2, 30), data=st.data())
-def test_fuzzed_fields_never_crash(n, data):
-    # Arbitrary coordinates (NaN and infinities included), kinds, limits and leg rows that
-    # are well formed: the search ends with a status, whatever the numbers.
+def _fuzzed(n, data, most_legs):
+    """A field of ``n`` points with arbitrary numbers (NaN and infinities included), kinds and
+    radius, and well-formed leg rows of up to ``most_legs`` legs a point (repeats allowed)."""
     coords = data.draw(hnp.arrays(np.float64, (n, 3), elements=odd_floats))
     kinds = data.draw(hnp.arrays(np.int64, n, elements=st.integers(0, 3)))
     lim = data.draw(hnp.arrays(np.float64, 7, elements=odd_floats))
-    degree = data.draw(hnp.arrays(np.int64, n, elements=st.integers(0, 4)))
+    degree = data.draw(hnp.arrays(np.int64, n, elements=st.integers(0, most_legs)))
     indptr = np.concatenate([[0], np.cumsum(degree)]).astype(np.int64)
     m = int(indptr[-1])
     indices = data.draw(hnp.arrays(np.int64, m, elements=st.integers(0, n - 1)))
@@ -145,6 +143,15 @@ def test_fuzzed_fields_never_crash(n, data):
     a = data.draw(st.integers(0, n - 1))
     b = data.draw(st.integers(0, n - 1).filter(lambda value: value != a))
     radius = data.draw(st.sampled_from([0.0, 200.0, math.nan, math.inf, -1.0]))
+    return coords, kinds, lim, indptr, indices, chords, a, b, radius
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(n=st.integers(2, 30), data=st.data())
+def test_fuzzed_fields_never_crash(n, data):
+    # Arbitrary coordinates (NaN and infinities included), kinds, limits and leg rows that
+    # are well formed: the search ends with a status, whatever the numbers.
+    coords, kinds, lim, indptr, indices, chords, a, b, radius = _fuzzed(n, data, 4)
     field = _core.Field(coords, kinds, np.zeros(n, bool), lim, a, b, radius, data.draw(st.booleans()),
                         np.array([1.0, 0.0, 0.0]), data.draw(st.booleans()), data.draw(odd_floats), 0.5, indptr,
                         indices, chords, indptr, indices, chords)
@@ -246,19 +253,9 @@ def test_a_field_of_a_and_b_only_is_refused_for_the_mutation():
 def test_fuzzed_fields_never_crash_the_ga_kernels(n, data):
     # Odd coordinates, limits, chords, projections and kinds, well-formed rows: every GA kernel
     # answers (or refuses in a line), whatever the numbers.
-    coords = data.draw(hnp.arrays(np.float64, (n, 3), elements=odd_floats))
-    kinds = data.draw(hnp.arrays(np.int64, n, elements=st.integers(0, 3)))
-    lim = data.draw(hnp.arrays(np.float64, 7, elements=odd_floats))
-    degree = data.draw(hnp.arrays(np.int64, n, elements=st.integers(0, 5)))
-    indptr = np.concatenate([[0], np.cumsum(degree)]).astype(np.int64)
-    m = int(indptr[-1])
-    indices = data.draw(hnp.arrays(np.int64, m, elements=st.integers(0, n - 1)))
-    chords = data.draw(hnp.arrays(np.float64, m, elements=odd_floats))
-    a = data.draw(st.integers(0, n - 1))
-    b = data.draw(st.integers(0, n - 1).filter(lambda value: value != a))
+    coords, kinds, lim, indptr, indices, chords, a, b, radius = _fuzzed(n, data, 5)
     projection = data.draw(hnp.arrays(np.float64, n, elements=odd_floats))
     order = np.array(data.draw(st.permutations(range(n))), np.int64)
-    radius = data.draw(st.sampled_from([0.0, 200.0, math.nan, math.inf, -1.0]))
     unreliable = data.draw(hnp.arrays(np.bool_, n))
     field = _core.Field(coords, kinds, unreliable, lim, a, b, radius, data.draw(st.booleans()),
                         np.array([0.0, 1.0, 0.0]), data.draw(st.booleans()), data.draw(odd_floats),
