@@ -1,4 +1,5 @@
-"""The field as kernels see it: one :class:`FieldArrays` bundle for every kernel family.
+"""The field as kernels see it: one :class:`FieldArrays` bundle of arrays, and the compiled
+core's checked view of it (:func:`compiled_field`), which every kernel takes.
 
 The bundle holds the points, their kinds and flags, the limits, the flight model and the
 candidate legs (both directions), plus the projection order the metaheuristics decode routes
@@ -73,8 +74,8 @@ def field_arrays(instance: Instance, method: str = "auto") -> FieldArrays:
     heading = np.asarray(instance.initial_heading if instance.initial_heading is not None else (0.0, 0.0, 0.0),
                          dtype=np.float64)
     bundle = FieldArrays(
-        # Kinds as int64, like every other index or code the kernels pass around: one compiled
-        # specialisation of each helper instead of one per integer width.
+        # Kinds as int64, like every other index or code the kernels pass around (the core's
+        # Field takes exactly these types, never converting).
         coordinates, instance.kinds.astype(np.int64), instance.unreliable,
         np.array(instance.limits.as_tuple() + (instance.tracking_margin,)), np.int64(a), np.int64(b),
         float(instance.turn_radius), bool(instance.approximate_turns), heading,
