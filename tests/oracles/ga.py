@@ -14,6 +14,18 @@ from uavplan.instance import KIND_H, KIND_V
 from uavplan.objectives import EVALUATION_DISTRIBUTION
 from oracles.primitives import arrival_ok, chord, grow, leg_from, propagate, total_mass
 
+@numba.njit(nogil=True)
+def _flight(f):
+    """The flight model as the per-leg helpers take it: ``(a, radius, approximate, has_heading0)``."""
+    return f.a, f.radius, f.approximate, f.has_heading0
+
+
+@numba.njit(nogil=True)
+def _outcomes(f):
+    """An unreliable correction's outcomes: ``(p_success, fail_residual)``."""
+    return f.p_success, f.fail_residual
+
+
 # -- encoding --------------------------------------------------------------------------------
 
 @numba.njit(nogil=True)
@@ -110,13 +122,13 @@ def route_value(f, mode, penalty, route, count, work):
     for position in range(1, count):
         p = route[position - 1]
         q = route[position]
-        leg, hx, hy, hz = leg_from(f.coords, f.flight, p, q, chord(f.coords, p, q), hx, hy, hz)
+        leg, hx, hy, hz = leg_from(f.coords, _flight(f), p, q, chord(f.coords, p, q), hx, hy, hz)
         if not leg < math.inf:
             return math.inf, 0.0, math.inf, work
         length += leg
         if states:
             work, states = advance(mode, work, level, states, 1 - level, f.kinds[q], f.unreliable[q], f.lim,
-                                   f.outcomes, leg)
+                                   _outcomes(f), leg)
             level = 1 - level
     probability = total_mass(work[level, 2], states)
     return length, probability, length + (1.0 - probability) * penalty, work
@@ -195,7 +207,7 @@ def candidates(f, current, kind, vertical, horizontal, hx, hy, hz, used, out_poi
             continue
         # The exact check (flown length in the turn-aware model, where the turning-radius
         # filter also applies) decides; the sphere above only filters.
-        _, _, _, _, _, _, ok = step(f.coords, f.kinds, f.lim, f.flight, current, q, leg_chord, vertical, horizontal,
+        _, _, _, _, _, _, ok = step(f.coords, f.kinds, f.lim, _flight(f), current, q, leg_chord, vertical, horizontal,
                                     hx, hy, hz)
         if not ok:
             continue
@@ -267,7 +279,7 @@ def construct_individual(f, rng, genes, backtracks):
         hz = depth_hz[depth]
         if depth_count[depth] < 0:
             # Step 4 first: can the current point reach B?
-            _, _, _, _, _, _, ok = step(f.coords, f.kinds, f.lim, f.flight, current, f.b, chord(f.coords, current, f.b),
+            _, _, _, _, _, _, ok = step(f.coords, f.kinds, f.lim, _flight(f), current, f.b, chord(f.coords, current, f.b),
                                         vertical, horizontal,
                                          hx, hy, hz)
             if ok:
@@ -328,7 +340,7 @@ def construct_individual(f, rng, genes, backtracks):
             # The paper's construction never revisits a choice.
             for k in range(depth_count[depth]):
                 stack_weights[start + k] = 0.0
-        _, new_v, new_h, ax, ay, az, _ = step(f.coords, f.kinds, f.lim, f.flight, current, chosen,
+        _, new_v, new_h, ax, ay, az, _ = step(f.coords, f.kinds, f.lim, _flight(f), current, chosen,
                                               chord(f.coords, current, chosen), vertical,
                                                horizontal, hx, hy, hz)
         genes[chosen] = 1
@@ -389,12 +401,12 @@ def _swap_in(f, rng, genes, route, count, position1):
     for slot in range(1, count - 1):
         predecessor = route[slot - 1]
         if f.kinds[route[slot]] == kind and f.projection[position1] > f.projection[predecessor]:
-            _, _, _, _, _, _, ok = step(f.coords, f.kinds, f.lim, f.flight, predecessor, position1,
+            _, _, _, _, _, _, ok = step(f.coords, f.kinds, f.lim, _flight(f), predecessor, position1,
                                         chord(f.coords, predecessor, position1), vertical, horizontal, hx, hy, hz)
             if ok:
                 options[found] = slot
                 found += 1
-        _, vertical, horizontal, hx, hy, hz, _ = step(f.coords, f.kinds, f.lim, f.flight, predecessor, route[slot],
+        _, vertical, horizontal, hx, hy, hz, _ = step(f.coords, f.kinds, f.lim, _flight(f), predecessor, route[slot],
                                                       chord(f.coords, predecessor, route[slot]), vertical, horizontal,
                                                       hx, hy, hz)
     genes[position1] = 1
@@ -443,7 +455,7 @@ def _reselect_at(f, rng, genes, route, count, slot):
     horizontal = 0.0
     hx, hy, hz = f.heading0[0], f.heading0[1], f.heading0[2]  # zeros when free
     for k in range(1, slot):
-        _, vertical, horizontal, hx, hy, hz, _ = step(f.coords, f.kinds, f.lim, f.flight, route[k - 1], route[k],
+        _, vertical, horizontal, hx, hy, hz, _ = step(f.coords, f.kinds, f.lim, _flight(f), route[k - 1], route[k],
                                                       chord(f.coords, route[k - 1], route[k]),
                                                        vertical, horizontal, hx, hy, hz)
     predecessor = route[slot - 1]
@@ -518,12 +530,12 @@ def _best_block(f, mode, penalty, route, count, slot, removed, size, used, prefi
         length_bound = level_length[depth] + leg_chord + chord(f.coords, q, successor) + tail
         if length_bound + level_lost[depth] >= best:
             continue
-        leg, ax, ay, az = leg_from(f.coords, f.flight, level_point[depth], q, leg_chord, level_heading[depth, 0],
+        leg, ax, ay, az = leg_from(f.coords, _flight(f), level_point[depth], q, leg_chord, level_heading[depth, 0],
                                    level_heading[depth, 1], level_heading[depth, 2])
         if not leg < math.inf:
             continue
         work, written = advance(mode, work, depth, level_states[depth], depth + 1, f.kinds[q], f.unreliable[q], f.lim,
-                                f.outcomes, leg)
+                                _outcomes(f), leg)
         if written == 0:
             continue
         lost = (1.0 - total_mass(work[depth + 1, 2], written)) * penalty
@@ -549,13 +561,13 @@ def _best_block(f, mode, penalty, route, count, slot, removed, size, used, prefi
         # ends the candidate (it cannot improve).
         evaluations += 1
         bx, by, bz = ax, ay, az
-        leg_out, bx, by, bz = leg_from(f.coords, f.flight, q, successor, chord(f.coords, q, successor), bx, by, bz)
+        leg_out, bx, by, bz = leg_from(f.coords, _flight(f), q, successor, chord(f.coords, q, successor), bx, by, bz)
         if not leg_out < math.inf:
             continue
         level, states = depth + 1, written
         if states:
             work, states = advance(mode, work, level, states, _SUCCESSOR, f.kinds[successor], f.unreliable[successor],
-                                   f.lim, f.outcomes, leg_out)
+                                   f.lim, _outcomes(f), leg_out)
             level = _SUCCESSOR
             if states == 0 and mode != EVALUATION_DISTRIBUTION:
                 continue
@@ -564,7 +576,7 @@ def _best_block(f, mode, penalty, route, count, slot, removed, size, used, prefi
         for position in range(slot + removed + 1, count):
             p = route[position - 1]
             point = route[position]
-            tail_leg, bx, by, bz = leg_from(f.coords, f.flight, p, point, chord(f.coords, p, point), bx, by, bz)
+            tail_leg, bx, by, bz = leg_from(f.coords, _flight(f), p, point, chord(f.coords, p, point), bx, by, bz)
             if not tail_leg < math.inf:
                 dead = True
                 break
@@ -572,7 +584,7 @@ def _best_block(f, mode, penalty, route, count, slot, removed, size, used, prefi
             if states:
                 target = _SPARE if level == _SUCCESSOR else _SUCCESSOR
                 work, states = advance(mode, work, level, states, target, f.kinds[point], f.unreliable[point], f.lim,
-                                       f.outcomes, tail_leg)
+                                       _outcomes(f), tail_leg)
                 level = target
                 if states == 0 and mode != EVALUATION_DISTRIBUTION:
                     dead = True
@@ -634,14 +646,14 @@ def vns_improve(f, mode, penalty, route, count, shapes):
             if slot > 1:
                 p = current_route[slot - 2]
                 q = current_route[slot - 1]
-                leg, heading[0], heading[1], heading[2] = leg_from(f.coords, f.flight, p, q, chord(f.coords, p, q),
+                leg, heading[0], heading[1], heading[2] = leg_from(f.coords, _flight(f), p, q, chord(f.coords, p, q),
                                                                    heading[0], heading[1], heading[2])
                 if not leg < math.inf or states == 0:
                     break  # the rest of an infeasible route cannot be repaired by later moves
                 prefix_length += leg
                 # The state after route[slot - 1], back into level 0 through the spare level.
                 work, states = advance(mode, work, np.int64(0), states, _SPARE, f.kinds[q], f.unreliable[q], f.lim,
-                                       f.outcomes, leg)
+                                       _outcomes(f), leg)
                 if states == 0:
                     break
                 for row in range(3):

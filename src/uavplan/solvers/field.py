@@ -23,7 +23,7 @@ FieldArrays = namedtuple("FieldArrays", [
     "coords", "kinds", "unreliable", "lim", "a", "b",
     "radius", "approximate", "heading0", "has_heading0", "fail_residual", "p_success",
     "indptr", "indices", "chords", "reverse_indptr", "reverse_indices", "reverse_chords",
-    "projection", "order", "flight", "outcomes",
+    "projection", "order",
 ])
 FieldArrays.__doc__ = """Arrays and scalars of one field, in the types every kernel expects.
 
@@ -31,9 +31,7 @@ FieldArrays.__doc__ = """Arrays and scalars of one field, in the types every ker
 added to every leg's length in the errors it makes); ``a`` and ``b`` are row indices;
 ``radius`` 0 flies straight; ``indptr/indices/chords`` are the candidate legs by start point,
 ``reverse_*`` by end point; ``projection`` is each point's projection on AB and ``order`` the
-points sorted by it. ``flight`` is ``(a, radius, approximate, has_heading0)`` and ``outcomes``
-``(p_success, fail_residual)``: scalars in tuples, which per-leg helpers take instead of the
-whole bundle (passing the bundle costs a reference-count update of every array in it)."""
+points sorted by it."""
 
 # Legs depend on the points, their kinds and the limits only: keyed by the (immutable)
 # coordinate array, so copies of an instance with another flight model share them. Arrays
@@ -81,9 +79,7 @@ def field_arrays(instance: Instance, method: str = "auto") -> FieldArrays:
         float(instance.turn_radius), bool(instance.approximate_turns), heading,
         instance.initial_heading is not None, float(instance.fail_residual), float(instance.p_success),
         legs.indptr, legs.indices, legs.lengths, legs.reverse_indptr, legs.reverse_indices, legs.reverse_lengths,
-        projection, order, (np.int64(a), float(instance.turn_radius), bool(instance.approximate_turns),
-                            instance.initial_heading is not None),
-        (float(instance.p_success), float(instance.fail_residual)),
+        projection, order,
     )
     if method == "auto":
         _BUNDLES[instance] = bundle
