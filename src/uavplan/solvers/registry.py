@@ -55,9 +55,8 @@ one place that imports a module by its name.
 
 from __future__ import annotations
 
-import functools
-
 import difflib
+import functools
 import importlib
 import time
 from dataclasses import dataclass, field
