@@ -2,6 +2,8 @@
 
 The enumeration shares only the leg geometry (``flight.turn_leg``, itself tested against a
 root finder) with the solvers; the checks and the error bookkeeping are written out again.
+With flight-path limits the legs come from the second implementation in
+``oracles/limits.py`` instead, which shares nothing with the core.
 """
 
 from __future__ import annotations
@@ -10,6 +12,7 @@ import math
 
 import numpy as np
 
+from oracles.limits import limited_leg, straight_limited
 from uavplan.flight import turn_leg
 from uavplan.instance import KIND_A, KIND_B, KIND_H, KIND_V, Instance, Limits
 
@@ -18,7 +21,8 @@ SMALL_LIMITS = Limits(25, 15, 20, 25, 30, 0.001)
 
 def small_instance(seed: int, corrections: int = 7, length: float = 45_000.0, width: float = 20_000.0,
                    height: float = 4_000.0, radius: float = 0.0, unreliable_share: float = 0.4,
-                   limits: Limits = SMALL_LIMITS) -> Instance:
+                   limits: Limits = SMALL_LIMITS, max_climb: float | None = None,
+                   max_descent: float | None = None) -> Instance:
     """A field of a few correction points between A and B ``length`` metres apart."""
     rng = np.random.default_rng(seed)
     points = rng.uniform(0, 1, size=(corrections, 3)) * np.array([length, width, height])
@@ -26,7 +30,7 @@ def small_instance(seed: int, corrections: int = 7, length: float = 45_000.0, wi
     kinds = np.concatenate([[KIND_A], rng.choice([KIND_V, KIND_H], size=corrections), [KIND_B]])
     flags = np.concatenate([[False], rng.uniform(size=corrections) < unreliable_share, [False]])
     return Instance(coordinates, kinds, flags, np.arange(corrections + 2), limits, name=f"small-{seed}",
-                    turn_radius=radius)
+                    turn_radius=radius, max_climb=max_climb, max_descent=max_descent)
 
 
 def _passes(kind, vertical, horizontal, limits):
@@ -48,6 +52,7 @@ def all_routes(instance: Instance, robust: bool = False):
     a, b = instance.a_index, instance.b_index
     middle = [k for k in range(instance.n) if k not in (a, b)]
     radius = instance.turn_radius
+    limited = instance.max_climb is not None or instance.max_descent is not None
     found = []
 
     def extend(path, heading, length, vertical, horizontal):
@@ -56,7 +61,10 @@ def all_routes(instance: Instance, robust: bool = False):
             if q in path:
                 continue
             pp, qq = coordinates[p], coordinates[q]
-            if heading is None or radius <= 0:
+            if limited:
+                leg, arrival = limited_leg(heading, pp, qq, radius, instance.max_climb, instance.max_descent)
+                hx, hy, hz = (*arrival, 0.0) if arrival is not None else (0.0, 0.0, 0.0)
+            elif heading is None or radius <= 0:
                 leg, _, hx, hy, hz, *_ = turn_leg(0, 0, 0, *pp, *qq, 0.0, False)
             else:
                 leg, _, hx, hy, hz, *_ = turn_leg(*heading, *pp, *qq, radius, instance.approximate_turns)
@@ -67,7 +75,7 @@ def all_routes(instance: Instance, robust: bool = False):
             kind = instance.kinds[q]
             if not _passes(kind, v, h, limits):
                 continue
-            new_heading = (hx, hy, hz) if radius > 0 else None
+            new_heading = ((hx, hy) if limited else (hx, hy, hz)) if radius > 0 else None
             if q == b:
                 route = [int(instance.ids[k]) for k in path + [q]]
                 found.append((length + leg, len(path) - 1, route))
@@ -80,6 +88,8 @@ def all_routes(instance: Instance, robust: bool = False):
             extend(path + [q], new_heading, length + leg, v, h)
 
     start_heading = instance.initial_heading
+    if limited and start_heading is not None:
+        start_heading = start_heading[:2]
     extend([a], start_heading, 0.0, 0.0, 0.0)
     return found
 
@@ -146,7 +156,8 @@ def best_policy_by_brute_force(instance: Instance, allow_revisits: bool = False,
                     continue
                 if target == point:
                     continue
-                distance = float(np.linalg.norm(coordinates[target] - coordinates[point]))
+                distance = straight_limited(coordinates[point], coordinates[target], instance.max_climb,
+                                            instance.max_descent)
                 step = (distance + instance.tracking_margin) * delta
                 v, h = vertical + step, horizontal + step
                 if not _passes(kinds[target], v, h, limits):

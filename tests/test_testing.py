@@ -20,12 +20,13 @@ QUICK = {"generations": 8, "population": 12, "pool_size": 12}
 @pytest.mark.parametrize("name", ["exact", "adaptive"])
 def test_the_exact_solvers_conform_against_brute_force(name):
     report = check_solver(name, oracle=brute_force).raise_for_failures()
-    assert report.runs == 4 * (1 if name == "adaptive" else 12)  # four fields, every objective and model declared
+    # four fields, every objective and model declared, each without and with climb and descent limits
+    assert report.runs == 2 * 4 * (1 if name == "adaptive" else 12)
 
 
 @pytest.mark.parametrize("name", ["gavns", "ga", "gavns+"])
 def test_the_metaheuristics_conform(name):
-    assert check_solver(name, settings=QUICK, fields=small_fields(seeds=(3, 5))).raise_for_failures().runs == 16
+    assert check_solver(name, settings=QUICK, fields=small_fields(seeds=(3, 5))).raise_for_failures().runs == 32
 
 
 @pytest.fixture
@@ -75,7 +76,7 @@ def test_the_registry_refuses_what_a_solver_does_not_declare(module):
 
     module("no-turns", solve_anything, exact=True, flight_model_names=("straight",))
     report = check_solver("no-turns", oracle=brute_force, fields=small_fields(seeds=(3,)))
-    assert report.passed and report.runs == 1  # straight legs only: the turning model is refused, not run
+    assert report.passed and report.runs == 2  # straight legs only (with and without limits): turning is refused
 
 
 def test_a_solver_whose_answer_changes_between_runs_fails(module):
@@ -94,10 +95,13 @@ def test_a_solver_whose_answer_changes_between_runs_fails(module):
 
 
 def test_the_example_plugin_is_held_to_its_claims(monkeypatch):
-    # The example measures straight legs; on a turning field uavplan's check of its claimed
-    # length fails, and the conformance report says so (it passes everything else).
+    # The example measures chords; on a turning field, and where climb and descent limits
+    # lengthen steep legs, uavplan's check of its claimed length fails, and the conformance
+    # report says so (it passes everything else: straight legs without limits).
     monkeypatch.syspath_prepend(str(REPOSITORY / "examples" / "uavplan-greedy" / "src"))
     report = check_solver("uavplan_greedy:solve_greedy", fields=small_fields(seeds=(3, 5)))
     _REGISTRY.pop("uavplan_greedy:solve_greedy", None)
-    assert report.runs == 8 and report.failures
-    assert all(", turning," in line and "uavplan's check of its claim: claimed" in line for line in report.failures)
+    assert report.runs == 16 and report.failures
+    assert all((", turning" in line or "degree limits" in line) and "uavplan's check of its claim: claimed" in line
+               for line in report.failures)
+    assert any("degree limits" in line and ", straight," in line for line in report.failures)

@@ -1,10 +1,12 @@
 // The compiled core of uavplan: what every kernel shares.
 //
-// Conventions (the same as the Python model's, see uavplan/solvers/primitives.py):
+// Conventions (the same as the Python model's, uavplan.instance and uavplan.flight):
 // - lim is [alpha1, alpha2, beta1, beta2, theta, delta, margin]; a leg of d metres adds
 //   (d + margin) * delta to both errors;
 // - kind codes are uavplan.instance's (0 A, 1 V, 2 H, 3 B);
-// - the first leg from A is straight unless an initial heading is given.
+// - the first leg from A is straight unless an initial heading is given;
+// - with flight-path limits, every leg is flown as level_leg says (docs/model.md, "Climb and
+//   descent limits"), and the candidate legs' lengths are those legs flown straight.
 // Kernels see the field through a Field of read-only views, checked once at the boundary
 // (module.cpp); inside, indices are trusted.
 #pragma once
@@ -22,6 +24,20 @@ constexpr int64_t KIND_A = 0, KIND_V = 1, KIND_H = 2, KIND_B = 3;
 constexpr int64_t STATUS_DONE = 0, STATUS_LIMIT = 1, STATUS_CYCLES = 2, STATUS_UNSETTLED = 3;
 
 constexpr double INF = std::numeric_limits<double>::infinity();
+
+// The flight-path limits of a field (uavplan.model.FlightModel's max_climb, max_descent): the
+// tangents of the steepest climb and descent angles, INF where there is no limit.
+struct PathLimits {
+    bool active = false;
+    double climb_tangent = INF, descent_tangent = INF;
+};
+
+// tan of a limit angle given in degrees (90 or more: no limit). degrees * (pi / 180), as
+// Python's math.radians computes it, so both sides get the same bits.
+inline double limit_tangent(double degrees) {
+    if (degrees >= 90.0) return INF;
+    return std::tan(degrees * (M_PI / 180.0));
+}
 
 // The field as kernels read it: borrowed pointers into the caller's arrays.
 struct Field {
@@ -49,6 +65,7 @@ struct Field {
     // exact kernels, which never read them).
     const double* projection = nullptr;  // (n,)
     const int64_t* order = nullptr;  // (n,)
+    PathLimits limits;  // flight-path limits (inactive: the competition's model)
 
     double x(int64_t p) const { return coords[3 * p]; }
     double y(int64_t p) const { return coords[3 * p + 1]; }
@@ -131,13 +148,114 @@ inline TurnLeg turn_leg(double ux, double uy, double uz, double px, double py, d
     return {radius * arc_angle + tangent, t, hx, hy, hz, nx, ny, nz};
 }
 
-// Length and arrival heading of the leg p -> q; `turning` false flies the chord.
+
+// The extra horizontal distance a leg of `horizontal` metres needs to change its height by
+// `dz` within the limits: none when its own length suffices; else whole turns of a helix
+// at the start point, of radius at least R (so at least 2 pi R of horizontal flight; with
+// R = 0, exactly what is missing).
+inline double helix_horizontal(double horizontal, double dz, const PathLimits& limits, double radius) {
+    const double tangent = dz > 0.0 ? limits.climb_tangent : limits.descent_tangent;
+    if (dz == 0.0 || !(tangent < INF)) return 0.0;
+    const double needed = std::fabs(dz) / tangent;  // horizontal distance flown at the limit angle
+    const double missing = needed - horizontal;
+    if (!(missing > 0.0)) return 0.0;
+    const double turn = 2.0 * M_PI * radius;
+    return missing > turn ? missing : turn;
+}
+
+// A leg with flight-path limits (docs/model.md): the turn is level, an arc of radius R in
+// the horizontal plane from the horizontal heading u toward q, then the tangent; the height
+// changes at one constant flight-path angle along the whole leg, helix included, so the
+// flown length is sqrt((horizontal + helix)^2 + dz^2). `free`: no heading (the first leg
+// from A without an initial heading), flown straight toward q. A leg with neither a turn
+// nor a helix is the chord, with the very expression every kernel uses.
+struct LevelLeg {
+    double length, horizontal, helix, turn_angle, hx, hy, side;  // side: +1 turns left, -1 right
+};
+
+inline LevelLeg level_leg(double ux, double uy, bool free, double px, double py, double pz, double qx, double qy,
+                          double qz, double radius, const PathLimits& limits) {
+    const double cx = qx - px, cy = qy - py, cz = qz - pz;
+    const double across = std::sqrt(cx * cx + cy * cy);  // the horizontal chord
+    double norm = std::sqrt(ux * ux + uy * uy);
+    if (free || radius <= 0.0 || norm == 0.0 || across == 0.0) {
+        // Straight toward q (or straight up or down: q above p, the heading kept).
+        double hx = ux, hy = uy;
+        if (across > 0.0) {
+            hx = cx / across;
+            hy = cy / across;
+        } else if (norm > 0.0) {
+            hx /= norm;
+            hy /= norm;
+        }
+        const double helix = helix_horizontal(across, cz, limits, radius);
+        const double length = helix > 0.0 ? std::sqrt((across + helix) * (across + helix) + cz * cz)
+                                          : std::sqrt(cx * cx + cy * cy + cz * cz);
+        return {length, across, helix, 0.0, hx, hy, 1.0};
+    }
+    ux /= norm;
+    uy /= norm;
+    const double along = ux * cx + uy * cy;
+    const double cross = ux * cy - uy * cx;  // > 0: q lies to the left
+    double cos_w = along / across;
+    if (cos_w > 1.0) cos_w = 1.0;
+    else if (cos_w < -1.0) cos_w = -1.0;
+    double sin_w = std::fabs(cross) / across;
+    if (sin_w > 1.0) sin_w = 1.0;
+    const double side = cross >= 0.0 ? 1.0 : -1.0;  // q straight behind: turn left
+    if (std::fabs(cross) <= 1e-12 * across) {
+        if (cos_w > 0.0) {  // straight ahead
+            const double helix = helix_horizontal(across, cz, limits, radius);
+            const double length = helix > 0.0 ? std::sqrt((across + helix) * (across + helix) + cz * cz)
+                                              : std::sqrt(cx * cx + cy * cy + cz * cz);
+            return {length, across, helix, 0.0, ux, uy, 1.0};
+        }
+        sin_w = 0.0;
+    }
+    const double tangent_squared = across * across - 2.0 * radius * across * sin_w;
+    if (tangent_squared < 0.0) return {INF, INF, 0.0, 0.0, ux, uy, side};  // q inside the turning circle
+    const double tangent = std::sqrt(tangent_squared);
+    const double a = across * cos_w;
+    const double b = radius - across * sin_w;
+    const double centre_distance = std::sqrt(radius * radius + tangent_squared);
+    double t = std::asin(std::fmin(1.0, radius / centre_distance)) - std::atan2(b, a);
+    if (t < 0.0) t = t > -1e-12 ? 0.0 : t + 2.0 * M_PI;
+    const double c = std::cos(t), s = side * std::sin(t);
+    double hx = c * ux - s * uy, hy = s * ux + c * uy;
+    norm = std::sqrt(hx * hx + hy * hy);
+    hx /= norm;
+    hy /= norm;
+    const double horizontal = radius * t + tangent;
+    const double helix = helix_horizontal(horizontal, cz, limits, radius);
+    const double flat = horizontal + helix;
+    return {std::sqrt(flat * flat + cz * cz), horizontal, helix, t, hx, hy, side};
+}
+
+// The length of the leg c = q - p flown straight within the limits (no turning radius): the
+// chord, or |dz| / sin(limit) when it is steeper. Every flown leg of the field is at least
+// this long (candidate legs, bounds), and with straight legs it is the leg.
+inline double straight_length(double cx, double cy, double cz, const PathLimits& limits) {
+    const double chord = std::sqrt(cx * cx + cy * cy + cz * cz);
+    if (!limits.active) return chord;
+    const double across = std::sqrt(cx * cx + cy * cy);
+    const double helix = helix_horizontal(across, cz, limits, 0.0);
+    return helix > 0.0 ? std::sqrt((across + helix) * (across + helix) + cz * cz) : chord;
+}
+
+// Length and arrival heading of the leg p -> q, in the field's one flight model:
+// `chord_length` is the candidate leg's length (the chord, or straight_length with limits),
+// which straight legs fly as it is; `turning` false flies out of A without a heading.
 struct Flown {
     double length, hx, hy, hz;
 };
 
 inline Flown fly(const Field& f, int64_t p, int64_t q, double chord_length, double hx, double hy, double hz,
                  bool turning) {
+    if (f.limits.active && f.radius > 0.0) {
+        const LevelLeg leg = level_leg(hx, hy, !turning, f.x(p), f.y(p), f.z(p), f.x(q), f.y(q), f.z(q), f.radius,
+                                       f.limits);
+        return {leg.length, leg.hx, leg.hy, 0.0};
+    }
     if (!turning) {
         if (chord_length > 0.0)
             return {chord_length, (f.x(q) - f.x(p)) / chord_length, (f.y(q) - f.y(p)) / chord_length,

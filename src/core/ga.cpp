@@ -157,6 +157,7 @@ class Construction {
         genes[f.b] = 1;
         std::fill(used_.begin(), used_.end(), uint8_t{0});
         used_[f.a] = 1;
+        used_[f.b] = 1;  // never a correction to step back from (a field's kinds are not trusted here)
         int64_t stack_top = 0, depth = 0, steps_back = 0;
         depth_point_[0] = f.a;
         depth_v_[0] = depth_h_[0] = 0.0;

@@ -12,9 +12,10 @@ namespace ga {
 // Python's min(a, b): b only if it is smaller (so a NaN in a is kept, as the reference does).
 inline double smaller(double a, double b) { return b < a ? b : a; }
 
+// The leg p -> q flown straight: the chord, or with flight-path limits straight_length (a
+// route's legs need not be candidate legs, so the GA computes them where it needs them).
 inline double chord(const Field& f, int64_t p, int64_t q) {
-    const double cx = f.x(q) - f.x(p), cy = f.y(q) - f.y(p), cz = f.z(q) - f.z(p);
-    return std::sqrt(cx * cx + cy * cy + cz * cz);
+    return straight_length(f.x(q) - f.x(p), f.y(q) - f.y(p), f.z(q) - f.z(p), f.limits);
 }
 
 // The leg p -> q in the field's flight model (straight out of A without an initial heading).

@@ -70,8 +70,8 @@ bool sorted_by(const int64_t* keys, const Buffer<int64_t>& order) {
 }  // namespace
 
 LegRows build_legs(int64_t n, const double* coordinates, const int64_t* kinds, const double* radii,
-                   const int64_t* rows, const int64_t* columns, int64_t pairs) {
-    // Phase 1: the exact filter.
+                   const int64_t* rows, const int64_t* columns, int64_t pairs, const PathLimits& limits) {
+    // Phase 1: the exact filter, on the leg flown straight (the chord, or longer within limits).
     Buffer<int64_t> kept(pairs);
     Buffer<double> chords(pairs);
     std::size_t count = 0;
@@ -81,7 +81,7 @@ LegRows build_legs(int64_t n, const double* coordinates, const int64_t* kinds, c
         const double cx = coordinates[3 * j] - coordinates[3 * i];
         const double cy = coordinates[3 * j + 1] - coordinates[3 * i + 1];
         const double cz = coordinates[3 * j + 2] - coordinates[3 * i + 2];
-        const double chord = std::sqrt(cx * cx + cy * cy + cz * cz);  // the expression turn_leg uses
+        const double chord = straight_length(cx, cy, cz, limits);  // the expression every kernel uses
         if (chord <= radii[j]) {
             kept[count++] = k;
             chords[k] = chord;

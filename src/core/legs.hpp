@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <memory>
 
+#include "core.hpp"
+
 namespace uavplan {
 
 // An array the core fills and Python then owns (uninitialised until written: the legs of a
@@ -23,9 +25,10 @@ struct LegRows {
     Buffer<double> lengths, reverse_lengths;
 };
 
-// Filter candidate pairs (no self-legs, none into A or out of B, exact chord within the
-// target's radius) and sort them by (row, column) and by (column, row).
+// Filter candidate pairs (no self-legs, none into A or out of B, the leg flown straight
+// within `limits` no longer than the target's radius) and sort them by (row, column) and by
+// (column, row).
 LegRows build_legs(int64_t n, const double* coordinates, const int64_t* kinds, const double* radii,
-                   const int64_t* rows, const int64_t* columns, int64_t pairs);
+                   const int64_t* rows, const int64_t* columns, int64_t pairs, const PathLimits& limits);
 
 }  // namespace uavplan

@@ -115,6 +115,19 @@ void expect_pointer(const Vector<int64_t>& pointer, int64_t n, std::size_t size,
                     " entries");
 }
 
+// Flight-path limits in degrees: each above 0 and at most 90 (90: no limit in that sense).
+uavplan::PathLimits path_limits(double climb_deg, double descent_deg) {
+    for (const auto& [value, name] : {std::pair<double, const char*>{climb_deg, "climb_limit_deg"},
+                                      std::pair<double, const char*>{descent_deg, "descent_limit_deg"}})
+        if (!(value > 0.0 && value <= 90.0))
+            value_error(std::string(name) + ": a flight-path angle above 0 and at most 90 degrees (90: none)");
+    uavplan::PathLimits limits;
+    limits.active = climb_deg < 90.0 || descent_deg < 90.0;
+    limits.climb_tangent = uavplan::limit_tangent(climb_deg);
+    limits.descent_tangent = uavplan::limit_tangent(descent_deg);
+    return limits;
+}
+
 // The field bundle (uavplan.solvers.field.FieldArrays), checked once and held by reference.
 class CoreField {
   public:
@@ -122,7 +135,8 @@ class CoreField {
               double radius, bool approximate, Vector<double> heading0, bool has_heading0, double fail_residual,
               double p_success, Vector<int64_t> indptr, Vector<int64_t> indices, Vector<double> chords,
               Vector<int64_t> reverse_indptr, Vector<int64_t> reverse_indices, Vector<double> reverse_chords,
-              std::optional<Vector<double>> projection, std::optional<Vector<int64_t>> order)
+              std::optional<Vector<double>> projection, std::optional<Vector<int64_t>> order, double climb_limit_deg,
+              double descent_limit_deg)
         : coords_(coords), kinds_(kinds), unreliable_(unreliable), lim_(lim), heading0_(heading0), indptr_(indptr),
           indices_(indices), chords_(chords), reverse_indptr_(reverse_indptr), reverse_indices_(reverse_indices),
           reverse_chords_(reverse_chords) {
@@ -144,9 +158,12 @@ class CoreField {
         field_ = Field{n, coords.data(), kinds.data(), unreliable.data(), lim.data(), a, b, radius, approximate,
                        heading0.data(), has_heading0, fail_residual, p_success, indptr.data(), indices.data(),
                        chords.data(), reverse_indptr.data(), reverse_indices.data(), reverse_chords.data(),
-                       static_cast<int64_t>(indices.shape(0))};
+                       static_cast<int64_t>(indices.shape(0)), 0, nullptr, nullptr, uavplan::PathLimits{}};
         for (int64_t i = 0; i < n; ++i)
             field_.widest = std::max(field_.widest, indptr.data()[i + 1] - indptr.data()[i]);
+        field_.limits = path_limits(climb_limit_deg, descent_limit_deg);
+        if (field_.limits.active && approximate)
+            value_error("approximate: the Eq. 6 approximation does not combine with flight-path limits");
         if (projection.has_value() != order.has_value()) value_error("projection, order: give both or neither");
         if (projection) {
             expect_length(*projection, n, "projection");
@@ -167,6 +184,7 @@ class CoreField {
     const Field& field() const { return field_; }
     int64_t n() const { return field_.n; }
     int64_t legs() const { return field_.legs; }
+    bool limited() const { return field_.limits.active; }
 
   private:
     // The arrays are held so that the views in field_ outlive every kernel call.
@@ -462,7 +480,8 @@ double turn_lookup(Points coords, double delta, double radius, bool approximate,
 }
 
 nb::tuple build_legs(Points coordinates, Vector<int64_t> kinds, Vector<double> radii, Vector<int64_t> rows,
-                     Vector<int64_t> columns) {
+                     Vector<int64_t> columns, double climb_limit_deg, double descent_limit_deg) {
+    const uavplan::PathLimits limits = path_limits(climb_limit_deg, descent_limit_deg);
     const int64_t n = static_cast<int64_t>(coordinates.shape(0));
     expect_length(kinds, n, "kinds");
     expect_length(radii, n, "radii");
@@ -473,7 +492,7 @@ nb::tuple build_legs(Points coordinates, Vector<int64_t> kinds, Vector<double> r
     {
         nb::gil_scoped_release released;
         legs = uavplan::build_legs(n, coordinates.data(), kinds.data(), radii.data(), rows.data(), columns.data(),
-                                   static_cast<int64_t>(rows.shape(0)));
+                                   static_cast<int64_t>(rows.shape(0)), limits);
     }
     return nb::make_tuple(to_numpy(std::move(legs.indptr)), to_numpy(std::move(legs.indices)),
                           to_numpy(std::move(legs.lengths)), to_numpy(std::move(legs.reverse_indptr)),
@@ -484,6 +503,18 @@ nb::tuple turn_leg(double ux, double uy, double uz, double px, double py, double
                    double radius, bool approximate) {
     const uavplan::TurnLeg leg = uavplan::turn_leg(ux, uy, uz, px, py, pz, qx, qy, qz, radius, approximate);
     return nb::make_tuple(leg.length, leg.turn_angle, leg.hx, leg.hy, leg.hz, leg.nx, leg.ny, leg.nz);
+}
+
+nb::tuple level_leg(double ux, double uy, bool free, double px, double py, double pz, double qx, double qy, double qz,
+                    double radius, double climb_limit_deg, double descent_limit_deg) {
+    if (!(radius >= 0.0)) value_error("radius: a non-negative number of metres");
+    const uavplan::PathLimits limits = path_limits(climb_limit_deg, descent_limit_deg);
+    const uavplan::LevelLeg leg = uavplan::level_leg(ux, uy, free, px, py, pz, qx, qy, qz, radius, limits);
+    return nb::make_tuple(leg.length, leg.horizontal, leg.helix, leg.turn_angle, leg.hx, leg.hy, leg.side);
+}
+
+double straight_length(double cx, double cy, double cz, double climb_limit_deg, double descent_limit_deg) {
+    return uavplan::straight_length(cx, cy, cz, path_limits(climb_limit_deg, descent_limit_deg));
 }
 
 // -- the GA's kernels --------------------------------------------------------------------------
@@ -657,13 +688,15 @@ NB_MODULE(_core, m) {
         .def(nb::init<Points, Vector<int64_t>, Vector<bool>, Vector<double>, int64_t, int64_t, double, bool,
                       Vector<double>, bool, double, double, Vector<int64_t>, Vector<int64_t>, Vector<double>,
                       Vector<int64_t>, Vector<int64_t>, Vector<double>, std::optional<Vector<double>>,
-                      std::optional<Vector<int64_t>>>(),
+                      std::optional<Vector<int64_t>>, double, double>(),
              nb::arg("coords").noconvert(), nb::arg("kinds").noconvert(), nb::arg("unreliable").noconvert(), nb::arg("lim").noconvert(), "a"_a, "b"_a, "radius"_a, "approximate"_a, nb::arg("heading0").noconvert(),
              "has_heading0"_a, "fail_residual"_a, "p_success"_a, nb::arg("indptr").noconvert(), nb::arg("indices").noconvert(), nb::arg("chords").noconvert(),
              nb::arg("reverse_indptr").noconvert(), nb::arg("reverse_indices").noconvert(), nb::arg("reverse_chords").noconvert(),
-             nb::arg("projection").noconvert().none() = nb::none(), nb::arg("order").noconvert().none() = nb::none())
+             nb::arg("projection").noconvert().none() = nb::none(), nb::arg("order").noconvert().none() = nb::none(),
+             nb::kw_only(), "climb_limit_deg"_a = 90.0, "descent_limit_deg"_a = 90.0)
         .def_prop_ro("n", &CoreField::n)
-        .def_prop_ro("legs", &CoreField::legs);
+        .def_prop_ro("legs", &CoreField::legs)
+        .def_prop_ro("limited", &CoreField::limited);
 
     m.def("forward_search", &forward_search, "field"_a, "track_count"_a, "robust"_a, "use_masks"_a, nb::arg("critical_bit").noconvert(),
           "upper_bound"_a, "max_labels"_a,
@@ -719,6 +752,7 @@ NB_MODULE(_core, m) {
           nb::arg("group_end").noconvert(), nb::arg("group_shortest").noconvert(), nb::arg("length").noconvert(),
           nb::arg("slack").noconvert(), nb::arg("room").noconvert(), "The turn-aware cost-to-go from q.");
     m.def("build_legs", &build_legs, nb::arg("coordinates").noconvert(), nb::arg("kinds").noconvert(), nb::arg("radii").noconvert(), nb::arg("rows").noconvert(), nb::arg("columns").noconvert(),
+          nb::kw_only(), "climb_limit_deg"_a = 90.0, "descent_limit_deg"_a = 90.0,
           "Candidate legs from candidate pairs: (indptr, indices, lengths, reverse_indptr, reverse_indices, "
           "reverse_lengths).");
     m.def("decode", &decode, "field"_a, nb::arg("genes").noconvert(),
@@ -741,4 +775,9 @@ NB_MODULE(_core, m) {
           "Algorithm 2, one sampled neighbour per neighbourhood: (route, value, evaluations).");
     m.def("turn_leg", &turn_leg, "ux"_a, "uy"_a, "uz"_a, "px"_a, "py"_a, "pz"_a, "qx"_a, "qy"_a, "qz"_a, "radius"_a,
           "approximate"_a, "One turn-aware leg: (length, turn_angle, hx, hy, hz, nx, ny, nz).");
+    m.def("level_leg", &level_leg, "ux"_a, "uy"_a, "free"_a, "px"_a, "py"_a, "pz"_a, "qx"_a, "qy"_a, "qz"_a, "radius"_a,
+          "climb_limit_deg"_a, "descent_limit_deg"_a,
+          "One leg with flight-path limits: (length, horizontal, helix, turn_angle, hx, hy, side).");
+    m.def("straight_length", &straight_length, "cx"_a, "cy"_a, "cz"_a, "climb_limit_deg"_a, "descent_limit_deg"_a,
+          "The leg c flown straight within the limits: the chord, or |dz| / sin(limit) when steeper.");
 }

@@ -15,6 +15,16 @@ square root's argument is negative (j inside the turning circle), and the arriva
 The paper's Eq. (6) takes ``t = w``; :func:`turn_leg` offers it with ``approximate=True``
 (same arrival heading, shorter length), named as the approximation it is.
 
+Climb and descent limits (docs/model.md, "Climb and descent limits"): the high-altitude case
+of the Dubins airplane (Chitsaz and LaValle 2007; Owen, Beard and McLain 2015). Turns are
+level: an arc of radius R in the horizontal plane from the horizontal heading toward the
+next point, then the tangent; the height changes at one constant flight-path angle along the
+whole leg. A leg whose horizontal length ``l`` is too short to change its height ``dz`` at the
+limit angle ``g`` (``|dz| > l tan g``) first flies a helix at the start point: whole turns of
+radius at least R, tangent to the heading there, adding ``H = max(|dz| / tan g - l, 2 pi R)``
+of horizontal flight. The leg is ``sqrt((l + H)^2 + dz^2)`` long; with straight legs (R = 0)
+a steep leg is ``|dz| / sin g``. :func:`level_leg` flies one such leg.
+
 Candidate legs: a leg into a point of kind k is useful only if its chord is at most
 :meth:`~uavplan.instance.Limits.leg_radius` of k (both errors grow by delta per metre on every
 leg). :func:`candidate_legs` lists those legs in compressed sparse rows, from a KD-tree's ball
@@ -33,6 +43,9 @@ from .instance import KIND_B, KIND_H, KIND_V, Instance
 
 __all__ = [
     "turn_leg",
+    "level_leg",
+    "straight_length",
+    "straight_leg",
     "leg_length",
     "distance_matrix",
     "CandidateLegs",
@@ -69,6 +82,60 @@ def turn_leg(ux: float, uy: float, uz: float, px: float, py: float, pz: float, q
     (1000.0, 0.0)
     """
     return _core.turn_leg(ux, uy, uz, px, py, pz, qx, qy, qz, radius, approximate)
+
+
+def level_leg(ux: float, uy: float, free: bool, px: float, py: float, pz: float, qx: float, qy: float, qz: float,
+              radius: float, climb_deg: float, descent_deg: float) -> tuple[float, float, float, float, float, float, float]:
+    """Fly from p with horizontal heading (ux, uy) toward q within flight-path limits (degrees;
+    90: none), with level turns of radius ``radius`` (0: straight legs); ``free``: no heading,
+    straight toward q. The compiled core computes it (``level_leg`` in ``src/core/core.hpp``),
+    the function every kernel flies a limited leg with.
+
+    Returns
+    -------
+    length : float
+        Flown length (m); ``inf`` if q lies inside the (horizontal) turning circle.
+    horizontal : float
+        Horizontal length of the arc and tangent (m).
+    helix : float
+        Horizontal length of the helix flown at p first (m; 0: none).
+    turn_angle : float
+        Arc angle (radians).
+    hx, hy : float
+        Horizontal unit heading on arrival at q.
+    side : float
+        +1 when the leg turns left (and its helix circles left), -1 right.
+
+    Examples
+    --------
+    >>> length, horizontal, helix, *_ = level_leg(1.0, 0.0, False, 0, 0, 0, 784.5, 0, -364.5, 200.0, 10.0, 10.0)
+    >>> round(horizontal, 1), round(helix, 1), round(length, 1)  # a 24.9 degree descent at 10 degrees
+    (784.5, 1282.7, 2099.1)
+    """
+    return _core.level_leg(ux, uy, free, px, py, pz, qx, qy, qz, radius, climb_deg, descent_deg)
+
+
+def straight_length(chord, climb_deg: float = 90.0, descent_deg: float = 90.0) -> float:
+    """The leg ``chord`` (dx, dy, dz in m) flown straight within flight-path limits (degrees;
+    90: none): the chord's length, or ``|dz| / sin(limit)`` when it is steeper.
+
+    Examples
+    --------
+    >>> round(straight_length((784.5, 0.0, -364.5), 10.0, 10.0), 1), straight_length((3.0, 0.0, 4.0))
+    (2099.1, 5.0)
+    """
+    cx, cy, cz = (float(value) for value in chord)
+    return _core.straight_length(cx, cy, cz, climb_deg, descent_deg)
+
+
+def straight_leg(instance: Instance, start: int, end: int) -> float:
+    """The straight leg from row ``start`` to row ``end`` of ``instance`` (m): the chord, or
+    with flight-path limits the leg flown within them (:func:`straight_length`)."""
+    chord = instance.coordinates[end] - instance.coordinates[start]
+    flight = instance.flight
+    if not flight.limited:
+        return float(np.linalg.norm(chord))
+    return straight_length(chord, *flight.limit_degrees)
 
 
 def leg_length(
@@ -209,9 +276,11 @@ def candidate_legs(instance: Instance, method: str = "auto") -> CandidateLegs:
     else:
         raise ValueError(f"unknown candidate-leg method {method!r}")
     # The exact chord filter and the sorts by start and by end point (src/core/legs.cpp).
+    climb, descent = instance.flight.limit_degrees
     indptr, indices, chords, reverse_indptr, reverse_indices, reverse_chords = _core.build_legs(
         instance.coordinates, np.ascontiguousarray(instance.kinds, dtype=np.int64), radii,
-        np.ascontiguousarray(rows, dtype=np.int64), np.ascontiguousarray(columns, dtype=np.int64))
+        np.ascontiguousarray(rows, dtype=np.int64), np.ascontiguousarray(columns, dtype=np.int64),
+        climb_limit_deg=climb, descent_limit_deg=descent)
     return CandidateLegs(indptr, indices, chords, reverse_indptr, reverse_indices, reverse_chords)
 
 
@@ -228,13 +297,19 @@ class FlownLegs:
     headings : ndarray, shape (k, 3)
         Unit heading on arrival at each point (row 0: the heading leaving A, or NaN if free).
     normals : ndarray, shape (k - 1, 3)
-        Unit normal of each leg's turning plane (zeros where there is no turn).
+        Unit normal of each leg's turning plane (zeros where there is no turn); with
+        flight-path limits, the horizontal unit vector toward the side the leg turns to.
+    horizontal, helices : ndarray, shape (k - 1,), or None
+        With flight-path limits: each leg's horizontal length (arc and tangent) and the
+        horizontal length of the helix it flies first (0: none); None without limits.
     """
 
     lengths: np.ndarray
     arc_angles: np.ndarray
     headings: np.ndarray
     normals: np.ndarray
+    horizontal: np.ndarray | None = None
+    helices: np.ndarray | None = None
 
 
 def flown_legs(instance: Instance, indices) -> FlownLegs:
@@ -250,7 +325,10 @@ def flown_legs(instance: Instance, indices) -> FlownLegs:
     heading = instance.initial_heading
     if heading is not None:
         headings[0] = heading
-    if not instance.flight.turning and count > 1:
+    flight = instance.flight
+    if flight.limited:
+        return _flown_limited(instance, indices, flight)
+    if not flight.turning and count > 1:
         # Straight legs: the chords, with the very expression the kernels use.
         chords = coordinates[indices[1:]] - coordinates[indices[:-1]]
         lengths[:] = np.sqrt(chords[:, 0] * chords[:, 0] + chords[:, 1] * chords[:, 1] + chords[:, 2] * chords[:, 2])
@@ -278,6 +356,42 @@ def flown_legs(instance: Instance, indices) -> FlownLegs:
     return FlownLegs(lengths, arcs, headings, normals)
 
 
+def _flown_limited(instance: Instance, indices: np.ndarray, flight) -> FlownLegs:
+    """:func:`flown_legs` with flight-path limits: every leg by the core's :func:`level_leg`."""
+    coordinates = instance.coordinates
+    count = indices.shape[0]
+    legs = max(count - 1, 0)
+    lengths, arcs, horizontal, helices = (np.zeros(legs) for _ in range(4))
+    headings = np.full((count, 3), np.nan)
+    normals = np.zeros((legs, 3))
+    climb, descent = flight.limit_degrees
+    radius = flight.turn_radius
+    heading = None
+    if flight.initial_heading is not None:
+        hx, hy = flight.initial_heading[0], flight.initial_heading[1]
+        norm = math.hypot(hx, hy)
+        heading = (hx / norm, hy / norm)
+        headings[0] = (heading[0], heading[1], 0.0)
+    for leg in range(legs):
+        p = coordinates[indices[leg]]
+        q = coordinates[indices[leg + 1]]
+        free = heading is None or not flight.turning
+        ux, uy = heading if heading is not None else (0.0, 0.0)
+        length, flat, helix, angle, hx, hy, side = level_leg(ux, uy, free, p[0], p[1], p[2], q[0], q[1], q[2],
+                                                             radius, climb, descent)
+        lengths[leg], horizontal[leg], helices[leg], arcs[leg] = length, flat, helix, angle
+        if not math.isfinite(length):
+            lengths[leg + 1:] = math.inf
+            break
+        start = heading if not free else (hx, hy)  # the heading at p the arc and helix start from
+        normals[leg] = (-side * start[1], side * start[0], 0.0)
+        if free and leg == 0 and flight.initial_heading is None:
+            headings[0] = (hx, hy, 0.0)
+        heading = (hx, hy)
+        headings[leg + 1] = (hx, hy, 0.0)
+    return FlownLegs(lengths, arcs, headings, normals, horizontal, helices)
+
+
 @dataclass(frozen=True)
 class LegGeometry:
     """One leg as flown, for drawing, exporting and checking.
@@ -289,6 +403,13 @@ class LegGeometry:
     ``tangent_point`` equal to ``start``. ``length`` is the leg's length in the instance's
     model (with ``approximate_turns``, the paper's Eq. (6): not ``arc_length +
     straight_length``); an impossible leg has ``length`` inf and no arc.
+
+    With flight-path limits (``level``) the leg is flown in the order helix, arc, tangent:
+    ``helix`` metres of horizontal flight in :attr:`helix_turns` whole turns of radius
+    :attr:`helix_radius` at ``start`` (tangent to ``heading_in``, on the side of ``normal``,
+    coming back to ``start``'s horizontal place and heading), then the level arc of
+    ``turn_angle`` (``normal`` horizontal, toward the turn), then the tangent; the height
+    changes at one flight-path angle (:attr:`flight_path_angle`) all along.
     """
 
     start: np.ndarray
@@ -299,6 +420,9 @@ class LegGeometry:
     heading_in: np.ndarray | None
     heading_out: np.ndarray | None
     normal: np.ndarray | None
+    level: bool = False
+    horizontal: float = 0.0
+    helix: float = 0.0
 
     @property
     def flyable(self) -> bool:
@@ -310,20 +434,83 @@ class LegGeometry:
 
     @property
     def turn_centre(self) -> np.ndarray | None:
-        return self.start + self.radius * self.normal if self.has_arc else None
+        if not self.has_arc:
+            return None
+        centre = self.start + self.radius * self.normal
+        if self.level:
+            centre = centre.copy()
+            centre[2] = self._height_at(self.helix)
+        return centre
+
+    @property
+    def gradient(self) -> float:
+        """Height change per metre of horizontal flight (a level leg's tangent of its
+        flight-path angle; 0 for a leg without horizontal flight)."""
+        flat = self.horizontal + self.helix
+        return float((self.end[2] - self.start[2]) / flat) if self.level and flat > 0 else 0.0
+
+    @property
+    def flight_path_angle(self) -> float:
+        """The leg's flight-path angle in degrees, positive up: a level leg's one angle; any
+        other leg's chord angle."""
+        if self.level:
+            return math.degrees(math.atan2(self.end[2] - self.start[2], self.horizontal + self.helix))
+        chord = self.end - self.start
+        return math.degrees(math.atan2(chord[2], math.hypot(chord[0], chord[1])))
+
+    @property
+    def helix_turns(self) -> int:
+        """Whole turns of the helix (0: none): as many of radius R or more as fit."""
+        if not self.helix > 0:
+            return 0
+        if self.radius <= 0:
+            return 1
+        return max(1, int(self.helix // (2.0 * math.pi * self.radius)))
+
+    @property
+    def helix_radius(self) -> float:
+        """The helix's radius (m; 0 without one): at least R, below 2R."""
+        turns = self.helix_turns
+        return self.helix / (2.0 * math.pi * turns) if turns else 0.0
+
+    @property
+    def helix_length(self) -> float:
+        """The helix's flown length (m), along its climb."""
+        return self.helix * math.sqrt(1.0 + self.gradient ** 2)
+
+    def _height_at(self, flat: float) -> float:
+        """A level leg's height after ``flat`` metres of horizontal flight."""
+        return float(self.start[2] + self.gradient * flat)
+
+    def _circle_point(self, radius: float, angle: float, flat: float) -> np.ndarray:
+        point = (self.start + radius * math.sin(angle) * self.heading_in
+                 + radius * (1.0 - math.cos(angle)) * self.normal)
+        if self.level:
+            point = point.copy()
+            point[2] = self._height_at(flat)
+        return point
 
     def arc_point(self, angle: float) -> np.ndarray:
         """The point ``angle`` radians along the arc."""
-        return (self.start + self.radius * math.sin(angle) * self.heading_in
-                + self.radius * (1.0 - math.cos(angle)) * self.normal)
+        return self._circle_point(self.radius, angle, self.helix + self.radius * angle)
+
+    def helix_point(self, angle: float) -> np.ndarray:
+        """The point ``angle`` radians along the helix (up to ``2 pi`` times its turns)."""
+        return self._circle_point(self.helix_radius, angle, self.helix_radius * angle)
 
     @property
     def tangent_point(self) -> np.ndarray:
-        return self.arc_point(self.turn_angle) if self.has_arc else self.start
+        if self.has_arc:
+            return self.arc_point(self.turn_angle)
+        if self.level and self.helix > 0:
+            return self.helix_point(2.0 * math.pi * self.helix_turns)
+        return self.start
 
     @property
     def arc_length(self) -> float:
-        return self.radius * self.turn_angle if self.has_arc else 0.0
+        if not self.has_arc:
+            return 0.0
+        return self.radius * self.turn_angle * (math.sqrt(1.0 + self.gradient ** 2) if self.level else 1.0)
 
     @property
     def straight_length(self) -> float:
@@ -342,6 +529,38 @@ class LegGeometry:
         steps = max(1, math.ceil(self.turn_angle / largest_step - 1e-12))
         return np.array([self.arc_point(angle) for angle in np.linspace(0.0, self.turn_angle, steps + 1)])
 
+    def path_points(self, max_deviation: float) -> np.ndarray:
+        """A level leg as a polyline from ``start`` to ``end`` (both included) whose curved
+        pieces (helix, arc) are drawn by tangent lines: each vertex lies outside the circle,
+        so that no piece strays more than ``max_deviation`` metres from it and every segment is
+        at least as long horizontally as the curve it stands for. Heights follow the curve's
+        horizontal distance, so no segment climbs or descends more steeply than the leg's
+        flight-path angle (an exported mission stays within the limits). Any other leg:
+        :meth:`arc_points` and ``end``."""
+        if not max_deviation > 0:
+            raise ValueError(f"max_deviation must be positive, got {max_deviation!r}")
+        if not self.level:
+            return np.vstack([self.arc_points(max_deviation), self.end[None, :]])
+        points = [self.start.copy()]
+        for radius, angle, before in ((self.helix_radius, 2.0 * math.pi * self.helix_turns, 0.0),
+                                      (self.radius if self.has_arc else 0.0, self.turn_angle, self.helix)):
+            if not (radius > 0 and angle > 0):
+                continue
+            # A vertex at radius / cos(step / 2) strays radius (1 / cos(step / 2) - 1) from the circle.
+            largest_step = 2.0 * math.acos(min(1.0, radius / (radius + max_deviation)))
+            steps = max(1, math.ceil(angle / min(largest_step, math.pi / 2) - 1e-12))
+            step = angle / steps
+            reach = radius / math.cos(step / 2.0)
+            for k in range(steps):
+                middle = (k + 0.5) * step
+                point = (self.start + reach * math.sin(middle) * self.heading_in
+                         + (radius - reach * math.cos(middle)) * self.normal).copy()
+                point[2] = self._height_at(before + radius * middle)
+                points.append(point)
+            points.append(self._circle_point(radius, angle, before + radius * angle))
+        points.append(self.end.copy())
+        return np.array(points)
+
 
 def leg_geometries(instance: Instance, indices) -> list[LegGeometry]:
     """The legs of the route given by row ``indices``, as flown (see :class:`LegGeometry`)."""
@@ -349,16 +568,20 @@ def leg_geometries(instance: Instance, indices) -> list[LegGeometry]:
     legs = flown_legs(instance, indices)
     coordinates = instance.coordinates
     radius = instance.turn_radius
+    level = legs.horizontal is not None
     geometries = []
     for leg in range(indices.shape[0] - 1):
         heading = legs.headings[leg]
         heading_in = heading.copy() if np.all(np.isfinite(heading)) else None
         outgoing = legs.headings[leg + 1]
         flyable = math.isfinite(float(legs.lengths[leg]))
+        curved = flyable and (legs.arc_angles[leg] > 0 or (level and legs.helices[leg] > 0))
         geometries.append(LegGeometry(
             start=coordinates[indices[leg]].copy(), end=coordinates[indices[leg + 1]].copy(),
             length=float(legs.lengths[leg]), radius=float(radius),
             turn_angle=float(legs.arc_angles[leg]) if flyable else 0.0, heading_in=heading_in,
             heading_out=outgoing.copy() if flyable and np.all(np.isfinite(outgoing)) else None,
-            normal=legs.normals[leg].copy() if flyable and legs.arc_angles[leg] > 0 else None))
+            normal=legs.normals[leg].copy() if curved else None, level=level,
+            horizontal=float(legs.horizontal[leg]) if level else 0.0,
+            helix=float(legs.helices[leg]) if level and flyable else 0.0))
     return geometries

@@ -264,6 +264,9 @@ class Instance:
     tracking_margin : float
         Metres each leg may be flown longer than planned, every check still holding (the
         flight model's, :class:`~uavplan.model.FlightModel`); 0 plans the legs as flown exactly.
+    max_climb, max_descent : float or None
+        The steepest climb and descent, flight-path angles in degrees (the flight model's);
+        None: no limit.
 
     Raises
     ------
@@ -287,6 +290,8 @@ class Instance:
     limits_origin: str = "given"
     origin: Origin | None = None
     tracking_margin: float = 0.0
+    max_climb: float | None = None
+    max_descent: float | None = None
     _index: dict = field(default=None, compare=False)  # id -> row index
 
     def __post_init__(self) -> None:
@@ -345,9 +350,11 @@ class Instance:
     def _check_model_options(self) -> None:
         # The flight and reliability models validate (and normalise) their own settings.
         flight = FlightModel(self.turn_radius, self.initial_heading, self.approximate_turns,
-                             self.tracking_margin)
+                             self.tracking_margin, self.max_climb, self.max_descent)
         reliability = Reliability(self.p_success, self.fail_residual)
         object.__setattr__(self, "tracking_margin", flight.tracking_margin)
+        object.__setattr__(self, "max_climb", flight.max_climb)
+        object.__setattr__(self, "max_descent", flight.max_descent)
         object.__setattr__(self, "turn_radius", flight.turn_radius)
         object.__setattr__(self, "initial_heading", flight.initial_heading)
         object.__setattr__(self, "approximate_turns", flight.approximate_turns)
@@ -385,7 +392,8 @@ class Instance:
     @property
     def flight(self) -> FlightModel:
         """The flight model the field is flown in."""
-        return FlightModel(self.turn_radius, self.initial_heading, self.approximate_turns, self.tracking_margin)
+        return FlightModel(self.turn_radius, self.initial_heading, self.approximate_turns, self.tracking_margin,
+                           self.max_climb, self.max_descent)
 
     @property
     def reliability(self) -> Reliability:
@@ -475,7 +483,8 @@ class Instance:
     def with_flight(self, flight: FlightModel) -> "Instance":
         """A copy flown in another flight model."""
         return self.with_options(turn_radius=flight.turn_radius, initial_heading=flight.initial_heading,
-                                 approximate_turns=flight.approximate_turns, tracking_margin=flight.tracking_margin)
+                                 approximate_turns=flight.approximate_turns, tracking_margin=flight.tracking_margin,
+                                 max_climb=flight.max_climb, max_descent=flight.max_descent)
 
     def with_reliability(self, reliability: Reliability) -> "Instance":
         """A copy with another reliability model."""

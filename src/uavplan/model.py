@@ -3,7 +3,8 @@
 - the *field*: points, kinds, ids, limits and where the limits came from
   (:class:`uavplan.instance.Instance` itself, with :class:`uavplan.instance.Limits`);
 - the *flight model*, :class:`FlightModel`: straight legs, or a minimum turning radius (arc
-  plus tangent) with an optional heading at A;
+  plus tangent) with an optional heading at A, and optional climb and descent limits (a leg
+  steeper than the limit is flown with a helix);
 - the *reliability model*, :class:`Reliability`: what an unreliable correction does (the
   per-point flags are the field's);
 - the *placement* on the Earth, :class:`uavplan.geodesy.Origin`, which changes no solve.
@@ -16,6 +17,8 @@ Examples
 >>> from uavplan.model import FlightModel, Reliability
 >>> FlightModel(200).name, FlightModel().name, FlightModel(0, (1, 0, 0)).turning
 ('turning', 'straight', False)
+>>> FlightModel(200, max_climb=10, max_descent=10).describe()
+'turn radius 200 m, level turns, climb and descent at most 10 degrees'
 >>> Reliability(p_success=0.8, fail_residual=5).describe()
 'p_success=0.8, fail_residual=5'
 """
@@ -27,11 +30,14 @@ from dataclasses import dataclass
 
 from .errors import InstanceError
 
-__all__ = ["FLIGHT_MODELS", "FlightModel", "Reliability"]
+__all__ = ["FLIGHT_MODELS", "FlightModel", "Reliability", "MAX_PATH_ANGLE"]
 
 #: The flight models: straight legs, or legs flown with a minimum turning radius (arc plus
 #: tangent). :attr:`FlightModel.name` says which one a field is flown in.
 FLIGHT_MODELS = ("straight", "turning")
+
+#: Flight-path limits are angles above 0 and below this many degrees.
+MAX_PATH_ANGLE = 90.0
 
 
 @dataclass(frozen=True)
@@ -50,17 +56,26 @@ class FlightModel:
         Metres each leg may be flown longer than planned (a vehicle off its path, a waypoint
         passed within its acceptance radius): the errors grow by ``(leg + margin) * delta``
         on every leg, so every check holds for such a flight. The length is still the planned one.
+    max_climb, max_descent : float or None
+        The steepest flight-path angle (degrees above 0 and below 90) at which the vehicle
+        climbs, and descends; None (default) sets no limit. With either, a leg steeper than the
+        limit is flown with a helix at the limit angle, and turns are level (the Dubins
+        airplane; docs/model.md, "Climb and descent limits").
 
     Raises
     ------
     InstanceError
-        A negative or non-finite radius or margin, or a heading that is not a non-zero 3-vector.
+        A negative or non-finite radius or margin, a heading that is not a non-zero 3-vector
+        (with limits: one with a horizontal part), a limit outside (0, 90) degrees, or the
+        Eq. 6 approximation with limits.
     """
 
     turn_radius: float = 0.0
     initial_heading: tuple[float, float, float] | None = None
     approximate_turns: bool = False
     tracking_margin: float = 0.0
+    max_climb: float | None = None
+    max_descent: float | None = None
 
     def __post_init__(self) -> None:
         radius = finite_number(self.turn_radius)
@@ -82,6 +97,22 @@ class FlightModel:
         if margin is None or margin < 0 or margin > 1e6:
             raise InstanceError(f"tracking margin must be a non-negative number of metres (at most 1,000 km), got "
                                 f"{self.tracking_margin!r}")
+        for name in ("max_climb", "max_descent"):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            angle = finite_number(value)
+            if angle is None or not 0.0 < angle < MAX_PATH_ANGLE:
+                what = "climb" if name == "max_climb" else "descent"
+                raise InstanceError(f"{what} limit must be an angle in degrees above 0 and below 90, got {value!r}")
+            object.__setattr__(self, name, angle)
+        limited = self.max_climb is not None or self.max_descent is not None
+        if limited and self.approximate_turns:
+            raise InstanceError("the Eq. 6 approximation (approximate turns) is the competition's turn model; it does "
+                                "not combine with climb and descent limits")
+        if limited and heading is not None and math.hypot(heading[0], heading[1]) < 1e-9:
+            raise InstanceError(f"with climb and descent limits the heading at A must have a horizontal part (turns "
+                                f"are level), got {self.initial_heading!r}")
         object.__setattr__(self, "turn_radius", radius)
         object.__setattr__(self, "initial_heading", heading)
         object.__setattr__(self, "approximate_turns", bool(self.approximate_turns))
@@ -98,13 +129,32 @@ class FlightModel:
         """``turning`` or ``straight`` (one of :data:`FLIGHT_MODELS`)."""
         return "turning" if self.turning else "straight"
 
+    @property
+    def limited(self) -> bool:
+        """Whether a climb or descent limit is set: the one predicate of the flight-path limits."""
+        return self.max_climb is not None or self.max_descent is not None
+
+    @property
+    def limit_degrees(self) -> tuple[float, float]:
+        """(climb, descent) limits as the compiled core takes them: 90 where there is none."""
+        return (MAX_PATH_ANGLE if self.max_climb is None else self.max_climb,
+                MAX_PATH_ANGLE if self.max_descent is None else self.max_descent)
+
     def describe(self) -> str:
         """The flight model in words."""
         margin = f", tracking margin {self.tracking_margin:g} m per leg" if self.tracking_margin else ""
+        limits = ""
+        if self.limited:
+            if self.max_climb == self.max_descent:
+                limits = f", climb and descent at most {self.max_climb:g} degrees"
+            else:
+                parts = [f"{what} at most {value:g} degrees" for what, value in
+                         (("climb", self.max_climb), ("descent", self.max_descent)) if value is not None]
+                limits = ", " + ", ".join(parts)
         if self.turning:
-            model = f"turn radius {self.turn_radius:g} m"
-            return model + (" (Eq. 6 approximation)" if self.approximate_turns else "") + margin
-        return "straight legs" + margin
+            model = f"turn radius {self.turn_radius:g} m" + (", level turns" if self.limited else "")
+            return model + (" (Eq. 6 approximation)" if self.approximate_turns else "") + limits + margin
+        return "straight legs" + limits + margin
 
 
 @dataclass(frozen=True)

@@ -173,8 +173,10 @@ def evaluate_policy(instance: Instance, root: PolicyNode) -> PolicyEvaluation:
     memo: dict[tuple, tuple[float, float, float]] = {}
     violations: list[str] = []
 
+    from .flight import straight_leg
+
     def leg(parent: PolicyNode, child: PolicyNode) -> float:
-        return float(np.linalg.norm(coordinates[rows[id(child)]] - coordinates[rows[id(parent)]]))
+        return straight_leg(instance, rows[id(parent)], rows[id(child)])
 
     def after(node: PolicyNode, failed: bool, vertical: float, horizontal: float) -> tuple[float, float, float]:
         """(P, E[remaining length; arrive], worst remaining) after the correction outcome."""
@@ -222,7 +224,11 @@ def evaluate_policy(instance: Instance, root: PolicyNode) -> PolicyEvaluation:
         node = node.success
         nominal.append(node.point)
     nominal_rows = [instance.index_of(point) for point in nominal]
-    nominal_length = float(np.sum(np.linalg.norm(np.diff(coordinates[nominal_rows], axis=0), axis=1)))
+    if instance.flight.limited:
+        nominal_length = float(sum(straight_leg(instance, start, end) for start, end in zip(nominal_rows,
+                                                                                            nominal_rows[1:])))
+    else:
+        nominal_length = float(np.sum(np.linalg.norm(np.diff(coordinates[nominal_rows], axis=0), axis=1)))
     nodes, branches = _size(instance, root, rows)
     return PolicyEvaluation(
         probability=float(min(1.0, probability)),

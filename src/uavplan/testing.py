@@ -2,7 +2,7 @@
 declares.
 
 For every objective and flight model a solver declares (:mod:`uavplan.solvers.registry`), the
-check runs it on small fields and verifies:
+check runs it on small fields, with and without climb and descent limits, and verifies:
 
 - the result contract: a :class:`~uavplan.solvers.result.Result` (a policy for a policy
   method) whose JSON form is serialisable and reads back to the same result, with the
@@ -46,7 +46,7 @@ from .errors import ConfigError
 from .instance import FLIGHT_MODELS, KIND_A, KIND_B, KIND_H, KIND_V, Instance, Limits
 from .objectives import OBJECTIVES, objective as objective_named
 
-__all__ = ["check_solver", "ConformanceReport", "small_fields", "TOLERANCE"]
+__all__ = ["check_solver", "ConformanceReport", "small_fields", "TOLERANCE", "PATH_LIMITS"]
 
 #: Relative and absolute tolerance (metres) of length comparisons.
 TOLERANCE = 1e-6
@@ -223,9 +223,25 @@ def _refusals(spec, report: ConformanceReport, fields: Sequence[Instance]) -> No
         report.failures.append(f"objective {name}: not declared, yet its config is made")
 
 
+#: The climb and descent limits (degrees) the limited runs of :func:`check_solver` fly: steep
+#: enough to bind on many legs of :func:`small_fields`.
+PATH_LIMITS = (8.0, 8.0)
+
+
+def _variants(field_: Instance, model: str, radius: float, path_limits):
+    """The field flown in ``model``, then (with ``path_limits``) within those limits."""
+    base = field_.with_options(turn_radius=radius if model == "turning" else 0.0)
+    yield base, ""
+    if path_limits is not None:
+        climb, descent = path_limits
+        yield base.with_options(max_climb=climb, max_descent=descent, approximate_turns=False), \
+            f", climb {climb:g} and descent {descent:g} degree limits"
+
+
 def check_solver(name: str, *, oracle: Callable[[Instance, str], Any] | None = None,
                  fields: Sequence[Instance] | None = None, seeds: Sequence[int] = (0, 1),
-                 settings: dict | None = None, radius: float = 200.0) -> ConformanceReport:
+                 settings: dict | None = None, radius: float = 200.0,
+                 path_limits: tuple[float, float] | None = PATH_LIMITS) -> ConformanceReport:
     """Run the conformance checks on the solver registered as ``name``.
 
     Parameters
@@ -242,6 +258,11 @@ def check_solver(name: str, *, oracle: Callable[[Instance, str], Any] | None = N
         Seeds of the runs (a seeded solver is run twice with the first, for determinism).
     settings : dict, optional
         Settings of the solver's config for every run (say, fewer generations).
+    radius : float
+        The turning radius (m) of the turning model's runs.
+    path_limits : (climb, descent) or None
+        Every run is repeated on the field flown within these flight-path limits (degrees;
+        default :data:`PATH_LIMITS`); None runs without limits only.
 
     Returns
     -------
@@ -265,11 +286,12 @@ def check_solver(name: str, *, oracle: Callable[[Instance, str], Any] | None = N
         for model in FLIGHT_MODELS:
             if not any(method.solves(objective, model) for method in spec.all_methods()):
                 continue
-            for field_ in fields:
-                instance = field_.with_options(turn_radius=radius if model == "turning" else 0.0)
+            for field_, (instance, limited) in ((field_, variant) for field_ in fields
+                                                for variant in _variants(field_, model, radius, path_limits)):
                 best = oracle(instance, objective)
                 for seed in run_seeds:
-                    where = f"{objective}, {model}, {instance.name}" + (f", seed {seed}" if seed is not None else "")
+                    where = (f"{objective}, {model}{limited}, {instance.name}"
+                             + (f", seed {seed}" if seed is not None else ""))
                     config = {**dict(settings or {}), "objective": objective}
                     try:
                         result = solve(spec.name, instance, config, seed=seed)

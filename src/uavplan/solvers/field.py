@@ -23,17 +23,19 @@ FieldArrays = namedtuple("FieldArrays", [
     "coords", "kinds", "unreliable", "lim", "a", "b",
     "radius", "approximate", "heading0", "has_heading0", "fail_residual", "p_success",
     "indptr", "indices", "chords", "reverse_indptr", "reverse_indices", "reverse_chords",
-    "projection", "order",
+    "projection", "order", "climb_limit_deg", "descent_limit_deg",
 ])
 FieldArrays.__doc__ = """Arrays and scalars of one field, in the types every kernel expects.
 
 ``lim`` is ``[alpha1, alpha2, beta1, beta2, theta, delta, margin]`` (the tracking margin, m
 added to every leg's length in the errors it makes); ``a`` and ``b`` are row indices;
 ``radius`` 0 flies straight; ``indptr/indices/chords`` are the candidate legs by start point,
-``reverse_*`` by end point; ``projection`` is each point's projection on AB and ``order`` the
-points sorted by it."""
+``reverse_*`` by end point (with flight-path limits, ``chords`` are the legs flown straight
+within them: the chord, or longer where a leg is steeper); ``projection`` is each point's
+projection on AB and ``order`` the points sorted by it; ``climb_limit_deg`` and
+``descent_limit_deg`` the flight-path limits, 90 where there is none."""
 
-# Legs depend on the points, their kinds and the limits only: keyed by the (immutable)
+# Legs depend on the points, their kinds, the limits and the flight-path limits only: keyed by the (immutable)
 # coordinate array, so copies of an instance with another flight model share them. Arrays
 # are not hashable: the key is the array's id, dropped when the array is collected.
 _LEGS: dict[int, dict] = {}
@@ -52,7 +54,8 @@ def _legs_cache(coordinates: np.ndarray) -> dict:
 def legs_for(instance: Instance, method: str = "auto") -> CandidateLegs:
     """Candidate legs of ``instance``, built once per field, limits and method."""
     cache = _legs_cache(instance.coordinates)
-    key = (instance.kinds.tobytes(), instance.limits.as_tuple(), instance.tracking_margin, method)
+    key = (instance.kinds.tobytes(), instance.limits.as_tuple(), instance.tracking_margin,
+           instance.flight.limit_degrees, method)
     if key not in cache:
         cache[key] = candidate_legs(instance, method)
     return cache[key]
@@ -79,7 +82,7 @@ def field_arrays(instance: Instance, method: str = "auto") -> FieldArrays:
         float(instance.turn_radius), bool(instance.approximate_turns), heading,
         instance.initial_heading is not None, float(instance.fail_residual), float(instance.p_success),
         legs.indptr, legs.indices, legs.lengths, legs.reverse_indptr, legs.reverse_indices, legs.reverse_lengths,
-        projection, order,
+        projection, order, *instance.flight.limit_degrees,
     )
     if method == "auto":
         _BUNDLES[instance] = bundle
@@ -98,5 +101,6 @@ def compiled_field(instance: Instance, method: str = "auto"):
         cache[method] = _core.Field(
             f.coords, f.kinds, f.unreliable, f.lim, int(f.a), int(f.b), f.radius, f.approximate, f.heading0,
             f.has_heading0, f.fail_residual, f.p_success, f.indptr, f.indices, f.chords, f.reverse_indptr,
-            f.reverse_indices, f.reverse_chords, f.projection, f.order)
+            f.reverse_indices, f.reverse_chords, f.projection, f.order, climb_limit_deg=f.climb_limit_deg,
+            descent_limit_deg=f.descent_limit_deg)
     return cache[method]

@@ -95,6 +95,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ...config import AdaptiveConfig
+from ...flight import straight_length
 from ...instance import KIND_H, KIND_V, Instance
 from ...policy import PolicyEvaluation, PolicyNode, evaluate_policy, repeating_branches
 from ..field import compiled_field, field_arrays
@@ -431,6 +432,7 @@ class Relaxation:
         ids, starts = _by_point(records, records["probability"] == 1.0, len(self.kinds))
         scan = (ids, weighted[ids], box_v[ids], box_h[ids], plain[ids], points[ids])
         coordinates = f.coords
+        limited = f.climb_limit_deg < 90.0 or f.descent_limit_deg < 90.0
         words = points.shape[1]
 
         def usable(label_id, visited):
@@ -466,7 +468,9 @@ class Relaxation:
         def flown(label_id, point, vertical, horizontal, visited):
             record = records[label_id]
             kind, nxt = int(record["kind"]), int(record["point"])
-            distance = float(np.linalg.norm(coordinates[nxt] - coordinates[point]))
+            chord = coordinates[nxt] - coordinates[point]
+            distance = (straight_length(chord, f.climb_limit_deg, f.descent_limit_deg) if limited
+                        else float(np.linalg.norm(chord)))
             if kind == ARRIVAL_END:
                 return PolicyNode(int(self.ids[nxt])), distance
             word, bit = divmod(nxt, 64)

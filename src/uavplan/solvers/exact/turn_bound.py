@@ -31,8 +31,11 @@ class TurnBound:
 
 def uses_turn_floors(instance: Instance) -> bool:
     """Whether turn floors apply: a turning radius in the exact model (the paper's
-    approximation can fly a turn shorter than its chord, so it keeps the straight bound)."""
-    return instance.flight_model == "turning" and not instance.approximate_turns
+    approximation can fly a turn shorter than its chord, so it keeps the straight bound; with
+    flight-path limits turns are level, which the floors' geometry does not describe, and the
+    straight bound over the legs flown straight within the limits is the one that holds)."""
+    flight = instance.flight
+    return flight.turning and not flight.approximate_turns and not flight.limited
 
 
 def turn_bound(instance: Instance, straight: StraightBound, upper_bound: float,
