@@ -529,37 +529,59 @@ class LegGeometry:
         steps = max(1, math.ceil(self.turn_angle / largest_step - 1e-12))
         return np.array([self.arc_point(angle) for angle in np.linspace(0.0, self.turn_angle, steps + 1)])
 
+    def curves(self) -> list[tuple[str, float, float, float]]:
+        """A level leg's curved pieces in flying order, ``(role, radius, angle, before)``:
+        ``helix`` and ``arc`` where the leg has them, ``before`` the horizontal flight before
+        the piece starts. Any other leg: none."""
+        if not self.level or not self.flyable:
+            return []
+        pieces = []
+        if self.helix_turns:
+            pieces.append(("helix", self.helix_radius, 2.0 * math.pi * self.helix_turns, 0.0))
+        if self.has_arc:
+            pieces.append(("arc", self.radius, self.turn_angle, self.helix))
+        return pieces
+
+    def tangent_vertices(self, radius: float, angle: float, before: float, steps: int) -> np.ndarray:
+        """A curved piece of a level leg (:meth:`curves`) as ``steps`` tangent lines: the
+        vertices between them (outside the circle, at ``radius / cos(step / 2)``), then the
+        piece's end on the circle. Each segment is at least as long horizontally as the curve it
+        stands for and its height follows the curve's horizontal distance, so it climbs or
+        descends no more steeply than the leg."""
+        step = angle / steps
+        reach = radius / math.cos(step / 2.0)
+        vertices = []
+        for k in range(steps):
+            middle = (k + 0.5) * step
+            point = (self.start + reach * math.sin(middle) * self.heading_in
+                     + (radius - reach * math.cos(middle)) * self.normal).copy()
+            point[2] = self._height_at(before + radius * middle)
+            vertices.append(point)
+        vertices.append(self._circle_point(radius, angle, before + radius * angle))
+        return np.array(vertices)
+
     def path_points(self, max_deviation: float) -> np.ndarray:
-        """A level leg as a polyline from ``start`` to ``end`` (both included) whose curved
-        pieces (helix, arc) are drawn by tangent lines: each vertex lies outside the circle,
-        so that no piece strays more than ``max_deviation`` metres from it and every segment is
-        at least as long horizontally as the curve it stands for. Heights follow the curve's
-        horizontal distance, so no segment climbs or descends more steeply than the leg's
+        """A level leg as a polyline from ``start`` to ``end`` (both included), its curved
+        pieces drawn by :meth:`tangent_vertices` with no vertex more than ``max_deviation``
+        metres from its circle, so no segment climbs or descends more steeply than the leg's
         flight-path angle (an exported mission stays within the limits). Any other leg:
         :meth:`arc_points` and ``end``."""
         if not max_deviation > 0:
             raise ValueError(f"max_deviation must be positive, got {max_deviation!r}")
         if not self.level:
             return np.vstack([self.arc_points(max_deviation), self.end[None, :]])
-        points = [self.start.copy()]
-        for radius, angle, before in ((self.helix_radius, 2.0 * math.pi * self.helix_turns, 0.0),
-                                      (self.radius if self.has_arc else 0.0, self.turn_angle, self.helix)):
-            if not (radius > 0 and angle > 0):
-                continue
-            # A vertex at radius / cos(step / 2) strays radius (1 / cos(step / 2) - 1) from the circle.
-            largest_step = 2.0 * math.acos(min(1.0, radius / (radius + max_deviation)))
-            steps = max(1, math.ceil(angle / min(largest_step, math.pi / 2) - 1e-12))
-            step = angle / steps
-            reach = radius / math.cos(step / 2.0)
-            for k in range(steps):
-                middle = (k + 0.5) * step
-                point = (self.start + reach * math.sin(middle) * self.heading_in
-                         + (radius - reach * math.cos(middle)) * self.normal).copy()
-                point[2] = self._height_at(before + radius * middle)
-                points.append(point)
-            points.append(self._circle_point(radius, angle, before + radius * angle))
-        points.append(self.end.copy())
-        return np.array(points)
+        points = [self.start[None, :].copy()]
+        for _, radius, angle, before in self.curves():
+            points.append(self.tangent_vertices(radius, angle, before, tangent_steps(radius, angle, max_deviation)))
+        points.append(self.end[None, :].copy())
+        return np.vstack(points)
+
+
+def tangent_steps(radius: float, angle: float, max_deviation: float) -> int:
+    """The fewest tangent lines drawing ``angle`` radians of a circle of ``radius`` with no
+    vertex farther than ``max_deviation`` from it (and none turning more than 90 degrees)."""
+    largest = 2.0 * math.acos(min(1.0, radius / (radius + max_deviation)))
+    return max(1, math.ceil(angle / min(largest, math.pi / 2) - 1e-12))
 
 
 def leg_geometries(instance: Instance, indices) -> list[LegGeometry]:

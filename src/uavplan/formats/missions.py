@@ -6,11 +6,17 @@ A mission is built from a route in five steps (:func:`build_mission`):
 
 1. **Points.** A first, then each correction point (its id, kind and reliability kept), B
    last. A turn-aware leg adds its arc as waypoints (see step 2) and its tangent point, so
-   that an autopilot flying straight from waypoint to waypoint flies the planned path.
+   that an autopilot flying straight from waypoint to waypoint flies the planned path. With
+   climb and descent limits, a steep leg adds its helix's waypoints first, right after the
+   point it starts from.
 2. **Arcs.** Each arc is cut into equal steps, enough that no chord strays more than the
    arc tolerance from the arc (the sagitta ``R (1 - cos(step / 2))``) *and* that the chords
    of all arcs together are at most the arc tolerance shorter than the arcs: the
-   discretised path's length stays within the tolerance of the solved length.
+   discretised path's length stays within the tolerance of the solved length. With climb and
+   descent limits, helices and arcs are drawn by tangent lines instead (vertices just outside
+   the circle; :meth:`uavplan.flight.LegGeometry.tangent_vertices`), each at least as long as
+   the curve it stands for, so that no segment is steeper than the limits; their total is at
+   most the arc tolerance longer than the curves.
 3. **Splits.** A leg longer than the autopilot allows between waypoints
    (:mod:`uavplan.formats.autopilots`) is cut into equal pieces along the same straight
    line: the path, its length and so every error stay as planned.
@@ -147,6 +153,7 @@ class Mission:
     home: tuple[float, float, float] | None = None
     options: MissionOptions = field(default_factory=MissionOptions)
     changes: tuple[str, ...] = ()
+    limited: bool = False  # planned within climb and descent limits (helices, level turns)
 
     @property
     def home_position(self) -> tuple[float, float, float]:
@@ -176,8 +183,9 @@ class Mission:
         """One line: what the heights are, and how far the mission's length is from the plan."""
         arcs = sum(point.role == "arc" for point in self.points)
         splits = sum(point.role == "split" for point in self.points)
+        helices = sum(point.role == "helix" for point in self.points)
         difference = self.earth_length - self.planned_length
-        added = f", {splits} splitting long legs" if splits else ""
+        added = (f", {helices} on helices" if helices else "") + (f", {splits} splitting long legs" if splits else "")
         line = (f"{len(self.points)} waypoints ({arcs} on arcs{added}), origin {self.origin.latitude:.7f}, "
                 f"{self.origin.longitude:.7f}, {self.origin.altitude:g} m; altitude {self.origin.mode}: ")
         if self.origin.mode == "tangent":
@@ -255,14 +263,17 @@ def build_mission(instance: Instance, route: Sequence[int], origin: Origin | Non
         if not leg.flyable:
             raise RouteError(f"leg {route[position]} -> {route[position + 1]} cannot be flown "
                              f"(inside the turning circle, R {instance.turn_radius:g} m); nothing to export")
-    steps = _arc_steps(legs, float(arc_tolerance))
-    points = [_field_point(instance, indices[0])]
-    for position, leg in enumerate(legs):
-        if leg.has_arc:
-            angles = np.linspace(0.0, leg.turn_angle, steps[position] + 1)[1:-1]
-            points += [MissionPoint(_triple(leg.arc_point(angle)), "arc") for angle in angles]
-            points.append(MissionPoint(_triple(leg.tangent_point), "tangent"))
-        points.append(_field_point(instance, indices[position + 1]))
+    if instance.flight.limited:
+        points = _level_points(instance, indices, legs, float(arc_tolerance))
+    else:
+        steps = _arc_steps(legs, float(arc_tolerance))
+        points = [_field_point(instance, indices[0])]
+        for position, leg in enumerate(legs):
+            if leg.has_arc:
+                angles = np.linspace(0.0, leg.turn_angle, steps[position] + 1)[1:-1]
+                points += [MissionPoint(_triple(leg.arc_point(angle)), "arc") for angle in angles]
+                points.append(MissionPoint(_triple(leg.tangent_point), "tangent"))
+            points.append(_field_point(instance, indices[position + 1]))
     points, split_legs = _split_long_legs(points, profile)
     local = np.array([point.local for point in points])
     latitude, longitude, height = (np.asarray(values, dtype=np.float64) for values in to_geodetic(local, origin))
@@ -275,7 +286,8 @@ def build_mission(instance: Instance, route: Sequence[int], origin: Origin | Non
     mission = Mission(points=tuple(points), latitude=latitude, longitude=longitude, height=height, origin=origin,
                       evaluation=evaluation, planned_length=float(evaluation.length),
                       path_length=_polyline_length(local), earth_length=_earth_length(latitude, longitude, height),
-                      arc_tolerance=float(arc_tolerance), name=str(instance.name), home=home, options=options)
+                      arc_tolerance=float(arc_tolerance), name=str(instance.name), home=home, options=options,
+                      limited=instance.flight.limited)
     _check_limits(mission, profile, continuation=start is not None)
     changes = _changes(mission, profile, split_legs)
     if start is not None and profile.max_first_leg is not None:
@@ -382,8 +394,12 @@ def _changes(mission: Mission, profile: AutopilotProfile, split_legs: int) -> li
         lines.append(f"split {split_legs:,} leg{'s' if split_legs != 1 else ''} longer than {profile.max_leg:,.0f} m "
                      f"into {splits:,} added waypoints on the same straight lines (length and errors unchanged)")
     arcs = sum(point.role == "arc" for point in points)
-    if arcs:
+    if arcs and not mission.limited:
         lines.append(f"turns as {arcs:,} arc waypoints, no chord more than {options.arc_tolerance:g} m from its arc")
+    helices = sum(point.role == "helix" for point in points)
+    if mission.limited and (arcs or helices):
+        lines.append(f"level turns and helices as {arcs + helices:,} waypoints on lines tangent to them, none more "
+                     f"than {options.arc_tolerance:g} m off, no segment steeper than the leg it is on")
     home = "below A (the field's z = 0)" if options.home is None else "at --home"
     if options.start == "takeoff":
         start = (f"takeoff at A to {float(mission.relative_altitude[0]):,.1f} m"
@@ -462,6 +478,49 @@ def _arc_steps(legs, tolerance: float) -> list[int]:
                 low = middle + 1
         steps.append(count)
     return steps
+
+
+def _level_points(instance: Instance, indices, legs, tolerance: float) -> list[MissionPoint]:
+    """The waypoints of legs flown within climb and descent limits: after each leg's start, its
+    helix (role ``helix``) and arc (``arc``) as tangent lines, the arc's end (``tangent``), then
+    the leg's end. Each curve gets the steps that keep its vertices within ``tolerance`` of it
+    and its excess length within its share (by angle) of ``tolerance``.
+
+    Raises
+    ------
+    InstanceError
+        A tolerance that would need more than :data:`MAX_ARC_WAYPOINTS` waypoints.
+    """
+    from ..flight import tangent_steps
+
+    curves = [(position, piece) for position, leg in enumerate(legs) for piece in leg.curves()]
+    total_angle = sum(angle for _, (_, _, angle, _) in curves)
+    steps = {}
+    for position, (role, radius, angle, before) in curves:
+        budget = tolerance * angle / total_angle
+
+        def excess(count: int) -> float:
+            return 2.0 * radius * count * math.tan(angle / (2.0 * count)) - radius * angle
+
+        count = tangent_steps(radius, angle, tolerance)
+        if excess(count) > budget:
+            # the excess is about R a^3 / (12 k^2): start near the count that meets the budget
+            count = max(count, math.ceil(math.sqrt(radius * angle ** 3 / (12.0 * budget))))
+            while excess(count) > budget and count < MAX_ARC_WAYPOINTS:
+                count += max(1, count // 16)
+        steps[(position, role)] = count
+    needed = sum(steps.values())
+    if needed > MAX_ARC_WAYPOINTS:
+        raise InstanceError(f"--arc-tolerance {tolerance:g} m would need about {needed:,} helix and arc waypoints, "
+                            f"more than the {MAX_ARC_WAYPOINTS:,} a mission may hold; give a larger tolerance")
+    points = [_field_point(instance, indices[0])]
+    for position, leg in enumerate(legs):
+        for role, radius, angle, before in leg.curves():
+            vertices = leg.tangent_vertices(radius, angle, before, steps[(position, role)])
+            points += [MissionPoint(_triple(vertex), role) for vertex in vertices[:-1]]
+            points.append(MissionPoint(_triple(vertices[-1]), "tangent" if role == "arc" else "helix"))
+        points.append(_field_point(instance, indices[position + 1]))
+    return points
 
 
 def _polyline_length(points: np.ndarray) -> float:
