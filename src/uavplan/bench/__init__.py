@@ -15,4 +15,5 @@ SUITES = {
     "startup": "cold (fresh cache folder) and warm command-line runs, each a separate process paired with "
                "python -c 'import numpy'",
     "margin": "what a tracking margin (legs flown up to M m longer) costs in length, both datasets, proven",
+    "limits": "the core cases solved within 10-degree climb and descent limits against without, side by side",
 }

@@ -13,10 +13,10 @@ from .common import machine, print_rows, write_rows, write_run
 
 def _runner(suite: str):
     """The ``run`` function of a suite (its module imported when asked)."""
-    from . import adaptive, core, ga, margin, paper, scale, startup, unreliable
+    from . import adaptive, core, ga, limits, margin, paper, scale, startup, unreliable
 
     modules = {"core": core, "ga": ga, "paper": paper, "scale": scale, "unreliable": unreliable,
-               "adaptive": adaptive, "startup": startup, "margin": margin}
+               "adaptive": adaptive, "startup": startup, "margin": margin, "limits": limits}
     return modules[suite].run
 
 
