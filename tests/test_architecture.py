@@ -24,7 +24,7 @@ SOURCE = REPOSITORY / "src"
 FLOORS = (
     (0, ("uavplan.errors", "uavplan.version", "uavplan.processes", "uavplan._core")),
     (1, ("uavplan.instance", "uavplan.objectives", "uavplan.datasets", "uavplan.config", "uavplan.geodesy",
-         "uavplan.model")),
+         "uavplan.model", "uavplan.aircraft")),
     (2, ("uavplan.flight", "uavplan.route", "uavplan.probability", "uavplan.policy", "uavplan.formats",
          "uavplan.verification")),
     (3, ("uavplan.solvers", "uavplan.plots", "uavplan.simulation")),

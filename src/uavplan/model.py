@@ -140,17 +140,49 @@ class FlightModel:
         return (MAX_PATH_ANGLE if self.max_climb is None else self.max_climb,
                 MAX_PATH_ANGLE if self.max_descent is None else self.max_descent)
 
+    def as_dict(self) -> dict:
+        """The flight model in the JSON contract (a result's ``flight_model``; docs/json.md)."""
+        return {"turn_radius_m": self.turn_radius,
+                "initial_heading": list(self.initial_heading) if self.initial_heading else None,
+                "approximate_turns": self.approximate_turns, "tracking_margin_m": self.tracking_margin,
+                "max_climb_deg": self.max_climb, "max_descent_deg": self.max_descent}
+
+    @classmethod
+    def from_dict(cls, data) -> "FlightModel":
+        """The flight model a result's ``flight_model`` records; what it leaves out keeps its
+        default (results written before a key existed read as they were planned).
+
+        Raises
+        ------
+        InstanceError
+            A value out of range, or ``data`` not a mapping.
+        """
+        if data is None:
+            data = {}
+        if not isinstance(data, dict):
+            raise InstanceError(f"flight_model must be an object, got {type(data).__name__}")
+        heading = data.get("initial_heading")
+        try:
+            heading = tuple(heading) if heading else None
+        except TypeError:
+            raise InstanceError(f"initial_heading must be three numbers, got {heading!r}") from None
+        return cls(data.get("turn_radius_m", 0.0), heading, data.get("approximate_turns", False),
+                   data.get("tracking_margin_m", 0.0), data.get("max_climb_deg"), data.get("max_descent_deg"))
+
+    def limits_text(self) -> str:
+        """The flight-path limits in words (empty without any): ``climb and descent at most 10
+        degrees``."""
+        if not self.limited:
+            return ""
+        if self.max_climb == self.max_descent:
+            return f"climb and descent at most {self.max_climb:g} degrees"
+        return ", ".join(f"{what} at most {value:g} degrees" for what, value in
+                         (("climb", self.max_climb), ("descent", self.max_descent)) if value is not None)
+
     def describe(self) -> str:
         """The flight model in words."""
         margin = f", tracking margin {self.tracking_margin:g} m per leg" if self.tracking_margin else ""
-        limits = ""
-        if self.limited:
-            if self.max_climb == self.max_descent:
-                limits = f", climb and descent at most {self.max_climb:g} degrees"
-            else:
-                parts = [f"{what} at most {value:g} degrees" for what, value in
-                         (("climb", self.max_climb), ("descent", self.max_descent)) if value is not None]
-                limits = ", " + ", ".join(parts)
+        limits = ", " + self.limits_text() if self.limited else ""
         if self.turning:
             model = f"turn radius {self.turn_radius:g} m" + (", level turns" if self.limited else "")
             return model + (" (Eq. 6 approximation)" if self.approximate_turns else "") + limits + margin

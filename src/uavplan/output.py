@@ -157,12 +157,14 @@ def print_points(console, evaluation: RouteEvaluation, title: str | None = None)
 
 
 def _model_line(instance: Instance) -> str:
-    if instance.flight_model == "turning":
-        model = f"turn-aware, R = {instance.turn_radius:g} m"
+    flight = instance.flight
+    limits = ", " + flight.limits_text() if flight.limited else ""
+    if flight.turning:
+        model = f"turn-aware, R = {instance.turn_radius:g} m" + (", level turns" if flight.limited else "")
         if instance.approximate_turns:
             model += " (paper's Eq. 6 approximation)"
-        return model
-    return "straight legs"
+        return model + limits
+    return "straight legs" + limits
 
 
 def _header_lines(console, instance: Instance, preset_name: str | None) -> None:

@@ -112,9 +112,11 @@ def reading_lengths(instance: Instance, route) -> dict[str, float]:
     indices = instance.route_indices(route)
     points = instance.coordinates[indices]
     legs = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    straight = instance.with_options(turn_radius=0.0, approximate_turns=False, initial_heading=None)
-    turning = instance.with_options(turn_radius=200.0, approximate_turns=False)
-    chord = instance.with_options(turn_radius=200.0, approximate_turns=True)
+    # Readings of the competition's model, as published solutions read it: without flight-path limits.
+    competition = instance.with_options(max_climb=None, max_descent=None)
+    straight = competition.with_options(turn_radius=0.0, approximate_turns=False, initial_heading=None)
+    turning = competition.with_options(turn_radius=200.0, approximate_turns=False)
+    chord = competition.with_options(turn_radius=200.0, approximate_turns=True)
     return {
         "straight": evaluate_route(straight, route, probability=False).length,
         "integer distances": float(np.sum(np.round(legs))),

@@ -11,6 +11,8 @@ import sys
 
 import pytest
 
+from uavplan.model import FlightModel
+
 from commands import run_cli as run
 from uavplan.formats.solutions import Solution, parse_solution_text
 from uavplan.library import (CERTIFICATES, certificate_path, field_digest, library_instance, library_instances,
@@ -27,7 +29,7 @@ def test_the_library_is_complete():
     assert {item.family for item in library_instances()} == {"official", "small", "medium", "large"}
     shipped = {path.name for path in CERTIFICATES.glob("*.json")}
     expected = {certificate_path(item.name, model).name for item in library_instances() for model in item.models}
-    assert shipped == expected and len(shipped) == 40
+    assert shipped == expected and len(shipped) == 44  # 40, and the official datasets with 10-degree limits
     with_unreliable = [item for item in library_instances() if item.dataset or item.recipe["unreliable_share"]]
     assert all("robust" in item.models for item in with_unreliable)
     assert any(not item.dataset and item.recipe["unreliable_share"] == 0 for item in library_instances())
@@ -137,7 +139,9 @@ def test_solution_files_refuse_nonsense():
         with pytest.raises(InstanceError, match=message):
             parse_solution_text(text, "mine.sol")
     solution = parse_solution_text("MODEL: turn-radius 200\nBASE: 1\nLENGTH: 12.50\nROUTE: 1 2 3\n", "s")
-    assert solution.model == (200.0, False) and solution.base == 1 and solution.claimed_decimals == 2
+    assert solution.model == FlightModel(200.0) and solution.base == 1 and solution.claimed_decimals == 2
+    limited = parse_solution_text("MODEL: turn200-limits10\nROUTE: 0 1\n", "s").model
+    assert limited == FlightModel(200.0, max_climb=10.0, max_descent=10.0)
 
 
 def test_verify_ids_and_repeats():
@@ -182,7 +186,7 @@ def test_benchmark_commands(capsys):
     code, out, err = run(capsys, "library", "solve", "small-box100-u24-s1", "--model", "turn200")
     assert code == 0 and "gap 0.0000 %" in out
     code, out, err = run(capsys, "library", "verify", "gmcm2019-1")
-    assert code == 0 and "4 certificates re-checked, 0 failed" in err
+    assert code == 0 and "6 certificates re-checked, 0 failed" in err
     code, out, err = run(capsys, "library", "show", "nonesuch")
     assert code == 2 and "no library instance 'nonesuch'" in err
     code, out, err = run(capsys, "library", "show", "small-box200-u0-s2", "--model", "robust")

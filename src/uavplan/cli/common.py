@@ -149,8 +149,9 @@ def algorithm_list(values: Sequence[str] | None, option: str = "--algorithm") ->
 
 
 #: Defaults of the model options (kept None in the parser where a given value must be told from
-#: a default, as when they override a saved result's).
-MODEL_DEFAULTS = {"turn_radius": 0.0, "p_success": 0.8, "fail_residual": 5.0, "tracking_margin": 0.0}
+#: a default, as when they override a saved result's or an aircraft's).
+MODEL_DEFAULTS = {"turn_radius": 0.0, "p_success": 0.8, "fail_residual": 5.0, "tracking_margin": 0.0,
+                  "max_climb": None, "max_descent": None}
 
 
 def field_options(parser: argparse.ArgumentParser, file_required: bool = False, defaults: bool = True) -> None:
@@ -167,15 +168,23 @@ def field_options(parser: argparse.ArgumentParser, file_required: bool = False, 
                             "the official dataset's, else gmcm2019-1 with a notice)")
     group.add_argument("--limits", metavar="A1,A2,B1,B2,THETA,DELTA",
                        help="explicit limits alpha1,alpha2,beta1,beta2,theta,delta (overrides --preset)")
-    group.add_argument("--turn-radius", metavar="R", type=float, default=0.0 if defaults else None,
+    group.add_argument("--turn-radius", metavar="R", type=float,
                        help="minimum turning radius in metres; 0 (default) flies straight legs, the paper uses 200")
     group.add_argument("--initial-heading", metavar="X,Y,Z",
                        help="heading at A for the turn-aware model (default: free, first leg straight)")
     group.add_argument("--approximate-turns", action="store_true",
                        help="use the paper's Eq. (6) leg length (turn angle taken as w), an approximation")
-    group.add_argument("--tracking-margin", metavar="M", type=float, default=0.0 if defaults else None,
+    group.add_argument("--tracking-margin", metavar="M", type=float,
                        help="plan so that every check still holds when each leg is flown up to M metres longer "
                             "than planned (a waypoint passed within an acceptance radius r: M >= 2 r); default 0")
+    group.add_argument("--max-climb", metavar="DEG", type=float,
+                       help="steepest climb, a flight-path angle in degrees above 0 and below 90: a steeper leg is "
+                            "flown with a helix at this angle and turns are level (docs/model.md); default none")
+    group.add_argument("--max-descent", metavar="DEG", type=float,
+                       help="steepest descent, likewise (default none)")
+    group.add_argument("--aircraft", metavar="NAME",
+                       help="plan for this aircraft's envelope: its turning radius, climb and descent limits and "
+                            "tracking margin (uavplan aircraft lists them); flags given beside it take their place")
     group.add_argument("--p-success", metavar="P", type=float, default=0.8 if defaults else None,
                        help="success probability of an unreliable correction (default 0.8)")
     group.add_argument("--fail-residual", metavar="E", type=float, default=5.0 if defaults else None,
@@ -466,15 +475,26 @@ class FieldRequest:
         from ..errors import InstanceError
 
         limits = _limits(args)
-        radius = _given(args, "turn_radius")
+        envelope = _envelope(args)
+        radius = _given(args, "turn_radius", envelope)
         if not math.isfinite(radius) or radius < 0:
             raise UavplanError(f"--turn-radius must be a non-negative number of metres, got {radius}")
-        margin = _given(args, "tracking_margin")
+        margin = _given(args, "tracking_margin", envelope)
         if not math.isfinite(margin) or margin < 0:
             raise UavplanError(f"--tracking-margin must be a non-negative number of metres, got {margin}")
+        climb, descent = _given(args, "max_climb", envelope), _given(args, "max_descent", envelope)
+        for option, value in (("--max-climb", climb), ("--max-descent", descent)):
+            if value is not None and not (math.isfinite(value) and 0 < value < 90):
+                raise UavplanError(f"{option} must be a flight-path angle in degrees above 0 and below 90, got "
+                                   f"{value:g}")
+        if envelope is not None:
+            problem = envelope_problem(envelope, radius, climb, descent, given=True)
+            if problem:
+                raise UavplanError(problem)
         heading = parse_triple(getattr(args, "initial_heading", None), "--initial-heading", "three numbers X,Y,Z")
         try:
-            flight = FlightModel(radius, heading, bool(getattr(args, "approximate_turns", False)), margin)
+            flight = FlightModel(radius, heading, bool(getattr(args, "approximate_turns", False)), margin, climb,
+                                 descent)
             reliability = Reliability(_given(args, "p_success"), _given(args, "fail_residual"))
         except InstanceError as error:
             raise UavplanError(str(error)) from None
@@ -492,10 +512,80 @@ class FieldRequest:
         return replace(self, flight=flight)
 
 
-def _given(args, name: str) -> float:
-    """A model option as given, else its default (:data:`MODEL_DEFAULTS`)."""
+def envelope_problem(envelope, radius: float, climb, descent, given: bool = False) -> str | None:
+    """Why an aircraft cannot fly a flight model of ``radius`` and these climb and descent
+    limits (None: it can): a tighter turn or a steeper climb than its envelope. ``given``: the
+    values are flags given beside --aircraft (the message names them)."""
+    name = f"the {envelope.name}"
+    if radius < envelope.turn_radius_m:
+        what = f"--turn-radius {radius:g}" if given else f"a turning radius of {radius:g} m"
+        return f"{what} is below {name}'s turning radius {envelope.turn_radius_m:g} m: it cannot fly such turns"
+    for option, value, limit, verb in (("--max-climb", climb, envelope.max_climb_deg, "climb"),
+                                       ("--max-descent", descent, envelope.max_descent_deg, "descend")):
+        if value is None or value > limit:
+            what = (f"{option} {value:g}" if given else f"a {verb} limit of {value:g} degrees") if value is not None \
+                else f"no {verb} limit"
+            return f"{what}: {name} cannot {verb} more steeply than {limit:g} degrees"
+    return None
+
+
+def envelope_notes(args, instance, route) -> None:
+    """With --aircraft: a warning when ``route`` flies outside the aircraft's altitude band."""
+    envelope = _envelope(args)
+    if envelope is None or not route:
+        return
+    heights = instance.coordinates[[instance.index_of(point) for point in route], 2]
+    outside = envelope.heights_outside(heights)
+    if outside:
+        low, high = envelope.altitude_band_m
+        say(args, f"warning: the route flies at {min(outside):,.0f} to {max(outside):,.0f} m, outside the "
+                  f"{envelope.name}'s measured band of {low:,.0f} to {high:,.0f} m (uavplan aircraft)")
+
+
+def check_envelope(args, instance) -> None:
+    """With --aircraft on a command that reads a saved result: the result's flight model is one
+    the aircraft can fly (its turns no tighter, its climbs no steeper, its margin no smaller).
+
+    Raises
+    ------
+    UavplanError
+        One line saying what the aircraft cannot fly, and how to plan for it.
+    """
+    envelope = _envelope(args)
+    if envelope is None:
+        return
+    flight = instance.flight
+    problem = envelope_problem(envelope, flight.turn_radius, flight.max_climb, flight.max_descent)
+    if problem is None and flight.tracking_margin < envelope.tracking_margin_m:
+        problem = (f"a tracking margin of {flight.tracking_margin:g} m is less than the {envelope.tracking_margin_m:g} "
+                   f"m the {envelope.name}'s flights need")
+    if problem:
+        raise UavplanError(f"--aircraft {envelope.name}: the result was planned with {problem}; plan for it with "
+                           f"uavplan solve ... --aircraft {envelope.name}")
+
+
+def _envelope(args):
+    """The aircraft ``--aircraft`` names (:mod:`uavplan.aircraft`), or None."""
+    name = getattr(args, "aircraft", None)
+    if name is None:
+        return None
+    from ..aircraft import aircraft
+
+    try:
+        return aircraft(name)
+    except UavplanError as error:
+        raise UavplanError(f"--aircraft: {error}") from None
+
+
+def _given(args, name: str, envelope=None):
+    """A model option as given, else the aircraft's (``envelope``), else its default
+    (:data:`MODEL_DEFAULTS`)."""
     value = getattr(args, name, None)
-    return MODEL_DEFAULTS[name] if value is None else value
+    if value is not None:
+        return value
+    if envelope is not None and name in envelope.flight_options():
+        return envelope.flight_options()[name]
+    return MODEL_DEFAULTS[name]
 
 
 def field_options_checked(args) -> FieldRequest:

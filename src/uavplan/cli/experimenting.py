@@ -122,12 +122,13 @@ def _campaign_spec(args):
                                "instances and algorithms)")
         spec = load_campaign(args.campaign)
         return spec.with_overrides(seeds=args.seeds, root_seed=root_seed, name=args.name,
-                                   turn_radius=args.turn_radius, settings=settings)
+                                   turn_radius=args.turn_radius, settings=settings, max_climb=args.max_climb,
+                                   max_descent=args.max_descent)
     if not args.instance or not args.algorithm:
         raise UavplanError("give a CAMPAIGN.toml, or at least one --instance FILE[:PRESET] and one --algorithm NAME")
     return campaign_from_flags(args.name or "campaign", args.instance, algorithm_list(args.algorithm),
                                10 if args.seeds is None else args.seeds, 2019 if root_seed is None else root_seed,
-                               args.turn_radius or 0.0, settings)
+                               args.turn_radius or 0.0, settings, args.max_climb, args.max_descent)
 
 
 def _override_text(spec) -> str:
@@ -288,6 +289,9 @@ def add_commands(commands) -> None:
     flags.add_argument("--root-seed", type=seed_number, help=argparse.SUPPRESS)  # deprecated: --seed
     flags.add_argument("--name", metavar="NAME", help="campaign name (default: the file's, or campaign)")
     flags.add_argument("--turn-radius", metavar="R", type=float, help="turning radius of every instance (m)")
+    flags.add_argument("--max-climb", metavar="DEG", type=float,
+                       help="climb limit of every instance, a flight-path angle in degrees (docs/model.md)")
+    flags.add_argument("--max-descent", metavar="DEG", type=float, help="descent limit of every instance (degrees)")
     metaheuristic_options(run, seed_help="root of the seed sequence (default: the file's, or 2019)", seed_default=None)
     init = add_command(
         campaign_commands, "init", "write an example campaign file to start from",

@@ -179,7 +179,9 @@ def _command_export(args) -> int:
         note = f"# certificate: {json.dumps(reference, separators=(',', ':'))}\n"
         text = csv_text(instance).replace("id,x,y,z,kind,unreliable", note + "id,x,y,z,kind,unreliable", 1)
     else:
-        text = dumps({"name": item.name, "model": model, "turn_radius_m": instance.turn_radius,
+        flight = ({"max_climb_deg": instance.max_climb, "max_descent_deg": instance.max_descent}
+                  if instance.flight.limited else {})
+        text = dumps({"name": item.name, "model": model, "turn_radius_m": instance.turn_radius, **flight,
                       "limits": instance.limits.as_dict(), "unreliable_model": {
                           "p_success": instance.p_success, "fail_residual": instance.fail_residual},
                       "points": [{"id": int(instance.ids[k]), "x": float(instance.coordinates[k, 0]),
@@ -292,17 +294,22 @@ def _verify_instance(args, solution):
     from ..model import FlightModel
     from .common import FieldRequest, load_field
 
-    radius = args.turn_radius
-    approximate = bool(args.approximate_turns)
-    if solution.model is not None:
-        given_radius, given_approximate = solution.model
-        if radius is not None and (radius != given_radius or approximate != given_approximate):
-            raise UavplanError(f"{args.solution}: its MODEL (R {given_radius:g}) differs from --turn-radius "
-                               f"{radius:g}; give one")
-        radius, approximate = given_radius, given_approximate
     request = FieldRequest.from_args(args)
-    request = request.with_flight(FlightModel(0.0 if radius is None else radius, request.flight.initial_heading,
-                                              approximate, request.flight.tracking_margin))
+    flight = request.flight
+    stated = solution.model
+    if stated is not None:
+        given = {"--turn-radius": (args.turn_radius, stated.turn_radius),
+                 "--max-climb": (args.max_climb, stated.max_climb), "--max-descent": (args.max_descent, stated.max_descent)}
+        for option, (value, theirs) in given.items():
+            if value is not None and value != theirs:
+                raise UavplanError(f"{args.solution}: its MODEL ({stated.describe()}) differs from {option} "
+                                   f"{value:g}; give one")
+        if args.approximate_turns and not stated.approximate_turns:
+            raise UavplanError(f"{args.solution}: its MODEL ({stated.describe()}) differs from --approximate-turns; "
+                               f"give one")
+        flight = FlightModel(stated.turn_radius, flight.initial_heading, stated.approximate_turns,
+                             flight.tracking_margin, stated.max_climb, stated.max_descent)
+    request = request.with_flight(flight)
     instance, _ = load_field(args, request)  # a library name loads its field there too
     return instance
 

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 from ..errors import UavplanError
-from .common import (FieldRequest, add_command, build_exports, check_exports, check_fits, check_output_paths,
-                    count_number, deprecated, field_options, field_options_checked, geodetic_options, load_field,
-                    metaheuristic_options, metaheuristic_settings, mission_options, output_options,
-                    route_too_unlikely, say, workbook_routes, write_exports, write_outputs, wrote)
+from .common import (FieldRequest, add_command, build_exports, check_envelope, check_exports, check_fits,
+                    check_output_paths, count_number, deprecated, envelope_notes, field_options, field_options_checked,
+                    geodetic_options, load_field, metaheuristic_options, metaheuristic_settings, mission_options,
+                    output_options, route_too_unlikely, say, workbook_routes, write_exports, write_outputs, wrote)
 
 __all__ = ["add_commands"]
 
@@ -67,6 +67,7 @@ def _command_solve(args) -> int:
     mission = build_exports(args, instance, route)  # refused before anything is written
     write_outputs(args, instance, data, workbook_routes(result))
     write_exports(args, instance, route, probability, mission)
+    envelope_notes(args, instance, route)
     if not quiet:
         print_result(instance, result, preset_name, verbose=args.verbose)
     if args.xlsx and not result.feasible:
@@ -109,6 +110,7 @@ def _command_evaluate(args) -> int:
     mission = build_exports(args, instance, route)  # refused before anything is written
     write_outputs(args, instance, data, [("evaluated route", evaluation.route)])
     write_exports(args, instance, route, evaluation.success_probability, mission)
+    envelope_notes(args, instance, evaluation.route)
     if args.json != "-" and not args.quiet:
         print_evaluation(instance, evaluation, preset_name)
     return 0 if evaluation.feasible else 1
@@ -193,6 +195,7 @@ def _command_export(args) -> int:
     args.export, args.export_option = outputs, "--out"
     check_output_paths(args, [args.result, args.field])
     instance = _placed(args, instance_of_result(data, args.field, args.result))
+    check_envelope(args, instance)
     check_exports(args, instance)
     route = data.get("route") or None
     if route is not None and not (isinstance(route, list) and all(isinstance(i, int) and not isinstance(i, bool)
@@ -334,6 +337,9 @@ def add_commands(commands) -> None:
         _command_export)
     export.add_argument("result", metavar="RESULT.json", help="a result written by solve --json")
     export.add_argument("--field", metavar="FILE", help="the result's field (default: the file or dataset it names)")
+    export.add_argument("--aircraft", metavar="NAME",
+                        help="the aircraft to fly it (uavplan aircraft): refuse a result planned with tighter turns, "
+                             "steeper climbs or a smaller tracking margin than its envelope")
     export.add_argument("--out", metavar="FILE", action="append", required=True,
                         help="the mission file; its extension names the format; repeat for several. For an "
                              "adaptive policy: the folder of its contingency missions and manifest")

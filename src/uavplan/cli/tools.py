@@ -13,7 +13,8 @@ __all__ = ["add_commands"]
 
 def _given_model_options(args) -> dict:
     """The model options given on the command line (their defaults are None in plot route)."""
-    names = ("turn_radius", "p_success", "fail_residual", "initial_heading", "limits", "preset", "tracking_margin")
+    names = ("turn_radius", "p_success", "fail_residual", "initial_heading", "limits", "preset", "tracking_margin",
+             "max_climb", "max_descent", "aircraft")
     given = {name: getattr(args, name) for name in names if getattr(args, name, None) is not None}
     if args.approximate_turns:
         given["approximate_turns"] = True
@@ -41,8 +42,12 @@ def _route_of(args):
         request = field_options_checked(args)
         chosen = {"turn_radius": request.flight.turn_radius, "approximate_turns": request.flight.approximate_turns,
                   "p_success": request.reliability.p_success, "fail_residual": request.reliability.fail_residual,
-                  "tracking_margin": request.flight.tracking_margin}
+                  "tracking_margin": request.flight.tracking_margin, "max_climb": request.flight.max_climb,
+                  "max_descent": request.flight.max_descent}
         changes = {name: value for name, value in chosen.items() if name in given}
+        if "aircraft" in given:  # the aircraft's envelope, with the flags given beside it
+            changes.update({name: getattr(request.flight, name) for name in ("turn_radius", "tracking_margin",
+                                                                             "max_climb", "max_descent")})
         if request.flight.initial_heading is not None:
             changes["initial_heading"] = request.flight.initial_heading
         if request.limits is not None:

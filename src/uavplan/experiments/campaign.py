@@ -10,6 +10,8 @@ A campaign file::
     file = "gmcm2019-1"        # a packaged dataset, a benchmark library name, or a path relative to this file
     preset = "gmcm2019-1"      # or limits = [a1, a2, b1, b2, theta, delta]
     turn_radius = 0.0          # optional, metres
+    max_climb = 10.0           # optional: climb and descent limits, degrees (default none)
+    max_descent = 10.0
 
     [[instances]]
     label = "dense-1000"
@@ -47,9 +49,10 @@ __all__ = ["seed_values", "packaged_campaigns", "InstanceSpec", "AlgorithmSpec",
            "campaign_from_flags", "RunKey"]
 
 _INSTANCE_KEYS = {"label", "file", "preset", "limits", "generate", "turn_radius", "approximate_turns",
-                  "initial_heading", "p_success", "fail_residual"}
+                  "initial_heading", "p_success", "fail_residual", "max_climb", "max_descent"}
 _GENERATE_KEYS = {"points", "seed", "layout", "box", "unreliable_share", "preset", "v_share"}
-_CAMPAIGN_KEYS = {"name", "seeds", "root_seed", "instances", "algorithms", "exact_reference", "turn_radius"}
+_CAMPAIGN_KEYS = {"name", "seeds", "root_seed", "instances", "algorithms", "exact_reference", "turn_radius",
+                  "max_climb", "max_descent"}
 
 
 def seed_values(root_seed: int, count: int) -> list[int]:
@@ -74,6 +77,8 @@ class InstanceSpec:
     initial_heading: tuple[float, float, float] | None = None
     p_success: float = 0.8
     fail_residual: float = 5.0
+    max_climb: float | None = None
+    max_descent: float | None = None
 
     def as_dict(self) -> dict:
         data = {"label": self.label, "file": self.file, "preset": self.preset,
@@ -81,7 +86,8 @@ class InstanceSpec:
                 "generate": dict(self.generate) if self.generate else None, "turn_radius": self.turn_radius,
                 "approximate_turns": self.approximate_turns,
                 "initial_heading": list(self.initial_heading) if self.initial_heading else None,
-                "p_success": self.p_success, "fail_residual": self.fail_residual}
+                "p_success": self.p_success, "fail_residual": self.fail_residual,
+                "max_climb": self.max_climb, "max_descent": self.max_descent}
         return {key: value for key, value in data.items() if value is not None}
 
     def load(self) -> Instance:
@@ -109,7 +115,8 @@ class InstanceSpec:
             instance = generate_field(limits=limits, **options).instance
         return instance.with_options(name=self.label, turn_radius=self.turn_radius,
                                      approximate_turns=self.approximate_turns, initial_heading=self.initial_heading,
-                                     p_success=self.p_success, fail_residual=self.fail_residual)
+                                     p_success=self.p_success, fail_residual=self.fail_residual,
+                                     max_climb=self.max_climb, max_descent=self.max_descent)
 
 
 @dataclass(frozen=True)
@@ -168,7 +175,8 @@ class CampaignSpec:
         return self.seeds * len(self.instances) * len(self.algorithms)
 
     def with_overrides(self, seeds: int | None = None, root_seed: int | None = None, name: str | None = None,
-                       turn_radius: float | None = None, settings: dict | None = None) -> "CampaignSpec":
+                       turn_radius: float | None = None, settings: dict | None = None,
+                       max_climb: float | None = None, max_descent: float | None = None) -> "CampaignSpec":
         """The campaign with values given beside it (command-line flags) in place of its own:
         ``settings`` apply to the metaheuristics only. The overrides are recorded (``overrides``
         in :meth:`as_dict`), so the store says how the campaign was run.
@@ -197,6 +205,13 @@ class CampaignSpec:
                 raise ConfigError(f"--turn-radius must be a non-negative number of metres, got {turn_radius}")
             changes["instances"] = tuple(replace(item, turn_radius=float(turn_radius)) for item in self.instances)
             recorded["turn_radius"] = float(turn_radius)
+        for key, value in (("max_climb", max_climb), ("max_descent", max_descent)):
+            if value is None:
+                continue
+            _path_angle(value, f"--{key.replace('_', '-')}")
+            changes["instances"] = tuple(replace(item, **{key: float(value)})
+                                         for item in changes.get("instances", self.instances))
+            recorded[key] = float(value)
         if settings:
             targets = [a for a in self.algorithms if not solver(a.name).exact]
             if not targets:
@@ -237,7 +252,26 @@ def _number(value, where: str, name: str, low: float | None = 0.0) -> float:
     return float(value)
 
 
-def _instance_spec(data: dict, where: str, base: Path, default_radius: float) -> InstanceSpec:
+def _path_angle(value, where: str, name: str | None = None) -> float | None:
+    """A climb or descent limit (degrees above 0 and below 90), or None for none."""
+    if value is None:
+        return None
+    label = f"{where}: {name}" if name else where
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and 0 < value < 90):
+        raise ConfigError(f"{label} must be a flight-path angle in degrees above 0 and below 90, got {value!r}")
+    return float(value)
+
+
+def _limits_label(climb: float | None, descent: float | None) -> str:
+    if climb is None and descent is None:
+        return ""
+    if climb == descent:
+        return f"-limits{climb:g}"
+    return "".join(f"-{name}{value:g}" for name, value in (("climb", climb), ("descent", descent)) if value is not None)
+
+
+def _instance_spec(data: dict, where: str, base: Path, default_radius: float,
+                   default_limits: tuple[float | None, float | None] = (None, None)) -> InstanceSpec:
     from ..instance import PRESETS
 
     if not isinstance(data, dict):
@@ -256,6 +290,8 @@ def _instance_spec(data: dict, where: str, base: Path, default_radius: float) ->
             _fail(where, "limits must be [alpha1, alpha2, beta1, beta2, theta, delta]")
         limits = tuple(_number(v, where, "limits entry") for v in limits)
     radius = _number(data.get("turn_radius", default_radius), where, "turn_radius")
+    climb = _path_angle(data.get("max_climb", default_limits[0]), where, "max_climb")
+    descent = _path_angle(data.get("max_descent", default_limits[1]), where, "max_descent")
     heading = data.get("initial_heading")
     if heading is not None:
         if not isinstance(heading, list) or len(heading) != 3:
@@ -291,10 +327,14 @@ def _instance_spec(data: dict, where: str, base: Path, default_radius: float) ->
         label = data.get("label") or f"{options.get('layout', 'box')}-{options['points']}-seed{options.get('seed', 2019)}"
     if radius:
         label = data.get("label") or f"{label}@R{radius:g}"
+    if climb is not None or descent is not None:  # dataset1@limits10, dataset1@R200-limits10
+        suffix = _limits_label(climb, descent)
+        label = data.get("label") or (f"{label}{suffix}" if radius else f"{label}@{suffix[1:]}")
     return InstanceSpec(label=str(label), file=file, preset=preset, limits=limits, generate=generate,
                         turn_radius=radius, approximate_turns=bool(data.get("approximate_turns", False)),
                         initial_heading=heading, p_success=_number(data.get("p_success", 0.8), where, "p_success"),
-                        fail_residual=_number(data.get("fail_residual", 5.0), where, "fail_residual"))
+                        fail_residual=_number(data.get("fail_residual", 5.0), where, "fail_residual"),
+                        max_climb=climb, max_descent=descent)
 
 
 def _algorithm_spec(data: dict, where: str) -> AlgorithmSpec:
@@ -333,13 +373,15 @@ def _campaign(data: dict, source: str, base: Path) -> CampaignSpec:
     if isinstance(root, bool) or not isinstance(root, int) or root < 0:
         _fail(source, f"root_seed must be a non-negative integer, got {root!r}")
     radius = data.get("turn_radius", 0.0)
+    default_limits = (_path_angle(data.get("max_climb"), source, "max_climb"),
+                      _path_angle(data.get("max_descent"), source, "max_descent"))
     instances = data.get("instances")
     algorithms = data.get("algorithms")
     if not instances or not isinstance(instances, list):
         _fail(source, "needs at least one [[instances]] table")
     if not algorithms or not isinstance(algorithms, list):
         _fail(source, "needs at least one [[algorithms]] table")
-    instance_specs = tuple(_instance_spec(item, f"{source}: instances[{k}]", base, radius)
+    instance_specs = tuple(_instance_spec(item, f"{source}: instances[{k}]", base, radius, default_limits)
                            for k, item in enumerate(instances))
     algorithm_specs = tuple(_algorithm_spec(item, f"{source}: algorithms[{k}]") for k, item in enumerate(algorithms))
     for kind, labels in (("instance", [s.label for s in instance_specs]), ("algorithm", [a.label for a in algorithm_specs])):
@@ -388,7 +430,8 @@ def load_campaign(path: str | Path) -> CampaignSpec:
 
 
 def campaign_from_flags(name: str, instances: list[str], algorithms: list[str], seeds: int, root_seed: int,
-                        turn_radius: float, settings: dict) -> CampaignSpec:
+                        turn_radius: float, settings: dict, max_climb: float | None = None,
+                        max_descent: float | None = None) -> CampaignSpec:
     """A campaign from CLI flags: ``--instance FILE[:PRESET]`` and ``--algorithm NAME``."""
     items = []
     for text in instances:
@@ -399,6 +442,9 @@ def campaign_from_flags(name: str, instances: list[str], algorithms: list[str], 
         items.append(entry)
     data = {"name": name, "seeds": seeds, "root_seed": root_seed, "turn_radius": turn_radius,
             "instances": items, "algorithms": [{"name": a} for a in algorithms]}
+    for key, value in (("max_climb", max_climb), ("max_descent", max_descent)):
+        if value is not None:
+            data[key] = _path_angle(value, f"--{key.replace('_', '-')}")
     spec = _campaign(data, "command line", Path.cwd())
     if not settings:
         return spec

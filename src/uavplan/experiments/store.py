@@ -172,6 +172,8 @@ def instance_digest(instance) -> str:
              "p_success": instance.p_success, "fail_residual": instance.fail_residual}
     if instance.tracking_margin:  # added in 0.3: absent at 0, so earlier digests stay the same
         model["tracking_margin"] = instance.tracking_margin
+    if instance.flight.limited:  # likewise: absent without flight-path limits
+        model["max_climb"], model["max_descent"] = instance.max_climb, instance.max_descent
     digest.update(json.dumps(model, sort_keys=True).encode())
     return digest.hexdigest()[:16]
 

@@ -74,12 +74,7 @@ def instance_header(instance: Instance, preset_name: str | None = None) -> dict[
         "preset": preset_name or instance.preset,
         "limits": instance.limits.as_dict(),
         "limits_origin": instance.limits_origin,
-        "flight_model": {
-            "turn_radius_m": instance.turn_radius,
-            "initial_heading": list(instance.initial_heading) if instance.initial_heading else None,
-            "approximate_turns": instance.approximate_turns,
-            "tracking_margin_m": instance.tracking_margin,
-        },
+        "flight_model": instance.flight.as_dict(),
         "unreliable_model": {"p_success": instance.p_success, "fail_residual": instance.fail_residual},
         "origin": instance.origin.as_dict() if instance.origin is not None else None,
     }
@@ -90,12 +85,8 @@ def with_header_models(instance: Instance, header: dict) -> Instance:
     campaign's) header records; what the header leaves out keeps its default."""
     from ..model import FlightModel, Reliability
 
-    flight = header.get("flight_model") or {}
     unreliable = header.get("unreliable_model") or {}
-    heading = flight.get("initial_heading")
-    return instance.with_flight(FlightModel(float(flight.get("turn_radius_m", 0.0)), tuple(heading) if heading else None,
-                                            bool(flight.get("approximate_turns", False)),
-                                            float(flight.get("tracking_margin_m", 0.0)))).with_reliability(
+    return instance.with_flight(FlightModel.from_dict(header.get("flight_model"))).with_reliability(
         Reliability(float(unreliable.get("p_success", instance.p_success)),
                     float(unreliable.get("fail_residual", instance.fail_residual))))
 
@@ -179,6 +170,11 @@ def legs_to_dicts(instance: Instance, route: Sequence[int]) -> list[dict]:
             "heading_in": _vector(leg.heading_in),
             "heading_out": _vector(leg.heading_out),
             "turn_plane_normal": _vector(leg.normal),
+            # added with the climb and descent limits (0.3): every leg's angle, a steep leg's helix
+            "flight_path_angle_deg": leg.flight_path_angle if leg.flyable else None,
+            "helix_turns": leg.helix_turns,
+            "helix_radius_m": leg.helix_radius if leg.helix_turns else None,
+            "helix_length_m": leg.helix_length if leg.flyable else None,
         })
     return rows
 

@@ -4,7 +4,9 @@ The text format (``.sol``, ``.txt``; documented in docs/benchmark-library.md)::
 
     # anything after '#' is a comment
     NAME: gmcm2019-1
-    MODEL: straight            (or: turn200, turn-radius 200, approximate-turns 200)
+    MODEL: straight            (or: turn200, turn-radius 200, approximate-turns 200, and with
+                               climb and descent limits: limits10, turn200-limits10,
+                               climb8-descent10)
     BASE: 1                    (ids counted from 1, as the paper prints them; default: auto)
     LENGTH: 105059.9           (the claimed length, m)
     ROUTE: 1 -> 504 -> 70 -> 507 -> 29 -> 184 -> 195 -> 451 -> 595 -> 398 -> 613
@@ -23,6 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InstanceError
+from ..model import FlightModel
 from .text import parse_route
 
 __all__ = ["Solution", "read_solution", "parse_solution_text", "parse_model"]
@@ -38,22 +41,47 @@ class Solution:
     route: tuple[int, ...]
     claimed_length: float | None = None
     claimed_decimals: int | None = None
-    model: tuple[float, bool] | None = None  # (turning radius, approximate turns)
+    model: FlightModel | None = None  # the model it states (its tracking margin unused)
     base: int | None = None
     name: str | None = None
 
 
-def parse_model(text: str, where: str) -> tuple[float, bool]:
-    """``straight``, ``turn200``, ``turn-radius R`` or ``approximate-turns R`` as (R, approximate)."""
+_NUMBER = r"(\d+(?:\.\d*)?|\.\d+)"
+_MODEL = re.compile(
+    r"(?:(?P<straight>straight(?: legs)?|0)|(?P<turn>turn-radius|turn radius|turn|approximate-turns|approximate turns)"
+    rf"\s*-?\s*(?P<radius>{_NUMBER}))?"
+    rf"(?:(?:^|[\s,+-]+)limits\s*-?\s*(?P<limits>{_NUMBER}))?"
+    rf"(?:(?:^|[\s,+-]+)climb\s*-?\s*(?P<climb>{_NUMBER}))?"
+    rf"(?:(?:^|[\s,+-]+)descent\s*-?\s*(?P<descent>{_NUMBER}))?")
+
+
+def parse_model(text: str, where: str) -> FlightModel:
+    """A stated model as a flight model: ``straight``, ``turn200``, ``turn-radius R`` or
+    ``approximate-turns R``, then optionally the climb and descent limits in degrees:
+    ``limits10`` (both), ``climb8``, ``descent10`` (``limits10`` alone flies straight legs).
+
+    Examples
+    --------
+    >>> parse_model("turn200-limits10", "x").describe()
+    'turn radius 200 m, level turns, climb and descent at most 10 degrees'
+    >>> parse_model("approximate-turns 200", "x").approximate_turns
+    True
+    """
     token = text.strip().lower()
-    if token in ("straight", "straight legs", "0"):
-        return 0.0, False
-    match = re.fullmatch(r"(turn|turn-radius|turn radius|approximate-turns|approximate turns)\s*-?\s*([\d.]+)", token)
-    if not match:
+    match = _MODEL.fullmatch(token)
+    if not token or not match or not any(match.group(name) for name in ("straight", "turn", "limits", "climb",
+                                                                          "descent")):
         raise InstanceError(f"{where}: unknown model {text.strip()!r} (straight, turn200, turn-radius R, "
-                            f"approximate-turns R)")
-    radius = float(match.group(2))
-    return radius, match.group(1).startswith("approximate")
+                            f"approximate-turns R; limits10, climb8-descent10 after any of them)")
+    radius = float(match.group("radius")) if match.group("turn") else 0.0
+    approximate = bool(match.group("turn")) and match.group("turn").startswith("approximate")
+    both = float(match.group("limits")) if match.group("limits") else None
+    climb = float(match.group("climb")) if match.group("climb") else both
+    descent = float(match.group("descent")) if match.group("descent") else both
+    try:
+        return FlightModel(radius, approximate_turns=approximate, max_climb=climb, max_descent=descent)
+    except InstanceError as error:
+        raise InstanceError(f"{where}: {error}") from None
 
 
 def _decimals(text: str) -> int:
@@ -139,8 +167,10 @@ def _from_json(text: str, source: str) -> Solution:
     if isinstance(data.get("model"), str):
         model = parse_model(data["model"], source)
     elif isinstance(data.get("flight_model"), dict):  # a uavplan result
-        flight = data["flight_model"]
-        model = (float(flight.get("turn_radius_m") or 0.0), bool(flight.get("approximate_turns", False)))
+        try:
+            model = FlightModel.from_dict(data["flight_model"])
+        except InstanceError as error:
+            raise InstanceError(f"{source}: flight_model: {error}") from None
     base = data.get("base")
     if base not in (None, 0, 1):
         raise InstanceError(f"{source}: \"base\" must be 0 or 1")

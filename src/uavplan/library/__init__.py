@@ -20,7 +20,9 @@ Models (:data:`MODELS`): ``straight`` (shortest route, straight legs), ``turn200
 (shortest route, turning radius 200 m: arc plus tangent), ``robust`` (shortest route that
 arrives with probability 1 when unreliable corrections may fail) and ``reliability`` (the
 exact front of arrival probability against length). ``robust`` and ``reliability`` are
-certified for instances with unreliable points only.
+certified for instances with unreliable points only. The official datasets also have
+``limits10`` and ``turn200-limits10``: the shortest route with climb and descent limited to
+10 degrees (:data:`PATH_LIMITS`), with straight legs and at R = 200 m.
 
 Precision convention: every length is uavplan's evaluation in IEEE double precision of the
 exact Euclidean (or arc plus tangent) leg lengths, with no rounding of distances or
@@ -47,13 +49,15 @@ from typing import Any
 
 from ..errors import ConfigError
 
-__all__ = ["FAMILIES", "MODELS", "LENGTH_TOLERANCE", "PROBABILITY_TOLERANCE", "LibraryInstance",
+__all__ = ["FAMILIES", "MODELS", "PATH_LIMITS", "LENGTH_TOLERANCE", "PROBABILITY_TOLERANCE", "LibraryInstance",
            "library_instance", "library_instances", "names", "certificate_path", "read_certificate",
            "field_digest"]
 
 #: Model name -> (objective, turning radius in metres).
 MODELS = {"straight": ("length", 0.0), "turn200": ("length", 200.0), "robust": ("robust", 0.0),
-          "reliability": ("reliability", 0.0)}
+          "reliability": ("reliability", 0.0), "limits10": ("length", 0.0), "turn200-limits10": ("length", 200.0)}
+#: Model name -> (climb, descent) limits in degrees, for the models that have them.
+PATH_LIMITS = {"limits10": (10.0, 10.0), "turn200-limits10": (10.0, 10.0)}
 LENGTH_TOLERANCE = 1e-3
 PROBABILITY_TOLERANCE = 1e-12
 CERTIFICATES = Path(__file__).parent / "certificates"
@@ -76,6 +80,7 @@ class LibraryInstance:
         from ..instance import preset
 
         _, radius = _model(model)
+        climb, descent = PATH_LIMITS.get(model, (None, None))
         if self.dataset is not None:
             from ..formats import load_instance
 
@@ -86,7 +91,7 @@ class LibraryInstance:
             if scale is not None:
                 recipe["box"] = tuple(side * scale for side in COMPETITION_BOX)
             instance = generate_field(limits=preset(recipe.pop("preset")), **recipe).instance
-        return instance.with_options(name=self.name, turn_radius=radius)
+        return instance.with_options(name=self.name, turn_radius=radius, max_climb=climb, max_descent=descent)
 
     def as_dict(self) -> dict:
         return {"name": self.name, "family": self.family, "dataset": self.dataset, "recipe": self.recipe,
@@ -110,8 +115,9 @@ def _generated(family: str, layout: str, points: int, share: float, seed: int = 
 
 
 def _catalogue() -> dict[str, LibraryInstance]:
-    items = [LibraryInstance("gmcm2019-1", "official", dataset="gmcm2019-1"),
-             LibraryInstance("gmcm2019-2", "official", dataset="gmcm2019-2")]
+    official = ("straight", "turn200", "robust", "reliability", "limits10", "turn200-limits10")
+    items = [LibraryInstance("gmcm2019-1", "official", dataset="gmcm2019-1", models=official),
+             LibraryInstance("gmcm2019-2", "official", dataset="gmcm2019-2", models=official)]
     # fields without unreliable points take seed 2: with seed 1 they would be the same points
     items += [_generated("small", "box", 100, 0.24), _generated("small", "box", 200, 0.0, 2),
               _generated("small", "corridor", 200, 0.24), _generated("small", "corridor", 200, 0.0, 2)]

@@ -11,12 +11,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from . import FORMAT, LENGTH_TOLERANCE, MODELS, PROBABILITY_TOLERANCE, LibraryInstance, field_digest, read_certificate
+from . import (FORMAT, LENGTH_TOLERANCE, MODELS, PATH_LIMITS, PROBABILITY_TOLERANCE, LibraryInstance, field_digest,
+               read_certificate)
 
 __all__ = ["make_certificate", "verify_certificate", "Check"]
 
 PRECISION = ("IEEE double; exact Euclidean (or arc plus tangent) leg lengths, no rounding of distances or "
              "coordinates; lengths match within 1 mm, probabilities within 1e-12")
+LIMITED_PRECISION = ("IEEE double; legs flown within the climb and descent limits as docs/model.md states (level "
+                     "arc plus tangent, helix turns where a leg is steep), no rounding of distances or coordinates; "
+                     "lengths match within 1 mm, probabilities within 1e-12")
 
 
 def _proof(result) -> dict:
@@ -48,6 +52,9 @@ def make_certificate(item: LibraryInstance, model: str) -> dict:
                   "fail_residual": instance.fail_residual},
         "proof": _proof(result), "uavplan_version": __version__, "precision": PRECISION,
     }
+    if model in PATH_LIMITS:  # keys added with the limited models; the others' certificates stay as they were
+        data["model"]["max_climb_deg"], data["model"]["max_descent_deg"] = PATH_LIMITS[model]
+        data["precision"] = LIMITED_PRECISION
     if objective == "reliability":
         data["front"] = [_entry(instance, entry) for entry in result.front]
     else:

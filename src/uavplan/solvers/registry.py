@@ -9,7 +9,10 @@ Two levels:
 
 - a :class:`Method` is one algorithm: label setting, the turn-aware branch and bound, the two
   reliability fronts, the adaptive policy search, GA, GAVNS, gavns+. It declares the
-  objectives it solves, its flight models (``straight``, ``turning``), its result type
+  objectives it solves, its flight models (``straight``, ``turning``; climb and descent limits
+  are no model of their own: every built-in method flies them, through the compiled core's
+  one leg function, and :func:`uavplan.testing.check_solver` runs every case with them), its
+  result type
   (``route``: a :class:`~uavplan.solvers.result.Result`, which may carry a front;
   ``policy``: an :class:`~uavplan.solvers.exact.adaptive.AdaptivePolicy`), the compiled
   core's kernels it runs and how to load its function;
