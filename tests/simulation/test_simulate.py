@@ -1,6 +1,7 @@
 """Missions flown in JSBSim (``uavplan simulate``): a small, gently climbing field that the
-c172x flies within a few metres, the same mission with a correction point moved 2 km, dataset
-1's mission at R = 200, determinism per seed, and hostile input."""
+default aircraft (the motorglider) flies within a few metres, the same mission with a correction
+point moved 2 km, dataset 1's mission at R = 200 (the competition's plan, not made for an
+aircraft), determinism per seed, and hostile input."""
 
 from __future__ import annotations
 
@@ -63,7 +64,7 @@ def test_a_correction_point_moved_two_km_off_the_flown_path_fails(capsys, gentle
     assert not report["check"]["feasible"]
     assert report["check"]["violation"].startswith("point 2 (H) passed")
     passes = {item["id"]: item["pass_distance_m"] for item in report["check"]["points"]}
-    # the c172x cuts the sharp corner the moved waypoint makes, so it passes the point a little
+    # the aircraft cuts the sharp corner the moved waypoint makes, so it passes the point a little
     # nearer than 2 km, and far outside the capture radius; the point before is passed as planned
     assert 1_000 < passes[2] < 2_001 and passes[1] < 15.0
     assert "FAILS its check" in out
@@ -89,7 +90,7 @@ def test_dataset_one_at_r200_is_flown_and_reported(capsys, here):
     assert report["check"]["flown_length_m"] > 100_000 and report["check"]["worst_pass_m"] > 0
     assert (here / "d1.png").exists()
     assert "flown " in out and "worst pass" in out
-    # the c172x keeps the track laterally but cannot climb as the plan does at 4-7 km
+    # the aircraft keeps the track laterally; the plan's 25-degree descent is beyond any of them
     assert report["flight"]["worst_cross_track_m"] < 100.0
     assert code == (0 if report["check"]["feasible"] else 1)
 

@@ -2,15 +2,17 @@
 
 Every timing the README and docs state stands in a table between the markers
 ``<!-- bench:NAME -->`` and ``<!-- /bench:NAME -->``, made by :func:`render` from a run stored in
-``docs/bench/SUITE.run.json`` (``uavplan bench SUITE --out docs/bench``), and states the machine
-and load it ran on. ``python -m benchmarks docs`` rewrites every table from the stored runs;
-the test suite checks that each table in the docs is exactly what the stored run gives.
+``docs/bench/SUITE.run.json`` (``uavplan bench SUITE --out docs/bench``), and states the
+machine and load it ran on. The aircraft's envelopes come from the packaged aircraft table
+instead (``uavplan aircraft measure``, which records its command and machine the same way).
+``python -m benchmarks docs`` rewrites every table from the stored runs; the test suite checks
+that each table in the docs is exactly what the stored run gives.
 
 Examples
 --------
 >>> from uavplan.bench.docs import TABLES
 >>> sorted({table.suite for table in TABLES.values()})
-['adaptive', 'core', 'ga', 'margin', 'startup', 'unreliable']
+['adaptive', 'aircraft', 'core', 'ga', 'limits', 'margin', 'startup', 'unreliable']
 """
 
 from __future__ import annotations
@@ -76,6 +78,20 @@ TABLES: dict[str, Table] = {
         ("shortest route", "length_m", _metres), ("extra length", "cost_m", _metres),
         ("extra", "cost_pct", lambda value: f"{float(value):.2f} %"), ("corrections", "corrections", str),
         ("proven", "optimal", str))),
+    "aircraft": Table("aircraft", lambda row: "turn_radius_m" in row, (
+        ("aircraft", "name", str), ("default", "default", lambda value: "yes" if value else ""),
+        ("airspeed", "airspeed_mps", lambda value: f"{float(value):g} m/s"),
+        ("turning radius", "turn_radius_m", lambda value: f"{float(value):g} m"),
+        ("climb", "max_climb_deg", lambda value: f"{float(value):g} degrees"),
+        ("descent", "max_descent_deg", lambda value: f"{float(value):g} degrees"),
+        ("tracking margin", "tracking_margin_m", lambda value: f"{float(value):g} m"),
+        ("altitude band", "altitude_band_m", lambda value: f"{value[0]:,.0f} to {value[1]:,.0f} m"),
+        ("test flights", "flights", _count))),
+    "limits": Table("limits", lambda row: "limited_median_ms" in row, (
+        ("case", "case", str), ("today (median)", "median_ms", _milliseconds),
+        ("10-degree limits (median)", "limited_median_ms", _milliseconds),
+        ("ratio", "ratio", lambda value: f"{float(value):.2f}"), ("length today", "length_m", _metres),
+        ("length within the limits", "limited_length_m", _metres), ("both proven", "optimal", str))),
     "startup": Table("startup", lambda row: "case" in row, (
         ("command", "case", str), ("wall time (median)", "seconds", _seconds),
         ("ratio to the yardstick", "ratio", lambda value: "" if value is None else f"{float(value):.2f}"),
@@ -85,7 +101,16 @@ TABLES: dict[str, Table] = {
 
 
 def stored_run(folder: Path, suite: str) -> dict:
-    """The stored run of ``suite`` in ``folder`` (``SUITE.run.json``)."""
+    """The stored run of ``suite`` in ``folder`` (``SUITE.run.json``); for ``aircraft``, the
+    packaged aircraft table as such a run."""
+    if suite == "aircraft":
+        from uavplan.aircraft import TABLE
+
+        entries = json.loads(TABLE.read_text(encoding="utf-8"))["aircraft"]
+        measured = entries[0]["measured"]
+        return {"command": measured["command"], "machine": measured["machine"],
+                "load_average_after": measured.get("load_average_after") or [],
+                "rows": [{**entry, "flights": entry["measured"]["flights"]} for entry in entries]}
     return json.loads((Path(folder) / f"{suite}.run.json").read_text(encoding="utf-8"))
 
 

@@ -1,4 +1,5 @@
-"""``uavplan simulate``: fly an exported mission in JSBSim and re-check the route on the flown track."""
+"""``uavplan simulate``: fly an exported mission in JSBSim and re-check the route on the flown track;
+``uavplan aircraft``: the aircraft it flies, their envelopes, and measuring them."""
 
 from __future__ import annotations
 
@@ -10,9 +11,12 @@ from .common import add_command, field_options, geodetic_options, load_field, sa
 
 __all__ = ["add_commands", "mission_route"]
 
-EXAMPLES = ("uavplan solve gmcm2019-1 --turn-radius 200 --origin 30.5,114.3,50 --export d1.plan",
-            "uavplan simulate gmcm2019-1 d1.plan --turn-radius 200 --plot flight.png --json flight.json",
-            "uavplan simulate gmcm2019-1 d1.plan --turn-radius 200 --wind 8,270 --turbulence light --seed 3")
+EXAMPLES = ("uavplan solve gmcm2019-1 --aircraft motorglider --origin 30.5,114.3,50 --export d1.plan",
+            "uavplan simulate gmcm2019-1 d1.plan --aircraft motorglider --origin 30.5,114.3,50 --plot flight.png",
+            "uavplan simulate gmcm2019-1 d1.plan --aircraft motorglider --origin 30.5,114.3,50 --wind 8,270 "
+            "--turbulence light --seed 3")
+AIRCRAFT_EXAMPLES = ("uavplan aircraft", "uavplan aircraft --json -",
+                     "uavplan aircraft measure motorglider --out envelopes.json")
 
 
 def _wind(text: str) -> tuple[float, float]:
@@ -66,16 +70,20 @@ def _command_simulate(args) -> int:
     from ..formats.missions import read_mission_waypoints
     from ..formats.safe_write import check_outputs
     from ..route import evaluate_route
-    from ..simulation import FlightSettings, GuidanceLaw, PathFollower, check_flight, fly_path, require_jsbsim
+    from ..simulation import FlightSettings, PathFollower, check_flight, fly_path, require_jsbsim
 
     if not (args.capture_radius > 0 and math.isfinite(args.capture_radius)):
         raise UavplanError(f"--capture-radius must be a positive number of metres, got {args.capture_radius}")
     if not (args.match_tolerance > 0 and math.isfinite(args.match_tolerance)):
         raise UavplanError(f"--match-tolerance must be a positive number of metres, got {args.match_tolerance}")
+    from ..simulation.airframes import airframe
+
     wind_speed, wind_from = args.wind or (0.0, 0.0)
-    settings = FlightSettings(GuidanceLaw(l1_distance=args.l1, max_bank_deg=args.max_bank, airspeed=args.airspeed),
-                              wind_speed=wind_speed, wind_from_deg=wind_from, turbulence=args.turbulence,
-                              seed=args.seed)
+    name = args.aircraft or _default_aircraft()
+    frame = airframe(name)
+    settings = FlightSettings(frame.law(l1_distance=args.l1, max_bank_deg=args.max_bank, airspeed=args.airspeed),
+                              aircraft=name, wind_speed=wind_speed, wind_from_deg=wind_from,
+                              turbulence=args.turbulence, seed=args.seed)
     outputs = [(option, path) for option, path in (("--json", args.json), ("--plot", args.plot))
                if path and path != "-"]
     check_outputs(outputs, inputs=[args.mission] + ([args.file] if args.file != "-" else []))
@@ -87,8 +95,8 @@ def _command_simulate(args) -> int:
     planned = evaluate_route(instance, route)
     from ..progress import distance_progress
 
-    say(args, f"flying {args.mission} ({len(local):,} waypoints, {planned.length:,.1f} m planned) in JSBSim's "
-              f"c172x at {settings.law.airspeed:g} m/s ...")
+    say(args, f"flying {args.mission} ({len(local):,} waypoints, {planned.length:,.1f} m planned) in JSBSim: the "
+              f"{settings.aircraft} at {settings.law.airspeed:g} m/s ...")
     with distance_progress(not args.quiet, f"flying {args.mission}") as bar:
         track = fly_path(local, origin, settings, progress=bar)
     # each route point's distance along the mission's path, for the search of its pass
@@ -118,6 +126,85 @@ def _command_simulate(args) -> int:
     return 0 if check.feasible and track.status == "finished" else 1
 
 
+def _default_aircraft() -> str:
+    from ..aircraft import default_aircraft
+
+    return default_aircraft().name
+
+
+def _command_aircraft(args) -> int:
+    from ..aircraft import aircraft_table
+    from ..formats import dumps, write_json
+    from ..formats.safe_write import check_output
+
+    if getattr(args, "aircraft_command", None) == "measure":
+        return _command_measure(args)
+    if args.json and args.json != "-":
+        check_output(args.json, "--json")
+    table = aircraft_table()
+    if args.json == "-":
+        print(dumps([item.as_dict() for item in table]))
+        return 0
+    if args.json:
+        write_json(args.json, [item.as_dict() for item in table])
+        wrote(args, args.json)
+    if args.quiet:
+        return 0
+    from ..output import make_console, print_table
+
+    rows = [(item.name + (" (default)" if item.default else ""), f"{item.airspeed_mps:g}",
+             f"{item.turn_radius_m:g}", f"{item.max_climb_deg:g}", f"{item.max_descent_deg:g}",
+             f"{item.tracking_margin_m:g}", f"{item.altitude_band_m[0]:,.0f} to {item.altitude_band_m[1]:,.0f}",
+             item.description) for item in table]
+    print_table(make_console(), ("aircraft", "airspeed (m/s)", "turn radius (m)", "climb (deg)", "descent (deg)",
+                                 "tracking margin (m)", "altitude band (m)", "what it is"), rows)
+    return 0
+
+
+def _command_measure(args) -> int:
+    from ..aircraft import Aircraft
+    from ..formats import write_json
+    from ..formats.safe_write import check_output
+    from ..simulation import require_jsbsim
+    from ..simulation.airframes import airframe
+    from ..simulation.envelope import measure_envelope
+
+    names = list(dict.fromkeys(args.names))
+    for name in names:
+        airframe(name)  # an unknown airframe is refused before any flight
+    default = args.default or names[0]
+    if default not in names:
+        raise UavplanError(f"--default {default}: not among the aircraft measured ({', '.join(names)})")
+    check_output(args.out, "--out")
+    require_jsbsim()
+    import jsbsim
+
+    from ..bench.common import machine
+
+    entries = []
+    started = machine()
+    for name in names:
+        envelope = measure_envelope(name, progress=lambda message: say(args, message))
+        flights = envelope.pop("flights")
+        envelope.update(default=name == default, measured={
+            "command": "uavplan aircraft measure " + " ".join(names) + (f" --default {default}" if args.default else "")
+                       + f" --out {args.out}",
+            "flights": flights, "jsbsim": jsbsim.__version__, "machine": started})
+        Aircraft.from_dict(envelope)  # the table reads it back
+        entries.append(envelope)
+        say(args, f"{name}: turn radius {envelope['turn_radius_m']:g} m, climb {envelope['max_climb_deg']:g} and "
+                  f"descent {envelope['max_descent_deg']:g} degrees, tracking margin {envelope['tracking_margin_m']:g} "
+                  f"m ({flights} test flights)")
+    import os
+
+    after = [round(value, 2) for value in os.getloadavg()] if hasattr(os, "getloadavg") else []
+    for entry in entries:
+        entry["measured"]["load_average_after"] = after
+    write_json(args.out, {"format": "uavplan aircraft table 1", "aircraft": entries})
+    wrote(args, args.out)
+    return 0
+
+
 def _print_report(check, track) -> None:
     print(f"{'point':>7} {'kind':>4} {'planned leg':>12} {'flown leg':>11} {'extra':>8} {'passed at':>10} "
           f"{'vertical':>9} {'horizontal':>10}  check")
@@ -138,7 +225,8 @@ def add_commands(commands) -> None:
     simulate = add_command(
         commands, "simulate", "fly a mission in JSBSim and re-check the route on the flown track",
         "Fly an exported mission (.plan or .waypoints) in a six-degree-of-freedom flight-dynamics model "
-        "(JSBSim's c172x; pip install \"uavplan[sim]\") with L1 path following, altitude and airspeed hold, "
+        "(JSBSim, flying --aircraft: uavplan's motorglider by default, or JSBSim's c172x; uavplan aircraft lists "
+        "them; pip install \"uavplan[sim]\") with L1 path following, altitude and airspeed hold, "
         "and re-evaluate the route's checks on the flown track: the errors grow along the length flown, and a "
         "correction point counts only if passed within --capture-radius. Reports each leg's flown length "
         "against the plan and the distance at which each point was passed. Exit 0 when the flown route keeps "
@@ -154,10 +242,11 @@ def add_commands(commands) -> None:
                        help="how near (m) an untagged waypoint must be to a point to be that point (default 1)")
     group.add_argument("--capture-radius", metavar="M", type=float, default=50.0,
                        help="a correction point corrects only if passed within M metres (default 50)")
-    group.add_argument("--airspeed", metavar="V", type=float, default=45.0,
-                       help="true airspeed held, m/s (default 45)")
-    group.add_argument("--l1", metavar="M", type=float, default=150.0,
-                       help="L1 distance of the path following, m (default 150)")
+    group.add_argument("--airspeed", metavar="V", type=float,
+                       help="true airspeed held, m/s (default: the aircraft's, 45 for both)")
+    group.add_argument("--l1", metavar="M", type=float,
+                       help="L1 distance of the path following, m (default: the aircraft's; motorglider 250, c172x "
+                            "150)")
     group.add_argument("--max-bank", metavar="DEG", type=float, default=45.0, help="bank limit (default 45)")
     group.add_argument("--wind", metavar="SPEED,FROM", type=_wind,
                        help="a constant wind: m/s, and degrees from north it blows from (default none)")
@@ -167,3 +256,22 @@ def add_commands(commands) -> None:
     group.add_argument("--json", metavar="FILE", help="write the report as JSON ('-' for standard output)")
     group.add_argument("--plot", metavar="FILE", help="planned against flown, top view and height (.png, .svg, .pdf)")
     geodetic_options(simulate, export=False, success=False)
+    listing = add_command(
+        commands, "aircraft", "the aircraft the flight check flies, and their envelopes",
+        "List the aircraft uavplan's flight check flies with the envelope measured for each: the airspeed it is "
+        "flown at, the turning radius it holds, the steepest climb and descent it keeps, the tracking margin its "
+        "flights need, and the heights these hold over. --aircraft NAME (solve, evaluate, export, simulate ...) "
+        "plans with them. 'uavplan aircraft measure NAME' flies the test flights in JSBSim and writes a table "
+        "(docs/missions.md, \"The aircraft\").", AIRCRAFT_EXAMPLES, _command_aircraft)
+    listing.add_argument("--json", metavar="FILE", help="write the table as JSON ('-': only JSON on stdout)")
+    measures = listing.add_subparsers(dest="aircraft_command", metavar="SUBCOMMAND")
+    measure = add_command(
+        measures, "measure", "fly the envelope's test flights and write a table",
+        "Fly each NAME's test flights in JSBSim (turns of growing radius in calm air and in a 10 m/s wind; "
+        "straight and helical climbs and descents bisected at each height of its band) and write the table of "
+        "their envelopes, with the command, the machine and JSBSim's version, to --out. A few minutes an aircraft. "
+        "uavplan's own table is src/uavplan/data/aircraft.json, written so.",
+        ["uavplan aircraft measure motorglider c172x --out src/uavplan/data/aircraft.json"], _command_aircraft)
+    measure.add_argument("names", nargs="+", metavar="NAME", help="the airframes to measure: motorglider, c172x")
+    measure.add_argument("--default", metavar="NAME", help="the default aircraft of the table (default: the first)")
+    measure.add_argument("--out", metavar="FILE", required=True, help="the table to write (JSON)")

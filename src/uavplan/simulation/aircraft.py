@@ -1,22 +1,25 @@
-"""Flying a path in JSBSim: the c172x's flight dynamics, inner loops, and the guidance law on top.
+"""Flying a path in JSBSim: an airframe's flight dynamics, inner loops, and the guidance law on top.
 
 JSBSim (Berndt 2004; https://jsbsim.sourceforge.net) integrates the full six-degree-of-freedom
-dynamics of a bundled aircraft model, here the Cessna 172 ``c172x`` with its piston engine,
-aerodynamics, mass and atmosphere. On top of it:
+dynamics of an aircraft model (:mod:`.airframes`: uavplan's own motorglider, the default, or
+JSBSim's Cessna 172 ``c172x``) with its engines, aerodynamics, mass and atmosphere. On top of it:
 
 - **Guidance** (:mod:`uavplan.simulation.guidance`) at ``guidance_hz``: bank, climb and airspeed
   commands from L1 path following.
-- **Inner loops** at JSBSim's own rate (120 Hz): aileron from the bank error (PI, with roll-rate
-  damping), elevator from the flight-path-angle error (PI, with pitch-rate damping; the
-  elevator command is negative nose up), throttle from the airspeed error (PI around the trim).
-  When the airspeed falls more than a few m/s below the command, the climb command is eased
-  (an aircraft at full throttle trades height for speed, not the reverse), so the c172x's real
-  climb performance shows in the report as a height error.
+- **Inner loops** at JSBSim's own rate (120 Hz), with each airframe's gains: aileron from the
+  bank error (PI, with roll-rate damping), elevator from the flight-path-angle error (PI, with
+  pitch-rate damping; the elevator command is negative nose up), throttle of every engine from
+  the airspeed error (PI around the trim), and where the airframe has them, spoilers from the
+  airspeed above the command (a descent steeper than the glide). When the airspeed falls more
+  than a few m/s below the command, the climb command is eased (an aircraft at full throttle
+  trades height for speed, not the reverse), so the airframe's real climb performance shows in
+  the report as a height error.
 
 The vehicle starts airborne at the path's first point, heading along the first leg, trimmed
-at the commanded airspeed. Winds (constant, ``wind``) and turbulence (JSBSim's MIL-F-8785C
-model, ``turbulence``, drawn from ``seed``) are optional. The run is deterministic for a
-given path, settings and seed.
+at the commanded airspeed where JSBSim's trim finds a trim. Winds (constant, ``wind``) and
+turbulence (JSBSim's MIL-F-8785C model, ``turbulence``, drawn from ``seed``) are optional; both
+are set after JSBSim's initial conditions are applied, which reset the atmosphere's wind, and
+act from the first step. The run is deterministic for a given path, settings and seed.
 
 References
 ----------
@@ -34,9 +37,10 @@ import numpy as np
 
 from ..errors import ConfigError, UavplanError
 from ..geodesy import Origin, to_geodetic, to_local
+from .airframes import Airframe, airframe
 from .guidance import GuidanceLaw, PathFollower
 
-__all__ = ["FlightSettings", "FlownTrack", "fly_path", "TURBULENCE", "require_jsbsim"]
+__all__ = ["FlightSettings", "FlownTrack", "InnerLoops", "fly_path", "TURBULENCE", "require_jsbsim"]
 
 FEET = 0.3048
 KNOTS = 0.514444
@@ -65,7 +69,7 @@ class FlightSettings:
     """
 
     law: GuidanceLaw = field(default_factory=GuidanceLaw)
-    aircraft: str = "c172x"
+    aircraft: str = "motorglider"
     guidance_hz: float = 10.0
     wind_speed: float = 0.0  # m/s
     wind_from_deg: float = 0.0  # where the wind blows from, degrees clockwise from north
@@ -74,7 +78,7 @@ class FlightSettings:
     time_limit_factor: float = 3.0  # give up after this many times the path's length at the airspeed
 
     def __post_init__(self):
-        if self.aircraft != "c172x":
+        if self.aircraft not in ("c172x", "motorglider"):
             raise ConfigError(f"aircraft {self.aircraft!r}: the flight check flies the c172x (the bundled "
                               f"JSBSim aircraft with a tuned set of inner loops)")
         if self.turbulence not in TURBULENCE:
@@ -108,43 +112,55 @@ class FlownTrack:
                 "lowest_airspeed_m_s": float(self.airspeed.min())}
 
 
-class _InnerLoops:
-    """Aileron, elevator and throttle from bank, climb and airspeed commands (PI with damping)."""
+class InnerLoops:
+    """Aileron, elevator, throttle (every engine) and spoilers from bank, climb and airspeed
+    commands: PI loops with rate damping, with the airframe's gains."""
 
-    def __init__(self, dt: float, throttle_trim: float):
-        self.dt, self.throttle_trim = dt, throttle_trim
+    def __init__(self, frame: Airframe, dt: float, throttle_trim: float):
+        self.frame, self.gains, self.dt, self.throttle_trim = frame, frame.gains, dt, throttle_trim
         self.bank_sum = self.climb_sum = self.speed_sum = 0.0
 
     def apply(self, fdm, bank: float, climb: float, airspeed: float, velocity: np.ndarray) -> None:
+        gains, dt = self.gains, self.dt
         speed = fdm["velocities/vt-fps"] * FEET  # true airspeed
         phi, roll_rate, pitch_rate = fdm["attitude/phi-rad"], fdm["velocities/p-rad_sec"], fdm["velocities/q-rad_sec"]
         bank_error = bank - phi
-        self.bank_sum = min(max(self.bank_sum + bank_error * self.dt, -0.5), 0.5)
-        fdm["fcs/aileron-cmd-norm"] = min(max(2.0 * bank_error + 0.3 * self.bank_sum - 0.3 * roll_rate, -1.0), 1.0)
+        self.bank_sum = min(max(self.bank_sum + bank_error * dt, -0.5), 0.5)
+        fdm["fcs/aileron-cmd-norm"] = min(max(gains.bank * bank_error + gains.bank_integral * self.bank_sum
+                                              - gains.roll_damping * roll_rate, -1.0), 1.0)
         gamma = math.atan2(velocity[2], max(math.hypot(velocity[0], velocity[1]), 1e-6))
         # a banked turn needs more lift for the same climb: a little more up-elevator
-        climb_error = climb - gamma + 0.05 * (1.0 / max(math.cos(phi), 0.3) - 1.0)
-        self.climb_sum = min(max(self.climb_sum + climb_error * self.dt, -0.5), 0.5)
-        fdm["fcs/elevator-cmd-norm"] = min(max(-(3.0 * climb_error + 1.0 * self.climb_sum) + 0.5 * pitch_rate,
-                                               -1.0), 1.0)
+        climb_error = climb - gamma + gains.turn_lift * (1.0 / max(math.cos(phi), 0.3) - 1.0)
+        self.climb_sum = min(max(self.climb_sum + climb_error * dt, -0.5), 0.5)
+        fdm["fcs/elevator-cmd-norm"] = min(max(-(gains.climb * climb_error + gains.climb_integral * self.climb_sum)
+                                               + gains.pitch_damping * pitch_rate, -1.0), 1.0)
         speed_error = airspeed - speed
-        self.speed_sum = min(max(self.speed_sum + speed_error * self.dt, -20.0), 20.0)
-        fdm["fcs/throttle-cmd-norm"] = min(max(self.throttle_trim + 0.1 * speed_error + 0.02 * self.speed_sum,
-                                               0.0), 1.0)
+        self.speed_sum = min(max(self.speed_sum + speed_error * dt, -20.0), 20.0)
+        throttle = min(max(self.throttle_trim + gains.speed * speed_error + gains.speed_integral * self.speed_sum
+                           + gains.climb_throttle * climb, 0.0), 1.0)
+        for engine in range(self.frame.engines):
+            fdm[f"fcs/throttle-cmd-norm[{engine}]"] = throttle
+        if gains.sideslip or gains.yaw_damping:  # rudder: coordination and a yaw damper
+            theta = fdm["attitude/theta-rad"]
+            turning = 9.80665 * math.sin(phi) * math.cos(theta) / max(speed, 1.0)  # a coordinated turn's yaw rate
+            fdm["fcs/rudder-cmd-norm"] = min(max(gains.yaw_damping * (fdm["velocities/r-rad_sec"] - turning)
+                                                 - gains.sideslip * fdm["aero/beta-rad"], -1.0), 1.0)
+        if gains.spoilers:  # faster than commanded with the throttle closed: spoilers out
+            fdm["fcs/speedbrake-cmd-norm"] = min(max(-gains.spoilers * (speed_error + 1.0), 0.0), 1.0) \
+                if throttle <= 0.0 else 0.0
 
 
 def _start(jsbsim, points: np.ndarray, origin: Origin, settings: FlightSettings, scratch: str):
-    """A JSBSim run of the c172x, airborne at the path's first point, trimmed, engine running.
+    """A JSBSim run of the airframe, airborne at the path's first point, trimmed where JSBSim
+    can, engines running, wind and turbulence acting.
 
     The model's own output directive opens a CSV file whatever :meth:`disable_output` says, so
     its output path is ``scratch``, a private temporary folder removed after the flight: nothing
     is written into the user's folders."""
-    jsbsim.FGJSBBase().debug_lvl = 0  # no start-up banner on standard output
-    fdm = jsbsim.FGFDMExec(None)  # None: the aircraft bundled with the jsbsim package
-    fdm.set_debug_level(0)
-    fdm.set_output_path(scratch)
-    if not fdm.load_model(settings.aircraft):
-        raise UavplanError(f"JSBSim could not load the {settings.aircraft} model")
+    frame = airframe(settings.aircraft)
+    fdm = frame.load(jsbsim, scratch)
+    if not fdm.load_model(frame.model):
+        raise UavplanError(f"JSBSim could not load the {frame.name} model")
     fdm.disable_output()
     latitude, longitude, height = (float(np.asarray(value)[0]) for value in to_geodetic(points[:1], origin))
     first_leg = points[1] - points[0]
@@ -155,23 +171,31 @@ def _start(jsbsim, points: np.ndarray, origin: Origin, settings: FlightSettings,
     fdm["ic/psi-true-deg"] = heading
     fdm["ic/vt-kts"] = settings.law.airspeed / KNOTS
     fdm["ic/gamma-deg"] = 0.0
+    if not fdm.run_ic():
+        raise UavplanError("JSBSim refused the initial conditions")
+    fdm["propulsion/set-running"] = -1  # every engine
+    for engine in range(frame.engines):
+        fdm[f"fcs/throttle-cmd-norm[{engine}]"] = frame.throttle
+        if frame.mixture is not None:
+            fdm[f"fcs/mixture-cmd-norm[{engine}]"] = frame.mixture  # leaned for altitude
+    if frame.trims:
+        try:
+            fdm["simulation/do_simple_trim"] = 1
+        except Exception:  # an untrimmable start still flies: the inner loops take over from the first step
+            pass
+    _weather(fdm, settings)
+    return fdm
+
+
+def _weather(fdm, settings: FlightSettings) -> None:
+    """The wind and the turbulence, set after the initial conditions (run_ic resets the wind)."""
     towards = math.radians(settings.wind_from_deg + 180.0)
     fdm["atmosphere/wind-north-fps"] = settings.wind_speed * math.cos(towards) / FEET
     fdm["atmosphere/wind-east-fps"] = settings.wind_speed * math.sin(towards) / FEET
-    if not fdm.run_ic():
-        raise UavplanError("JSBSim refused the initial conditions")
     if TURBULENCE[settings.turbulence]:
         fdm["atmosphere/turb-type"] = 3  # MIL-F-8785C, as JSBSim's ttMilspec
         fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_fps"] = max(settings.wind_speed, 5.0) / FEET
         fdm["atmosphere/turbulence/milspec/severity"] = TURBULENCE[settings.turbulence]
-    fdm["propulsion/set-running"] = -1
-    fdm["fcs/mixture-cmd-norm"] = 0.87  # leaned for altitude
-    fdm["fcs/throttle-cmd-norm"] = 0.7
-    try:
-        fdm["simulation/do_simple_trim"] = 1
-    except Exception:  # an untrimmable start still flies: the inner loops take over from the first step
-        pass
-    return fdm
 
 
 def fly_path(points: np.ndarray, origin: Origin, settings: FlightSettings = FlightSettings(),
@@ -203,7 +227,7 @@ def _fly(fdm, follower: PathFollower, origin: Origin, settings: FlightSettings, 
     """The guidance loop: guidance steps, inner-loop steps between them, the track."""
     dt = fdm.get_delta_t()
     steps = max(1, int(round(1.0 / (settings.guidance_hz * dt))))
-    loops = _InnerLoops(dt, float(fdm["fcs/throttle-cmd-norm"]))
+    loops = InnerLoops(airframe(settings.aircraft), dt, float(fdm["fcs/throttle-cmd-norm[0]"]))
     time_limit = settings.time_limit_factor * follower.length / settings.law.airspeed + 120.0
     rows, status = [], "time limit"
 
