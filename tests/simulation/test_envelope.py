@@ -126,3 +126,13 @@ def test_a_plan_for_the_default_aircraft_is_flown_with_every_check_kept(capsys, 
     assert calm["flight"]["samples"] != windy["flight"]["samples"] or \
         calm["flight"]["worst_cross_track_m"] != windy["flight"]["worst_cross_track_m"]  # the wind acts
     assert np.isfinite(windy["check"]["flown_length_m"])
+
+
+@pytest.mark.parametrize("arguments, message", [
+    (("aircraft", "measure", "zeppelin", "--out", "table.json"), "aircraft 'zeppelin'"),
+    (("aircraft", "measure", "motorglider", "--default", "c172x", "--out", "table.json"), "--default c172x"),
+    (("aircraft", "measure", "motorglider", "--out", "."), "--out"),
+    (("aircraft", "--json", "."), "--json"),
+])
+def test_the_aircraft_command_refuses_bad_input_before_any_flight(capsys, here, arguments, message):
+    refused(capsys, here, *arguments, message=message)
