@@ -54,6 +54,7 @@ __all__ = [
     "flown_legs",
     "LegGeometry",
     "leg_geometries",
+    "level_geometry",
 ]
 
 
@@ -607,3 +608,31 @@ def leg_geometries(instance: Instance, indices) -> list[LegGeometry]:
             horizontal=float(legs.horizontal[leg]) if level else 0.0,
             helix=float(legs.helices[leg]) if level and flyable else 0.0))
     return geometries
+
+
+def level_geometry(start, end, heading, radius: float, climb_deg: float, descent_deg: float) -> LegGeometry:
+    """One leg from ``start`` with the horizontal ``heading`` (a 2- or 3-vector) to ``end``,
+    flown within flight-path limits (degrees; 90: none) with level turns of ``radius``, as a
+    :class:`LegGeometry` (the leg of :func:`level_leg`): for a mission's take-off climb-out
+    and landing descent, which are not legs of the field.
+
+    Examples
+    --------
+    >>> leg = level_geometry((0, 0, 50), (700, 0, 1_000), (1, 0), 200.0, 8.0, 8.0)
+    >>> leg.helix_turns, round(leg.flight_path_angle, 6)  # 950 m up in 700 m: a helix at 8 degrees
+    (4, 8.0)
+    """
+    start = np.asarray(start, dtype=np.float64)
+    end = np.asarray(end, dtype=np.float64)
+    hx, hy = float(heading[0]), float(heading[1])
+    norm = math.hypot(hx, hy)
+    if norm == 0:
+        raise ValueError("a leg's heading needs a horizontal part")
+    hx, hy = hx / norm, hy / norm
+    length, flat, helix, angle, ox, oy, side = level_leg(hx, hy, False, *start, *end, float(radius), climb_deg,
+                                                         descent_deg)
+    return LegGeometry(start=start.copy(), end=end.copy(), length=float(length), radius=float(radius),
+                       turn_angle=float(angle) if math.isfinite(length) else 0.0,
+                       heading_in=np.array([hx, hy, 0.0]), heading_out=np.array([ox, oy, 0.0]),
+                       normal=np.array([-side * hy, side * hx, 0.0]), level=True, horizontal=float(flat),
+                       helix=float(helix) if math.isfinite(length) else 0.0)

@@ -34,8 +34,8 @@ import numpy as np
 
 from .errors import InstanceError
 
-__all__ = ["Origin", "ALTITUDE_MODES", "HEIGHT_RANGE", "parse_origin", "to_geodetic", "to_local", "curvature_drop",
-           "check_heights"]
+__all__ = ["Origin", "at_height", "ALTITUDE_MODES", "HEIGHT_RANGE", "parse_origin", "to_geodetic", "to_local",
+           "curvature_drop", "check_heights"]
 
 ALTITUDE_MODES = ("tangent", "level")
 #: Mean Earth radius (m), for the curvature estimates in messages only.
@@ -147,6 +147,28 @@ def to_geodetic(points: np.ndarray, origin: Origin) -> tuple[np.ndarray, np.ndar
     latitude, longitude, _ = pymap3d.enu2geodetic(east, north, np.zeros_like(up), origin.latitude, origin.longitude,
                                                   origin.altitude)
     return latitude, longitude, origin.altitude + up
+
+
+def at_height(x: float, y: float, height: float, origin: Origin) -> np.ndarray:
+    """The local point (x, y, z) whose ellipsoidal height is ``height``: in ``tangent`` mode the
+    plane's up leans from the vertical, so z is found by a few Newton steps (each height error
+    moves it along the plane's up, nearly the vertical).
+
+    Examples
+    --------
+    >>> origin = Origin(30.5, 114.3, 50.0)
+    >>> point = at_height(0.0, 50_000.0, 50.0, origin)
+    >>> round(float(point[2]), 1), round(float(to_geodetic(point[None, :], origin)[2][0]), 6)
+    (-196.8, 50.0)
+    """
+    z = float(height - origin.altitude)
+    for _ in range(4):
+        _, _, reached = to_geodetic(np.array([[x, y, z]]), origin)
+        miss = float(height - np.asarray(reached)[0])
+        z += miss
+        if abs(miss) < 1e-9:
+            break
+    return np.array([float(x), float(y), z])
 
 
 def to_local(latitude, longitude, height, origin: Origin) -> np.ndarray:

@@ -174,10 +174,11 @@ def _header_lines(console, instance: Instance, preset_name: str | None) -> None:
 
 
 def print_result(instance: Instance, result: Result, preset_name: str | None = None, stream=None,
-                 verbose: bool = False, console=None) -> None:
+                 verbose: bool = False, console=None, airspeed: float | None = None) -> None:
     """The result on the console: the field, limits and model, the route, its length,
     corrections and optimality, and the per-point table. A front prints one compact row per
-    point (``verbose``: each point's route and table too)."""
+    point (``verbose``: each point's route and table too). With ``airspeed`` (m/s), the
+    route's flight time from A to B at it."""
     console = console or make_console(stream)
     _header_lines(console, instance, preset_name)
     console.print(f"algorithm: {result.algorithm}   objective: {result.objective}" +
@@ -201,6 +202,11 @@ def print_result(instance: Instance, result: Result, preset_name: str | None = N
         console.print(f"[bold red]checked by uavplan[/bold red]: {escape(result.stats['plugin_check'])}")
     if result.stats.get("stopped") == "time limit":
         console.print(f"stopped by the time limit (--time-limit) after {result.stats.get('generations', '?')} generations")
+    if airspeed:
+        seconds = int(round(result.length / airspeed))
+        hours, rest = divmod(seconds, 3600)
+        text = f"{hours} h {rest // 60:02d} min {rest % 60:02d} s" if hours else f"{rest // 60} min {rest % 60:02d} s"
+        console.print(f"flight time from A to B: {text} at {airspeed:g} m/s")
     console.print(f"time: {result.seconds:.3f} s")
 
 

@@ -1,6 +1,7 @@
 """Complete missions for an autopilot: home, takeoff or airborne start, the action at B, the
-acceptance radius, long legs split along the same line, and each profile's limits checked
-(and refused in one line naming the limit)."""
+acceptance radius, long legs split along the same line (--max-leg), each profile's limits
+checked (and refused in one line naming the limit), and the fixed-wing shape of the px4 and
+ardupilot profiles (take-off, climb-out, speed item, landing sequence)."""
 
 from __future__ import annotations
 
@@ -49,10 +50,17 @@ def test_dataset_1_at_r200_meets_each_profile_and_reads_back_to_the_millimetre(t
         assert len(mission.items()) <= profile.max_items
     # The splits lie on the planned legs: the waypoints' path is the plan's (arcs as chords).
     assert abs(mission.path_length - mission.planned_length) <= mission.arc_tolerance
-    # It starts at A's position, ends with the action at B, and flies through every waypoint.
     items = mission.items()
-    assert items[0] == (22, 0) and items[1] == (16, 0) and items[-1] == (17, len(mission.points) - 1)
-    assert mission.points[0].local == tuple(field.coordinates[field.a_index])
+    first, b_point = mission.span
+    assert mission.points[first].local == tuple(field.coordinates[field.a_index])
+    if profile.fixed_wing:
+        # a take-off near home, the speed item, the climb-out and route, and a landing sequence after B
+        assert items[0] == (22, 0) and mission.points[0].role == "takeoff" and items[1] == (178, None)
+        assert (189, b_point) in items and items[-1] == (21, len(mission.points) - 1)
+        assert mission.points[-1].role == "touchdown"
+    else:
+        # it starts at A's position, ends with the action at B, and flies through every waypoint
+        assert items[0] == (22, 0) and items[1] == (16, 0) and items[-1] == (17, len(mission.points) - 1)
     for suffix in (".plan", ".waypoints"):
         path = tmp_path / f"mission{suffix}"
         write_mission(path, mission)
@@ -66,26 +74,32 @@ def test_dataset_1_at_r200_meets_each_profile_and_reads_back_to_the_millimetre(t
         assert abs(evaluated["length_m"] - planned.length) < 1e-3
 
 
-def test_px4_split_waypoints_load_in_pymavlink_with_no_leg_over_900_m(tmp_path, turning1):
+def test_px4_missions_of_older_firmware_split_at_max_leg_and_load_in_pymavlink(tmp_path, turning1):
     from pymavlink import mavwp
 
     field, route = turning1
-    mission = build_mission(field, route, options=MissionOptions(autopilot="px4", at_b="land"))
+    current = build_mission(field, route, options=MissionOptions(autopilot="px4", at_b="land"))
+    assert not any(point.role == "split" for point in current.points)  # PX4 1.14 removed MIS_DIST_WPS
+    mission = build_mission(field, route, options=MissionOptions(autopilot="px4", at_b="land", max_leg=900.0))
+    assert _earth_legs(mission, False).max() <= 900.0 and any(point.role == "split" for point in mission.points)
     path = tmp_path / "px4.waypoints"
     write_mission(path, mission)
     loader = mavwp.MAVWPLoader()
     assert loader.load(str(path)) == len(mission.items()) + 1
     commands = [loader.wp(number).command for number in range(1, loader.count())]
-    assert commands[0] == 22 and commands[-1] == 21 and set(commands[1:-1]) == {16}
-    land, b = loader.wp(loader.count() - 1), loader.wp(loader.count() - 2)
-    assert (land.x, land.y) == (b.x, b.y)
+    assert commands[:2] == [22, 178] and commands[-1] == 21 and set(commands[2:-1]) == {16, 189}
+    land = loader.wp(loader.count() - 1)
+    assert land.z == 0.0  # on the ground: 0 m above home
+    assert all(math.isnan(loader.wp(number).param4) for number in range(1, loader.count())
+               if loader.wp(number).command in (16, 22, 21))  # yaw: NaN, the autopilot's, as in the .plan
 
 
 def test_splitting_a_straight_leg_keeps_its_line_length_and_errors():
     field = load_instance("gmcm2019-1").with_options(origin=ORIGIN)
     route = list(solve(field).route)
     plain = build_mission(field, route)
-    split = build_mission(field, route, options=MissionOptions(autopilot="px4"))
+    split = build_mission(field, route, options=MissionOptions(autopilot="px4", max_leg=900.0, start="airborne",
+                                                               at_b="loiter"))
     assert len(split.points) > len(plain.points)
     assert abs(split.path_length - plain.path_length) < 1e-6 and abs(split.earth_length - plain.earth_length) < 1e-3
     local = np.array([point.local for point in split.points])
@@ -164,10 +178,13 @@ def test_bad_mission_options_are_one_line(tmp_path, capsys, arguments, message):
 def test_the_export_says_what_it_changed(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     code, _, err = run_cli(capsys, "solve", "gmcm2019-1", "--origin", "30.5,114.3,50", "--export", "m.plan",
-                           "--autopilot", "px4", "--at-b", "land")
+                           "--autopilot", "px4", "--max-leg", "900")
     assert code == 0 and (tmp_path / "m.plan").exists()
-    assert "mission (px4): split 9 legs longer than 900 m into 108 added waypoints on the same straight lines" in err
-    assert "takeoff at A to 4,999.8 m; land at B; every waypoint flown through, acceptance radius 5 m" in err
+    assert "mission (px4): split 10 legs longer than 900 m into 112 added waypoints on the same straight lines" in err
+    assert "home on the ground below A, at the origin's height; takeoff to" in err
+    assert "climb-out to A within 5 degrees" in err and "land: DO_LAND_START at B, descent within 5 degrees" in err
+    assert "PX4 fixed-wing switches waypoints at its own guidance distance" in err
+    assert "flight time" in err and "at 45 m/s" in err
 
 
 @pytest.mark.parametrize("autopilot, at_b", [("px4", "land"), ("ardupilot", "rtl"), ("generic", "loiter")])

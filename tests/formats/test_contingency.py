@@ -100,7 +100,8 @@ def test_the_cli_writes_the_folder_and_its_manifest(tmp_path, capsys, monkeypatc
     assert read_mission_route(tmp_path / "missions" / "nominal.plan", field)[0] == nominal["route"]
     plan = json.loads((tmp_path / "missions" / manifest["missions"][1]["file"]).read_text())
     commands = [item["command"] for item in plan["mission"]["items"]]
-    assert commands[0] == 16 and commands[-1] == 21  # a continuation: airborne, and it lands at B
+    # a continuation: airborne (the speed item first, no take-off), and its landing sequence after B
+    assert commands[:2] == [178, 16] and 22 not in commands and commands[-1] == 21 and 189 in commands
 
 
 def test_hostile_policy_exports_are_one_line(tmp_path, capsys, monkeypatch):

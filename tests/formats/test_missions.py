@@ -87,9 +87,16 @@ def test_waypoints_load_in_pymavlink(tmp_path, turning1):
     loader = mavwp.MAVWPLoader()
     assert loader.load(str(path)) == len(mission.points) + 3  # home, takeoff, every waypoint, loiter at B
     home = loader.wp(0)
-    below_a = enu_to_geodetic_by_hand(np.array([[*mission.points[0].local[:2], 0.0]]), ORIGIN)  # home: below A
+    # Home: on the ground below A, at the origin's height (not on the tangent plane, 197 m above
+    # the ground 50 km out); found here by bisection on the independent conversion.
+    low, high = -1_000.0, 1_000.0
+    for _ in range(80):
+        middle = (low + high) / 2
+        height = enu_to_geodetic_by_hand(np.array([[*mission.points[0].local[:2], middle]]), ORIGIN)[2][0]
+        low, high = (middle, high) if height < ORIGIN.altitude else (low, middle)
+    below_a = enu_to_geodetic_by_hand(np.array([[*mission.points[0].local[:2], low]]), ORIGIN)
     assert home.frame == 0 and abs(home.x - below_a[0][0]) < 1e-9 and abs(home.y - below_a[1][0]) < 1e-9
-    assert abs(home.z - below_a[2][0]) < 1e-4
+    assert home.z == ORIGIN.altitude and -200 < low < -190
     expected = enu_to_geodetic_by_hand(np.array([point.local for point in mission.points]), ORIGIN)
     takeoff, loiter = loader.wp(1), loader.wp(loader.count() - 1)
     assert (takeoff.command, takeoff.x, takeoff.y) == (22, loader.wp(2).x, loader.wp(2).y)
@@ -168,11 +175,19 @@ def test_plan_loads_in_mavsdk(tmp_path, turning1, autopilot):
                           timeout=120, cwd=tmp_path)
     assert done.returncode == 0, done.stderr[-2000:]
     items = json.loads(done.stdout.strip().splitlines()[-1])
-    assert len(items) == len(mission.points) + 2 and (items[0][0], items[-1][0]) == (22, 17)
-    items = items[1:-1]
+    written = mission.items()
+    assert len(items) == len(written) and [item[0] for item in items] == [command for command, _ in written]
     relative = mission.relative_altitude
-    for number, (command, frame, x, y, z) in enumerate(items):
-        assert (command, frame) == (16, 3)
+    if mission.options.profile.fixed_wing:
+        # take-off near home, the speed item, ..., DO_LAND_START, NAV_LAND on the ground
+        assert (items[0][0], items[1][0], items[-1][0]) == (22, 178, 21) and 189 in [item[0] for item in items]
+        assert abs(items[-1][4]) < 0.01  # NAV_LAND at 0 m above home
+    else:
+        assert (items[0][0], items[-1][0]) == (22, 17)
+    for (command, frame, x, y, z), (_, number) in zip(items, written):
+        if command != 16:
+            continue
+        assert frame == 3
         assert abs(x / 1e7 - mission.latitude[number]) <= 1e-7 and abs(y / 1e7 - mission.longitude[number]) <= 1e-7
         assert abs(z - relative[number]) < 0.01
 
@@ -432,7 +447,7 @@ def test_an_unlikely_route_is_exported_with_a_warning_or_refused(tmp_path, capsy
     assert code == 1 and "below --min-success 0.9: nothing written" in err and list(tmp_path.iterdir()) == []
     code, _, err = run(capsys, "solve", "gmcm2019-2", "--objective", "robust", "--origin", "30.5,114.3", "--export",
                        "m.plan", "--min-success", "0.9")
-    assert code == 0 and "warning" not in err and (tmp_path / "m.plan").exists()  # probability 1: no warning
+    assert code == 0 and "warning: this mission arrives" not in err and (tmp_path / "m.plan").exists()  # probability 1
     code, _, err = run(capsys, "solve", "gmcm2019-1", "--min-success", "1.5")
     assert code == 2 and "expected a probability between 0 and 1" in err
 

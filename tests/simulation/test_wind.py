@@ -70,3 +70,25 @@ def test_a_seed_gives_the_same_gusts_and_another_seed_others():
     assert not np.array_equal(calm[:length], first[:length])
     assert np.abs(calm[:100] - first[:100]).max() > 0.5
     assert math.isfinite(float(np.abs(first).max()))
+
+
+def test_the_command_line_flies_one_mission_calm_and_in_wind_differently(capsys, here):
+    from commands import run_cli
+
+    (here / "gentle.csv").write_text("id,x,y,z,kind,unreliable\n0,0,0,1000,A,0\n1,4000,300,1080,V,0\n"
+                                     "2,8000,-200,1150,H,0\n3,12000,200,1080,V,0\n4,16000,0,1000,B,0\n")
+    assert run_cli(capsys, "evaluate", "gentle.csv", "--preset", "gmcm2019-1", "--route", "0,1,2,3,4", "--origin",
+                   "30.5,114.3,50", "--export", "gentle.plan", "-q")[0] == 0
+    reports = []
+    for weather in ((), ("--wind", "12,0", "--turbulence", "moderate", "--seed", "1")):
+        code, _, err = run_cli(capsys, "simulate", "gentle.csv", "gentle.plan", "--preset", "gmcm2019-1", *weather,
+                               "--json", "flight.json", "-q")
+        import json
+
+        reports.append(json.loads((here / "flight.json").read_text()))
+        (here / "flight.json").unlink()
+        assert code in (0, 1), err
+    calm, windy = reports
+    assert calm["wind"]["speed_m_s"] == 0 and windy["wind"]["speed_m_s"] == 12.0
+    assert (calm["flight"]["samples"], calm["flight"]["worst_cross_track_m"]) != \
+        (windy["flight"]["samples"], windy["flight"]["worst_cross_track_m"])

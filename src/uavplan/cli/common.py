@@ -222,16 +222,36 @@ def mission_options(group) -> None:
     from ..formats.autopilots import AUTOPILOTS, END_ACTIONS, START_MODES
 
     group.add_argument("--autopilot", choices=tuple(AUTOPILOTS), default="generic",
-                       help="meet this autopilot's mission limits (docs/missions.md): long legs are split along "
-                            "the same line, what cannot be met is refused; generic (default) applies none")
+                       help="meet this autopilot's mission limits and shape (docs/missions.md): px4 and ardupilot "
+                            "missions are fixed-wing ones (take-off and climb-out, a speed item, a landing "
+                            "sequence); what cannot be met is refused; generic (default) applies none; dji is "
+                            "deprecated")
     group.add_argument("--home", metavar="LAT,LON[,ALT]",
-                       help="home (launch) position, ellipsoidal height in metres; default: on the ground below A")
+                       help="home (launch) position, ellipsoidal height in metres; default: on the ground below A, at "
+                            "the origin's height")
     group.add_argument("--start", choices=START_MODES, default="takeoff",
-                       help="takeoff (default): a takeoff item at A to A's altitude; airborne: already flying at A")
-    group.add_argument("--at-b", choices=END_ACTIONS, default="loiter",
-                       help="at B: land, loiter (default, unlimited) or rtl (return to launch)")
+                       help="takeoff (default): a takeoff item (px4, ardupilot: to --takeoff-height near home, then a "
+                            "climb-out to A within the climb limit; else at A to A's altitude); airborne: already "
+                            "flying at A")
+    group.add_argument("--at-b", choices=END_ACTIONS,
+                       help="at B: land, loiter (unlimited) or rtl (return to launch); default land for px4 and "
+                            "ardupilot (a landing sequence within the descent limit), else loiter")
     group.add_argument("--acceptance-radius", metavar="M", type=float, default=5.0,
-                       help="every waypoint is flown through and reached within M metres (default 5)")
+                       help="every waypoint is flown through and reached within M metres (default 5; ArduPlane takes "
+                            "at most 255; PX4 fixed-wing ignores it)")
+    group.add_argument("--airspeed", metavar="V", type=float,
+                       help="the mission's true airspeed, m/s: its speed item, cruise speed and flight time (default: "
+                            "the --aircraft's, else 45)")
+    group.add_argument("--takeoff-height", metavar="M", type=float, default=50.0,
+                       help="a fixed-wing take-off's height above home before the climb-out (default 50)")
+    group.add_argument("--max-leg", metavar="M", type=float,
+                       help="split legs longer than M metres along the same line (older firmware, e.g. PX4 before "
+                            "1.14 and its MIS_DIST_WPS of 900 m); default: no split")
+    group.add_argument("--endurance", metavar="MIN", type=float,
+                       help="refuse (exit 1, nothing written) a mission whose flight time at the airspeed, in --wind "
+                            "where given, is longer than MIN minutes")
+    group.add_argument("--wind", metavar="SPEED,FROM", dest="mission_wind", type=wind_vector,
+                       help="a steady wind for the flight time: m/s and degrees from north it blows from")
 
 
 def mission_request(args):
@@ -245,14 +265,74 @@ def mission_request(args):
 
         parsed = parse_origin(home, what="--home")
         home = (parsed.latitude, parsed.longitude, parsed.altitude)
+    airspeed = mission_airspeed(args)
+    endurance = getattr(args, "endurance", None)
+    if endurance is not None and not (math.isfinite(endurance) and 0 < endurance <= 100_000):
+        raise UavplanError(f"--endurance must be a positive number of minutes, got {endurance:g}")
     try:
         return MissionOptions(autopilot=getattr(args, "autopilot", "generic"), start=getattr(args, "start", "takeoff"),
-                              at_b=getattr(args, "at_b", "loiter"),
+                              at_b=getattr(args, "at_b", None),
                               acceptance_radius=getattr(args, "acceptance_radius", 5.0),
-                              arc_tolerance=args.arc_tolerance, home=home)
+                              arc_tolerance=args.arc_tolerance, home=home, airspeed=airspeed,
+                              takeoff_height=getattr(args, "takeoff_height", 50.0), max_leg=getattr(args, "max_leg", None))
     except UavplanError as error:
-        message = str(error).replace("acceptance radius", "--acceptance-radius")
+        message = str(error)
+        for words, option in (("acceptance radius", "--acceptance-radius"), ("airspeed", "--airspeed"),
+                              ("take-off height", "--takeoff-height"), ("max leg", "--max-leg")):
+            message = message.replace(words, option, 1) if message.startswith(words) else message
         raise UavplanError(message) from None
+
+
+def wind_vector(text: str) -> tuple[float, float]:
+    """An argparse type: ``SPEED,FROM`` (m/s, degrees from north the wind blows from)."""
+    try:
+        speed, direction = (float(value) for value in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected SPEED,FROM (m/s, degrees from north), got {text!r}") from None
+    if not (math.isfinite(speed) and 0 <= speed <= 100 and math.isfinite(direction) and -360 <= direction <= 360):
+        raise argparse.ArgumentTypeError(f"expected a speed in [0, 100] m/s and a direction in [-360, 360] degrees, "
+                                         f"got {text!r}")
+    return speed, direction
+
+
+def flight_time_text(seconds: float) -> str:
+    """``1 h 05 min 12 s`` or ``38 min 07 s``."""
+    seconds = int(round(seconds))
+    hours, rest = divmod(seconds, 3600)
+    minutes, seconds = divmod(rest, 60)
+    return (f"{hours} h {minutes:02d} min {seconds:02d} s" if hours else f"{minutes} min {seconds:02d} s")
+
+
+def mission_airspeed(args) -> float:
+    """The airspeed a command's missions and flight times take: --airspeed, else the
+    --aircraft's, else the default."""
+    from ..formats.autopilots import DEFAULT_AIRSPEED
+
+    airspeed = getattr(args, "airspeed", None)
+    if airspeed is not None:
+        return float(airspeed)
+    envelope = _envelope(args)
+    return envelope.airspeed_mps if envelope is not None else DEFAULT_AIRSPEED
+
+
+def endurance_exceeded(args, mission) -> bool:
+    """Whether the mission's flight time (in --wind where given) is longer than --endurance; says
+    so in one line (the caller writes nothing and exits 1)."""
+    endurance = getattr(args, "endurance", None)
+    if endurance is None or mission is None:
+        return False
+    wind = getattr(args, "mission_wind", None)
+    seconds = mission.flight_time(wind)
+    if seconds <= endurance * 60.0:
+        return False
+    print(f"uavplan: the mission flies {flight_time_text(seconds)} at {mission.options.airspeed:g} m/s"
+          f"{_wind_words(wind)}, longer than --endurance {endurance:g} min: nothing written", file=sys.stderr,
+          flush=True)
+    return True
+
+
+def _wind_words(wind) -> str:
+    return f" in a {wind[0]:g} m/s wind from {wind[1]:g} degrees" if wind and wind[0] else ""
 
 
 def check_exports(args, instance) -> None:
@@ -262,6 +342,7 @@ def check_exports(args, instance) -> None:
     exports = getattr(args, "export", None) or []
     if not exports:
         return
+
     option = getattr(args, "export_option", "--export")  # uavplan export names its missions --out
     for path in exports:
         if path == "-":
@@ -342,9 +423,23 @@ def write_exports(args, instance, route, probability: float | None = None, missi
     for path in exports:
         write_mission(path, mission)
         wrote(args, path)
+    from ..formats.autopilots import DEPRECATED_AUTOPILOTS
+
+    if mission.options.autopilot in DEPRECATED_AUTOPILOTS:
+        say(args, f"note: {DEPRECATED_AUTOPILOTS[mission.options.autopilot]}")
     say(args, f"mission: {mission.summary()}")
     for change in mission.changes:
         say(args, f"mission ({mission.options.autopilot}): {change}")
+    wind = getattr(args, "mission_wind", None)
+    timing = f"flight time {flight_time_text(mission.flight_time())} at {mission.options.airspeed:g} m/s"
+    if wind and wind[0]:
+        timing += f", {flight_time_text(mission.flight_time(wind))}{_wind_words(wind)}"
+    say(args, f"mission: {timing} ({mission.flown_length / 1000:,.1f} km, take-off and landing included)")
+    radius = mission.options.acceptance_radius
+    if mission.options.profile.honours_acceptance_radius and instance.tracking_margin < 2.0 * radius:
+        say(args, f"warning: the tracking margin ({instance.tracking_margin:g} m) is less than twice the acceptance "
+                  f"radius ({radius:g} m): a waypoint passed {radius:g} m off makes its legs up to {2 * radius:g} m "
+                  f"longer than planned (--tracking-margin {2 * radius:g}; docs/missions.md)")
     probability = _success_probability(instance, route, probability)
     if probability is not None and probability < 1.0:
         say(args, f"warning: this mission arrives with probability {probability:.6f} (unreliable corrections may "

@@ -27,6 +27,25 @@ def _wind(text: str) -> tuple[float, float]:
     return speed, direction
 
 
+def route_part(local, tags, instance, tolerance: float):
+    """The waypoints from A to B (a fixed-wing mission's take-off climb-out and landing come
+    before and after them, and are not flown: the flight check starts airborne at A): by the
+    waypoints' tags where they have them, else the first waypoint on A and the last on B."""
+    import numpy as np
+
+    roles = [tag.get("role") if isinstance(tag, dict) else None for tag in tags]
+    if "A" in roles and "B" in roles:
+        first, last = roles.index("A"), len(roles) - 1 - roles[::-1].index("B")
+    else:
+        near_a = np.flatnonzero(np.linalg.norm(local - instance.coordinates[instance.a_index], axis=1) <= tolerance)
+        near_b = np.flatnonzero(np.linalg.norm(local - instance.coordinates[instance.b_index], axis=1) <= tolerance)
+        first = int(near_a[0]) if near_a.size else 0
+        last = int(near_b[-1]) if near_b.size else len(local) - 1
+    if last <= first:
+        return local, tags
+    return local[first:last + 1], tags[first:last + 1]
+
+
 def mission_route(path, instance, local, tags, tolerance: float) -> list[int]:
     """The field points a mission is meant to pass, in order: its uavplan tags where it has them
     (a waypoint may have been moved: the flight check measures how far it passes the point),
@@ -90,6 +109,7 @@ def _command_simulate(args) -> int:
     require_jsbsim()
     instance, _ = load_field(args)
     local, tags, origin = read_mission_waypoints(args.mission, instance)
+    local, tags = route_part(local, tags, instance, args.match_tolerance)
     route = (parse_route(args.route) if args.route else
              mission_route(args.mission, instance, local, tags, args.match_tolerance))
     planned = evaluate_route(instance, route)

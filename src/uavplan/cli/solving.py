@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from ..errors import UavplanError
 from .common import (FieldRequest, add_command, build_exports, check_envelope, check_exports, check_fits,
-                    check_output_paths, count_number, deprecated, envelope_notes, field_options, field_options_checked,
-                    geodetic_options, load_field, metaheuristic_options, metaheuristic_settings, mission_options,
-                    output_options, route_too_unlikely, say, workbook_routes, write_exports, write_outputs, wrote)
+                    check_output_paths, count_number, deprecated, endurance_exceeded, envelope_notes, field_options,
+                    field_options_checked, geodetic_options, load_field, metaheuristic_options,
+                    metaheuristic_settings, mission_airspeed, mission_options, output_options, route_too_unlikely,
+                    say, workbook_routes, write_exports, write_outputs, wrote)
 
 __all__ = ["add_commands"]
 
@@ -65,11 +66,13 @@ def _command_solve(args) -> int:
         return 1
     data = result_to_dict(instance, result, preset_name)
     mission = build_exports(args, instance, route)  # refused before anything is written
+    if endurance_exceeded(args, mission):
+        return 1
     write_outputs(args, instance, data, workbook_routes(result))
     write_exports(args, instance, route, probability, mission)
     envelope_notes(args, instance, route)
     if not quiet:
-        print_result(instance, result, preset_name, verbose=args.verbose)
+        print_result(instance, result, preset_name, verbose=args.verbose, airspeed=mission_airspeed(args))
     if args.xlsx and not result.feasible:
         say(args, f"no feasible route, so {args.xlsx} was not written")
     return 0 if result.feasible else 1
@@ -108,6 +111,8 @@ def _command_evaluate(args) -> int:
     if route_too_unlikely(args, instance, route, evaluation.success_probability):
         return 1
     mission = build_exports(args, instance, route)  # refused before anything is written
+    if endurance_exceeded(args, mission):
+        return 1
     write_outputs(args, instance, data, [("evaluated route", evaluation.route)])
     write_exports(args, instance, route, evaluation.success_probability, mission)
     envelope_notes(args, instance, evaluation.route)
@@ -205,7 +210,10 @@ def _command_export(args) -> int:
         raise UavplanError(f"{args.result}: the result has no route (it found no feasible one)")
     if route_too_unlikely(args, instance, route):
         return 1
-    write_exports(args, instance, route)
+    mission = build_exports(args, instance, route)
+    if endurance_exceeded(args, mission):
+        return 1
+    write_exports(args, instance, route, mission=mission)
     return 0
 
 

@@ -10,17 +10,22 @@ The limits of each profile, with their sources, are the table of ``docs/missions
 
 - ``generic``: no limit; the mission as planned.
 - ``px4``: at most 500 mission items (``NUM_MISSIONS_SUPPORTED`` since PX4 v1.13; it was
-  2,000), at most 900 m between waypoints (``MIS_DIST_WPS``'s default, which PX4 long
-  carried; kept as the conservative limit) and from home to the first waypoint
-  (``MIS_DIST_1WP``'s default).
+  2,000) and at most 900 m from home to the first waypoint (``MIS_DIST_1WP``'s default). No
+  limit between waypoints: PX4 removed ``MIS_DIST_WPS`` in 2023 (v1.14); ``--max-leg M``
+  splits legs for older firmware. A fixed-wing PX4 switches waypoints at its guidance's own
+  distance, not at the item's acceptance radius (param 2), which it ignores.
 - ``ardupilot``: at most 700 mission items (the mission storage of Pixhawk-class boards
   holds about 724 commands of 14 bytes; more only with missions on an SD card); no distance
-  limit between waypoints.
-- ``dji``: DJI's waypoint missions (Mobile SDK ``DJIWaypointMission``, Onboard SDK): 2 to 99
-  waypoints, 0.5 to 2,000 m between adjacent waypoints (in 3-D), altitudes from -200 to
-  500 m relative to the take-off point, and at most 60 km in all counting the legs from home
-  to the first waypoint and from the last one back (100 km on newer A3/N3 firmware); the
-  take-off and the action at the end are settings of the mission, not items.
+  limit between waypoints. ArduPlane honours each item's acceptance radius, up to 255 m.
+- ``dji`` (deprecated, removed in 0.3): DJI's waypoint missions' limits (Mobile SDK
+  ``DJIWaypointMission``, Onboard SDK): 2 to 99 waypoints, 0.5 to 2,000 m between adjacent
+  waypoints (in 3-D), altitudes from -200 to 500 m relative to the take-off point, and at most
+  60 km in all; but the files uavplan writes (``.plan``, ``.waypoints``) are not files DJI's
+  apps load, so the profile is withdrawn.
+
+``px4`` and ``ardupilot`` are fixed-wing profiles: their missions take off to a safe height,
+climb out to A within the climb limit, hold the airspeed from a speed item, and end with a
+landing sequence (:mod:`uavplan.formats.fixed_wing`).
 """
 
 from __future__ import annotations
@@ -30,7 +35,9 @@ from dataclasses import dataclass
 
 from ..errors import InstanceError
 
-__all__ = ["AutopilotProfile", "AUTOPILOTS", "MissionOptions", "START_MODES", "END_ACTIONS", "autopilot_profile"]
+__all__ = ["AutopilotProfile", "AUTOPILOTS", "DEPRECATED_AUTOPILOTS", "MissionOptions", "START_MODES", "END_ACTIONS",
+           "autopilot_profile", "DEFAULT_CLIMB_DEG", "DEFAULT_DESCENT_DEG", "DEFAULT_MANOEUVRE_RADIUS",
+           "DEFAULT_AIRSPEED"]
 
 #: How a mission starts: a takeoff item at A, or the vehicle already flying at A.
 START_MODES = ("takeoff", "airborne")
@@ -53,6 +60,10 @@ class AutopilotProfile:
     name: str
     title: str
     max_items: int | None = None
+    firmware: int = 0  # QGroundControl's firmwareType (MAV_AUTOPILOT): 0 generic, 12 PX4, 3 ArduPilot
+    fixed_wing: bool = False  # the fixed-wing shape: take-off and climb-out, speed item, landing sequence
+    max_acceptance_radius: float | None = None  # the most an item's acceptance radius may be (m)
+    honours_acceptance_radius: bool = True  # whether it switches waypoints at the item's radius
     max_leg: float | None = None
     min_leg: float = 0.0
     legs_in_3d: bool = False
@@ -70,13 +81,16 @@ class AutopilotProfile:
 AUTOPILOTS = {
     "generic": AutopilotProfile("generic", "no autopilot's limits: the mission as planned"),
     "px4": AutopilotProfile(
-        "px4", "PX4", max_items=500, max_leg=900.0, max_first_leg=900.0,
+        "px4", "PX4", max_items=500, max_first_leg=900.0, firmware=12, fixed_wing=True,
+        honours_acceptance_radius=False,
         limit_names=(("max_items", "NUM_MISSIONS_SUPPORTED (500 mission items)"),
-                     ("max_leg", "MIS_DIST_WPS (900 m between waypoints)"),
+                     ("max_leg", "--max-leg"),
                      ("max_first_leg", "MIS_DIST_1WP (900 m from home to the first waypoint)"))),
     "ardupilot": AutopilotProfile(
-        "ardupilot", "ArduPilot", max_items=700,
-        limit_names=(("max_items", "the mission storage of Pixhawk-class boards (about 700 items)"),)),
+        "ardupilot", "ArduPilot", max_items=700, firmware=3, fixed_wing=True, max_acceptance_radius=255.0,
+        limit_names=(("max_items", "the mission storage of Pixhawk-class boards (about 700 items)"),
+                     ("max_leg", "--max-leg"),
+                     ("max_acceptance_radius", "ArduPlane's 255 m acceptance radius"))),
     "dji": AutopilotProfile(
         "dji", "DJI waypoint mission", max_items=99, max_leg=2000.0, min_leg=0.5, legs_in_3d=True,
         max_total=60_000.0, altitude_range=(-200.0, 500.0), items_for_ends=False,
@@ -86,6 +100,22 @@ AUTOPILOTS = {
                      ("max_total", "60 km per DJI waypoint mission, home legs included"),
                      ("altitude_range", "altitudes from -200 to 500 m relative to the take-off point"))),
 }
+
+#: Profiles kept for a release with a deprecation note: the profile, and why it goes.
+DEPRECATED_AUTOPILOTS = {
+    "dji": "--autopilot dji is deprecated and will be removed in uavplan 0.3: the files uavplan writes (.plan, "
+           ".waypoints) are not files DJI's apps load (they take DJI's own WPML missions), so its limits are checked "
+           "on a file no DJI aircraft flies",
+}
+
+#: Flight-path limits of the take-off's climb-out and the landing's descent when the plan has
+#: none (degrees): gentle enough for any fixed-wing aircraft (PX4's FW_LND_ANG defaults to 5).
+DEFAULT_CLIMB_DEG = 5.0
+DEFAULT_DESCENT_DEG = 5.0
+#: The turning radius of the take-off's and landing's helices when the plan has none (m).
+DEFAULT_MANOEUVRE_RADIUS = 200.0
+#: The default airspeed of a mission (m/s): the default aircraft's (uavplan aircraft).
+DEFAULT_AIRSPEED = 45.0
 
 
 def autopilot_profile(name: str) -> AutopilotProfile:
@@ -110,10 +140,13 @@ class MissionOptions:
     autopilot : str
         The profile whose limits the mission must meet (:data:`AUTOPILOTS`).
     start : str
-        ``takeoff`` (a takeoff item at A, climbing to A's altitude) or ``airborne`` (the vehicle
-        is flying at A when the mission starts).
-    at_b : str
-        ``land``, ``loiter`` (unlimited, at B) or ``rtl`` (return to launch).
+        ``takeoff`` (a takeoff item: at A to A's altitude for a generic mission; for a
+        fixed-wing profile, to ``takeoff_height`` near home, then the climb-out to A) or
+        ``airborne`` (the vehicle is flying at A when the mission starts).
+    at_b : str or None
+        ``land``, ``loiter`` (unlimited, at B) or ``rtl`` (return to launch); None: ``land``
+        for a fixed-wing profile (PX4's fixed-wing mission check asks for a landing), else
+        ``loiter``.
     acceptance_radius : float
         Metres: a waypoint is reached within this distance; every waypoint is flown through
         (MAVLink's pass radius 0, no hold).
@@ -121,8 +154,16 @@ class MissionOptions:
         Metres: the most an arc's chord strays from the arc, and the most the discretised
         path is shorter than the planned one.
     home : tuple of 3 floats or None
-        WGS84 latitude, longitude, ellipsoidal height of home; None: on the ground below A
-        (the field's z = 0 under A).
+        WGS84 latitude, longitude, ellipsoidal height of home; None: on the ground below A, at
+        the origin's height (the ground's only known height).
+    airspeed : float
+        The true airspeed the mission is flown at (m/s): the speed item's, ``cruiseSpeed``, and
+        the flight time's.
+    takeoff_height : float
+        A fixed-wing take-off's height above home (m), before the climb-out.
+    max_leg : float or None
+        Split legs longer than this (m) into waypoints along the same line (older firmware's
+        limits); None: the profile's own.
 
     Raises
     ------
@@ -133,24 +174,50 @@ class MissionOptions:
 
     autopilot: str = "generic"
     start: str = "takeoff"
-    at_b: str = "loiter"
+    at_b: str | None = None
     acceptance_radius: float = 5.0
     arc_tolerance: float = 1.0
     home: tuple[float, float, float] | None = None
+    airspeed: float = DEFAULT_AIRSPEED
+    takeoff_height: float = 50.0
+    max_leg: float | None = None
 
     def __post_init__(self) -> None:
-        autopilot_profile(self.autopilot)
+        profile = autopilot_profile(self.autopilot)
         if self.start not in START_MODES:
             raise InstanceError(f"start must be one of {', '.join(START_MODES)}, got {self.start!r}")
+        if self.at_b is None:
+            object.__setattr__(self, "at_b", "land" if profile.fixed_wing else "loiter")
         if self.at_b not in END_ACTIONS:
             raise InstanceError(f"the action at B must be one of {', '.join(END_ACTIONS)}, got {self.at_b!r}")
-        for name, value, low in (("acceptance radius", self.acceptance_radius, 0.0),
-                                 ("arc tolerance", self.arc_tolerance, None)):
+        for name, value, low, high in (("acceptance radius", self.acceptance_radius, 0.0, 1e5),
+                                       ("arc tolerance", self.arc_tolerance, None, 1e5),
+                                       ("take-off height", self.takeoff_height, None, 10_000.0)):
             number = value if isinstance(value, (int, float)) and not isinstance(value, bool) else math.nan
-            if not math.isfinite(number) or (number < low if low is not None else number <= 0) or number > 1e5:
+            if not math.isfinite(number) or (number < low if low is not None else number <= 0) or number > high:
                 bound = "a non-negative" if low is not None else "a positive"
-                raise InstanceError(f"{name} must be {bound} number of metres (at most 100 km), got {value!r}")
+                raise InstanceError(f"{name} must be {bound} number of metres (at most {high / 1000:g} km), got "
+                                    f"{value!r}")
+        speed = self.airspeed if isinstance(self.airspeed, (int, float)) and not isinstance(self.airspeed, bool) \
+            else math.nan
+        if not (math.isfinite(speed) and 5.0 <= speed <= 150.0):
+            raise InstanceError(f"airspeed must be a number of metres per second in [5, 150], got {self.airspeed!r}")
+        if self.max_leg is not None:
+            leg = self.max_leg if isinstance(self.max_leg, (int, float)) and not isinstance(self.max_leg, bool) \
+                else math.nan
+            if not (math.isfinite(leg) and 10.0 <= leg <= 1e7):
+                raise InstanceError(f"max leg must be a number of metres in [10, 10,000 km], got {self.max_leg!r}")
+        cap = profile.max_acceptance_radius
+        if cap is not None and self.acceptance_radius > cap:
+            raise InstanceError(f"acceptance radius {self.acceptance_radius:g} m: {profile.named('max_acceptance_radius')}"
+                                f" is the most --autopilot {profile.name} takes")
 
     @property
     def profile(self) -> AutopilotProfile:
-        return AUTOPILOTS[self.autopilot]
+        """The autopilot's profile, with ``max_leg`` in place of its own limit when given."""
+        profile = AUTOPILOTS[self.autopilot]
+        if self.max_leg is not None:
+            from dataclasses import replace
+
+            profile = replace(profile, max_leg=float(self.max_leg))
+        return profile

@@ -22,10 +22,14 @@ A mission is built from a route in five steps (:func:`build_mission`):
    line: the path, its length and so every error stay as planned.
 4. **Earth.** Local east-north-up metres become WGS84 positions around the field's origin
    (:mod:`uavplan.geodesy`; ``tangent`` or ``level`` altitudes).
-5. **Completion and checks.** A home (on the ground below A unless given), a takeoff at A or
-   an airborne start, every waypoint flown through with an explicit acceptance radius, and
-   the action at B (land, loiter or return to launch); then the autopilot's limits are
-   checked on the Earth positions, and what cannot be met is refused in one line naming it.
+5. **Completion and checks.** A home (on the ground below A, at the origin's height, unless
+   given), a takeoff at A or an airborne start, every waypoint flown through with an explicit
+   acceptance radius, and the action at B (land, loiter or return to launch); for a fixed-wing
+   profile (``px4``, ``ardupilot``) the take-off climbs to a safe height near home and a
+   climb-out reaches A within the climb limit, a speed item sets the airspeed, and the landing
+   is a sequence after ``DO_LAND_START`` descending within the descent limit to ``NAV_LAND`` on
+   the ground (:mod:`uavplan.formats.fixed_wing`). Then the autopilot's limits are checked on
+   the Earth positions, and what cannot be met is refused in one line naming it.
 
 Heights, per format:
 
@@ -51,7 +55,7 @@ from typing import Sequence
 import numpy as np
 
 from ..errors import InstanceError, RouteError
-from ..geodesy import Origin, check_heights, to_geodetic, to_local
+from ..geodesy import Origin, at_height, check_heights, to_geodetic, to_local
 from ..instance import KIND_A, KIND_B, Instance
 from .autopilots import AutopilotProfile, MissionOptions
 
@@ -76,6 +80,10 @@ MISSION_FORMATS = {
 NAV_WAYPOINT, FRAME_GLOBAL, FRAME_RELATIVE, FRAME_MISSION = 16, 0, 3, 2
 #: MAVLink's MAV_CMD_NAV_LOITER_UNLIM, NAV_RETURN_TO_LAUNCH, NAV_LAND and NAV_TAKEOFF.
 NAV_LOITER_UNLIM, NAV_RETURN_TO_LAUNCH, NAV_LAND, NAV_TAKEOFF = 17, 20, 21, 22
+#: MAVLink's MAV_CMD_DO_CHANGE_SPEED and MAV_CMD_DO_LAND_START.
+DO_CHANGE_SPEED, DO_LAND_START = 178, 189
+#: QGroundControl's vehicleType of a fixed-wing aircraft (MAV_TYPE_FIXED_WING).
+VEHICLE_FIXED_WING = 1
 #: The MAVLink command of each action at B.
 END_COMMANDS = {"land": NAV_LAND, "loiter": NAV_LOITER_UNLIM, "rtl": NAV_RETURN_TO_LAUNCH}
 #: QGroundControl's MAV_AUTOPILOT_GENERIC and MAV_TYPE_GENERIC: the plan names no vehicle.
@@ -154,6 +162,8 @@ class Mission:
     options: MissionOptions = field(default_factory=MissionOptions)
     changes: tuple[str, ...] = ()
     limited: bool = False  # planned within climb and descent limits (helices, level turns)
+    route_span: tuple[int, int] | None = None  # the points of A and of B (None: the first and the last)
+    end_limits: tuple[float, float] | None = None  # the take-off's and landing's climb and descent limits
 
     @property
     def home_position(self) -> tuple[float, float, float]:
@@ -166,18 +176,55 @@ class Mission:
         """Heights above home's, for MAVLink frame 3."""
         return self.height - self.home_position[2]
 
+    @property
+    def span(self) -> tuple[int, int]:
+        """The indices of A's and B's points: the route between them, the take-off's and the
+        landing's points around it."""
+        return self.route_span if self.route_span is not None else (0, len(self.points) - 1)
+
     def items(self) -> list[tuple[int, int | None]]:
-        """The mission's items in order, ``(command, waypoint)``: the takeoff at A (a start
-        by takeoff, where the autopilot takes it as an item), a waypoint per point, and the
-        action at B (``waypoint`` None: return to launch, which has no position)."""
+        """The mission's items in order, ``(command, point)`` (``point`` None: an item without a
+        position). A generic mission: the takeoff at A (a start by takeoff, where the autopilot
+        takes it as an item), a waypoint per point, and the action at B (return to launch has
+        no position). A fixed-wing one: the takeoff at its take-off point, the speed item, a
+        waypoint per point (the climb-out's, the route's, the landing's), and after B either
+        ``DO_LAND_START`` and ``NAV_LAND`` at the touchdown, or the loiter or return."""
         profile = self.options.profile
         last = len(self.points) - 1
-        items = [(NAV_TAKEOFF, 0)] if self.options.start == "takeoff" and profile.items_for_ends else []
-        items += [(NAV_WAYPOINT, number) for number in range(len(self.points))]
-        if profile.items_for_ends:
+        if not profile.fixed_wing:
+            items = [(NAV_TAKEOFF, 0)] if self.options.start == "takeoff" and profile.items_for_ends else []
+            items += [(NAV_WAYPOINT, number) for number in range(len(self.points))]
+            if profile.items_for_ends:
+                command = END_COMMANDS[self.options.at_b]
+                items.append((command, None if command == NAV_RETURN_TO_LAUNCH else last))
+            return items
+        first, b_point = self.span
+        items = []
+        if self.points[0].role == "takeoff":
+            items.append((NAV_TAKEOFF, 0))
+        items.append((DO_CHANGE_SPEED, None))
+        items += [(NAV_WAYPOINT, number) for number in range(1 if items[0][0] == NAV_TAKEOFF else 0, b_point + 1)]
+        if self.points[last].role == "touchdown":
+            items.append((DO_LAND_START, b_point))
+            items += [(NAV_WAYPOINT, number) for number in range(b_point + 1, last)]
+            items.append((NAV_LAND, last))
+        else:
             command = END_COMMANDS[self.options.at_b]
-            items.append((command, None if command == NAV_RETURN_TO_LAUNCH else last))
+            items.append((command, None if command == NAV_RETURN_TO_LAUNCH else b_point))
         return items
+
+    @property
+    def flown_length(self) -> float:
+        """The whole mission's length on the Earth (m): the take-off's climb-out, the route
+        and the landing."""
+        return _earth_length(self.latitude, self.longitude, self.height)
+
+    def flight_time(self, wind: tuple[float, float] | None = None) -> float:
+        """Seconds from the take-off point (or A) to the touchdown (or B) at the airspeed, in
+        ``wind`` (m/s, degrees from north it blows from) where given: the wind triangle on every
+        segment."""
+        return flight_seconds(np.column_stack([self.latitude, self.longitude, self.height]), self.options.airspeed,
+                              wind)
 
     def summary(self) -> str:
         """One line: what the heights are, and how far the mission's length is from the plan."""
@@ -192,7 +239,13 @@ class Mission:
             line += "heights of the tangent plane, lengths exact on the Earth"
         else:
             line += "z above the origin's level everywhere"
-        return line + f"; flown length {self.earth_length:,.3f} m, {difference:+,.3f} m against the plan"
+        line += f"; flown length {self.earth_length:,.3f} m, {difference:+,.3f} m against the plan"
+        if self.options.profile.fixed_wing:
+            first, b_point = self.span
+            climb, landing = first, len(self.points) - 1 - b_point
+            line += (f"; take-off and climb-out {climb} waypoint{'s' if climb != 1 else ''}, landing "
+                     f"{landing} after B" if climb or landing else "")
+        return line
 
 
 def build_mission(instance: Instance, route: Sequence[int], origin: Origin | None = None,
@@ -235,8 +288,8 @@ def build_mission(instance: Instance, route: Sequence[int], origin: Origin | Non
     ...                         Origin(30.0, 110.0, 0.0))
     >>> len(mission.points), abs(mission.earth_length - mission.planned_length) < 1e-6
     (11, True)
-    >>> mission.points[1].name, round(float(mission.relative_altitude[0]))  # A: z = 5,000 m above home
-    ('V 503 unreliable', 5000)
+    >>> mission.points[1].name, round(float(mission.relative_altitude[0]))  # A: 50 km out, the plane is 197 m up
+    ('V 503 unreliable', 5197)
     >>> [command for command, _ in mission.items()][:2], mission.items()[-1][0]  # takeoff, waypoints, loiter
     ([22, 16], 17)
     """
@@ -274,26 +327,102 @@ def build_mission(instance: Instance, route: Sequence[int], origin: Origin | Non
                 points += [MissionPoint(_triple(leg.arc_point(angle)), "arc") for angle in angles]
                 points.append(MissionPoint(_triple(leg.tangent_point), "tangent"))
             points.append(_field_point(instance, indices[position + 1]))
+    if options.home is not None:
+        home = tuple(float(value) for value in options.home)
+    else:  # on the ground below A, at the origin's height: the one height of the ground uavplan knows
+        below = at_height(points[0].local[0], points[0].local[1], origin.altitude, origin)
+        latitude, longitude, _ = (float(np.asarray(values)[0]) for values in to_geodetic(below[None, :], origin))
+        home = (latitude, longitude, float(origin.altitude))
+    points, span = _fixed_wing_ends(instance, options, legs, points, home, origin, start is not None)
     points, split_legs = _split_long_legs(points, profile)
+    span = (next(k for k, point in enumerate(points) if point is span[0]),
+            next(k for k, point in enumerate(points) if point is span[1]))
     local = np.array([point.local for point in points])
     latitude, longitude, height = (np.asarray(values, dtype=np.float64) for values in to_geodetic(local, origin))
     check_heights(height, f"the mission of {instance.name}")
-    if options.home is not None:
-        home = tuple(float(value) for value in options.home)
-    else:  # on the ground below A: the field's z = 0 there
-        below = np.array([[local[0][0], local[0][1], 0.0]])
-        home = tuple(float(np.asarray(values)[0]) for values in to_geodetic(below, origin))
+    route = slice(span[0], span[1] + 1)
     mission = Mission(points=tuple(points), latitude=latitude, longitude=longitude, height=height, origin=origin,
                       evaluation=evaluation, planned_length=float(evaluation.length),
-                      path_length=_polyline_length(local), earth_length=_earth_length(latitude, longitude, height),
+                      path_length=_polyline_length(local[route]),
+                      earth_length=_earth_length(latitude[route], longitude[route], height[route]),
                       arc_tolerance=float(arc_tolerance), name=str(instance.name), home=home, options=options,
-                      limited=instance.flight.limited)
+                      limited=instance.flight.limited, route_span=span,
+                      end_limits=fixed_wing_limits(instance) if profile.fixed_wing else None)
     _check_limits(mission, profile, continuation=start is not None)
     changes = _changes(mission, profile, split_legs)
     if start is not None and profile.max_first_leg is not None:
         changes.append(f"a continuation starts where the vehicle is: {profile.named('max_first_leg')} is checked "
                        f"against home on upload, so allow it on the vehicle before uploading this mission in flight")
     return replace_changes(mission, changes)
+
+
+def fixed_wing_limits(instance: Instance) -> tuple[float, float]:
+    from .fixed_wing import limits_of
+
+    return limits_of(instance)
+
+
+def _fixed_wing_ends(instance: Instance, options: MissionOptions, legs, points: list[MissionPoint],
+                     home: tuple[float, float, float], origin: Origin, continuation: bool):
+    """``points`` with a fixed-wing profile's take-off and climb-out before A (not for a
+    continuation, which starts in the air) and its landing after B (``--at-b land``); and the
+    points of A and B, whatever comes around them."""
+    span = (points[0], points[-1])
+    if not options.profile.fixed_wing:
+        return points, span
+    from . import fixed_wing
+
+    first = legs[0].heading_out if legs and legs[0].heading_out is not None else \
+        np.subtract(points[-1].local, points[0].local)
+    if options.start == "takeoff" and not continuation:
+        first_leg = np.subtract(legs[0].end, legs[0].start) if legs else first
+        home_local = to_local(*([value] for value in home), origin)[0]
+        takeoff, climb = fixed_wing.departure(instance, np.array(points[0].local), first_leg, home_local,
+                                              options.takeoff_height)
+        points = ([MissionPoint(_triple(takeoff), "takeoff")] + [MissionPoint(_triple(vertex), "climb-out")
+                                                                 for vertex in climb] + points)
+    if options.at_b == "land":
+        last = legs[-1].heading_out if legs and legs[-1].heading_out is not None else first
+        descent, touchdown = fixed_wing.arrival(instance, np.array(points[-1].local), last, home[2], origin)
+        points = points + [MissionPoint(_triple(vertex), "landing") for vertex in descent] + \
+            [MissionPoint(_triple(touchdown), "touchdown")]
+    return points, span
+
+
+def flight_seconds(positions: np.ndarray, airspeed: float, wind: tuple[float, float] | None = None) -> float:
+    """Seconds to fly the geodetic polyline ``positions`` (n x 3: latitude, longitude, height)
+    at the true ``airspeed`` (m/s), in a steady ``wind`` (m/s, degrees from north it blows from)
+    where given: on each segment the ground speed of the wind triangle along it.
+
+    Raises
+    ------
+    InstanceError
+        A wind the aircraft cannot make headway against on some segment.
+    """
+    import pymap3d
+
+    lat, lon, height = positions[:, 0], positions[:, 1], positions[:, 2]
+    east, north, up = (np.asarray(values) for values in
+                       pymap3d.geodetic2enu(lat[1:], lon[1:], height[1:], lat[:-1], lon[:-1], height[:-1]))
+    across = np.hypot(east, north)
+    length = np.sqrt(across ** 2 + up ** 2)
+    if wind is None or wind[0] == 0:
+        return float(length.sum() / airspeed)
+    towards = math.radians(wind[1] + 180.0)
+    wind_east, wind_north = wind[0] * math.sin(towards), wind[0] * math.cos(towards)
+    seconds = 0.0
+    for east_k, north_k, across_k, length_k in zip(east, north, across, length):
+        if across_k <= 0:
+            seconds += length_k / airspeed
+            continue
+        horizontal = airspeed * across_k / length_k  # the airspeed's horizontal part on this segment
+        along = (wind_east * east_k + wind_north * north_k) / across_k
+        side = (wind_north * east_k - wind_east * north_k) / across_k
+        if abs(side) >= horizontal or along + math.sqrt(horizontal ** 2 - side ** 2) <= 0:
+            raise InstanceError(f"a wind of {wind[0]:g} m/s from {wind[1]:g} degrees: the aircraft cannot make headway "
+                                f"on a leg of the mission at {airspeed:g} m/s")
+        seconds += across_k / (along + math.sqrt(horizontal ** 2 - side ** 2))
+    return float(seconds)
 
 
 def replace_changes(mission: Mission, changes: Sequence[str]) -> Mission:
@@ -400,18 +529,46 @@ def _changes(mission: Mission, profile: AutopilotProfile, split_legs: int) -> li
     if mission.limited and (arcs or helices):
         lines.append(f"level turns and helices as {arcs + helices:,} waypoints on lines tangent to them, none more "
                      f"than {options.arc_tolerance:g} m off, no segment steeper than the leg it is on")
-    home = "below A (the field's z = 0)" if options.home is None else "at --home"
-    if options.start == "takeoff":
+    home = "on the ground below A, at the origin's height" if options.home is None else "at --home"
+    first, b_point = mission.span
+    if profile.fixed_wing and points[0].role == "takeoff":
+        climb, descent = limits_of_mission(mission)
+        start = (f"takeoff to {float(mission.relative_altitude[0]):,.0f} m above home, {_home_distance(mission, 0):,.0f} m "
+                 f"from it; climb-out to A within {climb:g} degrees ({first - 1} waypoints)")
+    elif options.start == "takeoff":
         start = (f"takeoff at A to {float(mission.relative_altitude[0]):,.1f} m"
                  + ("" if profile.items_for_ends else " (the autopilot's own takeoff: not an item)"))
     else:
         start = "airborne at A (no takeoff item)"
-    action = {"land": "land at B", "loiter": "loiter at B", "rtl": "return to launch after B"}[options.at_b]
+    if profile.fixed_wing and points[-1].role == "touchdown":
+        climb, descent = limits_of_mission(mission)
+        action = (f"land: DO_LAND_START at B, descent within {descent:g} degrees ({len(points) - 2 - b_point} "
+                  f"waypoints) to NAV_LAND on the ground {_distance(mission, b_point, len(points) - 1):,.0f} m from B")
+    else:
+        action = {"land": "land at B", "loiter": "loiter at B", "rtl": "return to launch after B"}[options.at_b]
     if not profile.items_for_ends:
         action += " (the mission's finish action, not an item)"
-    lines.append(f"home {home}; {start}; {action}; every waypoint flown through, acceptance radius "
+    speed = f"; airspeed {options.airspeed:g} m/s (DO_CHANGE_SPEED)" if profile.fixed_wing else ""
+    lines.append(f"home {home}; {start}; {action}{speed}; every waypoint flown through, acceptance radius "
                  f"{options.acceptance_radius:g} m")
+    if not profile.honours_acceptance_radius:
+        lines.append(f"{profile.title} fixed-wing switches waypoints at its own guidance distance, not at the items' "
+                     f"acceptance radius (param 2), which it ignores")
     return lines
+
+
+def limits_of_mission(mission: Mission) -> tuple[float, float]:
+    """The climb and descent limits the mission's take-off and landing were built with."""
+    return mission.end_limits if mission.end_limits is not None else (0.0, 0.0)
+
+
+def _distance(mission: Mission, first: int, second: int) -> float:
+    """Horizontal metres on the Earth between two of the mission's points."""
+    import pymap3d
+
+    east, north, _ = pymap3d.geodetic2enu(mission.latitude[second], mission.longitude[second], mission.height[second],
+                                          mission.latitude[first], mission.longitude[first], mission.height[first])
+    return float(math.hypot(float(east), float(north)))
 
 
 def _triple(vector) -> tuple[float, float, float]:
@@ -578,6 +735,8 @@ def _metadata(mission: Mission) -> dict:
             "home": {"latitude": latitude, "longitude": longitude, "height_m": height},
             "autopilot": options.autopilot, "start": options.start, "at_b": options.at_b,
             "acceptance_radius_m": options.acceptance_radius, "changes": list(mission.changes),
+            "airspeed_mps": float(options.airspeed), "mission_length_m": mission.flown_length,
+            "flight_time_s": mission.flight_time(),
             "altitude_reference": "above home's height (MAVLink frame 3); home's height is ellipsoidal"}
 
 
@@ -588,35 +747,46 @@ def _mavlink_items(mission: Mission) -> list[tuple[int, int, list, dict]]:
     radius = float(mission.options.acceptance_radius)
     out = []
     for command, number in mission.items():
+        if command == DO_CHANGE_SPEED:  # airspeed (speed type 0), the throttle left to the autopilot (-1)
+            out.append((command, FRAME_MISSION, [0, float(mission.options.airspeed), -1, 0, 0, 0, 0],
+                        {"role": "speed"}))
+            continue
         if number is None:  # return to launch: no position
             out.append((command, FRAME_MISSION, [0, 0, 0, 0, 0, 0, 0], {"role": "rtl"}))
             continue
         position = [float(mission.latitude[number]), float(mission.longitude[number]), float(relative[number])]
         point = mission.points[number]
+        # yaw (param 4) is NaN everywhere: the autopilot's own heading (MAVLink: NaN keeps the yaw mode)
         if command == NAV_WAYPOINT:
-            out.append((command, FRAME_RELATIVE, [0, radius, 0, None, *position], point.as_dict()))
+            out.append((command, FRAME_RELATIVE, [0, radius, 0, math.nan, *position], point.as_dict()))
         elif command == NAV_TAKEOFF:
-            out.append((command, FRAME_RELATIVE, [0, 0, 0, None, *position], {"role": "takeoff"}))
+            out.append((command, FRAME_RELATIVE, [0, 0, 0, math.nan, *position], {"role": "takeoff"}))
+        elif command == DO_LAND_START:  # the sequence's start, at B (where a return looks for it)
+            out.append((command, FRAME_RELATIVE, [0, 0, 0, 0, *position], {"role": "land start"}))
         elif command == NAV_LAND:
-            out.append((command, FRAME_RELATIVE, [0, 0, 0, None, position[0], position[1], 0.0], {"role": "land"}))
+            out.append((command, FRAME_RELATIVE, [0, 0, 0, math.nan, position[0], position[1], 0.0],
+                        {"role": "land"}))  # on the ground: 0 m above home
         else:  # loiter unlimited at B, the autopilot's loiter radius (param 3 = 0)
-            out.append((command, FRAME_RELATIVE, [0, 0, 0, None, *position], {"role": "loiter"}))
+            out.append((command, FRAME_RELATIVE, [0, 0, 0, math.nan, *position], {"role": "loiter"}))
     return out
 
 
 def _plan_text(mission: Mission) -> str:
     items = []
     for number, (command, frame, params, tag) in enumerate(_mavlink_items(mission)):
+        params = [None if isinstance(value, float) and math.isnan(value) else value for value in params]  # JSON null
         items.append({
             "AMSLAltAboveTerrain": None, "Altitude": params[6], "AltitudeMode": 1, "autoContinue": True,
             "command": command, "doJumpId": number + 1, "frame": frame, "params": params, "type": "SimpleItem",
             "uavplan": tag,
         })
     home = list(mission.home_position)
+    profile = mission.options.profile
     plan = {
         "fileType": "Plan", "version": 1, "groundStation": "uavplan",
-        "mission": {"version": 2, "firmwareType": FIRMWARE_GENERIC, "vehicleType": VEHICLE_GENERIC,
-                    "cruiseSpeed": 15, "hoverSpeed": 5, "globalPlanAltitudeMode": 1,
+        "mission": {"version": 2, "firmwareType": profile.firmware,
+                    "vehicleType": VEHICLE_FIXED_WING if profile.fixed_wing else VEHICLE_GENERIC,
+                    "cruiseSpeed": float(mission.options.airspeed), "hoverSpeed": 5, "globalPlanAltitudeMode": 1,
                     "plannedHomePosition": home, "items": items},
         "geoFence": {"circles": [], "polygons": [], "version": 2},
         "rallyPoints": {"points": [], "version": 2},
@@ -631,9 +801,8 @@ def _waypoints_text(mission: Mission) -> str:
              "\t".join(["0", "1", str(FRAME_GLOBAL), str(NAV_WAYPOINT), "0", "0", "0", "0", repr(latitude),
                         repr(longitude), repr(height), "1"])]
     for number, (command, frame, params, _) in enumerate(_mavlink_items(mission), 1):
-        cells = [0 if value is None else value for value in params]
         lines.append("\t".join([str(number), "0", str(frame), str(command), *(repr(float(value)) if isinstance(
-            value, float) else str(value) for value in cells), "1"]))
+            value, float) else str(value) for value in params), "1"]))
     return "\n".join(lines) + "\n"
 
 
@@ -793,18 +962,21 @@ def read_mission_waypoints(path: str | os.PathLike, instance: Instance, origin: 
 
 def origin_below_a(home: Sequence[float], instance: Instance) -> Origin:
     """The origin (tangent mode) that puts ``home`` on the ground below A, where uavplan puts
-    home by default: the fixed point of moving the origin by what the mapped home misses (the
-    map is nearly a translation in the origin, so a few steps reach 1e-9 m)."""
-    below = np.array([[instance.coordinates[instance.a_index][0], instance.coordinates[instance.a_index][1], 0.0]])
+    home by default: at the origin's height (so the origin's height is home's), and its
+    latitude and longitude the fixed point of moving the origin by what the mapped home misses
+    (the map is nearly a translation in the origin, so a few steps reach 1e-13 degrees)."""
+    x, y = (float(value) for value in instance.coordinates[instance.a_index][:2])
     target = np.array([float(value) for value in home])
-    guess = target.copy()
+    guess = target[:2].copy()
     for _ in range(20):
-        mapped = np.array([float(np.asarray(value)[0]) for value in to_geodetic(below, Origin(*guess))])
-        miss = target - mapped
+        origin = Origin(float(guess[0]), float(guess[1]), float(target[2]))
+        below = at_height(x, y, target[2], origin)
+        mapped = np.array([float(np.asarray(value)[0]) for value in to_geodetic(below[None, :], origin)])[:2]
+        miss = target[:2] - mapped
         guess = guess + miss
-        if abs(miss[0]) < 1e-13 and abs(miss[1]) < 1e-13 and abs(miss[2]) < 1e-9:
+        if abs(miss[0]) < 1e-13 and abs(miss[1]) < 1e-13:
             break
-    return Origin(*guess)
+    return Origin(float(guess[0]), float(guess[1]), float(target[2]))
 
 
 def _between_neighbours(local: np.ndarray, index: int, tolerance: float) -> bool:
