@@ -27,7 +27,7 @@ FLOORS = (
          "uavplan.model", "uavplan.aircraft")),
     (2, ("uavplan.flight", "uavplan.route", "uavplan.probability", "uavplan.policy", "uavplan.formats",
          "uavplan.verification")),
-    (3, ("uavplan.solvers", "uavplan.plots", "uavplan.simulation")),
+    (3, ("uavplan.solvers", "uavplan.plots", "uavplan.maps", "uavplan.simulation")),
     (4, ("uavplan.experiments", "uavplan.library", "uavplan.testing")),
     (5, ("uavplan.output", "uavplan.progress")),
     (6, ("uavplan.cli", "uavplan.bench")),
@@ -132,11 +132,11 @@ def test_no_import_runs_up_a_floor(graph):
 
 
 def test_algorithms_never_import_plotting(graph):
-    plotting = {"uavplan.plots"}
+    plotting = {"uavplan.plots", "uavplan.maps"}
     for module, path in _modules().items():
         if module.startswith("uavplan.solvers"):
             text = path.read_text(encoding="utf-8")
-            assert "matplotlib" not in text and "plotly" not in text, module
+            assert "matplotlib" not in text and "plotly" not in text and "folium" not in text, module
             assert not (graph[module] & plotting), module
 
 

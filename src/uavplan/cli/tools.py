@@ -73,9 +73,11 @@ def _command_plot_route(args) -> int:
     from ..plots import figure_suffix, route_figure_plotly, route_plot_3d, save_figure
     from ..route import evaluate_route
 
-    # --html alone writes only the HTML page; neither writes the default route.png.
-    out = args.out or (None if args.html else "route.png")
-    check_outputs([("--out", out), ("--html", args.html)], inputs=[args.file, args.result])
+    # --html or --map alone writes only that page; neither writes the default route.png.
+    out = args.out or (None if args.html or args.map else "route.png")
+    check_outputs([("--out", out), ("--html", args.html), ("--map", args.map)], inputs=[args.file, args.result])
+    if args.map is not None and not str(args.map).lower().endswith((".html", ".htm")):
+        raise UavplanError(f"--map {args.map}: the map is an HTML page (FILE.html)")
     if out is not None:
         figure_suffix(out)
     instance, route = _route_of(args)
@@ -88,12 +90,27 @@ def _command_plot_route(args) -> int:
              f"{'' if evaluation.corrections == 1 else 's'}{probability}"
              + (f" ({objective})" if objective else "")
              + ("" if evaluation.feasible else f" (infeasible: {evaluation.violation})"))
+    if args.map:
+        from ..maps import mission_map_html
+        from .common import mission_request
+
+        if args.origin is not None:
+            from ..geodesy import parse_origin
+
+            instance = instance.with_options(origin=parse_origin(args.origin, args.altitude or "tangent"))
+        if instance.origin is None:
+            raise UavplanError("--map needs the field's place on the Earth: give --origin LAT,LON[,ALT] (or a "
+                               "'# origin:' comment in the field file)")
+        page = mission_map_html(instance, route, mission_request(args), title=title)
     if out is not None:
         save_figure(route_plot_3d(instance, route, title=title), out)
         wrote(args, out)
     if args.html:
         write_text(args.html, route_figure_plotly(instance, route, title=title).to_html(include_plotlyjs=True))
         wrote(args, args.html)
+    if args.map:
+        write_text(args.map, page)
+        wrote(args, args.map)
     return 0
 
 
@@ -259,11 +276,13 @@ def add_commands(commands) -> None:
     route = add_command(
         plot_commands, "route", "draw one route in 3-D",
         "Draw a route in 3-D: start and end, V and H points in two colours, straight pieces and turning arcs in two "
-        "colours, and the A-B line; a PNG (or PDF, SVG) and, with --html, an interactive view. The route is --route "
-        "on FILE, or a saved result (--result): its field, limits and flight model, which options given here "
-        "replace.",
+        "colours, and the A-B line; a PNG (or PDF, SVG), with --html an interactive view, and with --map its "
+        "mission on a map. The route is --route on FILE, or a saved result (--result): its field, limits and flight "
+        "model, which options given here replace.",
         ["uavplan plot route gmcm2019-1 --turn-radius 200 --route 0,503,200,80,237,170,278,369,214,397,612 "
          "--out route.png --html route.html",
+         "uavplan solve gmcm2019-1 --aircraft motorglider --json run.json && uavplan plot route --result run.json "
+         "--origin 30.5,114.3,50 --autopilot px4 --map route-map.html",
          "uavplan solve gmcm2019-2 --turn-radius 200 --json run.json && uavplan plot route --result run.json"],
         _command_plot_route)
     field_options(route, defaults=False)
@@ -272,6 +291,24 @@ def add_commands(commands) -> None:
     route.add_argument("--out", metavar="FILE.png", help="figure file, type by extension: .png, .pdf, .svg, ... "
                        "(default route.png, unless only --html is given)")
     route.add_argument("--html", metavar="FILE.html", help="also write an interactive view (plotly, works offline)")
+    route.add_argument("--map", metavar="FILE.html",
+                       help="also write the route's mission on a map (Leaflet, by folium): legs, turns and helices, "
+                            "correction points by kind (unreliable ones ringed), home, take-off and landing; "
+                            "everything but the tiles draws offline (docs/missions.md)")
+    from .common import geodetic_options
+
+    places = geodetic_options(route, export=False, success=False)
+    from ..formats.autopilots import AUTOPILOTS, END_ACTIONS, START_MODES
+
+    places.add_argument("--autopilot", choices=tuple(AUTOPILOTS), default="generic",
+                        help="the mission --map draws: px4 and ardupilot add the take-off climb-out and the landing")
+    places.add_argument("--home", metavar="LAT,LON[,ALT]", help="home on the map (default: on the ground below A)")
+    places.add_argument("--start", choices=START_MODES, default="takeoff", help="as for an export (default takeoff)")
+    places.add_argument("--at-b", choices=END_ACTIONS, help="as for an export (default land for px4 and ardupilot)")
+    places.add_argument("--takeoff-height", metavar="M", type=float, default=50.0,
+                        help="a fixed-wing take-off's height above home (default 50)")
+    places.add_argument("--arc-tolerance", metavar="M", type=float, default=1.0,
+                        help="the most (m) a drawn turn or helix strays from the flown one (default 1)")
     front = add_command(
         plot_commands, "front", "draw a Pareto or reliability front from a saved result",
         "Draw the front of a saved result: length against corrections (--objective pareto) or against the "
