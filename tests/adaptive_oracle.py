@@ -99,10 +99,11 @@ class PythonRelaxation(Relaxation):
         for position, other_id in enumerate(here):
             other = labels[other_id]
             if other.weighted <= tolerance:
-                if (other.probability >= label.probability and other.sv >= label.sv and other.sh >= label.sh
-                        and (other.mask & ~label.mask) == 0):
+                if (other.probability >= label.probability * (1 - 1e-12) and other.sv >= label.sv
+                        and other.sh >= label.sh and (other.mask & ~label.mask) == 0):
                     return False
-            if (label.weighted <= other.weighted and label.probability >= other.probability and label.sv >= other.sv
+            if (label.weighted <= other.weighted and label.probability >= other.probability * (1 - 1e-12)
+                    and label.sv >= other.sv
                     and label.sh >= other.sh and (label.mask & ~other.mask) == 0):
                 beaten.append(position)
         for position in reversed(beaten):

@@ -249,16 +249,20 @@ PolicySearch policy_search(const Field& f, const PolicySearchInput& input) {
                 weighted = label.weighted;
                 mask = label.mask;
                 const double sv = label.sv, sh = label.sh;
+                // Lengths and probabilities within 1e-12 relative are equal: the same policy
+                // probability summed in another order differs in its last bits, and an exact
+                // comparison would keep the dearer subtree for a gain of 1e-16 in probability.
                 const double tolerance = weighted + 1e-12 * weighted;
+                const double probability_floor = probability - 1e-12 * probability;
                 bool dominated = false;
                 int64_t beaten = 0;
                 std::vector<Kept>& row = kept[node];
                 auto beats = [&](const Kept& entry) {
-                    return weighted <= entry.weighted && probability >= entry.probability && sv >= entry.sv &&
-                           sh >= entry.sh && (mask & ~entry.mask) == 0;
+                    return weighted <= entry.weighted && probability >= entry.probability - 1e-12 * entry.probability &&
+                           sv >= entry.sv && sh >= entry.sh && (mask & ~entry.mask) == 0;
                 };
                 for (const Kept& entry : row) {
-                    if (entry.weighted <= tolerance && entry.probability >= probability && entry.sv >= sv &&
+                    if (entry.weighted <= tolerance && entry.probability >= probability_floor && entry.sv >= sv &&
                         entry.sh >= sh && (entry.mask & ~mask) == 0) {
                         dominated = true;
                         break;

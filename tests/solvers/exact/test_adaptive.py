@@ -634,3 +634,15 @@ def test_more_remembered_points_than_the_kernel_holds_is_said_not_searched():
     assert not found.complete and found.root is None
     assert found.reason == "more than 63 remembered points (the search's masks hold 63)"
     assert "masks" not in PythonRelaxation(instance, True, memory, 1_000).run().reason  # the oracle's masks have no width
+
+
+def test_seed_2520_with_a_large_residual_reaches_the_brute_force_optimum():
+    # Found by a hypothesis test (which draws seed 2520 rarely): two policies at A of the same
+    # probability 0.768, one of them summed to 0.7680000000000001 and 1,102 m longer on average.
+    # An exact comparison of probabilities kept and chose the longer one.
+    instance = _small(2520, 0.8, 12.0)
+    probability, weighted = best_policy_by_brute_force(instance)
+    for found in (optimal_policy(instance), optimal_policy(instance, relaxation=PythonRelaxation)):
+        outcome = evaluate_policy(instance, found.root)
+        assert outcome.probability == pytest.approx(probability, abs=1e-12)
+        assert outcome.expected_length == pytest.approx(weighted / probability, rel=1e-9)

@@ -41,7 +41,9 @@ optimality: extension and pairing preserve dominance, so every subtree is domina
 one. For the same reason a label built from a label since dropped is skipped when it comes
 off the heap: the dropped label's dominator is extended and paired too, and what it gives
 dominates the skipped label, and the relaxations create far fewer labels. The best
-label at A (highest P, then lowest W) is the optimal policy. Stage k holds the subtrees with
+label at A (highest P, then lowest W) is the optimal policy. Comparisons resolve 1e-12
+relative, in P as in W: one probability summed over the branches in two orders differs in its
+last bits, and an exact comparison would prefer a longer policy for that rounding. Stage k holds the subtrees with
 up to k unreliable visits per branch; retry loops (revisit model) settle when their gain falls
 below the 1e-12 relative resolution of the comparison.
 
@@ -388,11 +390,7 @@ class Relaxation:
         except MemoryError:
             return PolicySearch(None, 0.0, 0.0, len(self.labels), 1, remembered, False,
                                 f"label limit {self.max_labels:,} reached with {_points(remembered)}")
-        best = None
-        for label_id in kept_at_a:
-            label = self.labels[label_id]
-            if best is None or (label.probability, -label.weighted) > (best[0], -best[1]):
-                best = (label.probability, label.weighted, label_id)
+        best = _best_at_a([self.labels[label_id] for label_id in kept_at_a], kept_at_a)
         self.answer = best[2] if best is not None and best[0] == 1.0 and not self.unsettled else None
         root = self._tree(best[2]) if best is not None else None
         probability, weighted = (best[0], best[1]) if best is not None else (0.0, 0.0)
@@ -531,6 +529,30 @@ class Relaxation:
                               self._next(arrival.second) if arrival.second >= 0 else None)
         self.nodes[label_id] = node
         return node
+
+
+def _best_at_a(labels: list[Label], ids: list[int]) -> tuple[float, float, int] | None:
+    """``(probability, weighted, label id)`` of the best label at A: the highest probability,
+    then the least W among the labels whose probability is within 1e-12 relative of it (the
+    kernel's settling treats such probabilities as equal; an exact comparison would pick a
+    longer policy for a last-bit gain).
+
+    Examples
+    --------
+    >>> from uavplan.solvers.exact.adaptive import Arrival, Label
+    >>> at_a = [Label(0.768, 300.0, 0.0, 0.0, 0, 0, Arrival(0, 0)),
+    ...         Label(0.7680000000000001, 310.0, 0.0, 0.0, 0, 0, Arrival(0, 0)),
+    ...         Label(0.5, 100.0, 0.0, 0.0, 0, 0, Arrival(0, 0))]
+    >>> _best_at_a(at_a, [4, 5, 6])
+    (0.768, 300.0, 4)
+    """
+    if not labels:
+        return None
+    highest = max(label.probability for label in labels)
+    floor = highest - 1e-12 * highest
+    label, label_id = min(((label, label_id) for label, label_id in zip(labels, ids) if label.probability >= floor),
+                          key=lambda pair: (pair[0].weighted, -pair[0].probability))
+    return label.probability, label.weighted, label_id
 
 
 class _LabelView:
