@@ -99,10 +99,10 @@ class PythonRelaxation(Relaxation):
         for position, other_id in enumerate(here):
             other = labels[other_id]
             if other.weighted <= tolerance:
-                if (other.probability >= label.probability * (1 - 1e-12) and other.sv >= label.sv
+                if (other.probability >= label.probability - 1e-12 * label.probability and other.sv >= label.sv
                         and other.sh >= label.sh and (other.mask & ~label.mask) == 0):
                     return False
-            if (label.weighted <= other.weighted and label.probability >= other.probability * (1 - 1e-12)
+            if (label.weighted <= other.weighted and label.probability >= other.probability - 1e-12 * other.probability
                     and label.sv >= other.sv
                     and label.sh >= other.sh and (label.mask & ~other.mask) == 0):
                 beaten.append(position)

@@ -149,17 +149,19 @@ def policy_search(f, theta, memory, bit_of, cap_v, cap_h, floor_v, floor_h, give
                 node = label.node
                 probability, weighted, sv, sh, mask = label.probability, label.weighted, label.sv, label.sh, label.mask
                 tolerance = weighted + 1e-12 * weighted
+                probability_floor = probability - 1e-12 * probability  # equal to 1e-12, as lengths
                 dominated = False
                 beaten = 0
                 # The kept labels' fields sit in per-point rows beside their numbers: the scan
                 # reads them in order instead of jumping through the label store.
                 for position in range(kept_size[node]):
                     if kept_w[node, position] <= tolerance:
-                        if (kept_p[node, position] >= probability and kept_sv[node, position] >= sv
+                        if (kept_p[node, position] >= probability_floor and kept_sv[node, position] >= sv
                                 and kept_sh[node, position] >= sh and (kept_mask[node, position] & ~mask) == 0):
                             dominated = True
                             break
-                    if (weighted <= kept_w[node, position] and probability >= kept_p[node, position]
+                    if (weighted <= kept_w[node, position]
+                            and probability >= kept_p[node, position] - 1e-12 * kept_p[node, position]
                             and sv >= kept_sv[node, position] and sh >= kept_sh[node, position]
                             and (mask & ~kept_mask[node, position]) == 0):
                         beaten += 1
@@ -168,7 +170,8 @@ def policy_search(f, theta, memory, bit_of, cap_v, cap_h, floor_v, floor_h, give
                 if beaten:
                     write = 0
                     for position in range(kept_size[node]):
-                        if (weighted <= kept_w[node, position] and probability >= kept_p[node, position]
+                        if (weighted <= kept_w[node, position]
+                                and probability >= kept_p[node, position] - 1e-12 * kept_p[node, position]
                                 and sv >= kept_sv[node, position] and sh >= kept_sh[node, position]
                                 and (mask & ~kept_mask[node, position]) == 0):
                             dead[kept[node, position]] = 1
