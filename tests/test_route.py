@@ -133,3 +133,27 @@ def test_error_bookkeeping_properties(seed, radius, data):
         assert evaluation.violation is None
     else:
         assert evaluation.violation_id in route
+
+
+@settings(max_examples=60, deadline=None)
+@given(cut=st.integers(0, 8), vertical=st.floats(0, 15), horizontal=st.floats(0, 15))
+def test_the_extra_length_margin_is_where_the_continuation_stops_being_feasible(dataset1, cut, vertical,
+                                                                                  horizontal):
+    # A continuation of the paper's route from one of its points, with given start errors: metres
+    # added before its first correction add delta each to both errors, which is a start state
+    # raised by them; the margin is exactly where that state stops being feasible.
+    from uavplan.route import extra_length_margin
+
+    route = PAPER_ROUTE[1 + cut % (len(PAPER_ROUTE) - 2):]
+    evaluation = evaluate_route(dataset1, route, start=(vertical, horizontal))
+    margin = extra_length_margin(dataset1, evaluation)
+    if not evaluation.feasible:
+        assert margin == 0.0
+        return
+    delta = dataset1.limits.delta
+
+    def feasible(extra):
+        return evaluate_route(dataset1, route, start=(vertical + extra * delta, horizontal + extra * delta)).feasible
+
+    assert feasible(margin * (1 - 1e-9))
+    assert not feasible(margin * (1 + 1e-9) + 1e-6)

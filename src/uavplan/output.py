@@ -45,7 +45,10 @@ def result_to_dict(instance: Instance, result: Result, preset_name: str | None =
     return result.to_dict(instance, preset_name)
 
 
-def evaluation_to_dict(instance: Instance, evaluation: RouteEvaluation, preset_name: str | None = None) -> dict:
+def evaluation_to_dict(instance: Instance, evaluation: RouteEvaluation, preset_name: str | None = None,
+                       continuation: dict | None = None) -> dict:
+    """The JSON of ``evaluate``; ``continuation`` (where the route starts after a failed
+    correction) is added as its own entry."""
     data = instance_header(instance, preset_name)
     data.update({
         "algorithm": "evaluate",
@@ -61,8 +64,10 @@ def evaluation_to_dict(instance: Instance, evaluation: RouteEvaluation, preset_n
                                 else (1.0 if evaluation.feasible else 0.0)),
         "seconds": 0.0,
         "points": [row.as_dict() for row in evaluation.rows],
-        "legs": legs_to_dicts(instance, evaluation.route),
+        "legs": legs_to_dicts(instance, evaluation.route, from_a=continuation is None),
     })
+    if continuation is not None:
+        data["continuation"] = continuation
     return data
 
 

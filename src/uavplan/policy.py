@@ -33,8 +33,8 @@ import numpy as np
 from .errors import ConfigError, RouteError
 from .instance import KIND_A, KIND_B, KIND_H, KIND_V, Instance, arrival_passes
 
-__all__ = ["PolicyNode", "PolicyEvaluation", "evaluate_policy", "policy_of_route", "points_inside_cycles",
-           "repeat_mass", "repeated_points", "repeating_branches"]
+__all__ = ["PolicyBranch", "PolicyNode", "PolicyEvaluation", "evaluate_policy", "policy_branch", "policy_of_route",
+           "points_inside_cycles", "repeat_mass", "repeated_points", "repeating_branches"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -237,6 +237,176 @@ def evaluate_policy(instance: Instance, root: PolicyNode) -> PolicyEvaluation:
         nominal_route=tuple(nominal), nominal_length=nominal_length, nodes=nodes, branches=branches,
         revisits=bool(repeated_points(root)), violation=violations[0] if violations else None,
     )
+
+
+@dataclass(frozen=True)
+class PolicyBranch:
+    """Where a policy stands after the outcomes observed in flight (:func:`policy_branch`).
+
+    Attributes
+    ----------
+    outcomes : tuple of (int, bool)
+        The outcomes as observed, ``(point, succeeded)``, in flight order.
+    failures : tuple of int
+        The points whose correction failed, in flight order: the mission to fly now is the
+        one after the last of them (none: the nominal mission).
+    start : int
+        A, or the last failed point: the mission to fly now starts right after it.
+    start_errors : (float, float)
+        The errors leaving ``start`` (its failure's, ``min(e, r)`` for the error it corrects).
+    route : tuple of int
+        The mission to fly now: ``start``, then the policy's points while every correction
+        succeeds, to B.
+    nodes : tuple of PolicyNode
+        The policy's node of each point of ``route``.
+    probability : float
+        The probability of the outcomes observed (every success left out counted as one).
+    gives_up : bool
+        The policy has no continuation after the last failure: no flight from there arrives
+        (``route`` is then the failed point alone).
+    evaluation : uavplan.route.RouteEvaluation or None
+        The mission's evaluation from ``start_errors`` (None where the policy gives up): its
+        length, and whether it arrives with every check kept.
+    """
+
+    outcomes: tuple[tuple[int, bool], ...]
+    failures: tuple[int, ...]
+    start: int
+    start_errors: tuple[float, float]
+    route: tuple[int, ...]
+    nodes: tuple[PolicyNode, ...]
+    probability: float
+    gives_up: bool = False
+    evaluation: object = None
+
+    @property
+    def continuation(self) -> bool:
+        """Whether the mission to fly starts after a failure (not the nominal one from A)."""
+        return bool(self.failures)
+
+
+def _success_chain(node: PolicyNode | None, first: PolicyNode | None = None) -> list[PolicyNode]:
+    """``first`` (where given), then ``node`` and its success children to the leaf."""
+    chain = [first] if first is not None else []
+    while node is not None:
+        chain.append(node)
+        node = node.success
+        if len(chain) > 1_000_000:
+            raise RouteError("policy: a branch of more than 1,000,000 points (a cycle?)")
+    return chain
+
+
+def policy_branch(instance: Instance, root: PolicyNode, outcomes: Sequence[tuple[int, bool]]) -> PolicyBranch:
+    """The mission to fly after ``outcomes``, the outcomes observed so far in flight.
+
+    The vehicle flies the nominal mission (every correction succeeding) from A; after a
+    failed correction at q it flies q's continuation, the policy's branch after that failure,
+    again with every later correction assumed to succeed, and so on. ``outcomes`` are
+    ``(point, succeeded)`` pairs in flight order; each point must lie ahead on the mission
+    being flown, and a success may be left out (a point passed without an outcome succeeded).
+
+    Notes
+    -----
+    The walk takes one mission at a time: the mission's route is evaluated from its start
+    errors (:func:`uavplan.route.evaluate_route`, the route check itself), each outcome is
+    found among the points ahead, and a failure starts the next mission with the errors the
+    failure leaves. So the branch is computed from the points it passes, never from the
+    whole tree: a policy of any size answers at once.
+
+    Raises
+    ------
+    RouteError
+        A policy of the wrong shape; an outcome for a point not ahead on the mission being
+        flown (a point already passed, twice reported, or on another branch), for B, or a
+        failure of a reliable point; an outcome after a failure the policy gives up on; a
+        mission of the policy that fails a check before an outcome reported after it.
+
+    Examples
+    --------
+    >>> from uavplan import load_instance
+    >>> from uavplan.policy import policy_branch, policy_of_route
+    >>> field = load_instance("gmcm2019-1")
+    >>> policy = policy_of_route(field, [0, 503, 200, 80, 237, 170, 278, 369, 214, 397, 612])
+    >>> branch = policy_branch(field, policy, [(200, False)])
+    >>> branch.start, branch.route[:3], round(branch.probability, 2), branch.evaluation.feasible
+    (200, (200, 80, 237), 0.16, True)
+    >>> policy_branch(field, policy, [(503, False)]).evaluation.violation  # this route cannot lose 503
+    'point 80 (H): vertical 21.61 > beta1 20'
+    """
+    from .route import evaluate_route
+
+    if instance.flight_model == "turning":
+        raise ConfigError("policies are flown with straight legs: drop --turn-radius")
+    rows = _validate(instance, root)
+    p, residual = float(instance.p_success), float(instance.fail_residual)
+    observed: list[tuple[int, bool]] = []
+    failures: list[int] = []
+    chain = _success_chain(root)
+    start_errors: tuple[float, float] | None = None
+    position, probability, gives_up = 0, 1.0, False
+    evaluation = None
+    for point, succeeded in outcomes:
+        name = f"--outcomes {point}={'ok' if succeeded else 'fail'}"
+        if gives_up:
+            raise RouteError(f"{name}: the policy gives up after the failed correction at {failures[-1]}; no "
+                             f"outcome follows it")
+        ahead = [node.point for node in chain[position + 1:]]
+        if point not in ahead:
+            mission = _mission_name(chain, failures)
+            shown = ", ".join(str(q) for q in ahead[:8]) + (", ..." if len(ahead) > 8 else "")
+            raise RouteError(f"{name}: point {point} is not ahead on {mission} (its points ahead: {shown})")
+        target = position + 1 + ahead.index(point)
+        row = rows[id(chain[target])]
+        kind = int(instance.kinds[row])
+        if kind == KIND_B:
+            raise RouteError(f"{name}: B makes no correction; outcomes are for correction points")
+        unreliable = bool(instance.unreliable[row])
+        if not succeeded and not unreliable:
+            raise RouteError(f"{name}: point {point} is reliable; its correction does not fail")
+        if evaluation is None:
+            evaluation = _mission_evaluation(instance, chain, start_errors, evaluate_route)
+        if not evaluation.feasible and target >= [node.point for node in chain].index(evaluation.violation_id):
+            raise RouteError(f"{name}: {_mission_name(chain, failures)} fails its check at point "
+                             f"{evaluation.violation_id} ({evaluation.violation}), before this outcome")
+        probability *= p ** sum(bool(instance.unreliable[rows[id(node)]]) for node in chain[position + 1:target])
+        observed.append((int(point), bool(succeeded)))
+        if succeeded:
+            probability *= p if unreliable else 1.0
+            position = target
+            continue
+        probability *= 1.0 - p
+        failures.append(int(point))
+        row_of = evaluation.rows[target]
+        start_errors = _after_failure(row_of.kind, row_of.vertical_before, row_of.horizontal_before, residual)
+        node = chain[target]
+        if node.failure is None:
+            gives_up = True
+            chain, position = [node], 0
+            continue
+        chain, position, evaluation = _success_chain(node.failure, node), 0, None
+    if evaluation is None and not gives_up:
+        evaluation = _mission_evaluation(instance, chain, start_errors, evaluate_route)
+    start = chain[0].point
+    return PolicyBranch(tuple(observed), tuple(failures), int(start), start_errors or (0.0, 0.0),
+                        tuple(int(node.point) for node in chain), tuple(chain), float(probability), gives_up,
+                        None if gives_up else evaluation)
+
+
+def _mission_name(chain: list[PolicyNode], failures: list[int]) -> str:
+    return "the nominal mission" if not failures else f"the continuation after {failures[-1]}"
+
+
+def _mission_evaluation(instance: Instance, chain: list[PolicyNode], start_errors, evaluate_route):
+    """The evaluation of one mission of a policy (from A, or from a failed point's errors)."""
+    return evaluate_route(instance, [node.point for node in chain], probability=False, start=start_errors)
+
+
+def _after_failure(kind: str, vertical: float, horizontal: float, residual: float) -> tuple[float, float]:
+    """The errors a failed correction leaves: ``min(e, residual)`` for the error the point
+    corrects (``kind`` V or H), the other one untouched."""
+    if kind == "V":
+        return (min(vertical, residual), horizontal)
+    return (vertical, min(horizontal, residual))
 
 
 def _size(instance: Instance, root: PolicyNode, rows: dict[int, int]) -> tuple[int, int]:

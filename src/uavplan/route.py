@@ -36,6 +36,7 @@ __all__ = [
     "CHECK_PASSED",
     "CHECK_VERTICAL",
     "CHECK_HORIZONTAL",
+    "extra_length_margin",
     "failed_check",
     "check_message",
     "PointRow",
@@ -230,6 +231,51 @@ def evaluate_route(
         success_probability=success,
         leg_lengths=legs.lengths,
     )
+
+
+def extra_length_margin(instance: Instance, evaluation: RouteEvaluation) -> float:
+    """The most metres a flight may add to the route's first leg with every check still kept
+    (0 for an infeasible route): how late a continuation may take over.
+
+    Notes
+    -----
+    Metres flown beyond the plan before the first correction add ``delta`` per metre to both
+    errors, and each error carries that excess until a correction of its kind resets it (every
+    later correction assumed to succeed, as a mission does). So the margin is the least slack
+    ``(limit - error) / delta`` over the checks that meet an error not yet reset. A vehicle that
+    flies ``d`` metres on past a failed point before it turns to the continuation's first
+    waypoint adds at most ``2 d`` (the triangle inequality), so it may take over within half the
+    margin.
+
+    Examples
+    --------
+    >>> from uavplan import load_instance
+    >>> from uavplan.route import evaluate_route, extra_length_margin
+    >>> field = load_instance("gmcm2019-1")
+    >>> continuation = evaluate_route(field, [200, 80, 237, 170, 278, 369, 214, 397, 612], start=(0.865, 5.0))
+    >>> round(extra_length_margin(field, continuation), 1)
+    3385.1
+    """
+    if not evaluation.feasible:
+        return 0.0
+    lim = instance.limits.as_tuple()
+    delta = float(lim[5])
+    caps = {"V": (lim[0], lim[1]), "H": (lim[2], lim[3]), "B": (lim[4], lim[4])}
+    vertical_carried = horizontal_carried = True
+    margin = math.inf
+    for row in evaluation.rows[1:]:
+        cap_v, cap_h = caps.get(row.kind, (math.inf, math.inf))
+        if vertical_carried:
+            margin = min(margin, (cap_v - row.vertical_before) / delta)
+        if horizontal_carried:
+            margin = min(margin, (cap_h - row.horizontal_before) / delta)
+        if row.kind == "V":
+            vertical_carried = False
+        elif row.kind == "H":
+            horizontal_carried = False
+        if not (vertical_carried or horizontal_carried):
+            break
+    return max(0.0, float(margin))
 
 
 def route_indices(instance: Instance, route: Sequence[int]) -> np.ndarray:

@@ -14,8 +14,8 @@ from commands import run_cli
 from hostile import refused
 from uavplan import load_instance, solve
 from uavplan.formats.autopilots import MissionOptions
-from uavplan.formats.contingency import contingency_plan
-from uavplan.formats.missions import read_mission_route
+from uavplan.formats.contingency import continuation_mission, contingency_plan, parse_outcomes
+from uavplan.formats.missions import mission_text, read_mission_continuation, read_mission_route
 from uavplan.geodesy import Origin
 from uavplan.policy import evaluate_policy
 from uavplan.route import evaluate_route
@@ -121,3 +121,42 @@ def test_hostile_policy_exports_are_one_line(tmp_path, capsys, monkeypatch):
     refused(capsys, tmp_path, "export", "policy.json", "--out", "m", message="needs the field's place on the Earth")
     refused(capsys, tmp_path, "export", "policy.json", *origin, "--out", "m", "--autopilot", "dji",
             message="--autopilot dji")
+
+
+@pytest.mark.parametrize("autopilot", ["generic", "px4"])
+def test_one_continuation_on_demand_is_the_folders_file_for_its_branch(policy1, autopilot):
+    # Every file of the folder, asked for by its outcomes, comes out byte for byte; with every
+    # success passed on the way named too, the same.
+    field, root = policy1
+    options = MissionOptions(autopilot=autopilot, at_b="land" if autopilot == "px4" else "loiter")
+    plan = contingency_plan(field, root, options)
+    by_name = {item.name: item for item in plan}
+    for item in plan:
+        outcomes = parse_outcomes(item.outcomes) if item.outcomes else []
+        branch, mission = continuation_mission(field, root, outcomes, options)
+        assert branch.route == item.route and branch.start_errors == pytest.approx(item.start_errors, abs=1e-12)
+        for suffix in (".plan", ".waypoints", ".geojson"):
+            assert mission_text(mission, suffix) == mission_text(item.mission, suffix)
+        if item.parent is not None:
+            parent = by_name[item.parent]
+            passed = parent.route[1 if parent.parent is not None else 0:parent.route.index(item.failed_point)]
+            named = [(point, True) for point in passed if field.unreliable[field.index_of(point)]]
+            earlier = parse_outcomes(parent.outcomes) if parent.outcomes else []
+            _, again = continuation_mission(field, root, earlier + named + outcomes[-1:], options)
+            assert mission_text(again, ".plan") == mission_text(item.mission, ".plan")
+
+
+def test_a_continuation_starts_past_its_failed_point(policy1, tmp_path):
+    field, root = policy1
+    branch, mission = continuation_mission(field, root, [(503, False)], MissionOptions(autopilot="px4"))
+    path = tmp_path / "next.plan"
+    path.write_text(mission_text(mission, ".plan"))
+    plan = json.loads(path.read_text())
+    waypoints = [item["uavplan"] for item in plan["mission"]["items"] if item["command"] == 16]
+    assert waypoints[0].get("id") == branch.route[1] != 503  # not back to the failed point
+    assert all(item["command"] != 22 for item in plan["mission"]["items"])  # in the air: no take-off
+    assert read_mission_continuation(path) == (503, pytest.approx(branch.start_errors))
+    assert read_mission_route(path, field)[0] == list(branch.route[1:])
+    entry = plan["uavplan"]["continuation"]
+    assert entry["outcomes"] == "503=fail" and entry["first_waypoint"] == branch.route[1]
+    assert any("airborne past point 503, whose correction failed" in line for line in plan["uavplan"]["changes"])

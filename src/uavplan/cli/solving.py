@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from ..errors import UavplanError
+import math
+
+from ..errors import RouteError, UavplanError
 from .common import (FieldRequest, add_command, build_exports, check_envelope, check_exports, check_fits,
                     check_output_paths, count_number, deprecated, endurance_exceeded, envelope_notes, field_options,
                     field_options_checked, geodetic_options, load_field, metaheuristic_options,
@@ -103,10 +105,24 @@ def _command_evaluate(args) -> int:
         if not (tolerance > 0 and tolerance < float("inf")):
             raise UavplanError(f"--match-tolerance must be a positive number of metres, got {tolerance}")
         route, notes = read_mission_route(args.route_file, instance, instance.origin, tolerance)
-        for note in notes:
-            say(args, f"{args.route_file}: {note}")
-    evaluation = evaluate_route(instance, route)
-    data = evaluation_to_dict(instance, evaluation, preset_name)
+    else:
+        notes = []
+    start_after, start = _continuation_start(args)
+    if start is not None:
+        if args.export:
+            raise UavplanError("--export writes missions from A; a continuation is written by export POLICY.json "
+                               "--outcomes ...")
+        route = route if route and route[0] == start_after else [start_after, *route]
+    try:
+        evaluation = evaluate_route(instance, route, start=start)
+    except RouteError as error:
+        hint = ("; a continuation? give --start-after ID --start-errors V,H"
+                if start is None and "must start at A" in str(error) else "")
+        raise RouteError(f"{error}{hint}") from None
+    for note in notes:  # once the route is known to be one: a refusal is its one line
+        say(args, f"{args.route_file}: {note}")
+    data = evaluation_to_dict(instance, evaluation, preset_name, continuation=_continuation_data(
+        instance, evaluation, start) if start is not None else None)
     route = list(evaluation.route) if evaluation.feasible else None
     if route_too_unlikely(args, instance, route, evaluation.success_probability):
         return 1
@@ -118,7 +134,44 @@ def _command_evaluate(args) -> int:
     envelope_notes(args, instance, evaluation.route)
     if args.json != "-" and not args.quiet:
         print_evaluation(instance, evaluation, preset_name)
+        if start is not None:
+            entry = data["continuation"]
+            print(f"continuation: after the failed correction at {start_after}, errors {start[0]:.3f}, {start[1]:.3f}; "
+                  f"every check kept with up to {entry['extra_length_margin_m']:,.1f} m more flown before the first "
+                  f"correction: take over within {entry['takeover_distance_m']:,.1f} m past point {start_after}")
     return 0 if evaluation.feasible else 1
+
+
+def _continuation_start(args) -> tuple[int | None, tuple[float, float] | None]:
+    """The failed point and errors a continuation starts with: --start-after and
+    --start-errors, else the mission file's own entry, else (None, None): a route from A."""
+    from ..formats.missions import read_mission_continuation
+
+    given = (args.start_after is not None, args.start_errors is not None)
+    if given[0] != given[1]:
+        raise UavplanError("give --start-after ID and --start-errors V,H together (where a continuation starts)")
+    if given[0]:
+        try:
+            values = [float(value) for value in args.start_errors.split(",")]
+        except ValueError:
+            values = []
+        if len(values) != 2 or not all(math.isfinite(value) and value >= 0 for value in values):
+            raise UavplanError(f"--start-errors {args.start_errors!r}: give two errors V,H, each 0 or more")
+        return args.start_after, (values[0], values[1])
+    if args.route_file is not None:
+        found = read_mission_continuation(args.route_file)
+        if found is not None:
+            return found
+    return None, None
+
+
+def _continuation_data(instance, evaluation, start) -> dict:
+    """The ``continuation`` entry of an evaluation's JSON (see docs/json.md)."""
+    from ..route import extra_length_margin
+
+    margin = extra_length_margin(instance, evaluation)
+    return {"starts_after": int(evaluation.route[0]), "start_errors": [float(start[0]), float(start[1])],
+            "extra_length_margin_m": margin, "takeover_distance_m": margin / 2}
 
 
 def _setting_rows(config) -> list[list[str]]:
@@ -239,6 +292,8 @@ def _export_policy(args, data) -> int:
     from ..policy import evaluate_policy
     from .common import mission_request
 
+    if args.outcomes is not None:
+        return _export_continuation(args, data)
     if len(args.out) != 1 or args.out[0] == "-":
         raise UavplanError("--out: a policy is exported as a folder of missions; give one folder path")
     folder = Path(args.out[0])
@@ -261,6 +316,44 @@ def _export_policy(args, data) -> int:
     if not args.quiet:
         print(manifest_table(plan, suffix), end="")
     del written
+    return 0
+
+
+def _export_continuation(args, data) -> int:
+    """``export POLICY --outcomes ...``: the one mission to fly after the outcomes seen so far."""
+    from ..formats.contingency import continuation_mission, parse_outcomes
+    from ..formats.missions import mission_format
+    from ..formats.policies import policy_from_dict
+    from ..formats.results import instance_of_result
+    from .common import mission_request
+
+    outcomes = parse_outcomes(args.outcomes)
+    for path in args.out:
+        if path == "-":
+            raise UavplanError("--out needs a file path (its extension names the format)")
+        mission_format(path)
+    args.export, args.export_option = args.out, "--out"
+    check_output_paths(args, [args.result, args.field])
+    instance = _placed(args, instance_of_result(data, args.field, args.result))
+    if instance.origin is None:
+        raise UavplanError("--out needs the field's place on the Earth: give --origin LAT,LON[,ALT] (or a '# origin:' "
+                           "comment in the field file)")
+    root = policy_from_dict(data.get("policy"), args.result)
+    branch, mission = continuation_mission(instance, root, outcomes, mission_request(args))
+    if mission is None:
+        say(args, f"no mission to fly on: after the failed correction at {branch.start} the policy gives up (no flight "
+                  f"from there arrives with every check kept); bring the vehicle home. Nothing written")
+        return 1
+    from ..formats.missions import write_mission
+
+    for path in args.out:
+        write_mission(path, mission)
+    after = ("the nominal mission (no correction failed)" if not branch.continuation
+             else f"the continuation after the failed correction at {branch.start} (errors {branch.start_errors[0]:.3f}, "
+                  f"{branch.start_errors[1]:.3f}), first waypoint point {branch.route[1]}; take over within "
+                  f"{mission.extra_length_margin / 2:,.1f} m past point {branch.start}")
+    wrote(args, *args.out, what=f"{after}; {mission.planned_length:,.2f} m to B; probability of these outcomes "
+                                f"{branch.probability:.6g}")
     return 0
 
 
@@ -310,7 +403,8 @@ def add_commands(commands) -> None:
         "check if it is infeasible.",
         ["uavplan evaluate gmcm2019-1 --route 0,503,69,506,28,183,194,450,594,397,612",
          "uavplan evaluate gmcm2019-1 --route-file mission.plan     # an edited mission, before flight",
-         "uavplan evaluate gmcm2019-2 --policy policy.json          # a saved adaptive policy"],
+         "uavplan evaluate gmcm2019-2 --policy policy.json          # a saved adaptive policy",
+         "uavplan evaluate gmcm2019-2 --route-file next.plan        # a continuation (export --outcomes)"],
         _command_evaluate)
     field_options(evaluate, file_required=True)
     evaluate.add_argument("--route", metavar="IDS", help="point ids from A to B, comma separated")
@@ -321,6 +415,11 @@ def add_commands(commands) -> None:
                           help="an adaptive policy (solve --objective adaptive --json): every outcome flown exactly")
     evaluate.add_argument("--match-tolerance", metavar="M", type=float, default=1.0,
                           help="how near (m) a waypoint must be to a point to be that point (default 1)")
+    evaluate.add_argument("--start-after", metavar="ID", type=int,
+                          help="a continuation: the failed point it starts after (a .plan continuation says so "
+                               "itself); give --start-errors too")
+    evaluate.add_argument("--start-errors", metavar="V,H",
+                          help="a continuation: the vertical and horizontal errors leaving the failed point")
     output_options(evaluate)
     geodetic_options(evaluate)
 
@@ -341,7 +440,10 @@ def add_commands(commands) -> None:
         "Turn-aware arcs become waypoints within --arc-tolerance. Heights: .plan and .waypoints above the "
         "origin (MAVLink frame 3), GeoJSON and KML above the WGS84 ellipsoid.",
         ["uavplan solve gmcm2019-1 --json run.json && uavplan export run.json --origin 30.5,114.3,50 --out m.plan",
-         "uavplan export run.json --origin 30.5,114.3 --altitude level --out route.kml --out route.waypoints"],
+         "uavplan export run.json --origin 30.5,114.3 --altitude level --out route.kml --out route.waypoints",
+         "uavplan export policy.json --origin 30.5,114.3,50 --out policy/      # every mission of a policy",
+         "uavplan export policy.json --origin 30.5,114.3,50 --outcomes 503=fail --out next.plan   # the one to fly "
+         "now"],
         _command_export)
     export.add_argument("result", metavar="RESULT.json", help="a result written by solve --json")
     export.add_argument("--field", metavar="FILE", help="the result's field (default: the file or dataset it names)")
@@ -350,7 +452,12 @@ def add_commands(commands) -> None:
                              "steeper climbs or a smaller tracking margin than its envelope")
     export.add_argument("--out", metavar="FILE", action="append", required=True,
                         help="the mission file; its extension names the format; repeat for several. For an "
-                             "adaptive policy: the folder of its contingency missions and manifest")
+                             "adaptive policy: the folder of its contingency missions and manifest (or, with "
+                             "--outcomes, the one mission file to fly next)")
+    export.add_argument("--outcomes", metavar="ID=ok|fail,...",
+                        help="an adaptive policy in flight: the corrections' outcomes seen so far, in flight order "
+                             "(successes may be left out); writes the one mission to fly now, from where the "
+                             "vehicle is (after the last failed point) to B"),
     group = geodetic_options(export, export=False)
     group.add_argument("--arc-tolerance", metavar="M", type=float, default=1.0,
                        help="the most (m) a chord may stray from its arc, and the path be shorter (default 1)")

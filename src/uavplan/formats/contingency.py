@@ -6,7 +6,9 @@ routes, one per outcome of the unreliable corrections. It is exported as
 - the *nominal* mission: from A, every correction succeeding, to B;
 - one *continuation* per decision after a failed correction: from the point whose correction
   failed, with the errors the failure leaves, along the policy's branch (every later
-  correction succeeding) to B; a failure on a continuation leads to a continuation of its own;
+  correction succeeding) to B; a failure on a continuation leads to a continuation of its own.
+  The vehicle has passed the failed point when the failure is known, so a continuation's
+  first item is the point after it: the vehicle flies there from where it is;
 - a *manifest* (``manifest.json`` and ``manifest.txt``) saying which file to fly after which
   outcome: for each file, the mission it continues, the point whose failed correction starts
   it, its errors there, the probability of starting it and the probability that the flight
@@ -14,12 +16,18 @@ routes, one per outcome of the unreliable corrections. It is exported as
 
 Every continuation is evaluated from its own error state (:func:`uavplan.route.evaluate_route`
 with ``start``) and must be feasible; every mission meets the autopilot's limits.
+
+A tree too branched for a folder of files is flown one continuation at a time:
+:func:`continuation_mission` builds the one mission to fly after the outcomes observed so far
+(:func:`uavplan.policy.policy_branch`), the same mission, byte for byte, as the folder's file
+for that branch. Its outcomes are spelled ``"503=fail,69=ok"`` (:func:`parse_outcomes`).
 """
 
 from __future__ import annotations
 
 import math
 import os
+import re
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -27,7 +35,8 @@ from ..errors import InstanceError
 from ..instance import Instance
 from .autopilots import MissionOptions
 
-__all__ = ["Contingency", "MAX_CONTINUATIONS", "contingency_plan", "write_contingency_missions"]
+__all__ = ["Contingency", "MAX_CONTINUATIONS", "continuation_mission", "contingency_plan", "outcomes_text",
+           "parse_outcomes", "write_contingency_missions"]
 
 #: The most files a policy may be exported as (a policy whose tree has more failure branches
 #: is refused: no operator flies from a folder of thousands of missions).
@@ -50,10 +59,12 @@ class Contingency:
     reach: float
     arrive: float
     mission: object
+    outcomes: str = ""  # the failures that lead to it, as --outcomes spells them ("" for the nominal one)
 
     def as_dict(self) -> dict:
         return {"file": self.name, "after": None if self.parent is None else {
                     "mission": self.parent, "failed_correction_at": self.failed_point},
+                "outcomes": self.outcomes or None,
                 "route": list(self.route), "start_errors": list(self.start_errors),
                 "reach_probability": self.reach, "arrive_probability": self.arrive,
                 "length_m": self.mission.planned_length, "feasible": self.mission.evaluation.feasible}
@@ -78,13 +89,14 @@ def contingency_plan(instance: Instance, root, options: MissionOptions | None = 
     followers = replace(options, start="airborne", home=nominal.home_position)
     p, residual = instance.p_success, instance.fail_residual
     out: list[Contingency] = []
-    pending = [(root, None, None, (0.0, 0.0), 1.0, nominal)]  # (node, parent, failed point, start, reach, mission)
+    # (node, parent, failed point, start errors, reach, mission, failures so far)
+    pending = [(root, None, None, (0.0, 0.0), 1.0, nominal, ())]
     while pending:
-        node, parent, failed_point, start, reach, mission = pending.pop(0)
+        node, parent, failed_point, start, reach, mission, failures = pending.pop(0)
         name = "nominal" if parent is None else f"continuation-{len(out):03d}"
         route, nodes = _chain(node if parent is None else node.failure, node.point if parent is not None else None)
         if mission is None:
-            mission = build_mission(instance, route, options=followers, start=start)
+            mission = _continuation(instance, route, followers, start, failures)
         evaluation = mission.evaluation
         if not evaluation.feasible:
             raise InstanceError(f"the policy's {name} (after the failed correction at point {failed_point}) is not "
@@ -97,14 +109,96 @@ def contingency_plan(instance: Instance, root, options: MissionOptions | None = 
                 continue
             if policy_node.failure is not None:
                 failed = _after_failure(row, residual)
-                pending.append((policy_node, name, row.id, failed, survive * (1.0 - p), None))
+                pending.append((policy_node, name, row.id, failed, survive * (1.0 - p), None,
+                                failures + (row.id,)))
                 if len(out) + len(pending) > MAX_CONTINUATIONS:
                     raise InstanceError(f"the policy has more than {MAX_CONTINUATIONS:,} continuations; it is too "
-                                        f"branched to fly from files")
+                                        f"branched to fly from files: fly it one continuation at a time (export "
+                                        f"POLICY.json --outcomes ID=fail --out NEXT.plan)")
             survive *= p
         out.append(Contingency(name, parent, failed_point, tuple(route), tuple(float(e) for e in start), reach,
-                               survive, mission))
+                               survive, mission, outcomes_text([(point, False) for point in failures])))
     return out
+
+
+def _continuation(instance: Instance, route, options: MissionOptions, start, failures):
+    """The mission of a continuation: airborne, past its first point, the outcomes named."""
+    from .missions import build_mission
+
+    mission = build_mission(instance, route, options=options, start=start)
+    return replace(mission, outcomes=outcomes_text([(point, False) for point in failures]))
+
+
+def continuation_mission(instance: Instance, root, outcomes, options: MissionOptions | None = None):
+    """The one mission to fly after ``outcomes`` (``(point, succeeded)`` pairs in flight order,
+    successes optional): ``(branch, mission)``, the branch of
+    :func:`uavplan.policy.policy_branch` and its mission, the nominal one when no correction
+    failed, None where the policy gives up after the last failure (no flight from there
+    arrives). The mission is the one :func:`contingency_plan` writes for that branch.
+
+    Raises
+    ------
+    RouteError
+        Outcomes that are not a branch of the policy (see :func:`uavplan.policy.policy_branch`).
+    InstanceError
+        A mission that is not feasible from its errors, or a limit of the autopilot it cannot
+        meet.
+    """
+    from ..policy import policy_branch
+    from .missions import build_mission
+
+    options = options or MissionOptions()
+    branch = policy_branch(instance, root, list(outcomes))
+    if branch.gives_up:
+        return branch, None
+    if not branch.continuation:
+        mission = build_mission(instance, list(branch.route), options=options)
+    else:
+        nominal_home = build_mission(instance, list(_chain(root)[0]), options=options).home_position \
+            if options.home is None else options.home
+        followers = replace(options, start="airborne", home=nominal_home)
+        mission = _continuation(instance, list(branch.route), followers, branch.start_errors, branch.failures)
+    if not mission.evaluation.feasible:
+        raise InstanceError(f"--outcomes: the mission after them is not feasible: {mission.evaluation.violation}; is "
+                            f"the policy this field's?")
+    return branch, mission
+
+
+def parse_outcomes(text: str) -> list[tuple[int, bool]]:
+    """``"503=fail,69=ok"`` as ``[(503, False), (69, True)]``; an empty text is no outcome yet
+    (the nominal mission), so that a script may pass the failures it has collected, none at
+    first.
+
+    Raises
+    ------
+    InstanceError
+        An entry that is not ``ID=ok`` or ``ID=fail``.
+
+    Examples
+    --------
+    >>> parse_outcomes("503=fail, 69=OK")
+    [(503, False), (69, True)]
+    >>> parse_outcomes("")
+    []
+    >>> outcomes_text([(503, False), (69, True)])
+    '503=fail,69=ok'
+    """
+    if not str(text).strip():
+        return []
+    entries = [entry.strip() for entry in str(text).split(",")]
+    out = []
+    for entry in entries:
+        point, equals, outcome = entry.partition("=")
+        outcome = outcome.strip().lower()
+        if not equals or outcome not in ("ok", "fail") or re.fullmatch(r"[0-9]{1,18}", point.strip()) is None:
+            raise InstanceError(f"--outcomes: {entry!r} is not ID=ok or ID=fail")
+        out.append((int(point), outcome == "ok"))
+    return out
+
+
+def outcomes_text(outcomes) -> str:
+    """Outcomes as :func:`parse_outcomes` reads them."""
+    return ",".join(f"{int(point)}={'ok' if succeeded else 'fail'}" for point, succeeded in outcomes)
 
 
 def _chain(node, first: int | None = None) -> tuple[list[int], list]:

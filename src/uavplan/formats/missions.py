@@ -164,6 +164,16 @@ class Mission:
     limited: bool = False  # planned within climb and descent limits (helices, level turns)
     route_span: tuple[int, int] | None = None  # the points of A and of B (None: the first and the last)
     end_limits: tuple[float, float] | None = None  # the take-off's and landing's climb and descent limits
+    # A continuation: the errors leaving its first point, which the vehicle has passed (its
+    # correction failed there), so the mission's first item is the point after it.
+    start_errors: tuple[float, float] | None = None
+    outcomes: str | None = None  # the outcomes that lead to it (--outcomes' spelling)
+    extra_length_margin: float | None = None  # a continuation's (uavplan.route.extra_length_margin)
+
+    @property
+    def continuation(self) -> bool:
+        """Whether the mission starts in flight, past the point whose correction failed."""
+        return self.start_errors is not None
 
     @property
     def home_position(self) -> tuple[float, float, float]:
@@ -191,9 +201,10 @@ class Mission:
         ``DO_LAND_START`` and ``NAV_LAND`` at the touchdown, or the loiter or return."""
         profile = self.options.profile
         last = len(self.points) - 1
+        passed = 1 if self.continuation else 0  # a continuation's first point is behind the vehicle
         if not profile.fixed_wing:
             items = [(NAV_TAKEOFF, 0)] if self.options.start == "takeoff" and profile.items_for_ends else []
-            items += [(NAV_WAYPOINT, number) for number in range(len(self.points))]
+            items += [(NAV_WAYPOINT, number) for number in range(passed, len(self.points))]
             if profile.items_for_ends:
                 command = END_COMMANDS[self.options.at_b]
                 items.append((command, None if command == NAV_RETURN_TO_LAUNCH else last))
@@ -203,7 +214,8 @@ class Mission:
         if self.points[0].role == "takeoff":
             items.append((NAV_TAKEOFF, 0))
         items.append((DO_CHANGE_SPEED, None))
-        items += [(NAV_WAYPOINT, number) for number in range(1 if items[0][0] == NAV_TAKEOFF else 0, b_point + 1)]
+        items += [(NAV_WAYPOINT, number) for number in range(1 if items[0][0] == NAV_TAKEOFF else passed,
+                                                             b_point + 1)]
         if self.points[last].role == "touchdown":
             items.append((DO_LAND_START, b_point))
             items += [(NAV_WAYPOINT, number) for number in range(b_point + 1, last)]
@@ -294,7 +306,7 @@ def build_mission(instance: Instance, route: Sequence[int], origin: Origin | Non
     ([22, 16], 17)
     """
     from ..flight import leg_geometries
-    from ..route import evaluate_route
+    from ..route import evaluate_route, extra_length_margin
 
     origin = origin if origin is not None else instance.origin
     if origin is None:
@@ -347,7 +359,9 @@ def build_mission(instance: Instance, route: Sequence[int], origin: Origin | Non
                       earth_length=_earth_length(latitude[route], longitude[route], height[route]),
                       arc_tolerance=float(arc_tolerance), name=str(instance.name), home=home, options=options,
                       limited=instance.flight.limited, route_span=span,
-                      end_limits=fixed_wing_limits(instance) if profile.fixed_wing else None)
+                      end_limits=fixed_wing_limits(instance) if profile.fixed_wing else None,
+                      start_errors=None if start is None else (float(start[0]), float(start[1])),
+                      extra_length_margin=None if start is None else extra_length_margin(instance, evaluation))
     _check_limits(mission, profile, continuation=start is not None)
     changes = _changes(mission, profile, split_legs)
     if start is not None and profile.max_first_leg is not None:
@@ -529,12 +543,18 @@ def _changes(mission: Mission, profile: AutopilotProfile, split_legs: int) -> li
     if mission.limited and (arcs or helices):
         lines.append(f"level turns and helices as {arcs + helices:,} waypoints on lines tangent to them, none more "
                      f"than {options.arc_tolerance:g} m off, no segment steeper than the leg it is on")
-    home = "on the ground below A, at the origin's height" if options.home is None else "at --home"
+    home = ("on the ground below A, at the origin's height" if options.home is None
+            else "the nominal mission's" if mission.continuation else "at --home")
     first, b_point = mission.span
     if profile.fixed_wing and points[0].role == "takeoff":
         climb, descent = limits_of_mission(mission)
         start = (f"takeoff to {float(mission.relative_altitude[0]):,.0f} m above home, {_home_distance(mission, 0):,.0f} m "
                  f"from it; climb-out to A within {climb:g} degrees ({first - 1} waypoints)")
+    elif mission.continuation:
+        route = mission.evaluation.route
+        start = (f"a continuation: airborne past point {route[0]}, whose correction failed, with errors "
+                 f"{mission.start_errors[0]:.3f}, {mission.start_errors[1]:.3f}; it flies from where it is to point "
+                 f"{route[1] if len(route) > 1 else route[0]} (no takeoff item)")
     elif options.start == "takeoff":
         start = (f"takeoff at A to {float(mission.relative_altitude[0]):,.1f} m"
                  + ("" if profile.items_for_ends else " (the autopilot's own takeoff: not an item)"))
@@ -728,7 +748,18 @@ def _metadata(mission: Mission) -> dict:
     evaluation = mission.evaluation
     options = mission.options
     latitude, longitude, height = mission.home_position
-    return {"generator": f"uavplan {__version__}", "route": list(evaluation.route),
+    continuation = {}
+    if mission.continuation:
+        margin = mission.extra_length_margin
+        continuation = {"continuation": {
+            "after_failed_correction_at": int(evaluation.route[0]), "start_errors": list(mission.start_errors),
+            "outcomes": mission.outcomes,
+            "first_waypoint": int(evaluation.route[1]) if len(evaluation.route) > 1 else None,
+            "extra_length_margin_m": margin, "takeover_distance_m": margin / 2,
+            "how_to_fly": "upload it when the correction at the failed point is seen to fail, and fly it from its "
+                          "first item within takeover_distance_m of flight past that point; the vehicle flies from "
+                          "where it is to the first waypoint"}}
+    return {"generator": f"uavplan {__version__}", "route": list(evaluation.route), **continuation,
             "planned_length_m": mission.planned_length, "flown_length_m": mission.earth_length,
             "feasible": evaluation.feasible, "violation": evaluation.violation,
             "origin": mission.origin.as_dict(), "arc_tolerance_m": mission.arc_tolerance,
@@ -925,6 +956,40 @@ def read_mission_route(path: str | os.PathLike, instance: Instance, origin: Orig
                      f"tangent points or points added by hand); "
                      f"the evaluation flies the model's legs between the matched points")
     return route, notes
+
+
+def read_mission_continuation(path: str | os.PathLike) -> tuple[int, tuple[float, float]] | None:
+    """Where a continuation written by uavplan starts: ``(failed point, (vertical, horizontal))``
+    from a ``.plan`` file's ``uavplan.continuation`` (None for a mission from A, or a file that
+    does not say: a ``.waypoints`` file has no room for it).
+
+    Raises
+    ------
+    InstanceError
+        A ``continuation`` entry that is malformed.
+    """
+    from .files import read_bytes
+
+    if mission_format(path) != ".plan":
+        return None
+    try:
+        plan = json.loads(read_bytes(Path(path), 64 << 20, "mission file").decode("utf-8"))
+    except (ValueError, UnicodeDecodeError):
+        return None  # read_mission_waypoints says what is wrong with the file
+    entry = (plan.get("uavplan") or {}).get("continuation") if isinstance(plan, dict) else None
+    if entry is None:
+        return None
+    try:
+        point, errors = entry["after_failed_correction_at"], entry["start_errors"]
+        if isinstance(point, bool) or not isinstance(point, int) or len(errors) != 2:
+            raise ValueError
+        errors = (float(errors[0]), float(errors[1]))
+        if not all(math.isfinite(value) and value >= 0 for value in errors):
+            raise ValueError
+    except (KeyError, TypeError, ValueError):
+        raise InstanceError(f"{path}: its uavplan 'continuation' entry is not a failed point and two start "
+                            f"errors") from None
+    return int(point), errors
 
 
 def read_mission_waypoints(path: str | os.PathLike, instance: Instance, origin: Origin | None = None

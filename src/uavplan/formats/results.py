@@ -146,7 +146,7 @@ def _vector(values) -> list[float] | None:
     return None if values is None else [float(value) for value in values]
 
 
-def legs_to_dicts(instance: Instance, route: Sequence[int]) -> list[dict]:
+def legs_to_dicts(instance: Instance, route: Sequence[int], from_a: bool = True) -> list[dict]:
     """The ``legs`` rows of the JSON contract: each leg's ids, its length in the model, and
     its geometry (turning arc of radius ``radius_m`` about ``turn_centre`` through
     ``turn_angle_deg`` to ``tangent_point``, then straight; headings as unit vectors)."""
@@ -154,7 +154,7 @@ def legs_to_dicts(instance: Instance, route: Sequence[int]) -> list[dict]:
         return []
     from ..flight import leg_geometries
 
-    indices = instance.route_indices(route)
+    indices = instance.route_indices(route, from_a=from_a)
     rows = []
     for position, leg in enumerate(leg_geometries(instance, indices)):
         rows.append({
