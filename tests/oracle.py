@@ -47,12 +47,9 @@ def all_routes(instance: Instance, robust: bool = False):
     Depth-first over sequences of distinct points; a prefix whose check fails is cut (checks
     only look at the prefix). ``robust`` lets every unreliable correction fail.
     """
-    coordinates = instance.coordinates
     limits = instance.limits
     a, b = instance.a_index, instance.b_index
     middle = [k for k in range(instance.n) if k not in (a, b)]
-    radius = instance.turn_radius
-    limited = instance.max_climb is not None or instance.max_descent is not None
     found = []
 
     def extend(path, heading, length, vertical, horizontal):
@@ -60,14 +57,7 @@ def all_routes(instance: Instance, robust: bool = False):
         for q in middle + [b]:
             if q in path:
                 continue
-            pp, qq = coordinates[p], coordinates[q]
-            if limited:
-                leg, arrival = limited_leg(heading, pp, qq, radius, instance.max_climb, instance.max_descent)
-                hx, hy, hz = (*arrival, 0.0) if arrival is not None else (0.0, 0.0, 0.0)
-            elif heading is None or radius <= 0:
-                leg, _, hx, hy, hz, *_ = turn_leg(0, 0, 0, *pp, *qq, 0.0, False)
-            else:
-                leg, _, hx, hy, hz, *_ = turn_leg(*heading, *pp, *qq, radius, instance.approximate_turns)
+            leg, new_heading = _leg(instance, heading, p, q)
             if not math.isfinite(leg):
                 continue
             v = vertical + (leg + instance.tracking_margin) * limits.delta  # a margin: each leg flown longer
@@ -75,7 +65,6 @@ def all_routes(instance: Instance, robust: bool = False):
             kind = instance.kinds[q]
             if not _passes(kind, v, h, limits):
                 continue
-            new_heading = ((hx, hy) if limited else (hx, hy, hz)) if radius > 0 else None
             if q == b:
                 route = [int(instance.ids[k]) for k in path + [q]]
                 found.append((length + leg, len(path) - 1, route))
@@ -87,11 +76,32 @@ def all_routes(instance: Instance, robust: bool = False):
                 h = min(h, instance.fail_residual) if fails else 0.0
             extend(path + [q], new_heading, length + leg, v, h)
 
-    start_heading = instance.initial_heading
-    if limited and start_heading is not None:
-        start_heading = start_heading[:2]
-    extend([a], start_heading, 0.0, 0.0, 0.0)
+    extend([a], _start_heading(instance), 0.0, 0.0, 0.0)
     return found
+
+
+def _start_heading(instance: Instance):
+    """The heading leaving A: the initial heading (horizontal with limits), or None (free)."""
+    heading = instance.initial_heading
+    limited = instance.max_climb is not None or instance.max_descent is not None
+    return heading[:2] if limited and heading is not None else heading
+
+
+def _leg(instance: Instance, heading, p: int, q: int):
+    """``(length, heading on arrival)`` of the leg between rows p and q leaving with ``heading``
+    (None: free, and the straight model keeps None): with limits from ``oracles/limits.py``,
+    else the core's turn leg (itself tested against a root finder)."""
+    coordinates, radius = instance.coordinates, instance.turn_radius
+    pp, qq = coordinates[p], coordinates[q]
+    if instance.max_climb is not None or instance.max_descent is not None:
+        leg, arrival = limited_leg(heading, pp, qq, radius, instance.max_climb, instance.max_descent)
+        hx, hy, hz = (*arrival, 0.0) if arrival is not None else (0.0, 0.0, 0.0)
+        return leg, ((hx, hy) if radius > 0 else None)
+    if heading is None or radius <= 0:
+        leg, _, hx, hy, hz, *_ = turn_leg(0, 0, 0, *pp, *qq, 0.0, False)
+    else:
+        leg, _, hx, hy, hz, *_ = turn_leg(*heading, *pp, *qq, radius, instance.approximate_turns)
+    return leg, ((hx, hy, hz) if radius > 0 else None)
 
 
 def pareto_front(routes):
@@ -136,17 +146,18 @@ def success_probability_by_enumeration(instance: Instance, route) -> float:
 
 def best_policy_by_brute_force(instance: Instance, allow_revisits: bool = False, depth: int | None = None):
     """The lexicographically best policy value ``(P, W)`` by trying every policy: from every
-    state (point, errors after the outcome, points visited), every next point; W is
-    E[length; arrive]. With ``allow_revisits`` the visited set is ignored and ``depth`` caps
-    the legs of a branch (the best policy of at most that depth)."""
+    state (point, errors after the outcome, points visited, and with a turning radius the
+    heading it arrived with), every next point; W is E[length; arrive]. With
+    ``allow_revisits`` the visited set is ignored and ``depth`` caps the legs of a branch (the
+    best policy of at most that depth)."""
     coordinates, kinds = instance.coordinates, instance.kinds
     limits = instance.limits
     delta, p, residual = limits.delta, instance.p_success, instance.fail_residual
     n = instance.n
     memo = {}
 
-    def value(point, vertical, horizontal, visited, left):
-        key = (point, vertical, horizontal, visited if not allow_revisits else left)
+    def value(point, vertical, horizontal, visited, left, heading=None):
+        key = (point, vertical, horizontal, visited if not allow_revisits else left, heading)
         if key in memo:
             return memo[key]
         best = (0.0, 0.0)  # giving up
@@ -156,8 +167,14 @@ def best_policy_by_brute_force(instance: Instance, allow_revisits: bool = False,
                     continue
                 if target == point:
                     continue
-                distance = straight_limited(coordinates[point], coordinates[target], instance.max_climb,
-                                            instance.max_descent)
+                if instance.turn_radius > 0:
+                    distance, arrival = _leg(instance, heading, point, target)
+                    if not math.isfinite(distance):
+                        continue
+                else:
+                    distance = straight_limited(coordinates[point], coordinates[target], instance.max_climb,
+                                                instance.max_descent)
+                    arrival = None
                 step = (distance + instance.tracking_margin) * delta
                 v, h = vertical + step, horizontal + step
                 if not _passes(kinds[target], v, h, limits):
@@ -167,10 +184,10 @@ def best_policy_by_brute_force(instance: Instance, allow_revisits: bool = False,
                 else:
                     seen = visited | (1 << target)
                     good_state = (0.0, h) if kinds[target] == KIND_V else (v, 0.0)
-                    good = value(target, *good_state, seen, left - 1)
+                    good = value(target, *good_state, seen, left - 1, arrival)
                     if instance.unreliable[target]:
                         bad_state = (min(v, residual), h) if kinds[target] == KIND_V else (v, min(h, residual))
-                        bad = value(target, *bad_state, seen, left - 1)
+                        bad = value(target, *bad_state, seen, left - 1, arrival)
                         probability = p * good[0] + (1 - p) * bad[0]
                         weighted = p * good[1] + (1 - p) * bad[1]
                     else:
@@ -181,7 +198,9 @@ def best_policy_by_brute_force(instance: Instance, allow_revisits: bool = False,
         memo[key] = best
         return best
 
-    return value(instance.a_index, 0.0, 0.0, 1 << instance.a_index, depth if depth is not None else n)
+    start = _start_heading(instance) if instance.turn_radius > 0 else None
+    return value(instance.a_index, 0.0, 0.0, 1 << instance.a_index, depth if depth is not None else n,
+                 None if start is None else tuple(start))
 
 
 def brute_force(instance: Instance, objective: str):

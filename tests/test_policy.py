@@ -20,17 +20,25 @@ from uavplan.solvers.exact.adaptive import solve_adaptive
 
 def _failure_events(instance, root):
     """Every failed correction some flight of ``root`` meets, walked outcome by outcome (no
-    code of uavplan.policy): (outcomes so far, the failed node, errors it leaves, probability)."""
+    code of uavplan.policy; with a turning radius each leg flown from the heading its branch
+    arrived with): (outcomes so far, the failed node, errors it leaves, probability, heading)."""
+    from uavplan.flight import fly_leg
+
     lim = instance.limits.as_tuple()
     p, residual = instance.p_success, instance.fail_residual
+    turning = instance.flight.turning
     events = []
-    # (the point just left, the node flown to next, outcomes so far, errors leaving, probability)
-    stack = [(root.point, root.success, (), (0.0, 0.0), 1.0)]
+    # (the point just left, the node flown to next, outcomes so far, errors leaving, probability,
+    # the heading leaving)
+    stack = [(root.point, root.success, (), (0.0, 0.0), 1.0, instance.initial_heading)]
     while stack:
-        left, node, outcomes, (v, h), mass = stack.pop()
-        d = float(np.linalg.norm(instance.coordinates[instance.index_of(node.point)]
-                                 - instance.coordinates[instance.index_of(left)]))
-        v, h = v + d * lim[5], h + d * lim[5]
+        left, node, outcomes, (v, h), mass, heading = stack.pop()
+        if turning:
+            d, heading = fly_leg(instance, instance.index_of(left), instance.index_of(node.point), heading)
+        else:
+            d = float(np.linalg.norm(instance.coordinates[instance.index_of(node.point)]
+                                     - instance.coordinates[instance.index_of(left)]))
+        v, h = v + (d + instance.tracking_margin) * lim[5], h + (d + instance.tracking_margin) * lim[5]
         row = instance.index_of(node.point)
         kind = int(instance.kinds[row])
         if kind == KIND_B:
@@ -38,12 +46,12 @@ def _failure_events(instance, root):
         unreliable = bool(instance.unreliable[row])
         good = (0.0, h) if kind == KIND_V else (v, 0.0)
         stack.append((node.point, node.success, outcomes + (((node.point, True),) if unreliable else ()), good,
-                      mass * (p if unreliable else 1.0)))
+                      mass * (p if unreliable else 1.0), heading))
         if unreliable and node.failure is not None:
             bad = (min(v, residual), h) if kind == KIND_V else (v, min(h, residual))
             failed = outcomes + ((node.point, False),)
-            events.append((failed, node, bad, mass * (1 - p)))
-            stack.append((node.point, node.failure, failed, bad, mass * (1 - p)))
+            events.append((failed, node, bad, mass * (1 - p), heading))
+            stack.append((node.point, node.failure, failed, bad, mass * (1 - p), heading))
     return events
 
 
@@ -63,7 +71,7 @@ def test_every_failure_of_a_small_policy_leads_to_its_branch(seed, p, residual):
     found = solve_adaptive(instance)
     if found.root is None:
         return
-    for outcomes, node, errors, mass in _failure_events(instance, found.root):
+    for outcomes, node, errors, mass, _ in _failure_events(instance, found.root):
         expected_route = (node.point,) + _chain(node.failure)
         failures_only = [(point, ok) for point, ok in outcomes if not ok]
         for given_outcomes in (list(outcomes), failures_only):
@@ -109,11 +117,22 @@ def test_an_outcome_after_giving_up_is_refused():
         policy_branch(field, gives_up, [(200, False), (80, True)])
 
 
-def test_a_turning_radius_is_refused():
-    field = load_instance("gmcm2019-1").with_options(turn_radius=200.0)
-    with pytest.raises(Exception, match="straight legs"):
-        policy_branch(field, policy_of_route(load_instance("gmcm2019-1"), [0, 503, 200, 80, 237, 170, 278, 369,
-                                                                          214, 397, 612]), [])
+def test_with_a_turning_radius_a_continuation_leaves_with_the_heading_it_passed_its_point_with():
+    from uavplan.aircraft import aircraft
+
+    glider = aircraft("motorglider")
+    field = load_instance("gmcm2019-1").with_options(
+        turn_radius=glider.turn_radius_m, max_climb=glider.max_climb_deg, max_descent=glider.max_descent_deg,
+        tracking_margin=glider.tracking_margin_m)
+    root = solve_adaptive(field).root
+    events = _failure_events(field, root)
+    assert len(events) >= 10
+    for outcomes, node, errors, mass, heading in events:
+        branch = policy_branch(field, root, list(outcomes))
+        assert branch.route == (node.point,) + _chain(node.failure)
+        assert branch.start_errors == pytest.approx(errors, abs=1e-9)
+        assert branch.start_heading == pytest.approx(heading, abs=1e-12)
+        assert branch.probability == pytest.approx(mass, rel=1e-12) and branch.evaluation.feasible
 
 
 def test_a_kind_h_failure_keeps_the_vertical_error():
@@ -131,7 +150,7 @@ def test_every_failure_of_the_dataset_1_policy_leads_to_its_branch():
     root = solve_adaptive(field).root
     events = _failure_events(field, root)
     assert len(events) >= 19  # one per continuation of its export, at least
-    for outcomes, node, errors, mass in events:
+    for outcomes, node, errors, mass, _ in events:
         branch = policy_branch(field, root, list(outcomes))
         assert branch.route == (node.point,) + _chain(node.failure)
         assert branch.start_errors == pytest.approx(errors, abs=1e-9)

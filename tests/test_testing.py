@@ -20,8 +20,9 @@ QUICK = {"generations": 8, "population": 12, "pool_size": 12}
 @pytest.mark.parametrize("name", ["exact", "adaptive"])
 def test_the_exact_solvers_conform_against_brute_force(name):
     report = check_solver(name, oracle=brute_force).raise_for_failures()
-    # four fields, every objective and model declared, each without and with climb and descent limits
-    assert report.runs == 2 * 4 * (1 if name == "adaptive" else 12)
+    # four fields, every objective and model declared (adaptive: both models now), each without and with
+    # climb and descent limits
+    assert report.runs == 2 * 4 * (2 if name == "adaptive" else 12)
 
 
 @pytest.mark.parametrize("name", ["gavns", "ga", "gavns+"])

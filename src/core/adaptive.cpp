@@ -374,7 +374,8 @@ struct Bounded {
 };
 
 // (bound, solved, label) of the state after the correction at `point` with errors (v, h) on a
-// branch through `visited`; an infinite bound where no label fits.
+// branch through `visited`; an infinite bound where no label fits. With turns a label's
+// subtree is a straight one: it bounds the state, it does not solve it.
 Bounded bound_of(const TreeInput& in, int64_t point, double v, double h, const std::vector<uint64_t>& visited) {
     int64_t forbidden = 0;
     for (int64_t position = in.memory_indptr[point]; position < in.memory_indptr[point + 1]; ++position) {
@@ -387,6 +388,7 @@ Bounded bound_of(const TreeInput& in, int64_t point, double v, double h, const s
         if (in.weighted[label] > least * (1.0 + 1e-12)) break;
         if (in.box_v[label] < v || in.box_h[label] < h || (in.masks[label] & forbidden) != 0) continue;
         if (least == INF) least = in.weighted[label];
+        if (in.turning) break;
         if (in.plain[label]) {
             bool clear = true;
             const uint64_t* mine = in.points + label * in.words;
@@ -402,11 +404,21 @@ Bounded bound_of(const TreeInput& in, int64_t point, double v, double h, const s
     return {least, least == INF, -1};
 }
 
+// The heading a state arrives with: none (A without an initial heading), or a unit vector.
+struct Heading {
+    double x = 0.0, y = 0.0, z = 0.0;
+    bool known = false;
+};
+
 void add_state(std::vector<PolicyState>& states, int64_t point, double v, double h, int64_t parent, int64_t depth,
-               const Bounded& bounded) {
+               const Bounded& bounded, const Heading& heading = Heading{}) {
     PolicyState state{};
     state.v = v;
     state.h = h;
+    state.hx = heading.x;
+    state.hy = heading.y;
+    state.hz = heading.z;
+    state.headed = heading.known ? 1 : 0;
     state.bound = bounded.bound;
     state.point = static_cast<int32_t>(point);
     state.parent = static_cast<int32_t>(parent);
@@ -460,7 +472,9 @@ TreeSearch tree_search(const Field& f, const TreeInput& in) {
     std::vector<PolicyState>& states = out.states;
     std::vector<PolicyAction>& actions = out.actions;
     visited[f.a >> 6] |= bit(f.a & 63);
-    add_state(states, f.a, 0.0, 0.0, -1, 0, bound_of(in, f.a, 0.0, 0.0, visited));
+    Heading start;
+    if (in.turning && f.has_heading0) start = {f.heading0[0], f.heading0[1], f.heading0[2], true};
+    add_state(states, f.a, 0.0, 0.0, -1, 0, bound_of(in, f.a, 0.0, 0.0, visited), start);
     std::vector<int64_t> stack, tips, stamp;
     int64_t round_number = 0;
     while (!states[0].solved) {
@@ -483,13 +497,22 @@ TreeSearch tree_search(const Field& f, const TreeInput& in) {
         for (int64_t tip : tips) {
             const int64_t point = states[tip].point, depth = states[tip].depth;
             const double v0 = states[tip].v, h0 = states[tip].h;
+            const double tip_hx = states[tip].hx, tip_hy = states[tip].hy, tip_hz = states[tip].hz;
+            const bool tip_headed = states[tip].headed != 0;
             std::fill(visited.begin(), visited.end(), uint64_t{0});
             for (int64_t walker = tip; walker >= 0; walker = states[walker].parent)
                 visited[states[walker].point >> 6] |= bit(states[walker].point & 63);
             const int64_t first = static_cast<int64_t>(actions.size());
             for (int64_t edge = f.indptr[point]; edge < f.indptr[point + 1]; ++edge) {
                 const int64_t next = f.indices[edge];
-                const double length = f.chords[edge];
+                double length = f.chords[edge];
+                Heading arrival;
+                if (in.turning) {  // the leg from the state's heading, in the field's flight model
+                    const Flown leg = fly(f, point, next, length, tip_hx, tip_hy, tip_hz, tip_headed);
+                    if (!std::isfinite(leg.length)) continue;  // inside the turning circle
+                    length = leg.length;
+                    arrival = {leg.hx, leg.hy, leg.hz, true};
+                }
                 const double v = v0 + (length + margin) * delta, h = h0 + (length + margin) * delta;
                 const int64_t kind = f.kinds[next];
                 if (!arrival_ok(kind, v, h, lim)) continue;
@@ -512,11 +535,13 @@ TreeSearch tree_search(const Field& f, const TreeInput& in) {
                 }
                 child_visited = visited;
                 child_visited[next >> 6] |= bit(next & 63);
-                add_state(states, next, good_v, good_h, tip, depth + 1, bound_of(in, next, good_v, good_h, child_visited));
+                add_state(states, next, good_v, good_h, tip, depth + 1, bound_of(in, next, good_v, good_h, child_visited),
+                          arrival);
                 const int64_t success = static_cast<int64_t>(states.size()) - 1;
                 int64_t failure = -1;
                 if (f.unreliable[next]) {
-                    add_state(states, next, bad_v, bad_h, tip, depth + 1, bound_of(in, next, bad_v, bad_h, child_visited));
+                    add_state(states, next, bad_v, bad_h, tip, depth + 1, bound_of(in, next, bad_v, bad_h, child_visited),
+                              arrival);
                     failure = static_cast<int64_t>(states.size()) - 1;
                 }
                 actions.push_back({length, static_cast<int32_t>(next), static_cast<int32_t>(success),

@@ -48,11 +48,13 @@ void subtree_points(int64_t count, const int64_t* kind, const int64_t* point, co
                     const int64_t* second, int64_t words, uint64_t* points, bool* plain);
 
 #pragma pack(push, 1)
-// A state of the decision tree (POLICY_STATE, packed as numpy packs it).
+// A state of the decision tree (POLICY_STATE, packed as numpy packs it): with a turning
+// radius, the heading on arrival at the point is part of it (`headed` 0: none yet, A without
+// an initial heading).
 struct PolicyState {
-    double v, h, bound;
+    double v, h, bound, hx, hy, hz;
     int32_t point, parent, depth, first_action, action_count, best, label;
-    uint8_t solved, expanded;
+    uint8_t solved, expanded, headed;
 };
 // An action of a state (POLICY_ACTION).
 struct PolicyAction {
@@ -60,7 +62,7 @@ struct PolicyAction {
     int32_t point, success, failure;
 };
 #pragma pack(pop)
-static_assert(sizeof(PolicyState) == 54, "PolicyState must match the POLICY_STATE record layout");
+static_assert(sizeof(PolicyState) == 79, "PolicyState must match the POLICY_STATE record layout");
 static_assert(sizeof(PolicyAction) == 20, "PolicyAction must match the POLICY_ACTION record layout");
 
 struct TreeInput {
@@ -72,6 +74,9 @@ struct TreeInput {
     int64_t words;
     const int64_t *memory_indptr, *memory_point, *memory_bit;
     int64_t max_states;
+    // Legs flown from the state's heading in the field's flight model (a turning radius): the
+    // labels, of the straight relaxation, only bound the states and never solve one.
+    bool turning = false;
 };
 
 struct TreeSearch {

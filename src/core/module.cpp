@@ -410,7 +410,7 @@ nb::tuple subtree_points(Vector<int64_t> kind, Vector<int64_t> point, Vector<int
 nb::tuple tree_search(const CoreField& field, Vector<int64_t> starts, Vector<double> weighted, Vector<double> box_v,
                       Vector<double> box_h, Vector<int64_t> masks, Vector<bool> plain, Matrix<uint64_t> points,
                       Vector<int64_t> memory_indptr, Vector<int64_t> memory_point, Vector<int64_t> memory_bit,
-                      int64_t max_states) {
+                      int64_t max_states, bool turning) {
     const int64_t n = field.n();
     const std::size_t labels = weighted.shape(0);
     expect_pointer(starts, n, labels, "starts");
@@ -425,7 +425,8 @@ nb::tuple tree_search(const CoreField& field, Vector<int64_t> starts, Vector<dou
     expect_bits(memory_bit, 0, "memory_bit");
     const uavplan::TreeInput input{starts.data(), weighted.data(), box_v.data(), box_h.data(),
                                    masks.data(), plain.data(), points.data(), static_cast<int64_t>(points.shape(1)),
-                                   memory_indptr.data(), memory_point.data(), memory_bit.data(), max_states};
+                                   memory_indptr.data(), memory_point.data(), memory_bit.data(), max_states,
+                                   turning};
     uavplan::TreeSearch search;
     {
         nb::gil_scoped_release released;
@@ -738,8 +739,9 @@ NB_MODULE(_core, m) {
           nb::arg("box_v").noconvert(), nb::arg("box_h").noconvert(), nb::arg("masks").noconvert(),
           nb::arg("plain").noconvert(), nb::arg("points").noconvert(), nb::arg("memory_indptr").noconvert(),
           nb::arg("memory_point").noconvert(), nb::arg("memory_bit").noconvert(), "max_states"_a,
+          "turning"_a = false,
           "The best-first search over the elementary policy's tree: (status, POLICY_STATE bytes, count, "
-          "POLICY_ACTION bytes).");
+          "POLICY_ACTION bytes); turning: legs from each state's heading, labels bounding only.");
     m.def("excess_of_turn", &uavplan::excess_of_turn, "chord"_a, "angle"_a, "radius"_a);
     m.def("excess_floor", &uavplan::excess_floor, "chord"_a, "angle"_a, "radius"_a);
     m.def("cone_floor", &cone_floor, nb::arg("coords").noconvert(), "p"_a, "m"_a, "s"_a, "radius"_a,

@@ -52,6 +52,7 @@ __all__ = [
     "candidate_legs",
     "FlownLegs",
     "flown_legs",
+    "fly_leg",
     "LegGeometry",
     "leg_geometries",
     "level_geometry",
@@ -355,6 +356,43 @@ def flown_legs(instance: Instance, indices) -> FlownLegs:
         heading = (hx, hy, hz)
         headings[leg + 1] = (hx, hy, hz)
     return FlownLegs(lengths, arcs, headings, normals)
+
+
+def fly_leg(instance: Instance, start: int, end: int, heading) -> tuple[float, tuple[float, float, float]]:
+    """One leg from row ``start`` to row ``end`` in the instance's flight model, leaving with
+    ``heading`` (a unit 3-vector; None: no heading yet, as out of A without an initial one):
+    ``(length, arrival heading)``, as :func:`flown_legs` flies each leg of a route (so an
+    adaptive policy's branches, whose next leg depends on the heading its branch arrived with,
+    are flown as routes are). The length is ``inf`` where ``end`` lies inside the turning circle.
+
+    Examples
+    --------
+    >>> from uavplan import load_instance
+    >>> field = load_instance("gmcm2019-1").with_options(turn_radius=200.0)
+    >>> length, heading = fly_leg(field, 0, field.index_of(503), None)  # out of A: straight
+    >>> round(length, 2)
+    13387.92
+    """
+    coordinates = instance.coordinates
+    p, q = coordinates[start], coordinates[end]
+    flight = instance.flight
+    if flight.limited:
+        free = heading is None or not flight.turning
+        if heading is None:
+            ux, uy = 0.0, 0.0
+        else:
+            norm = math.hypot(heading[0], heading[1])
+            ux, uy = (heading[0] / norm, heading[1] / norm) if norm > 0 else (0.0, 0.0)
+        climb, descent = flight.limit_degrees
+        length, _, _, _, hx, hy, _ = level_leg(ux, uy, free, p[0], p[1], p[2], q[0], q[1], q[2], flight.turn_radius,
+                                               climb, descent)
+        return float(length), (float(hx), float(hy), 0.0)
+    if heading is None or not flight.turning:
+        length, _, hx, hy, hz, _, _, _ = turn_leg(0.0, 0.0, 0.0, p[0], p[1], p[2], q[0], q[1], q[2], 0.0, False)
+    else:
+        length, _, hx, hy, hz, _, _, _ = turn_leg(heading[0], heading[1], heading[2], p[0], p[1], p[2], q[0], q[1],
+                                                  q[2], instance.turn_radius, instance.approximate_turns)
+    return float(length), (float(hx), float(hy), float(hz))
 
 
 def _flown_limited(instance: Instance, indices: np.ndarray, flight) -> FlownLegs:

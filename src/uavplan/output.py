@@ -161,7 +161,8 @@ def print_points(console, evaluation: RouteEvaluation, title: str | None = None)
     print_table(console, _POINT_HEADERS, rows, title, align, _POINT_SHORT_HEADERS)
 
 
-def _model_line(instance: Instance) -> str:
+def model_line(instance: Instance) -> str:
+    """The flight model in a few words (the header's 'flight model:')."""
     flight = instance.flight
     limits = ", " + flight.limits_text() if flight.limited else ""
     if flight.turning:
@@ -175,7 +176,7 @@ def _model_line(instance: Instance) -> str:
 def _header_lines(console, instance: Instance, preset_name: str | None) -> None:
     limits_from = f" ({preset_name})" if preset_name else ""
     console.print(f"[bold]{instance.describe()}[/bold]")
-    console.print(f"limits{limits_from}: {instance.limits.describe()}   flight model: {_model_line(instance)}")
+    console.print(f"limits{limits_from}: {instance.limits.describe()}   flight model: {model_line(instance)}")
 
 
 def print_result(instance: Instance, result: Result, preset_name: str | None = None, stream=None,

@@ -30,11 +30,12 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import ConfigError, RouteError
+from .errors import RouteError
 from .instance import KIND_A, KIND_B, KIND_H, KIND_V, Instance, arrival_passes
 
-__all__ = ["PolicyBranch", "PolicyNode", "PolicyEvaluation", "evaluate_policy", "policy_branch", "policy_of_route",
-           "points_inside_cycles", "repeat_mass", "repeated_points", "repeating_branches"]
+__all__ = ["PolicyBranch", "PolicyNode", "PolicyEvaluation", "evaluate_policy", "instance_leaving_with",
+           "policy_branch", "policy_of_route", "points_inside_cycles", "repeat_mass", "repeated_points",
+           "repeating_branches"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -149,21 +150,19 @@ def _topological(root: PolicyNode) -> list[PolicyNode]:
 
 
 def evaluate_policy(instance: Instance, root: PolicyNode) -> PolicyEvaluation:
-    """Fly ``root`` through every outcome, exactly (straight legs).
+    """Fly ``root`` through every outcome, exactly, in the instance's flight model.
 
     Every check is the route check (:func:`uavplan.instance.arrival_passes`); a branch whose
-    check fails, or that gives up after a failure, does not arrive. The outcomes of equal
-    (node, errors) pairs are evaluated once.
+    check fails, or that gives up after a failure, does not arrive. With a turning radius each
+    leg leaves with the heading its branch arrived with (:func:`uavplan.flight.fly_leg`: the
+    legs of a route, flown one by one). The outcomes of equal (node, errors, heading) triples
+    are evaluated once.
 
     Raises
     ------
     RouteError
         A policy of the wrong shape (see :class:`PolicyNode`) or naming a point not in the field.
-    ConfigError
-        A turning radius: policies are flown with straight legs.
     """
-    if instance.flight_model == "turning":
-        raise ConfigError("policies are evaluated with straight legs: drop --turn-radius")
     rows = _validate(instance, root)
     lim = instance.limits.as_tuple()
     delta = lim[5]
@@ -173,23 +172,33 @@ def evaluate_policy(instance: Instance, root: PolicyNode) -> PolicyEvaluation:
     memo: dict[tuple, tuple[float, float, float]] = {}
     violations: list[str] = []
 
-    from .flight import straight_leg
+    from .flight import fly_leg, straight_leg
 
-    def leg(parent: PolicyNode, child: PolicyNode) -> float:
-        return straight_leg(instance, rows[id(parent)], rows[id(child)])
+    turning = instance.flight.turning
 
-    def after(node: PolicyNode, failed: bool, vertical: float, horizontal: float) -> tuple[float, float, float]:
+    def leg(parent: PolicyNode, child: PolicyNode, heading) -> tuple[float, tuple | None]:
+        if not turning:
+            return straight_leg(instance, rows[id(parent)], rows[id(child)]), None
+        return fly_leg(instance, rows[id(parent)], rows[id(child)], heading)
+
+    def after(node: PolicyNode, failed: bool, vertical: float, horizontal: float,
+              heading) -> tuple[float, float, float]:
         """(P, E[remaining length; arrive], worst remaining) after the correction outcome."""
-        key = (id(node), failed, vertical, horizontal)
+        key = (id(node), failed, vertical, horizontal, heading)
         if key in memo:
             return memo[key]
         child = node.failure if failed else node.success
-        distance = leg(node, child)
+        distance, arrival = leg(node, child, heading)
+        if not math.isfinite(distance):  # inside the turning circle: this branch cannot fly on
+            if not violations:
+                violations.append(f"leg {node.point} -> {child.point}: inside the turning circle")
+            memo[key] = (0.0, 0.0, -math.inf)
+            return memo[key]
         step = (distance + instance.tracking_margin) * delta
-        memo[key] = arrive(child, vertical + step, horizontal + step, distance)
+        memo[key] = arrive(child, vertical + step, horizontal + step, distance, arrival)
         return memo[key]
 
-    def arrive(node: PolicyNode, vertical: float, horizontal: float, distance: float):
+    def arrive(node: PolicyNode, vertical: float, horizontal: float, distance: float, heading):
         row = rows[id(node)]
         kind = int(instance.kinds[row])
         if not arrival_passes(kind, vertical, horizontal, lim):
@@ -199,7 +208,7 @@ def evaluate_policy(instance: Instance, root: PolicyNode) -> PolicyEvaluation:
         if kind == KIND_B:
             return 1.0, distance, distance
         success_state = (0.0, horizontal) if kind == KIND_V else (vertical, 0.0)
-        good = after(node, False, *success_state)
+        good = after(node, False, *success_state, heading)
         if not bool(instance.unreliable[row]):
             return good[0], good[1] + distance * good[0], good[2] + distance
         if node.failure is None:
@@ -207,15 +216,16 @@ def evaluate_policy(instance: Instance, root: PolicyNode) -> PolicyEvaluation:
         else:
             failure_state = (min(vertical, residual), horizontal) if kind == KIND_V else (vertical,
                                                                                            min(horizontal, residual))
-            bad = after(node, True, *failure_state)
+            bad = after(node, True, *failure_state, heading)
         probability = p * good[0] + (1.0 - p) * bad[0]
         weighted = p * good[1] + (1.0 - p) * bad[1]
         return probability, weighted + distance * probability, max(good[2], bad[2]) + distance
 
     limit = sys.getrecursionlimit()
     sys.setrecursionlimit(max(limit, 20_000))
+    start = instance.initial_heading if turning else None
     try:
-        probability, weighted, worst = after(root, False, 0.0, 0.0)
+        probability, weighted, worst = after(root, False, 0.0, 0.0, None if start is None else tuple(start))
     finally:
         sys.setrecursionlimit(limit)
     nominal = [root.point]
@@ -224,7 +234,11 @@ def evaluate_policy(instance: Instance, root: PolicyNode) -> PolicyEvaluation:
         node = node.success
         nominal.append(node.point)
     nominal_rows = [instance.index_of(point) for point in nominal]
-    if instance.flight.limited:
+    if turning:
+        from .flight import flown_legs
+
+        nominal_length = float(np.sum(flown_legs(instance, nominal_rows).lengths))
+    elif instance.flight.limited:
         nominal_length = float(sum(straight_leg(instance, start, end) for start, end in zip(nominal_rows,
                                                                                             nominal_rows[1:])))
     else:
@@ -267,6 +281,9 @@ class PolicyBranch:
     evaluation : uavplan.route.RouteEvaluation or None
         The mission's evaluation from ``start_errors`` (None where the policy gives up): its
         length, and whether it arrives with every check kept.
+    start_heading : (float, float, float) or None
+        With a turning radius, the heading the vehicle passed ``start`` with, which the
+        continuation's first leg leaves with (None: straight legs, or the nominal mission).
     """
 
     outcomes: tuple[tuple[int, bool], ...]
@@ -278,11 +295,25 @@ class PolicyBranch:
     probability: float
     gives_up: bool = False
     evaluation: object = None
+    start_heading: tuple[float, float, float] | None = None
 
     @property
     def continuation(self) -> bool:
         """Whether the mission to fly starts after a failure (not the nominal one from A)."""
         return bool(self.failures)
+
+    def mission_instance(self, instance: Instance) -> Instance:
+        """``instance`` as the mission to fly sees it: with a turning radius, a continuation's
+        first leg leaves its failed point with the heading the vehicle passed it with (the
+        instance's initial heading is the first leg's)."""
+        return instance_leaving_with(instance, self.start_heading)
+
+
+def instance_leaving_with(instance: Instance, heading) -> Instance:
+    """``instance`` whose routes' first leg leaves with ``heading`` (None: unchanged)."""
+    if heading is None or not instance.flight.turning:
+        return instance
+    return instance.with_options(initial_heading=tuple(float(value) for value in heading))
 
 
 def _success_chain(node: PolicyNode | None, first: PolicyNode | None = None) -> list[PolicyNode]:
@@ -335,14 +366,13 @@ def policy_branch(instance: Instance, root: PolicyNode, outcomes: Sequence[tuple
     """
     from .route import evaluate_route
 
-    if instance.flight_model == "turning":
-        raise ConfigError("policies are flown with straight legs: drop --turn-radius")
     rows = _validate(instance, root)
     p, residual = float(instance.p_success), float(instance.fail_residual)
     observed: list[tuple[int, bool]] = []
     failures: list[int] = []
     chain = _success_chain(root)
     start_errors: tuple[float, float] | None = None
+    heading = None  # the heading leaving the mission's first point (a continuation's, with turns)
     position, probability, gives_up = 0, 1.0, False
     evaluation = None
     for point, succeeded in outcomes:
@@ -364,7 +394,8 @@ def policy_branch(instance: Instance, root: PolicyNode, outcomes: Sequence[tuple
         if not succeeded and not unreliable:
             raise RouteError(f"{name}: point {point} is reliable; its correction does not fail")
         if evaluation is None:
-            evaluation = _mission_evaluation(instance, chain, start_errors, evaluate_route)
+            evaluation = _mission_evaluation(instance_leaving_with(instance, heading), chain, start_errors,
+                                             evaluate_route)
         if not evaluation.feasible and target >= [node.point for node in chain].index(evaluation.violation_id):
             raise RouteError(f"{name}: {_mission_name(chain, failures)} fails its check at point "
                              f"{evaluation.violation_id} ({evaluation.violation}), before this outcome")
@@ -378,6 +409,8 @@ def policy_branch(instance: Instance, root: PolicyNode, outcomes: Sequence[tuple
         failures.append(int(point))
         row_of = evaluation.rows[target]
         start_errors = _after_failure(row_of.kind, row_of.vertical_before, row_of.horizontal_before, residual)
+        if instance.flight.turning:
+            heading = tuple(float(value) for value in evaluation.headings[target])
         node = chain[target]
         if node.failure is None:
             gives_up = True
@@ -385,11 +418,12 @@ def policy_branch(instance: Instance, root: PolicyNode, outcomes: Sequence[tuple
             continue
         chain, position, evaluation = _success_chain(node.failure, node), 0, None
     if evaluation is None and not gives_up:
-        evaluation = _mission_evaluation(instance, chain, start_errors, evaluate_route)
+        evaluation = _mission_evaluation(instance_leaving_with(instance, heading), chain, start_errors,
+                                         evaluate_route)
     start = chain[0].point
     return PolicyBranch(tuple(observed), tuple(failures), int(start), start_errors or (0.0, 0.0),
                         tuple(int(node.point) for node in chain), tuple(chain), float(probability), gives_up,
-                        None if gives_up else evaluation)
+                        None if gives_up else evaluation, heading)
 
 
 def _mission_name(chain: list[PolicyNode], failures: list[int]) -> str:

@@ -1,4 +1,5 @@
-"""Helper processes that never outlive the process that started them."""
+"""Helper processes that never outlive the process that started them, and a map of one
+function over many inputs on them (local processes, or a Dask cluster)."""
 
 from __future__ import annotations
 
@@ -6,8 +7,12 @@ import os
 import signal
 import threading
 import time
+from typing import Callable, Iterable
 
-__all__ = ["die_with_parent"]
+__all__ = ["DASK_CONNECT_TIMEOUT", "dask_client", "die_with_parent", "local_cores", "parallel_map"]
+
+#: Seconds to wait for a Dask scheduler before reporting it unreachable.
+DASK_CONNECT_TIMEOUT = 30
 
 
 def die_with_parent(parent: int | None = None) -> None:
@@ -40,3 +45,84 @@ def die_with_parent(parent: int | None = None) -> None:
         os._exit(1)
 
     threading.Thread(target=watch, name="uavplan-parent-watch", daemon=True).start()
+
+
+def local_cores() -> int:
+    """The cores this process may run on."""
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
+
+
+def dask_client(address: str):
+    """``(client, cluster)``: a connection to the Dask scheduler at ``address``, or for
+    ``local`` a LocalCluster of one single-threaded worker process per core (``cluster`` None
+    for a remote one). Close the client, then the cluster.
+
+    Raises
+    ------
+    ConfigError
+        dask.distributed is not installed, or the scheduler is unreachable.
+    """
+    from .errors import ConfigError
+
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:  # pragma: no cover - depends on the installation
+        raise ConfigError("--dask needs dask.distributed: pip install 'uavplan[dask]'") from None
+    if address == "local":
+        cluster = LocalCluster(n_workers=local_cores(), threads_per_worker=1, processes=True, dashboard_address=None)
+        return Client(cluster), cluster
+    try:
+        return Client(address, timeout=DASK_CONNECT_TIMEOUT), None
+    except (OSError, TimeoutError) as error:
+        raise ConfigError(f"--dask: cannot reach the scheduler at {address} ({error})") from None
+
+
+def _start_worker(parent: int) -> None:
+    die_with_parent(parent)
+
+
+def parallel_map(function: Callable, items: Iterable, workers: int | None = None, dask: str | None = None,
+                 on_done: Callable[[int], None] | None = None) -> list:
+    """``[function(item) for item in items]``, in the items' order, run in ``workers`` local
+    processes (one per core by default; inline with one) or on the Dask cluster ``dask``
+    (``local`` or a scheduler's address). ``function`` and the items must pickle;
+    ``on_done(count)`` hears how many have finished. Worker processes die with this one.
+    """
+    items = list(items)
+    results: list = [None] * len(items)
+    if dask is not None:
+        client, cluster = dask_client(dask)
+        try:
+            from distributed import as_completed
+
+            futures = {client.submit(function, item, pure=False): position for position, item in enumerate(items)}
+            for count, future in enumerate(as_completed(futures), 1):
+                results[futures[future]] = future.result()
+                if on_done:
+                    on_done(count)
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+        return results
+    workers = local_cores() if workers is None else max(1, int(workers))
+    if workers == 1 or len(items) <= 1:
+        for count, (position, item) in enumerate(enumerate(items), 1):
+            results[position] = function(item)
+            if on_done:
+                on_done(count)
+        return results
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed as completed
+
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(items)), mp_context=multiprocessing.get_context("spawn"),
+                               initializer=_start_worker, initargs=(os.getpid(),))
+    try:
+        futures = {pool.submit(function, item): position for position, item in enumerate(items)}
+        for count, future in enumerate(completed(futures), 1):
+            results[futures[future]] = future.result()
+            if on_done:
+                on_done(count)
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+    return results

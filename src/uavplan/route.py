@@ -119,6 +119,10 @@ class RouteEvaluation:
     violation_id: int | None
     success_probability: float | None = None
     leg_lengths: np.ndarray = field(default=None, repr=False, compare=False)
+    # (k, 3): the unit heading on arrival at each point (row 0: the heading leaving the first
+    # point, NaN where free), as flown_legs gives it; a continuation after a failed correction
+    # leaves that point with its arrival heading.
+    headings: np.ndarray = field(default=None, repr=False, compare=False)
 
     def __repr__(self) -> str:
         status = "feasible" if self.feasible else f"infeasible: {self.violation}"
@@ -230,6 +234,7 @@ def evaluate_route(
         violation_id=violation_id,
         success_probability=success,
         leg_lengths=legs.lengths,
+        headings=legs.headings,
     )
 
 

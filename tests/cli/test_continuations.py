@@ -130,7 +130,7 @@ def test_hostile_continuation_starts_are_one_line(capsys, tmp_path, monkeypatch)
     plan["uavplan"]["continuation"]["start_errors"] = "x"
     (tmp_path / "bad.plan").write_text(json.dumps(plan))
     refused(capsys, tmp_path, "evaluate", "gmcm2019-1", "--route-file", "bad.plan",
-            message="its uavplan 'continuation' entry is not a failed point and two start errors")
+            message="its uavplan 'continuation' entry is not a failed point, two start errors and a heading")
 
 
 def test_no_outcome_yet_is_the_nominal_mission(policies, capsys, tmp_path, monkeypatch):
@@ -140,3 +140,18 @@ def test_no_outcome_yet_is_the_nominal_mission(policies, capsys, tmp_path, monke
     assert code == 0 and "the nominal mission (no correction failed)" in err
     assert run_cli(capsys, "export", policy, *ORIGIN, "--out", "all", "-q")[0] == 0
     assert (tmp_path / "nominal.plan").read_text() == (tmp_path / "all" / "nominal.plan").read_text()
+
+
+def test_a_turn_aware_continuation_is_re_checked_with_the_heading_it_starts_with(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    glider = ["--aircraft", "motorglider"]
+    assert run_cli(capsys, "solve", "gmcm2019-1", "--objective", "adaptive", *glider, "--json", "policy.json",
+                   "-q")[0] == 0
+    first = _first_unreliable(tmp_path / "policy.json")
+    assert run_cli(capsys, "export", "policy.json", *ORIGIN, "--outcomes", f"{first}=fail", "--out", "next.plan",
+                   "-q")[0] == 0
+    written = json.loads((tmp_path / "next.plan").read_text())["uavplan"]
+    assert written["continuation"]["start_heading"] is not None
+    code, out, _ = run_cli(capsys, "evaluate", "gmcm2019-1", *glider, "--route-file", "next.plan", "--json", "-")
+    assert code == 0
+    assert json.loads(out)["length_m"] == pytest.approx(written["planned_length_m"], rel=1e-12)

@@ -103,7 +103,7 @@ def test_a_policy_from_another_field_fails_its_checks_in_the_open(saved, capsys)
 
 
 @pytest.mark.parametrize("arguments, message", [
-    (["--turn-radius", "200"], "straight legs only"),
+    (["--turn-radius", "200", "--allow-revisits"], "drop --allow-revisits"),
     (["--algorithm", "gavns"], "solved exactly"),
     (["--export", "m.plan", "--origin", "30,114"], "a policy is a tree"),
     (["--xlsx", "t.xlsx"], "a policy is a tree"),
@@ -152,3 +152,15 @@ def test_policy_as_a_choice_of_solve_is_deprecated_for_the_adaptive_objective(ca
     assert code == 2 and "--objective adaptive is solved exactly; --algorithm gavns does not apply" in stderr
     code, _, stderr = run_cli(capsys, "solve", "gmcm2019-1", "--policy", "adaptive", "--objective", "robust")
     assert code == 2 and "its own objective" in stderr.splitlines()[-1]
+
+
+def test_the_policy_for_an_aircraft_is_planned_with_its_turns_and_limits(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, out, _ = run_cli(capsys, "solve", "gmcm2019-1", "--objective", "adaptive", "--aircraft", "motorglider",
+                           "--json", "policy.json")
+    assert code == 0 and "proven optimal" in out and "turn-aware, R = 325 m, level turns" in out
+    data = json.loads((tmp_path / "policy.json").read_text())
+    assert data["flight_model"]["turn_radius_m"] == 325 and data["optimal"]
+    assert data["expected_length_m"] == pytest.approx(105_005.93, abs=0.01)
+    code, out, _ = run_cli(capsys, "evaluate", "gmcm2019-1", "--policy", "policy.json", "--aircraft", "motorglider")
+    assert code == 0 and "105,005.93 m" in out

@@ -129,10 +129,10 @@ def test_cli_campaign_run_and_report(small_campaign, tmp_path):
 
 def test_unreachable_dask_scheduler_writes_nothing(small_campaign, tmp_path, capsys, monkeypatch):
     pytest.importorskip("distributed")
+    from uavplan import processes
     from uavplan.cli import main
-    from uavplan.experiments import run
 
-    monkeypatch.setattr(run, "DASK_CONNECT_TIMEOUT", 2)
+    monkeypatch.setattr(processes, "DASK_CONNECT_TIMEOUT", 2)
     out = tmp_path / "out"
     code = main(["campaign", "run", str(small_campaign), "--out", str(out), "--dask", "tcp://127.0.0.1:9"])
     assert code == 2 and "cannot reach the scheduler" in capsys.readouterr().err

@@ -155,8 +155,45 @@ def test_a_continuation_starts_past_its_failed_point(policy1, tmp_path):
     waypoints = [item["uavplan"] for item in plan["mission"]["items"] if item["command"] == 16]
     assert waypoints[0].get("id") == branch.route[1] != 503  # not back to the failed point
     assert all(item["command"] != 22 for item in plan["mission"]["items"])  # in the air: no take-off
-    assert read_mission_continuation(path) == (503, pytest.approx(branch.start_errors))
+    assert read_mission_continuation(path) == (503, pytest.approx(branch.start_errors), None)
     assert read_mission_route(path, field)[0] == list(branch.route[1:])
     entry = plan["uavplan"]["continuation"]
     assert entry["outcomes"] == "503=fail" and entry["first_waypoint"] == branch.route[1]
     assert any("airborne past point 503, whose correction failed" in line for line in plan["uavplan"]["changes"])
+
+
+@pytest.fixture(scope="module")
+def glider_policy():
+    """Dataset 1's policy for the motorglider: its turns, climb limits and tracking margin."""
+    from uavplan.aircraft import aircraft
+
+    glider = aircraft("motorglider")
+    field = load_instance("gmcm2019-1").with_options(
+        origin=ORIGIN, turn_radius=glider.turn_radius_m, max_climb=glider.max_climb_deg,
+        max_descent=glider.max_descent_deg, tracking_margin=glider.tracking_margin_m)
+    return field, solve(field, "adaptive").root
+
+
+def test_turn_aware_continuations_leave_with_the_heading_their_point_was_passed_with(glider_policy, tmp_path):
+    # Each file of the folder is the on-demand one; each flies on from its failed point with the
+    # heading the policy's branch passed it with, so its planned length is the branch's.
+    from uavplan.flight import fly_leg
+
+    field, root = glider_policy
+    options = MissionOptions(autopilot="px4", at_b="land")
+    plan = contingency_plan(field, root, options)
+    assert len(plan) > 5
+    for item in plan:
+        outcomes = parse_outcomes(item.outcomes) if item.outcomes else []
+        branch, mission = continuation_mission(field, root, outcomes, options)
+        assert mission_text(mission, ".plan") == mission_text(item.mission, ".plan")
+        if item.parent is None:
+            continue
+        assert mission.start_heading == pytest.approx(branch.start_heading, abs=1e-15)
+        first_leg, _ = fly_leg(field, field.index_of(item.route[0]), field.index_of(item.route[1]),
+                               branch.start_heading)
+        assert mission.evaluation.rows[1].leg_length == pytest.approx(first_leg, rel=1e-12)
+        path = tmp_path / f"{item.name}.plan"
+        path.write_text(mission_text(mission, ".plan"))
+        point, errors, heading = read_mission_continuation(path)
+        assert point == item.failed_point and heading == pytest.approx(branch.start_heading, abs=1e-15)

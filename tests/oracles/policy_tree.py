@@ -64,6 +64,7 @@ def _add_state(states, count, point, v, h, parent, depth, bound, solved, label):
     state.point, state.v, state.h, state.bound, state.parent, state.depth = point, v, h, bound, parent, depth
     state.first_action, state.action_count, state.best, state.label = -1, 0, -1, label
     state.solved, state.expanded = 1 if solved else 0, 0
+    state.hx, state.hy, state.hz, state.headed = 0.0, 0.0, 0.0, 0  # straight legs: no heading kept
     return states, count + 1
 
 
@@ -93,8 +94,10 @@ def _back_up(states, actions, state, p_success):
 
 @numba.njit(nogil=True)
 def tree_search(f, starts, weighted, box_v, box_h, masks, plain, points, memory_indptr, memory_point, memory_bit,
-                max_states):
-    """The numba kernel ``tree_search`` replaced: see the src module's docstring."""
+                max_states, turning=False):
+    """The numba kernel ``tree_search`` replaced: see the src module's docstring (straight legs
+    only: the turn-aware search is checked against brute force instead)."""
+    assert not turning
     indptr, indices, chords, kinds, unreliable, lim = f.indptr, f.indices, f.chords, f.kinds, f.unreliable, f.lim
     p_success, residual, a = f.p_success, f.fail_residual, f.a
     words = points.shape[1]

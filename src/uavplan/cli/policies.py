@@ -18,8 +18,6 @@ def _refuse_route_outputs(args) -> None:
         raise ConfigError("--export writes one route; a policy is a tree of them (its JSON holds it)")
     if getattr(args, "xlsx", None):
         raise ConfigError("--xlsx writes route tables; a policy is a tree of routes (write it with --json)")
-    if getattr(args, "initial_heading", None) is not None:  # the radius is refused by the registry
-        raise ConfigError("the adaptive policy is exact with straight legs only: drop --initial-heading")
 
 
 def _fixed_route_comparison(instance, probability: float) -> dict:
@@ -69,7 +67,7 @@ def _policy_data(instance, preset_name, root, evaluation, header: dict) -> dict:
 
 
 def _print(args, instance, preset_name, data: dict) -> None:
-    from ..output import make_console
+    from ..output import make_console, model_line
 
     if args.quiet or args.json == "-":
         return
@@ -77,7 +75,7 @@ def _print(args, instance, preset_name, data: dict) -> None:
     limits = instance.limits
     lines = [
         f"field {instance.name}: {instance.n} points; limits {limits.as_tuple()}; preset {preset_name or instance.preset}",
-        f"policy: adaptive, {data['revisits']}; straight legs; p_success {instance.p_success:g}, "
+        f"policy: adaptive, {data['revisits']}; {model_line(instance)}; p_success {instance.p_success:g}, "
         f"fail residual {instance.fail_residual:g}",
     ]
     if data.get("optimal") is not None:
@@ -141,10 +139,12 @@ def solve_policy(args, algorithm: str = "adaptive") -> int:
     found = solve(algorithm, instance, config)
     if found.root is None:
         if not found.optimal:
-            hint = "" if found.allow_revisits else " (--allow-revisits is the relaxation, often exact much sooner)"
+            hint = ("" if found.allow_revisits or instance.flight.turning
+                    else " (--allow-revisits is the relaxation, often exact much sooner)")
             say(args, f"no policy proven: {found.message}{_bounds(instance, found)}{hint}")
             return 1
-        say(args, "no policy arrives: no route reaches B even when every correction succeeds")
+        say(args, f"no policy arrives: {found.message}" if found.message and "probability 1" in found.message
+            else "no policy arrives: no route reaches B even when every correction succeeds")
         return 1
     header = {"algorithm": "exact", "objective": "adaptive", "policy_model": "adaptive",
               "revisits": "revisits allowed" if found.allow_revisits else "no revisits",

@@ -107,7 +107,11 @@ def _command_evaluate(args) -> int:
         route, notes = read_mission_route(args.route_file, instance, instance.origin, tolerance)
     else:
         notes = []
-    start_after, start = _continuation_start(args)
+    start_after, start, heading = _continuation_start(args)
+    if heading is not None and args.initial_heading is None:  # the heading the continuation leaves with
+        from ..policy import instance_leaving_with
+
+        instance = instance_leaving_with(instance, heading)
     if start is not None:
         if args.export:
             raise UavplanError("--export writes missions from A; a continuation is written by export POLICY.json "
@@ -142,9 +146,10 @@ def _command_evaluate(args) -> int:
     return 0 if evaluation.feasible else 1
 
 
-def _continuation_start(args) -> tuple[int | None, tuple[float, float] | None]:
-    """The failed point and errors a continuation starts with: --start-after and
-    --start-errors, else the mission file's own entry, else (None, None): a route from A."""
+def _continuation_start(args):
+    """The failed point, errors and heading (None: none recorded) a continuation starts with:
+    --start-after and --start-errors (a turning radius's heading from --initial-heading), else
+    the mission file's own entry, else (None, None, None): a route from A."""
     from ..formats.missions import read_mission_continuation
 
     given = (args.start_after is not None, args.start_errors is not None)
@@ -157,12 +162,12 @@ def _continuation_start(args) -> tuple[int | None, tuple[float, float] | None]:
             values = []
         if len(values) != 2 or not all(math.isfinite(value) and value >= 0 for value in values):
             raise UavplanError(f"--start-errors {args.start_errors!r}: give two errors V,H, each 0 or more")
-        return args.start_after, (values[0], values[1])
+        return args.start_after, (values[0], values[1]), None
     if args.route_file is not None:
         found = read_mission_continuation(args.route_file)
         if found is not None:
             return found
-    return None, None
+    return None, None, None
 
 
 def _continuation_data(instance, evaluation, start) -> dict:
@@ -378,7 +383,8 @@ def add_commands(commands) -> None:
                        help="length (default), corrections (fewest, then shortest), pareto (both), robust "
                             "(success probability 1), robust-corrections, reliability (probability/length front), "
                             "adaptive (the optimal adaptive policy: the next point chosen after each outcome, "
-                            "highest probability of arriving, then least expected length; straight legs)")
+                            "highest probability of arriving, then least expected length; with a turning radius "
+                            "among the policies that always arrive)")
     solve.add_argument("--algorithm", metavar="NAME", default="exact",
                        help=f"exact is the default; gavns+ the improved GAVNS. {algorithm_help()} "
                             f"(uavplan solvers lists them)")

@@ -12,11 +12,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterator
 
-from ..errors import ConfigError
+from ..processes import dask_client
 from ..formats import csv_text, parse_csv_bytes
 from ..instance import Instance, Limits
 from .campaign import CampaignSpec, RunKey
-from .runner import Task, default_workers, execute_parts, run_local, warm_up
+from .runner import Task, execute_parts, run_local, warm_up
 from .store import Store
 
 __all__ = ["CampaignOutcome", "run_campaign", "rebuild_instance", "DaskBackend"]
@@ -53,30 +53,13 @@ def rebuild_instance(record: dict) -> Instance:
     return with_header_models(instance, header).with_options(name=record["instance"])
 
 
-#: Seconds to wait for a Dask scheduler before reporting it unreachable.
-DASK_CONNECT_TIMEOUT = 30
-
-
 class DaskBackend:
     """A connection to a Dask cluster (``address`` of a scheduler, or ``local`` for a
     LocalCluster of one single-threaded worker process per core), made at once so that an
     unreachable scheduler is reported before anything is written."""
 
     def __init__(self, address: str) -> None:
-        try:
-            from distributed import Client, LocalCluster
-        except ImportError:  # pragma: no cover - depends on the installation
-            raise ConfigError("--dask needs dask.distributed: pip install 'uavplan[dask]'") from None
-        self.cluster = None
-        if address == "local":
-            self.cluster = LocalCluster(n_workers=default_workers(), threads_per_worker=1, processes=True,
-                                        dashboard_address=None)
-            self.client = Client(self.cluster)
-        else:
-            try:
-                self.client = Client(address, timeout=DASK_CONNECT_TIMEOUT)
-            except (OSError, TimeoutError) as error:
-                raise ConfigError(f"--dask: cannot reach the scheduler at {address} ({error})") from None
+        self.client, self.cluster = dask_client(address)
 
     def run(self, tasks: list[Task]) -> Iterator[tuple]:
         """Submit every task (each instance scattered once); yield outcomes as they finish."""

@@ -9,7 +9,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, as_complete
 from dataclasses import dataclass
 from typing import Any, Iterable, Iterator
 
-from ..processes import die_with_parent
+from ..processes import die_with_parent, local_cores
 
 __all__ = ["Task", "execute", "execute_parts", "run_local", "default_workers", "warm_up"]
 
@@ -53,7 +53,7 @@ def warm_up() -> None:
 
 
 def default_workers() -> int:
-    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
+    return local_cores()
 
 
 def _start_worker(parent: int) -> None:

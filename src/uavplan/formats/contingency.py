@@ -81,6 +81,7 @@ def contingency_plan(instance: Instance, root, options: MissionOptions | None = 
         not feasible from its error state (a policy that is not this field's), or a limit of
         the autopilot a mission cannot meet.
     """
+    from ..policy import instance_leaving_with
     from .missions import build_mission
 
     options = options or MissionOptions()
@@ -89,14 +90,14 @@ def contingency_plan(instance: Instance, root, options: MissionOptions | None = 
     followers = replace(options, start="airborne", home=nominal.home_position)
     p, residual = instance.p_success, instance.fail_residual
     out: list[Contingency] = []
-    # (node, parent, failed point, start errors, reach, mission, failures so far)
-    pending = [(root, None, None, (0.0, 0.0), 1.0, nominal, ())]
+    # (node, parent, failed point, start errors, reach, mission, failures so far, heading leaving)
+    pending = [(root, None, None, (0.0, 0.0), 1.0, nominal, (), None)]
     while pending:
-        node, parent, failed_point, start, reach, mission, failures = pending.pop(0)
+        node, parent, failed_point, start, reach, mission, failures, heading = pending.pop(0)
         name = "nominal" if parent is None else f"continuation-{len(out):03d}"
         route, nodes = _chain(node if parent is None else node.failure, node.point if parent is not None else None)
         if mission is None:
-            mission = _continuation(instance, route, followers, start, failures)
+            mission = _continuation(instance_leaving_with(instance, heading), route, followers, start, failures)
         evaluation = mission.evaluation
         if not evaluation.feasible:
             raise InstanceError(f"the policy's {name} (after the failed correction at point {failed_point}) is not "
@@ -109,8 +110,10 @@ def contingency_plan(instance: Instance, root, options: MissionOptions | None = 
                 continue
             if policy_node.failure is not None:
                 failed = _after_failure(row, residual)
+                passed_with = (tuple(float(value) for value in evaluation.headings[position])
+                               if instance.flight.turning else None)
                 pending.append((policy_node, name, row.id, failed, survive * (1.0 - p), None,
-                                failures + (row.id,)))
+                                failures + (row.id,), passed_with))
                 if len(out) + len(pending) > MAX_CONTINUATIONS:
                     raise InstanceError(f"the policy has more than {MAX_CONTINUATIONS:,} continuations; it is too "
                                         f"branched to fly from files: fly it one continuation at a time (export "
@@ -157,7 +160,8 @@ def continuation_mission(instance: Instance, root, outcomes, options: MissionOpt
         nominal_home = build_mission(instance, list(_chain(root)[0]), options=options).home_position \
             if options.home is None else options.home
         followers = replace(options, start="airborne", home=nominal_home)
-        mission = _continuation(instance, list(branch.route), followers, branch.start_errors, branch.failures)
+        mission = _continuation(branch.mission_instance(instance), list(branch.route), followers,
+                                branch.start_errors, branch.failures)
     if not mission.evaluation.feasible:
         raise InstanceError(f"--outcomes: the mission after them is not feasible: {mission.evaluation.violation}; is "
                             f"the policy this field's?")

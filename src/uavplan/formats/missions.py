@@ -169,6 +169,7 @@ class Mission:
     start_errors: tuple[float, float] | None = None
     outcomes: str | None = None  # the outcomes that lead to it (--outcomes' spelling)
     extra_length_margin: float | None = None  # a continuation's (uavplan.route.extra_length_margin)
+    start_heading: tuple[float, float, float] | None = None  # a turn-aware continuation's, leaving its first point
 
     @property
     def continuation(self) -> bool:
@@ -361,7 +362,10 @@ def build_mission(instance: Instance, route: Sequence[int], origin: Origin | Non
                       limited=instance.flight.limited, route_span=span,
                       end_limits=fixed_wing_limits(instance) if profile.fixed_wing else None,
                       start_errors=None if start is None else (float(start[0]), float(start[1])),
-                      extra_length_margin=None if start is None else extra_length_margin(instance, evaluation))
+                      extra_length_margin=None if start is None else extra_length_margin(instance, evaluation),
+                      start_heading=(tuple(float(value) for value in instance.initial_heading)
+                                     if start is not None and instance.flight.turning
+                                     and instance.initial_heading is not None else None))
     _check_limits(mission, profile, continuation=start is not None)
     changes = _changes(mission, profile, split_legs)
     if start is not None and profile.max_first_leg is not None:
@@ -756,6 +760,7 @@ def _metadata(mission: Mission) -> dict:
             "outcomes": mission.outcomes,
             "first_waypoint": int(evaluation.route[1]) if len(evaluation.route) > 1 else None,
             "extra_length_margin_m": margin, "takeover_distance_m": margin / 2,
+            "start_heading": list(mission.start_heading) if mission.start_heading is not None else None,
             "how_to_fly": "upload it when the correction at the failed point is seen to fail, and fly it from its "
                           "first item within takeover_distance_m of flight past that point; the vehicle flies from "
                           "where it is to the first waypoint"}}
@@ -958,10 +963,11 @@ def read_mission_route(path: str | os.PathLike, instance: Instance, origin: Orig
     return route, notes
 
 
-def read_mission_continuation(path: str | os.PathLike) -> tuple[int, tuple[float, float]] | None:
-    """Where a continuation written by uavplan starts: ``(failed point, (vertical, horizontal))``
-    from a ``.plan`` file's ``uavplan.continuation`` (None for a mission from A, or a file that
-    does not say: a ``.waypoints`` file has no room for it).
+def read_mission_continuation(path: str | os.PathLike):
+    """Where a continuation written by uavplan starts: ``(failed point, (vertical, horizontal),
+    heading)`` from a ``.plan`` file's ``uavplan.continuation`` (``heading`` the one it leaves
+    the failed point with, None without a turning radius; None for a mission from A, or a
+    file that does not say: a ``.waypoints`` file has no room for it).
 
     Raises
     ------
@@ -986,10 +992,15 @@ def read_mission_continuation(path: str | os.PathLike) -> tuple[int, tuple[float
         errors = (float(errors[0]), float(errors[1]))
         if not all(math.isfinite(value) and value >= 0 for value in errors):
             raise ValueError
+        heading = entry.get("start_heading")
+        if heading is not None:
+            heading = tuple(float(value) for value in heading)
+            if len(heading) != 3 or not all(math.isfinite(value) for value in heading) or not any(heading):
+                raise ValueError
     except (KeyError, TypeError, ValueError):
-        raise InstanceError(f"{path}: its uavplan 'continuation' entry is not a failed point and two start "
-                            f"errors") from None
-    return int(point), errors
+        raise InstanceError(f"{path}: its uavplan 'continuation' entry is not a failed point, two start "
+                            f"errors and a heading or null") from None
+    return int(point), errors, heading
 
 
 def read_mission_waypoints(path: str | os.PathLike, instance: Instance, origin: Origin | None = None

@@ -103,7 +103,7 @@ class FlownTrack:
     height_error: np.ndarray  # m, planned minus flown
     airspeed: np.ndarray  # m/s, true
     bank_deg: np.ndarray
-    status: str  # "finished", "time limit" or "lost" (the aircraft left controlled flight)
+    status: str  # "finished", "time limit", "lost" (the aircraft left controlled flight) or "stopped"
 
     def as_dict(self) -> dict:
         return {"status": self.status, "samples": int(len(self.times)), "seconds": float(self.times[-1]),
@@ -199,10 +199,11 @@ def _weather(fdm, settings: FlightSettings) -> None:
 
 
 def fly_path(points: np.ndarray, origin: Origin, settings: FlightSettings = FlightSettings(),
-             progress: Callable[[float, float], None] | None = None) -> FlownTrack:
+             progress: Callable[[float, float], None] | None = None, switch: Callable | None = None) -> FlownTrack:
     """Fly the polyline ``points`` (local metres around ``origin``) and return the track;
     ``progress(done_m, total_m)`` hears how far along the path the aircraft is, once a second
-    of simulated flight.
+    of simulated flight. ``switch(time, position, command)`` may hand over to another path in
+    flight (a continuation: see :mod:`.policy_flight`).
 
     Raises
     ------
@@ -218,18 +219,25 @@ def fly_path(points: np.ndarray, origin: Origin, settings: FlightSettings = Flig
     with tempfile.TemporaryDirectory(prefix="uavplan-jsbsim-") as scratch:
         fdm = _start(jsbsim, follower.points, origin, settings, scratch)
         try:
-            return _fly(fdm, follower, origin, settings, progress)
+            return _fly(fdm, follower, origin, settings, progress, switch)
         finally:
             del fdm  # closes the model's output file before its folder goes
 
 
-def _fly(fdm, follower: PathFollower, origin: Origin, settings: FlightSettings, progress) -> FlownTrack:
-    """The guidance loop: guidance steps, inner-loop steps between them, the track."""
+def _fly(fdm, follower: PathFollower, origin: Origin, settings: FlightSettings, progress,
+         switch: Callable | None = None) -> FlownTrack:
+    """The guidance loop: guidance steps, inner-loop steps between them, the track.
+
+    ``switch(time, position, command)``, where given, is asked at every guidance step whether
+    to fly another path from here on: it returns None, the new path's :class:`PathFollower`
+    (the recorded progress then goes on from where the old path's stopped), or ``"stop"`` to
+    end the flight there (status ``stopped``)."""
     dt = fdm.get_delta_t()
     steps = max(1, int(round(1.0 / (settings.guidance_hz * dt))))
     loops = InnerLoops(airframe(settings.aircraft), dt, float(fdm["fcs/throttle-cmd-norm[0]"]))
     time_limit = settings.time_limit_factor * follower.length / settings.law.airspeed + 120.0
     rows, status = [], "time limit"
+    offset = 0.0  # the progress flown on the paths before this one
 
     def here() -> np.ndarray:
         return to_local(fdm["position/lat-geod-deg"], fdm["position/long-gc-deg"], fdm["position/h-sl-ft"] * FEET,
@@ -239,12 +247,27 @@ def _fly(fdm, follower: PathFollower, origin: Origin, settings: FlightSettings, 
     first_leg = follower.points[1, :2] - follower.points[0, :2]
     velocity = settings.law.airspeed * np.array([*first_leg / np.hypot(*first_leg), 0.0])
     while fdm.get_sim_time() < time_limit:
-        # 1. Guidance at its own rate, from the position in the field's frame.
+        # 1. Guidance at its own rate, from the position in the field's frame (on a new path
+        #    where the switch says so).
         command = follower.command(position, velocity)
-        rows.append((fdm.get_sim_time(), *position, command.progress_m, command.cross_track_m,
+        if switch is not None:
+            replacement = switch(fdm.get_sim_time(), position, command)
+            if isinstance(replacement, str):  # "stop": the flight ends here
+                rows.append((fdm.get_sim_time(), *position, offset + command.progress_m, command.cross_track_m,
+                             command.height_error_m, fdm["velocities/vt-fps"] * FEET,
+                             math.degrees(fdm["attitude/phi-rad"])))
+                status = "stopped"
+                break
+            if replacement is not None:
+                offset += command.progress_m
+                follower = replacement
+                time_limit = fdm.get_sim_time() + settings.time_limit_factor * follower.length / \
+                    settings.law.airspeed + 120.0
+                command = follower.command(position, velocity)
+        rows.append((fdm.get_sim_time(), *position, offset + command.progress_m, command.cross_track_m,
                      command.height_error_m, fdm["velocities/vt-fps"] * FEET, math.degrees(fdm["attitude/phi-rad"])))
         if progress is not None and len(rows) % max(1, int(settings.guidance_hz)) == 0:
-            progress(command.progress_m, follower.length)
+            progress(offset + command.progress_m, offset + follower.length)
         if command.finished:
             status = "finished"
             break

@@ -9,8 +9,8 @@ correction point passed within ``capture_radius`` corrects (if the arrival check
 check the planner uses, :func:`uavplan.instance.arrival_passes`); one passed farther away does not
 correct at all, and the errors keep growing (the route fails there: the plan relied on it). B
 must be reached within ``capture_radius`` with both errors below theta. Every correction is
-taken to succeed (the nominal branch): unreliable points are the policy's business, not the
-flight check's.
+taken to succeed (the nominal branch), except those named failed: an adaptive policy's flight
+(:mod:`.policy_flight`) draws each unreliable correction's outcome and says which failed.
 
 Examples
 --------
@@ -68,13 +68,14 @@ class PointPass:
     horizontal_before: float
     corrected: bool
     passed_check: bool
+    failed: bool = False  # an unreliable correction that failed (a policy's flight)
 
     def as_dict(self) -> dict:
         return {"id": self.id, "kind": self.kind, "pass_distance_m": self.pass_distance_m,
                 "flown_leg_m": self.flown_leg_m, "planned_leg_m": self.planned_leg_m,
                 "extra_m": self.flown_leg_m - self.planned_leg_m, "vertical_before": self.vertical_before,
                 "horizontal_before": self.horizontal_before, "corrected": self.corrected,
-                "passed_check": self.passed_check}
+                "passed_check": self.passed_check, "failed": self.failed}
 
 
 @dataclass(frozen=True)
@@ -101,8 +102,12 @@ class FlightCheck:
 
 def check_flight(instance: Instance, route: Sequence[int], track: np.ndarray, capture_radius: float,
                  planned_legs: Sequence[float] | None = None, progress: np.ndarray | None = None,
-                 point_progress: Sequence[float] | None = None, window: float = 1_000.0) -> FlightCheck:
+                 point_progress: Sequence[float] | None = None, window: float = 1_000.0,
+                 failures: Sequence[int] = ()) -> FlightCheck:
     """Re-evaluate ``route`` (point ids, A to B) on the flown ``track`` (n x 3 metres).
+
+    ``failures`` are the positions in ``route`` of the unreliable corrections that failed on
+    this flight (an adaptive policy's): their error becomes ``min(e, r)``, not 0.
 
     ``planned_legs`` are the plan's leg lengths (for the report); default the straight
     distances between the route's points. Each point's pass is searched on from the previous
@@ -128,6 +133,7 @@ def check_flight(instance: Instance, route: Sequence[int], track: np.ndarray, ca
         planned_legs = [0.0] + list(np.linalg.norm(np.diff(coordinates, axis=0), axis=1))
     lim = instance.limits.as_tuple()
     delta = lim[5]  # the flown track is the truth: no planning margin on top of it
+    failing, residual = {int(position) for position in failures}, float(instance.fail_residual)
     cumulative = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(track, axis=0), axis=1))])
     passes, violation = [], None
     vertical = horizontal = 0.0
@@ -150,8 +156,9 @@ def check_flight(instance: Instance, route: Sequence[int], track: np.ndarray, ca
         kind = int(instance.kinds[index])
         captured = kind == KIND_A or distance <= capture_radius
         passed = captured and bool(arrival_passes(kind, vertical, horizontal, lim))
+        failed = number in failing
         passes.append(PointPass(int(point), KIND_NAMES[kind], distance, sample, flown, float(planned_legs[number]),
-                                vertical, horizontal, passed and kind in (KIND_V, KIND_H), passed))
+                                vertical, horizontal, passed and kind in (KIND_V, KIND_H), passed, failed))
         if violation is None and not captured:
             violation = (f"point {point} ({KIND_NAMES[kind]}) passed {distance:,.1f} m away (capture radius "
                          f"{capture_radius:g} m): {'not reached' if kind == KIND_B else 'not corrected'}")
@@ -159,9 +166,9 @@ def check_flight(instance: Instance, route: Sequence[int], track: np.ndarray, ca
             violation = (f"point {point} ({KIND_NAMES[kind]}): vertical {vertical:.2f}, horizontal {horizontal:.2f} "
                          f"on arrival fail its check")
         if passed and kind == KIND_V:
-            vertical = 0.0
+            vertical = min(vertical, residual) if failed else 0.0
         elif passed and kind == KIND_H:
-            horizontal = 0.0
+            horizontal = min(horizontal, residual) if failed else 0.0
         first, previous_at = sample, at
     flown_length = previous_at - start_at
     return FlightCheck(tuple(passes), float(flown_length), float(sum(planned_legs)), float(capture_radius),

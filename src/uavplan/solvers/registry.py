@@ -35,10 +35,12 @@ Examples
 ('length', 'reliability')
 >>> solver("exact").method_for("reliability", "turning").name
 'turn-aware-reliability-front'
->>> solver("adaptive").method_for("adaptive", "turning")
+>>> solver("adaptive").method_for("adaptive", "turning").name
+'adaptive-policy'
+>>> solver("ga").method_for("adaptive", "straight")  # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
-uavplan.errors.ConfigError: the adaptive policy is exact with straight legs only: drop --turn-radius
+uavplan.errors.ConfigError: ga supports the objectives length, reliability, not 'adaptive'; ...
 >>> solver("gavns+").make_config(generations=50).vns_individuals
 10
 
@@ -530,8 +532,7 @@ TURN_RELIABILITY_FRONT = Method(
     ("reliability",), ("turning",), _turn_reliability_front, kernels=("legs", "bound", "turn_bound", "front"))
 ADAPTIVE_POLICY = Method(
     "adaptive-policy", "backward search over policy subtrees (DSSR relaxations), closed by AO* over the decision tree",
-    ("adaptive",), ("straight",), _adaptive_policy, result="policy", kernels=("legs", "adaptive"),
-    refusals={"turning": "the adaptive policy is exact with straight legs only: drop --turn-radius"})
+    ("adaptive",), ("straight", "turning"), _adaptive_policy, result="policy", kernels=("legs", "adaptive"))
 GAVNS = Method("gavns", "the paper's GA with variable neighbourhood search", ("length", "reliability"), _BOTH,
                _gavns, kernels=_GA_KERNELS + ("vns",), progress=True)
 GA = Method("ga", "the paper's plain GA (common mutation, no VNS)", ("length", "reliability"), _BOTH, _ga,

@@ -619,8 +619,8 @@ def test_malformed_policies_are_refused(dataset1):
     reliable = next(int(i) for i, u, k in zip(dataset1.ids, dataset1.unreliable, dataset1.kinds) if not u and k in (1, 2))
     with pytest.raises(RouteError, match="reliable"):
         evaluate_policy(dataset1, PolicyNode(0, PolicyNode(reliable, b, b)))
-    with pytest.raises(ConfigError):
-        solve_adaptive(dataset1.with_options(turn_radius=200.0))
+    with pytest.raises(ConfigError, match="drop --allow-revisits"):  # turns fly elementary branches
+        solve_adaptive(dataset1.with_options(turn_radius=200.0), allow_revisits=True)
     assert math.isinf(evaluate_policy(dataset1, PolicyNode(0, b)).expected_length)  # B out of reach
 
 

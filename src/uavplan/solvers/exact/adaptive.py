@@ -97,6 +97,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ...config import AdaptiveConfig
+from ...errors import ConfigError
 from ...flight import straight_length
 from ...instance import KIND_H, KIND_V, Instance
 from ...policy import PolicyEvaluation, PolicyNode, evaluate_policy, repeating_branches
@@ -105,8 +106,8 @@ from ..status import STATUS_DONE, STATUS_LIMIT, STATUS_UNSETTLED
 from .adaptive_kernel import ADAPTIVE_LABEL, ARRIVAL_END, ARRIVAL_ONE, arrival_floors, policy_search, subtree_points
 from .policy_tree_kernel import tree_search
 
-__all__ = ["AdaptivePolicy", "Arrival", "Label", "PolicySearch", "optimal_policy", "solve_adaptive_policy",
-           "solve_adaptive"]
+__all__ = ["AdaptivePolicy", "Arrival", "Label", "PolicySearch", "optimal_policy", "optimal_turning_policy",
+           "solve_adaptive_policy", "solve_adaptive"]
 
 # Box slacks are compared exactly, without a tolerance: a slack ``cap - step`` is at least 0
 # exactly when ``step <= cap``, so a leg at a limit is decided as the route check decides it.
@@ -254,10 +255,67 @@ def optimal_policy(instance: Instance, allow_revisits: bool = False, max_labels:
                         tree_states=tree_states)
 
 
-def _tree_search(instance: Instance, searcher: Relaxation, max_states: int) -> tuple[PolicyNode | None, float, int]:
+def optimal_turning_policy(instance: Instance, max_labels: int = 4_000_000,
+                           max_states: int | None = None) -> PolicySearch:
+    """The optimal probability-1 adaptive policy of ``instance`` with its turning radius (and
+    any climb and descent limits), proven.
+
+    Notes
+    -----
+    The heading a branch arrives with decides its next leg, so subtrees are no longer labels
+    of a point and errors alone. The search keeps what holds:
+
+    1. *The straight relaxation.* The field without the radius (limits, margin and all else
+       kept) is searched backward as :func:`optimal_policy` does, in the revisit model
+       (nothing remembered), keeping only probability-1 labels. A turn-aware leg is no shorter
+       than the straight one (and a climb within limits no shorter than its straight flight),
+       and longer legs leave larger errors, so every turn-aware policy from a state is a
+       straight one no shorter: the least label that holds a state's errors bounds its value
+       from below. No probability-1 label at A: no policy arrives surely, with or without turns.
+    2. *The tree search with headings* (:func:`.policy_tree_kernel.tree_search`, ``turning``):
+       AO* over the decision tree, each state keeping the heading it arrived with, every leg
+       flown from it in the field's flight model, bounded by the labels and solved only where
+       its best partial policy reaches B on every branch. A's value is then the optimum.
+
+    Where the tree search stops at ``max_states`` (five per label of ``max_labels`` by
+    default, at most 60,000,000), the result is incomplete with A's bound as a lower bound.
+    Policies that may not arrive are not searched with turns: where no probability-1 policy
+    exists, the result is incomplete (nothing is proven) and says so.
+    """
+    n = len(instance.kinds)
+    max_states = min(5 * max_labels, 60_000_000) if max_states is None else min(max_states, 2**31 - 1)
+    straight = instance.with_options(turn_radius=0.0)
+    searcher = Relaxation(straight, False, [0] * n, max_labels)
+    search = searcher.run()
+    if not search.complete:
+        return PolicySearch(None, 0.0, 0.0, search.labels, 1, 0, False,
+                            f"the straight relaxation bounding the turn-aware search: {search.reason}")
+    # No probability-1 policy: the optimum gives up on some branch, which this search does not
+    # cover, so nothing is proven (complete False).
+    scope = "with a turning radius the adaptive policy is searched among policies that always arrive"
+    if search.root is None:
+        return PolicySearch(None, 0.0, 0.0, search.labels, 1, 0, False,
+                            f"no policy arrives with probability 1, even with straight legs; {scope}")
+    root, bound, states = _tree_search(instance, searcher, max_states, turning=True)
+    if bound == math.inf:
+        return PolicySearch(None, 0.0, 0.0, search.labels, 1, 0, False,
+                            f"no policy arrives with probability 1 with this turning radius; {scope}",
+                            tree_states=states)
+    if root is None:
+        return PolicySearch(None, 0.0, 0.0, search.labels, 1, 0, False,
+                            f"the tree search stopped at its limit of {max_states:,} states", bound,
+                            tree_states=states)
+    return PolicySearch(root, 1.0, bound, search.labels, 1, 0, True, "", bound, tree_states=states)
+
+
+def _tree_search(instance: Instance, searcher: Relaxation, max_states: int,
+                 turning: bool = False) -> tuple[PolicyNode | None, float, int]:
     """The optimal elementary policy, by the best-first search over its decision tree
     (:mod:`.policy_tree_kernel`) bounded by a settled relaxation's labels: ``(policy, lower
     bound, states)``, the policy None where ``max_states`` states did not close it.
+
+    ``turning``: ``instance`` has a turning radius and ``searcher`` relaxed it without one; the
+    tree search flies every leg from the heading its state arrived with.
 
     Notes
     -----
@@ -280,10 +338,13 @@ def _tree_search(instance: Instance, searcher: Relaxation, max_states: int) -> t
                 memory_bit.append(bit)
         memory_indptr.append(len(memory_point))
     column = lambda values: np.ascontiguousarray(values[ids])  # noqa: E731
-    status, states, count, actions = tree_search(
-        searcher.core, starts, column(records["weighted"]), column(records["sv"]), column(records["sh"]),
-        column(records["mask"]), column(plain), column(points), np.array(memory_indptr, np.int64),
-        np.array(memory_point, np.int64), np.array(memory_bit, np.int64), int(max_states))
+    arguments = (starts, column(records["weighted"]), column(records["sv"]), column(records["sh"]),
+                 column(records["mask"]), column(plain), column(points), np.array(memory_indptr, np.int64),
+                 np.array(memory_point, np.int64), np.array(memory_bit, np.int64), int(max_states))
+    if turning:  # the field's own legs, with its radius
+        status, states, count, actions = tree_search(compiled_field(instance), *arguments, turning=True)
+    else:
+        status, states, count, actions = tree_search(searcher.core, *arguments)
     bound = float(states[0]["bound"])
     if status != STATUS_DONE or bound == math.inf:
         return None, bound, int(count)
@@ -292,6 +353,8 @@ def _tree_search(instance: Instance, searcher: Relaxation, max_states: int) -> t
         """The node of the point the policy flies to after ``state``, with its subtree."""
         record = states[state]
         if not record["expanded"]:
+            if turning:  # cannot happen: a turn-aware state is solved by its expansion only
+                raise RuntimeError("the turn-aware tree search left a state of its policy unexpanded")
             return searcher._next(int(ids[record["label"]]))
         action = actions[record["best"]]
         point = int(instance.ids[action["point"]])
@@ -694,8 +757,14 @@ def solve_adaptive_policy(instance: Instance, config: AdaptiveConfig | None = No
 
     config = config or AdaptiveConfig()
     start = time.perf_counter()
-    search = optimal_policy(instance, allow_revisits=config.allow_revisits, max_labels=config.max_labels,
-                            max_critical=config.max_critical)
+    if instance.flight.turning:
+        if config.allow_revisits:
+            raise ConfigError("the adaptive policy with a turning radius flies elementary branches: drop "
+                              "--allow-revisits")
+        search = optimal_turning_policy(instance, max_labels=config.max_labels)
+    else:
+        search = optimal_policy(instance, allow_revisits=config.allow_revisits, max_labels=config.max_labels,
+                                max_critical=config.max_critical)
     evaluation = evaluate_policy(instance, search.root) if search.root is not None else None
     return AdaptivePolicy(search.root, evaluation, bool(search.complete), bool(config.allow_revisits), search.labels,
                           search.runs, search.critical, time.perf_counter() - start, search.reason,

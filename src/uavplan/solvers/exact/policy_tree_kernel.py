@@ -37,13 +37,15 @@ from ... import _core
 __all__ = ["POLICY_ACTION", "POLICY_STATE", "tree_search"]
 
 #: A state of the decision tree: the point just corrected and the errors it leaves, its bound
-#: and whether that bound is its exact value, its parent state and depth, its actions (once
-#: expanded: ``first_action`` to ``first_action + action_count``, ``best`` the least, -1 where
-#: none) and, where solved by a label, that label.
+#: and whether that bound is its exact value, the heading it arrived with (with a turning
+#: radius; ``headed`` 0: none, A without an initial heading), its parent state and depth, its
+#: actions (once expanded: ``first_action`` to ``first_action + action_count``, ``best`` the
+#: least, -1 where none) and, where solved by a label, that label.
 POLICY_STATE = np.dtype([
-    ("v", np.float64), ("h", np.float64), ("bound", np.float64), ("point", np.int32), ("parent", np.int32),
+    ("v", np.float64), ("h", np.float64), ("bound", np.float64), ("hx", np.float64), ("hy", np.float64),
+    ("hz", np.float64), ("point", np.int32), ("parent", np.int32),
     ("depth", np.int32), ("first_action", np.int32), ("action_count", np.int32), ("best", np.int32),
-    ("label", np.int32), ("solved", np.uint8), ("expanded", np.uint8),
+    ("label", np.int32), ("solved", np.uint8), ("expanded", np.uint8), ("headed", np.uint8),
 ])
 
 #: An action of a state: fly ``length`` to ``point``; ``success`` (weight p at an unreliable
@@ -52,7 +54,7 @@ POLICY_ACTION = np.dtype([("length", np.float64), ("point", np.int32), ("success
 
 
 def tree_search(f: _core.Field, starts, weighted, box_v, box_h, masks, plain, points, memory_indptr, memory_point,
-                memory_bit, max_states):
+                memory_bit, max_states, turning: bool = False):
     """The best-first search from A over elementary policy states of the field ``f`` (see the
     module Notes).
 
@@ -61,8 +63,15 @@ def tree_search(f: _core.Field, starts, weighted, box_v, box_h, masks, plain, po
     from :func:`.adaptive_kernel.subtree_points`); ``memory_*`` lists, per point, the points it
     remembers and their compact bits. Returns ``(status, states, count, actions)``: state 0 is
     A's, solved unless more than ``max_states`` states were needed (``STATUS_LIMIT``).
+
+    ``turning``: the field has a turning radius; each state keeps the heading it arrived with,
+    every leg is flown from it in the field's flight model, and the labels (a relaxation of the
+    field without the radius) bound the states without solving any: only B ends a branch.
+    A turn-aware leg is no shorter than the straight one, and longer legs leave larger errors,
+    so every turn-aware subtree is a straight one no shorter: the bounds hold.
     """
     status, states, count, actions = _core.tree_search(
         f, starts, weighted, box_v, box_h, masks, np.ascontiguousarray(plain, dtype=np.bool_),
-        np.ascontiguousarray(points, dtype=np.uint64), memory_indptr, memory_point, memory_bit, int(max_states))
+        np.ascontiguousarray(points, dtype=np.uint64), memory_indptr, memory_point, memory_bit, int(max_states),
+        bool(turning))
     return int(status), states.view(POLICY_STATE), int(count), actions.view(POLICY_ACTION)
