@@ -367,3 +367,18 @@ def test_the_adaptive_kernels_are_the_oracles_on_the_datasets(adaptive_against_t
     assert found.optimal and calls["policy_search"] >= 1
     if name == "gmcm2019-2":  # its relaxations repeat points: the tree search closes them
         assert calls["tree_search"] >= 1 and calls["subtree_points"] >= 1
+
+
+def test_the_turn_aware_tree_search_runs_in_the_core():
+    # The tree search with headings (the kernel's turning mode), here so that the sanitizer
+    # run of tests/core flies it too; its optimality is tests/solvers/exact/test_adaptive_turning.py's.
+    from uavplan.formats import load_instance
+    from uavplan.policy import evaluate_policy
+    from uavplan.solvers.exact.adaptive import optimal_turning_policy
+
+    field = load_instance("gmcm2019-1").with_options(turn_radius=200.0, max_climb=10.0, max_descent=10.0)
+    found = optimal_turning_policy(field)
+    assert found.complete and found.tree_states > 0
+    assert evaluate_policy(field, found.root).expected_length == pytest.approx(found.expected_weighted, rel=1e-12)
+    stopped = optimal_turning_policy(field, max_states=10)
+    assert not stopped.complete and stopped.root is None

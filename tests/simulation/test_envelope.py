@@ -136,3 +136,38 @@ def test_a_plan_for_the_default_aircraft_is_flown_with_every_check_kept(capsys, 
 ])
 def test_the_aircraft_command_refuses_bad_input_before_any_flight(capsys, here, arguments, message):
     refused(capsys, here, *arguments, message=message)
+
+
+def _stub_flights(height_error):
+    """Test flights whose every flight is one synthetic track along the climb path: its height
+    error as given (planned minus flown), everything else kept."""
+    from types import SimpleNamespace
+
+    from uavplan.simulation.envelope import EnvelopeSettings
+
+    class Flights:
+        settings = EnvelopeSettings(altitudes=(3_000.0,))
+        frame = SimpleNamespace(airspeed=45.0)
+        recorded = []
+
+        def fly(self, path):
+            count = len(height_error)
+            progress = np.linspace(0.0, float(np.sum(np.linalg.norm(np.diff(path[:, :2], axis=0), axis=1))), count)
+            return SimpleNamespace(status="finished", progress=progress, height_error=np.asarray(height_error),
+                                   airspeed=np.full(count, 45.0), cross_track=np.zeros(count))
+
+        def record(self, *arguments):
+            self.recorded.append(arguments)
+
+    return Flights()
+
+
+def test_a_climb_falling_behind_in_its_steady_half_is_not_kept():
+    from uavplan.simulation.envelope import _keeps
+
+    samples = np.linspace(0.0, 1.0, 4_000)
+    swinging = 3.0 * np.sin(40.0 * samples)  # a phugoid: 3 m each way, no trend
+    falling = 20.0 * samples  # 20 m behind at the end (within the 25 m tolerance), 5 m over the steady half
+    for height_error, angle, kept in ((swinging, 10.0, True), (falling, 10.0, False), (-falling, -10.0, False),
+                                      (-falling, 10.0, True)):  # ahead of a climb is kept
+        assert _keeps(_stub_flights(height_error), 3_000.0, angle, 0.0) is kept, (angle, kept)

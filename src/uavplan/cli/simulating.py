@@ -7,14 +7,17 @@ import argparse
 import math
 
 from ..errors import UavplanError
-from .common import add_command, field_options, geodetic_options, load_field, say, seed_number, wrote
+from .common import add_command, count_number, field_options, geodetic_options, load_field, say, seed_number, wrote
 
 __all__ = ["add_commands", "mission_route"]
 
 EXAMPLES = ("uavplan solve gmcm2019-1 --aircraft motorglider --origin 30.5,114.3,50 --export d1.plan",
             "uavplan simulate gmcm2019-1 d1.plan --aircraft motorglider --origin 30.5,114.3,50 --plot flight.png",
             "uavplan simulate gmcm2019-1 d1.plan --aircraft motorglider --origin 30.5,114.3,50 --wind 8,270 "
-            "--turbulence light --seed 3")
+            "--turbulence light --seed 3",
+            "uavplan solve gmcm2019-1 --objective adaptive --aircraft motorglider --json policy.json",
+            "uavplan simulate gmcm2019-1 --policy policy.json --aircraft motorglider --origin 30.5,114.3,50 "
+            "--flights 8 --seed 1   # outcomes drawn, continuations flown")
 AIRCRAFT_EXAMPLES = ("uavplan aircraft", "uavplan aircraft --json -",
                      "uavplan aircraft measure motorglider --out envelopes.json")
 
@@ -84,25 +87,125 @@ def mission_route(path, instance, local, tags, tolerance: float) -> list[int]:
     return route
 
 
-def _command_simulate(args) -> int:
-    from ..formats import dumps, parse_route, write_json
-    from ..formats.missions import read_mission_waypoints
-    from ..formats.safe_write import check_outputs
-    from ..route import evaluate_route
-    from ..simulation import FlightSettings, PathFollower, check_flight, fly_path, require_jsbsim
+def _flight_settings(args):
+    """The aircraft, guidance law and weather of the flags (FlightSettings)."""
+    from ..simulation import FlightSettings
+    from ..simulation.airframes import airframe
 
     if not (args.capture_radius > 0 and math.isfinite(args.capture_radius)):
         raise UavplanError(f"--capture-radius must be a positive number of metres, got {args.capture_radius}")
     if not (args.match_tolerance > 0 and math.isfinite(args.match_tolerance)):
         raise UavplanError(f"--match-tolerance must be a positive number of metres, got {args.match_tolerance}")
-    from ..simulation.airframes import airframe
-
     wind_speed, wind_from = args.wind or (0.0, 0.0)
     name = args.aircraft or _default_aircraft()
     frame = airframe(name)
-    settings = FlightSettings(frame.law(l1_distance=args.l1, max_bank_deg=args.max_bank, airspeed=args.airspeed),
-                              aircraft=name, wind_speed=wind_speed, wind_from_deg=wind_from,
-                              turbulence=args.turbulence, seed=args.seed)
+    return FlightSettings(frame.law(l1_distance=args.l1, max_bank_deg=args.max_bank, airspeed=args.airspeed),
+                          aircraft=name, wind_speed=wind_speed, wind_from_deg=wind_from,
+                          turbulence=args.turbulence, seed=args.seed)
+
+
+def _simulate_policy(args) -> int:
+    """``simulate FIELD --policy POLICY.json``: the policy flown --flights times, each with its
+    outcomes drawn and its continuations taking over in flight (simulation.policy_flight)."""
+    from ..formats import dumps, read_json, write_json
+    from ..formats.policies import policy_from_dict
+    from ..formats.results import instance_of_result
+    from ..formats.safe_write import check_outputs
+    from ..geodesy import parse_origin
+    from ..simulation import require_jsbsim
+    from ..simulation.policy_flight import fly_policy_flights
+    from .common import check_envelope
+
+    if args.route is not None or args.plot is not None:
+        raise UavplanError(f"{'--route' if args.route is not None else '--plot'} applies to one mission; a policy's "
+                           f"flights are reported with --json")
+    if not (args.reaction >= 0 and args.reaction <= 600):
+        raise UavplanError(f"--reaction must be 0 to 600 seconds, got {args.reaction:g}")
+    if args.dask is not None and args.workers is not None:
+        raise UavplanError("give --workers (local processes) or --dask (a cluster), not both")
+    settings = _flight_settings(args)
+    outputs = [("--json", args.json)] if args.json and args.json != "-" else []
+    check_outputs(outputs, inputs=[args.policy] + ([args.file] if args.file != "-" else []))
+    data = read_json(args.policy, "policy file")
+    if not isinstance(data, dict) or "policy" not in data:
+        raise UavplanError(f"{args.policy}: not a policy (write one with uavplan solve --objective adaptive --json)")
+    instance = instance_of_result(data, args.file, args.policy)
+    check_envelope(args, instance)
+    if args.origin is not None:
+        instance = instance.with_options(origin=parse_origin(args.origin, args.altitude or "tangent"))
+    elif args.altitude is not None and instance.origin is not None:
+        instance = instance.with_options(origin=instance.origin.with_mode(args.altitude))
+    if instance.origin is None:
+        raise UavplanError("a policy's flights need the field's place on the Earth: give --origin LAT,LON[,ALT]")
+    root = policy_from_dict(data["policy"], str(args.policy))
+    require_jsbsim()
+    say(args, f"flying {args.policy} {args.flights} time{'s' if args.flights != 1 else ''} in JSBSim: the "
+              f"{settings.aircraft} at {settings.law.airspeed:g} m/s, outcomes drawn with p {instance.p_success:g} "
+              f"(seed {args.seed}), a continuation taking over {args.reaction:g} s after each failure ...")
+    from ..progress import run_progress
+
+    with run_progress(not args.quiet, "flights", args.flights) as bar:
+        report = fly_policy_flights(instance, root, settings, args.flights, args.seed, args.reaction,
+                                    args.capture_radius, workers=args.workers, dask=args.dask,
+                                    on_done=(lambda count: bar.advance()) if bar is not None else None)
+    payload = {"policy": str(args.policy), "field": instance.name, "aircraft": settings.aircraft,
+               "airspeed_m_s": settings.law.airspeed, "wind": {"speed_m_s": settings.wind_speed,
+                                                                "from_deg": settings.wind_from_deg},
+               "turbulence": settings.turbulence, "capture_radius_m": args.capture_radius, **report.as_dict()}
+    if args.json == "-":
+        print(dumps(payload))
+    elif args.json:
+        write_json(args.json, payload)
+        wrote(args, args.json)
+    if not args.quiet and args.json != "-":
+        _print_policy_report(report)
+    return 0 if report.arrived == len(report.flights) else 1
+
+
+def _print_policy_report(report) -> None:
+    from ..formats.contingency import outcomes_text
+
+    print(f"{'flight':>6} {'failures':<28} {'planned':>12} {'flown':>12} {'worst pass':>10}  arrived")
+    for flight in report.flights:
+        failures = outcomes_text([(point, False) for point in flight.failures]) or "-"
+        if flight.check is None:
+            print(f"{flight.number:>6} {failures:<28} {'':>12} {'':>12} {'':>10}  no: the policy gives up after "
+                  f"{flight.failures[-1]}")
+            continue
+        verdict = "yes" if flight.arrived else f"NO: {flight.check.violation or flight.status}"
+        print(f"{flight.number:>6} {failures:<28} {flight.check.planned_length_m:>12,.1f} "
+              f"{flight.check.flown_length_m:>12,.1f} {flight.check.worst_pass_m:>8,.1f} m  {verdict}")
+    mean, low, high = report.mean_and_interval()
+    line = f"{report.arrived} of {len(report.flights)} flights arrived with every check kept"
+    if math.isfinite(mean):
+        difference = (mean - report.expected_length_m) / report.expected_length_m
+        line += (f"; mean flown length {mean:,.1f} m (95 % confidence {low:,.1f} to {high:,.1f} m) against the "
+                 f"policy's expected {report.expected_length_m:,.2f} m ({difference:+.2%})")
+    worst = report.worst
+    print(line + f"; worst flight: {worst.number}")
+
+
+def _command_simulate(args) -> int:
+    if args.policy is not None:
+        if args.mission is not None:
+            raise UavplanError("give a MISSION or --policy POLICY.json, not both")
+        return _simulate_policy(args)
+    if args.mission is None:
+        raise UavplanError("give the MISSION to fly (a .plan or .waypoints file), or --policy POLICY.json")
+    return _simulate_mission(args)
+
+
+def _simulate_mission(args) -> int:
+    from ..formats import dumps, parse_route, write_json
+    from ..formats.missions import read_mission_waypoints
+    from ..formats.safe_write import check_outputs
+    from ..route import evaluate_route
+    from ..simulation import PathFollower, check_flight, fly_path, require_jsbsim
+
+    if args.flights != 1 or args.workers is not None or args.dask is not None or args.reaction != 0.0:
+        raise UavplanError("--flights, --workers, --dask and --reaction fly a policy: give --policy POLICY.json")
+    settings = _flight_settings(args)
+    wind_speed, wind_from = settings.wind_speed, settings.wind_from_deg
     outputs = [(option, path) for option, path in (("--json", args.json), ("--plot", args.plot))
                if path and path != "-"]
     check_outputs(outputs, inputs=[args.mission] + ([args.file] if args.file != "-" else []))
@@ -253,7 +356,21 @@ def add_commands(commands) -> None:
         "every check, 1 when it does not. Deterministic for a mission, settings and seed. See docs/missions.md.",
         EXAMPLES, _command_simulate)
     field_options(simulate, file_required=True)
-    simulate.add_argument("mission", metavar="MISSION", help="the mission to fly: a .plan or .waypoints file")
+    simulate.add_argument("mission", metavar="MISSION", nargs="?",
+                          help="the mission to fly: a .plan or .waypoints file (or give --policy)")
+    policy = simulate.add_argument_group("an adaptive policy's flights (instead of a MISSION)")
+    policy.add_argument("--policy", metavar="POLICY.json",
+                        help="fly an adaptive policy (solve --objective adaptive --json): each unreliable correction's "
+                             "outcome drawn with the field's probability, a failure switching to its continuation in "
+                             "flight as the ground station would (docs/missions.md)")
+    policy.add_argument("--flights", metavar="N", type=count_number, default=1,
+                        help="how many flights (default 1), each with its own outcomes and turbulence drawn from --seed")
+    policy.add_argument("--reaction", metavar="S", type=float, default=0.0,
+                        help="seconds flown on past a failed point before its continuation takes over (default 0)")
+    policy.add_argument("--workers", metavar="N", type=count_number,
+                        help="local processes flying the flights (default one per core)")
+    policy.add_argument("--dask", metavar="ADDRESS|local",
+                        help="fly them on a Dask cluster (a scheduler's address, or local), as campaigns run")
     group = simulate.add_argument_group("the flight")
     group.add_argument("--route", metavar="IDS",
                        help="the field points the mission is meant to pass (default: the mission's own tags, else "

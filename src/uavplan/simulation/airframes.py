@@ -19,10 +19,14 @@ from pathlib import Path
 
 from ..errors import ConfigError
 
-__all__ = ["LoopGains", "Airframe", "AIRFRAMES", "airframe", "OWN_AIRFRAMES"]
+__all__ = ["LoopGains", "Airframe", "AIRFRAMES", "airframe", "OWN_AIRFRAMES", "CLIMB_CAP_DEG"]
 
 #: The folder of uavplan's own JSBSim models (aircraft in subfolders, engines in ``engine``).
 OWN_AIRFRAMES = Path(__file__).parent / "airframes"
+
+#: The most (degrees) the guidance commands the flight path up or down: the flight check flies
+#: with the cap the envelopes are measured with (envelope.EnvelopeSettings.climb_cap_deg).
+CLIMB_CAP_DEG = 30.0
 
 
 @dataclass(frozen=True)
@@ -95,7 +99,10 @@ class Airframe:
         with ``changes`` in place of its own values."""
         from .guidance import GuidanceLaw
 
-        values = {"airspeed": self.airspeed, "l1_distance": self.l1_distance}
+        # The climb command's cap is the one the envelope was measured with (EnvelopeSettings'
+        # climb_cap_deg): a cap below the measured limits would hold a planned descent at the
+        # limit shallower than planned, and the aircraft would fall behind for the whole leg.
+        values = {"airspeed": self.airspeed, "l1_distance": self.l1_distance, "max_climb_deg": CLIMB_CAP_DEG}
         values.update({key: value for key, value in changes.items() if value is not None})
         return GuidanceLaw(**values)
 

@@ -11,7 +11,10 @@ Every number comes from flights in JSBSim with the flight check's own guidance a
 - **Climb and descent.** A straight path level, then climbing (descending) at an angle g
   through ``height_change`` metres, then level, centred on each height of ``altitudes``; and the
   same climb as a helix of that turning radius. The aircraft keeps g when the height error
-  never exceeds ``height_tolerance`` metres, the airspeed over the climb's second half stays
+  never exceeds ``height_tolerance`` metres and its trend (a least-squares line) does not grow
+  by more than ``drift`` metres over the climb's second half (a climb kept only for its first
+  600 m, falling further behind on a longer one, is not kept), the airspeed over the climb's
+  second half stays
   within ``slower`` below and ``faster`` above its own (a climb flown on the speed it loses,
   or a descent gaining it, is not kept: it runs out; the pull-up and the level-off may trade
   a little speed), and the track within twice ``cross_track`` of the path. The limit is
@@ -38,7 +41,7 @@ from typing import Callable
 import numpy as np
 
 from ..errors import ConfigError
-from .airframes import airframe
+from .airframes import CLIMB_CAP_DEG, airframe
 
 __all__ = ["EnvelopeSettings", "measure_envelope", "climb_path", "turn_path"]
 
@@ -50,6 +53,7 @@ class EnvelopeSettings:
     altitudes: tuple[float, ...] | None = None  # None: the airframe's own
     height_change: float = 600.0  # m climbed or descended by each test
     height_tolerance: float = 25.0  # m: the most a kept climb may fall behind its planned height
+    drift: float = 2.0  # m: the most it may fall further behind over the climb's second half (steady state)
     slower: float = 3.0  # m/s: the most a kept climb may lose of the airspeed (after the start)
     faster: float = 5.0  # m/s: the most a kept descent may gain
     angles: tuple[float, float] = (1.0, 25.0)  # degrees: the bisection's bracket
@@ -59,7 +63,7 @@ class EnvelopeSettings:
     cross_track: float = 15.0  # m: the most a held turn strays from its path
     wind_speed: float = 10.0  # m/s: the wind a held turn is flown in too
     max_bank_deg: float = 45.0  # the guidance's bank limit
-    climb_cap_deg: float = 30.0  # the guidance's climb command cap while measuring
+    climb_cap_deg: float = CLIMB_CAP_DEG  # the guidance's climb command cap while measuring (the flight check's)
 
     def __post_init__(self) -> None:
         if self.altitudes is not None and (not self.altitudes or any(not math.isfinite(value)
@@ -178,8 +182,18 @@ def _keeps(flights: _Flights, height: float, angle: float, helix_radius: float) 
     horizontal = settings.height_change / math.tan(math.radians(abs(angle)))
     steady = (track.progress >= 1_500.0 + horizontal / 2.0) & (track.progress <= 1_500.0 + horizontal)
     speed = track.airspeed[steady] if steady.any() else track.airspeed
+    # Falling behind in the steady half: the flown angle is shallower than g, and a longer
+    # climb would fall further behind (the height error is planned minus flown). The trend is
+    # a least-squares line over the half, so that a phugoid's swing is not taken for it.
+    if steady.sum() >= 3:
+        along, error = track.progress[steady], track.height_error[steady]
+        trend = float(np.polyfit(along, error, 1)[0]) * float(along[-1] - along[0])
+    else:
+        trend = 0.0
+    behind = (1.0 if angle > 0 else -1.0) * trend
     airspeed = flights.frame.airspeed
     kept = (track.status == "finished" and float(np.abs(track.height_error).max()) <= settings.height_tolerance
+            and behind <= settings.drift
             and float(speed.min()) >= airspeed - settings.slower and float(speed.max()) <= airspeed + settings.faster
             and float(track.cross_track.max()) <= 2.0 * settings.cross_track)
     if kept:
