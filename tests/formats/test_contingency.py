@@ -197,3 +197,42 @@ def test_turn_aware_continuations_leave_with_the_heading_their_point_was_passed_
         path.write_text(mission_text(mission, ".plan"))
         point, errors, heading = read_mission_continuation(path)
         assert point == item.failed_point and heading == pytest.approx(branch.start_heading, abs=1e-15)
+
+
+def test_a_policy_folder_that_cannot_be_written_whole_is_not_written_at_all(tmp_path, capsys, monkeypatch):
+    # A file size limit stops the export at its manifest (every mission file fits): no folder,
+    # no mission file, no staging folder left; and a dangling link is named as one.
+    import os
+    import resource
+    import subprocess
+    import sys
+
+    monkeypatch.chdir(tmp_path)
+    assert run_cli(capsys, "solve", "gmcm2019-1", "--objective", "adaptive", "--json", "policy.json", "-q")[0] == 0
+    sizes = []
+    assert run_cli(capsys, "export", "policy.json", "--origin", "30.5,114.3,50", "--out", "whole", "-q")[0] == 0
+    sizes = {path.name: path.stat().st_size for path in (tmp_path / "whole").iterdir()}
+    limit = max(size for name, size in sizes.items() if name.endswith(".plan")) + 1
+    assert sizes["manifest.json"] > limit  # the limit stops the export at its manifest
+
+    def small_files():
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
+    before = sorted(os.listdir(tmp_path))
+    process = subprocess.run([sys.executable, "-m", "uavplan", "export", "policy.json", "--origin", "30.5,114.3,50",
+                              "--out", "d"], cwd=tmp_path, preexec_fn=small_files, capture_output=True, text=True)
+    assert process.returncode == 2 and process.stderr.count("\n") == 1, process.stderr
+    assert "cannot write d/manifest.json (File too large); nothing was written" in process.stderr
+    assert sorted(os.listdir(tmp_path)) == before  # no d/, no .d.* staging folder
+    (tmp_path / "dangling").symlink_to(tmp_path / "nowhere" / "at" / "all")
+    refused(capsys, tmp_path, "export", "policy.json", "--origin", "30.5,114.3,50", "--out", "dangling",
+            message="--out dangling: a link to a missing path")
+
+
+def test_a_policy_folder_may_be_an_empty_folder_or_a_link_to_one(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert run_cli(capsys, "solve", "gmcm2019-1", "--objective", "adaptive", "--json", "policy.json", "-q")[0] == 0
+    (tmp_path / "empty").mkdir()
+    (tmp_path / "link").symlink_to(tmp_path / "empty")
+    assert run_cli(capsys, "export", "policy.json", "--origin", "30.5,114.3,50", "--out", "link", "-q")[0] == 0
+    assert (tmp_path / "link").is_symlink() and (tmp_path / "empty" / "manifest.json").is_file()

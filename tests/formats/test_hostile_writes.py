@@ -83,3 +83,52 @@ def test_an_output_that_is_an_input_or_another_output(capsys, here, arguments, m
 def test_an_input_linked_from_the_output_is_refused(capsys, here):
     (here / "alias.json").symlink_to("field.csv")
     refused(capsys, here, "solve", "field.csv", "--json", "alias.json", message="is also an input")
+
+
+def test_a_file_of_the_installed_package_is_an_input_of_every_command(capsys, here, monkeypatch):
+    # library export reads the packaged dataset: writing it over would destroy the official
+    # data. The package's folder is a copy here (the real one is never put at risk).
+    import shutil
+
+    import uavplan.formats.safe_write as safe_write
+    from uavplan.datasets import dataset_path
+
+    package = here / "package"
+    (package / "data").mkdir(parents=True)
+    shutil.copy(dataset_path("gmcm2019-1"), package / "data" / "gmcm2019-f-dataset1.csv")
+    monkeypatch.setattr(safe_write, "_package_folder", lambda: os.path.realpath(package))
+    target = "package/data/gmcm2019-f-dataset1.csv"
+    for arguments in (["library", "export", "gmcm2019-1", "--out", target],
+                      ["solve", "gmcm2019-1", "--json", target],
+                      ["generate", "--points", "50", "--seed", "1", "--out", target]):
+        refused(capsys, here, *arguments, message="is a file of the installed uavplan package")
+    # A new file there is no packaged file; regenerating one is what certify and measure do.
+    assert not safe_write.packaged_file(package / "data" / "new.json")
+    safe_write.check_output(target, "--out", packaged=True)
+
+
+def test_a_write_to_a_fifo_killed_while_it_waits_leaves_nothing_behind(here):
+    # Nobody reads the FIFO, so the write waits in open(); killed there, the temporary file the
+    # output was staged in must already be gone.
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    fifo = here / "pipe"
+    os.mkfifo(fifo)
+    scratch = here / "tmp"
+    scratch.mkdir()
+    process = subprocess.Popen([sys.executable, "-m", "uavplan", "library", "export", "gmcm2019-1", "--out",
+                                str(fifo), "-q"], env={**os.environ, "TMPDIR": str(scratch)}, cwd=here,
+                               stderr=subprocess.DEVNULL)
+    try:
+        # Nothing else makes it wait: alive after seconds, it is blocked opening the FIFO.
+        for _ in range(100):
+            time.sleep(0.05)
+            assert process.poll() is None, "the export ended without a reader"
+    finally:
+        process.send_signal(signal.SIGKILL)
+        process.wait()
+    assert list(scratch.iterdir()) == []
+    assert sorted(path.name for path in here.iterdir() if path.name.startswith(".")) == []

@@ -149,10 +149,10 @@ def _command_certify(args) -> int:
     for item in selected:
         for model in _models(args, item):
             path = certificate_path(item.name, model, folder)
-            check_output(path, "certificate")
+            check_output(path, "certificate", packaged=True)  # regenerating the packaged ones is this command's job
             made.append((path, make_certificate(item, model)))
     for path, data in made:
-        write_text(path, json.dumps(data, indent=1) + "\n", what=str(path))
+        write_text(path, json.dumps(data, indent=1) + "\n", what=str(path), packaged=True)
     wrote(args, *[path for path, _ in made])
     return 0
 

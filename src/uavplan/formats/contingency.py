@@ -31,7 +31,7 @@ import re
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from ..errors import InstanceError
+from ..errors import InstanceError, OutputError
 from ..instance import Instance
 from .autopilots import MissionOptions
 
@@ -240,10 +240,12 @@ def write_contingency_missions(folder: str | os.PathLike, plan: list[Contingency
     """
     from .missions import mission_format, mission_text
     from .results import dumps
-    from .safe_write import write_text
 
     mission_format(f"x{suffix}")
     folder = Path(folder)
+    if folder.is_symlink() and not folder.exists():
+        raise OutputError(f"--out {folder}: a link to a missing path; give a new or empty folder for the policy's "
+                          f"missions")
     if folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
         raise InstanceError(f"--out {folder}: {'not a folder' if not folder.is_dir() else 'holds files already'}; "
                             f"give a new or empty folder for the policy's missions")
@@ -253,14 +255,52 @@ def write_contingency_missions(folder: str | os.PathLike, plan: list[Contingency
                 "policy_arrival_probability": policy_probability,
                 "how_to_fly": "fly the nominal mission; when the correction at a point fails, fly the file whose "
                               "'after' names the mission flown and that point, from where the vehicle is"}
-    folder.mkdir(parents=True, exist_ok=True)
-    written = []
-    for name, text in texts.items():
-        write_text(folder / name, text, what=str(folder / name))
-        written.append(folder / name)
-    write_text(folder / "manifest.json", dumps(manifest) + "\n", what=str(folder / "manifest.json"))
-    write_text(folder / "manifest.txt", manifest_table(plan, suffix), what=str(folder / "manifest.txt"))
-    return written + [folder / "manifest.json", folder / "manifest.txt"]
+    texts["manifest.json"] = dumps(manifest) + "\n"
+    texts["manifest.txt"] = manifest_table(plan, suffix)
+    _write_folder(folder, texts)
+    return [folder / name for name in texts]
+
+
+def _write_folder(folder: Path, texts: dict[str, str]) -> None:
+    """Write every file into a new hidden folder beside ``folder``, then rename it into place:
+    a write that fails half-way (a full disk, a file size limit) leaves no folder and no file."""
+    import shutil
+    import tempfile
+
+    from .safe_write import packaged_file
+
+    target = Path(os.path.realpath(folder))  # a link to an empty folder: that folder
+    parent = target.parent
+    if not parent.is_dir():
+        raise OutputError(f"--out {folder}: folder {parent} does not exist")
+    if packaged_file(target):
+        raise OutputError(f"--out {folder}: a file of the installed uavplan package; give another path")
+    try:
+        staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=parent))
+    except OSError as error:
+        raise OutputError(f"--out {folder}: cannot write in {parent} ({error.strerror or error})") from None
+    try:
+        os.chmod(staging, 0o777 & ~_umask())
+        for name, text in texts.items():
+            try:
+                (staging / name).write_text(text, encoding="utf-8")
+            except OSError as error:
+                raise OutputError(f"cannot write {folder / name} ({error.strerror or error}); nothing was "
+                                  f"written") from None
+        try:
+            if target.is_dir():
+                target.rmdir()  # empty (checked above); the staged folder takes its place
+            os.rename(staging, target)
+        except OSError as error:
+            raise OutputError(f"cannot write {folder} ({error.strerror or error}); nothing was written") from None
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def manifest_table(plan: list[Contingency], suffix: str = ".plan") -> str:

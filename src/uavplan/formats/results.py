@@ -39,10 +39,11 @@ def dumps(data: Any) -> str:
     return json.dumps(_clean(data), indent=2, ensure_ascii=False, allow_nan=False)
 
 
-def write_json(path: str | os.PathLike, data: Any) -> None:
+def write_json(path: str | os.PathLike, data: Any, packaged: bool = False) -> None:
+    """Write ``data`` as JSON, safely (``packaged``: see :func:`~uavplan.formats.safe_write.check_output`)."""
     from .safe_write import write_text
 
-    write_text(path, dumps(data) + "\n", what=str(path))
+    write_text(path, dumps(data) + "\n", what=str(path), packaged=packaged)
 
 
 #: Largest JSON file read (bytes).

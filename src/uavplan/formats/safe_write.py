@@ -8,6 +8,10 @@
 - A block device, a folder, or a path equal to an input or to another output is refused with
   one line (:class:`~uavplan.errors.OutputError`), before any work starts when the caller
   checks its outputs first with :func:`check_outputs`.
+- A file of the installed package itself (the official datasets, the library's certificates,
+  the aircraft table, ...) is an input of every command that may read it, so it is refused
+  too; only the commands that regenerate one (``library certify``, ``aircraft measure``) pass
+  ``packaged=True`` for their product.
 """
 
 from __future__ import annotations
@@ -22,7 +26,7 @@ from typing import Iterable, Iterator, Sequence
 
 from ..errors import OutputError
 
-__all__ = ["check_output", "check_outputs", "output_file", "write_text", "write_bytes", "same_file"]
+__all__ = ["check_output", "check_outputs", "output_file", "packaged_file", "write_text", "write_bytes", "same_file"]
 
 
 def _status(path: Path) -> os.stat_result | None:
@@ -47,14 +51,28 @@ def same_file(first: str | os.PathLike, second: str | os.PathLike) -> bool:
         return os.path.realpath(first) == os.path.realpath(second)
 
 
-def check_output(path: str | os.PathLike, what: str = "output", inputs: Iterable[str | os.PathLike] = ()) -> Path:
+def _package_folder() -> str:
+    return os.path.realpath(Path(__file__).resolve().parent.parent)
+
+
+def packaged_file(path: str | os.PathLike) -> bool:
+    """Whether ``path`` resolves to an existing file inside the installed uavplan package."""
+    real = os.path.realpath(path)
+    return os.path.isfile(real) and os.path.commonpath([real, _package_folder()]) == _package_folder()
+
+
+def check_output(path: str | os.PathLike, what: str = "output", inputs: Iterable[str | os.PathLike] = (),
+                 packaged: bool = False) -> Path:
     """Check that ``path`` can be written as an output, without writing anything.
+
+    ``packaged=True`` lets a command that regenerates a packaged file (a certificate, the
+    aircraft table) write it; any other command is refused one.
 
     Raises
     ------
     OutputError
-        ``path`` is a folder, a block device, an input, a dangling link, or its folder is
-        missing or not writable.
+        ``path`` is a folder, a block device, an input, a file of the installed package, a
+        dangling link, or its folder is missing or not writable.
     """
     target = Path(path)
     if str(path) == "":
@@ -67,6 +85,9 @@ def check_output(path: str | os.PathLike, what: str = "output", inputs: Iterable
     for item in inputs:
         if item is not None and (status is not None or os.path.lexists(target)) and same_file(target, item):
             raise OutputError(f"{what}: {target} is also an input; give another path")
+    if not packaged and status is not None and packaged_file(target):
+        raise OutputError(f"{what}: {target} is a file of the installed uavplan package, which uavplan reads "
+                          f"(an input); give another path")
     if _special(status):
         return target
     if status is None and os.path.islink(target):
@@ -99,12 +120,13 @@ def check_outputs(outputs: Sequence[tuple[str, str | os.PathLike | None]],
 
 
 @contextmanager
-def output_file(path: str | os.PathLike, suffix: str | None = None, what: str = "output") -> Iterator[Path]:
+def output_file(path: str | os.PathLike, suffix: str | None = None, what: str = "output",
+                packaged: bool = False) -> Iterator[Path]:
     """Yield a temporary path to write; on success it becomes ``path`` (see the module notes).
 
     ``suffix`` keeps the extension for writers that look at it (matplotlib, openpyxl).
     """
-    target = check_output(path, what)
+    target = check_output(path, what, packaged=packaged)
     suffix = suffix if suffix is not None else target.suffix
     special = _special(_status(target))
     folder = None if special else Path(os.path.realpath(target)).parent
@@ -121,8 +143,12 @@ def output_file(path: str | os.PathLike, suffix: str | None = None, what: str = 
     try:
         yield temporary_path
         if special:
-            with open(temporary_path, "rb") as source, open(target, "wb") as sink:
-                shutil.copyfileobj(source, sink)
+            with open(temporary_path, "rb") as source:
+                # Unlinked before the device is opened: a FIFO's open blocks until a reader
+                # comes, and a process killed meanwhile must leave no temporary file behind.
+                temporary_path.unlink()
+                with open(target, "wb") as sink:
+                    shutil.copyfileobj(source, sink)
         else:
             os.replace(temporary_path, os.path.realpath(target))
     except OSError as error:
@@ -131,10 +157,10 @@ def output_file(path: str | os.PathLike, suffix: str | None = None, what: str = 
         temporary_path.unlink(missing_ok=True)
 
 
-def write_bytes(path: str | os.PathLike, data: bytes, what: str = "output") -> None:
-    with output_file(path, what=what) as temporary:
+def write_bytes(path: str | os.PathLike, data: bytes, what: str = "output", packaged: bool = False) -> None:
+    with output_file(path, what=what, packaged=packaged) as temporary:
         temporary.write_bytes(data)
 
 
-def write_text(path: str | os.PathLike, text: str, what: str = "output") -> None:
-    write_bytes(path, text.encode("utf-8"), what=what)
+def write_text(path: str | os.PathLike, text: str, what: str = "output", packaged: bool = False) -> None:
+    write_bytes(path, text.encode("utf-8"), what=what, packaged=packaged)
