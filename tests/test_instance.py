@@ -70,3 +70,19 @@ def test_invalid_instances_are_refused(changes, message):
 def test_short_repr(dataset1):
     text = repr(dataset1)
     assert len(text) < 200 and "613 points" in text and "gmcm2019-1" in text
+
+
+@pytest.mark.parametrize("changes, message", [
+    ({"coordinates": ["a", "b", "c"]}, "coordinates must be numbers"),
+    ({"coordinates": [["x", "1", "2"], ["0", "0", "0"]]}, "coordinates must be numbers"),
+    ({"ids": ["a", "b"]}, "ids must be integers"),
+    ({"ids": [0.5, 1]}, "ids must be integers"),
+])
+def test_arrays_that_are_not_numbers_are_instance_errors(changes, message):
+    from uavplan.errors import InstanceError
+    from uavplan.instance import Instance, preset
+
+    values = {"coordinates": [[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]], "kinds": [0, 3], "unreliable": [False, False],
+              "ids": [0, 1], "limits": preset("gmcm2019-1"), **changes}
+    with pytest.raises(InstanceError, match=message):
+        Instance(**values)

@@ -44,6 +44,7 @@ __all__ = [
     "UavplanError",
     "InstanceError",
     "RouteError",
+    "ResultError",
     "ConfigError",
     "OutputError",
 ]
@@ -58,7 +59,7 @@ def __getattr__(name: str):
         from .formats import load as module
     elif name == "evaluate_route":
         from . import route as module
-    elif name in ("UavplanError", "InstanceError", "RouteError", "ConfigError", "OutputError"):
+    elif name in ("UavplanError", "InstanceError", "RouteError", "ResultError", "ConfigError", "OutputError"):
         from . import errors as module
     else:
         raise AttributeError(f"module 'uavplan' has no attribute {name!r}")

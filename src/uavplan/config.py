@@ -87,7 +87,9 @@ def validate(config: Any) -> None:
                 object.__setattr__(config, item.name, tuple(value))
             continue
         if value is None:
-            continue
+            if item.default is None:  # a setting whose default is "none" (none today)
+                continue
+            raise ConfigError(f"{name}.{item.name} must be a number, got null")
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(f"{name}.{item.name} must be a number, got {value!r}")
         if isinstance(value, float) and not math.isfinite(value):

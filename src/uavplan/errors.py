@@ -9,9 +9,14 @@ The tree::
     UavplanError
     ├── InstanceError    a field cannot be read or is not valid (also a ValueError)
     ├── RouteError       a route is malformed (also a ValueError)
+    ├── ResultError      a result read back (JSON) is not one (also a ValueError)
     ├── ConfigError      a setting is unknown or out of range (also a ValueError)
     ├── PluginError      a plug-in solver raised an exception (its message kept)
+    ├── WorkerError      a worker process died (killed, out of memory); exit status 1
     └── OutputError      an output cannot be written where it was asked for (also an OSError)
+
+An error's ``exit_status`` is the command line's exit status for it (2, bad input, unless
+the class says otherwise).
 """
 
 from __future__ import annotations
@@ -21,14 +26,18 @@ __all__ = [
     "UavplanError",
     "InstanceError",
     "RouteError",
+    "ResultError",
     "ConfigError",
     "PluginError",
+    "WorkerError",
     "OutputError",
 ]
 
 
 class UavplanError(Exception):
     """Base class of the errors caused by input: a file, a route, a setting, an output path."""
+
+    exit_status = 2
 
 
 class InstanceError(UavplanError, ValueError):
@@ -40,6 +49,12 @@ class InstanceError(UavplanError, ValueError):
 
 class RouteError(UavplanError, ValueError):
     """A route is malformed: unknown ids, repeated points, not from A to B."""
+
+
+class ResultError(UavplanError, ValueError):
+    """A result read back (``Result.from_dict``, a ``solve --json`` file) is not one: not an
+    object, a key missing or of the wrong type, a length that is not a number, a feasible
+    route without a length. The message names the key."""
 
 
 class ConfigError(UavplanError, ValueError):
@@ -65,6 +80,14 @@ def known(table, name, what: str, error: type = None):
 class PluginError(UavplanError):
     """A plug-in solver (not part of uavplan) raised an exception; the message names the
     plug-in and the exception, ``__cause__`` holds it with its traceback."""
+
+
+class WorkerError(UavplanError):
+    """A worker process (of a campaign, a comparison, a policy's flights) ended without
+    answering: killed, or out of memory. Not the input's fault: exit status 1, and the message
+    says what was kept (a campaign's store keeps every finished run and resumes)."""
+
+    exit_status = 1
 
 
 class OutputError(UavplanError, OSError):

@@ -295,13 +295,13 @@ class Instance:
     _index: dict = field(default=None, compare=False)  # id -> row index
 
     def __post_init__(self) -> None:
-        coordinates = np.asarray(self.coordinates, dtype=np.float64)
+        coordinates = self._array("coordinates", self.coordinates, np.float64, "numbers (metres)")
         if coordinates.ndim != 2 or coordinates.shape[1] != 3:
             raise InstanceError(f"{self._where()}: coordinates must have shape (n, 3), got {coordinates.shape}")
         n = coordinates.shape[0]
         kinds = self._kind_codes(n)
-        unreliable = np.asarray(self.unreliable, dtype=bool)
-        ids = np.asarray(self.ids, dtype=np.int64)
+        unreliable = self._array("unreliable", self.unreliable, bool, "true or false for each point")
+        ids = self._array("ids", self.ids, np.int64, "integers")
         if unreliable.shape != (n,) or ids.shape != (n,):
             raise InstanceError(f"{self._where()}: kinds, unreliable and ids must each have {n} entries")
         if not np.all(np.isfinite(coordinates)):
@@ -332,6 +332,15 @@ class Instance:
         object.__setattr__(self, "unreliable", _frozen(unreliable & (kinds != KIND_A) & (kinds != KIND_B)))
         object.__setattr__(self, "ids", _frozen(ids))
         object.__setattr__(self, "_index", {int(i): k for k, i in enumerate(ids)})
+
+    def _array(self, name: str, values, dtype, what: str) -> np.ndarray:
+        try:
+            array = np.asarray(values, dtype=dtype)
+        except (TypeError, ValueError, OverflowError):
+            raise InstanceError(f"{self._where()}: {name} must be {what}") from None
+        if dtype is np.int64 and np.asarray(values).dtype.kind == "f" and not np.array_equal(array, values):
+            raise InstanceError(f"{self._where()}: {name} must be {what}")
+        return array
 
     def _kind_codes(self, n: int) -> np.ndarray:
         # Checked before narrowing to int8: a code like 257 must be refused, not wrapped to 1.

@@ -75,3 +75,39 @@ def test_a_front_result_puts_the_documented_entry_at_its_top_level(dataset1):
     reliability = solve("exact", dataset1, {"objective": "reliability"})
     assert reliability.route == reliability.front[-1].route
     assert reliability.success_probability == max(entry.success_probability or 1.0 for entry in reliability.front)
+
+
+@pytest.mark.parametrize("data, message", [
+    (None, "a result must be a JSON object, got null"),
+    ([], "a result must be a JSON object, got a list"),
+    ({}, "missing: route, length_m, feasible"),
+    ({"route": "abc"}, "missing: length_m, feasible"),
+    ({"route": "abc", "length_m": 1.0, "feasible": False}, "route must be a list"),
+    ({"route": [0, 1e20], "length_m": 1.0, "feasible": True}, "route must be a list of point ids"),
+    ({"route": [0, 1.5], "length_m": 1.0, "feasible": True}, "route must be a list of point ids"),
+    ({"route": [0, 1], "length_m": "nan", "feasible": True}, "length_m must be a finite number"),
+    ({"route": [0, 1], "length_m": 3.0, "feasible": "no"}, "feasible must be true or false"),
+    ({"route": [0, 1], "length_m": -3.0, "feasible": True}, "a feasible result needs a route and a length >= 0"),
+    ({"route": [], "length_m": 3.0, "feasible": True}, "a feasible result needs a route"),
+    ({"route": [0, 1], "length_m": None, "feasible": True}, "a feasible result needs a route and a length"),
+    ({"route": [0, 1], "length_m": 3.0, "feasible": True, "history": 5}, "history must be an object"),
+    ({"route": [0, 1], "length_m": 3.0, "feasible": True, "history": {"best_length_m": [1, "x"]}},
+     "history.best_length_m must be a list of numbers"),
+    ({"route": [0, 1], "length_m": 3.0, "feasible": True, "history": {"best_length_m": [1.0, 2.0],
+                                                                     "evaluations": [1]}}, "one entry per generation"),
+    ({"route": [0, 1], "length_m": 3.0, "feasible": True, "success_probability": 1.5}, "must lie in [0, 1]"),
+    ({"route": [0, 1], "length_m": 3.0, "feasible": True, "optimal": "yes"}, "optimal must be true or false"),
+    ({"route": [0, 1], "length_m": 3.0, "feasible": True, "evaluations": -1}, "evaluations must be a whole number"),
+    ({"route": [0, 1], "length_m": 3.0, "feasible": True, "front": [{"route": [0]}]}, "missing: length_m"),
+])
+def test_what_is_not_a_result_is_refused_in_the_packages_words(data, message):
+    from uavplan.errors import ResultError, UavplanError
+
+    with pytest.raises(ResultError, match=message.replace("(", r"\(").replace("[", r"\[")) as raised:
+        Result.from_dict(data)
+    assert isinstance(raised.value, UavplanError) and isinstance(raised.value, ValueError)
+
+
+def test_an_infeasible_result_reads_back_without_a_length():
+    result = Result.from_dict({"route": [], "length_m": None, "feasible": False, "message": "no route"})
+    assert not result.feasible and math.isinf(result.length) and result.message == "no route"

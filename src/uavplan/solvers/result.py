@@ -27,6 +27,8 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import ResultError
+
 __all__ = ["Result", "History", "with_success_probability"]
 
 
@@ -97,17 +99,60 @@ class History:
 
     @classmethod
     def from_dict(cls, data: dict) -> "History":
-        def back(values):
-            return np.array([math.inf if v is None else v for v in values], dtype=float)
+        """A history from its JSON form (:meth:`as_dict`).
 
-        return cls(
-            back(data.get("best_length_m", [])),
-            back(data.get("mean_length_m", [])),
-            np.asarray(data.get("feasible_share", []), dtype=float),
-            np.asarray(data.get("evaluations", []), dtype=np.int64),
-            np.asarray(data.get("seconds", []), dtype=float),
-            np.asarray(data["best_success_probability"], dtype=float) if "best_success_probability" in data else None,
-        )
+        Raises
+        ------
+        ResultError
+            Not an object, a column that is not a list of numbers, or columns of different lengths.
+        """
+        if not isinstance(data, dict):
+            raise ResultError(f"history must be an object of columns, got {_json_type(data)}")
+
+        def column(key: str, dtype, lengths: bool = False):
+            values = data.get(key, [])
+            if not isinstance(values, list) or not all(
+                    (value is None and lengths) or (_number(value) and (dtype is float or float(value).is_integer()))
+                    for value in values):
+                raise ResultError(f"history.{key} must be a list of numbers")
+            return np.array([math.inf if value is None else value for value in values], dtype=dtype)
+
+        history = cls(column("best_length_m", float, True), column("mean_length_m", float, True),
+                      column("feasible_share", float), column("evaluations", np.int64), column("seconds", float),
+                      column("best_success_probability", float) if "best_success_probability" in data else None)
+        sizes = {len(history.best_length), len(history.mean_length), len(history.feasible_share),
+                 len(history.evaluations), len(history.seconds)}
+        if history.best_probability is not None:
+            sizes.add(len(history.best_probability))
+        if len(sizes) > 1:
+            raise ResultError("history: its columns must have one entry per generation each")
+        return history
+
+
+def _json_type(value) -> str:
+    return {dict: "an object", list: "a list", str: "a string", bool: "true or false", type(None): "null"}.get(
+        type(value), type(value).__name__)
+
+
+def _number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _read(data: dict, key: str, kind: str, default=None):
+    """``data[key]`` checked to be of ``kind`` (or ``default`` when absent or null)."""
+    value = data.get(key)
+    if value is None:
+        return default
+    ok = {"number": lambda v: _number(v) and math.isfinite(v),
+          "count": lambda v: _number(v) and float(v).is_integer() and 0 <= v < 2 ** 63,
+          "integer": lambda v: _number(v) and float(v).is_integer() and abs(v) < 2 ** 63,
+          "boolean": lambda v: isinstance(v, bool), "text": lambda v: isinstance(v, str),
+          "object": lambda v: isinstance(v, dict), "list": lambda v: isinstance(v, list)}[kind](value)
+    if not ok:
+        wanted = {"number": "a finite number", "count": "a whole number >= 0", "integer": "an integer",
+                  "boolean": "true or false", "text": "a string", "object": "an object", "list": "a list"}[kind]
+        raise ResultError(f"{key} must be {wanted}, got {value!r}"[:200])
+    return int(value) if kind in ("count", "integer") else value
 
 
 class _ClassOnly:
@@ -269,27 +314,53 @@ class Result:
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> "Result":
         """A result from its JSON form (:meth:`to_dict`, or a whole ``uavplan solve --json``
-        file; unknown keys are ignored)."""
-        length = data.get("length_m")
-        feasible = bool(data.get("feasible", False))
+        file; unknown keys are ignored).
+
+        Raises
+        ------
+        ResultError
+            ``data`` is not an object; ``route``, ``length_m`` or ``feasible`` is missing; a
+            key has the wrong type (a route of non-integers, a length that is not a number,
+            ``feasible`` not true or false); a feasible result without a route or with a
+            length that is not finite and >= 0; a success probability outside [0, 1].
+        """
+        if not isinstance(data, dict):
+            raise ResultError(f"a result must be a JSON object, got {_json_type(data)}")
+        missing = [key for key in ("route", "length_m", "feasible") if key not in data]
+        if missing:
+            raise ResultError(f"a result needs the keys route, length_m and feasible; missing: {', '.join(missing)}")
+        route = _read(data, "route", "list", [])
+        if not all(_number(point) and float(point).is_integer() and abs(point) < 2 ** 63 for point in route):
+            raise ResultError(f"route must be a list of point ids (integers), got {route!r}"[:200])
+        feasible = _read(data, "feasible", "boolean", False)
+        length = _read(data, "length_m", "number", math.inf)
+        if feasible and not (route and math.isfinite(length) and length >= 0):
+            raise ResultError(f"a feasible result needs a route and a length >= 0, got route {route!r}, "
+                              f"length_m {data.get('length_m')!r}"[:200])
+        probability = _read(data, "success_probability", "number")
+        if probability is not None and not 0.0 <= probability <= 1.0:
+            raise ResultError(f"success_probability must lie in [0, 1], got {probability!r}")
+        optimal = _read(data, "optimal", "boolean")
+        front = _read(data, "front", "list", [])
+        history = _read(data, "history", "object")
         return cls(
-            route=tuple(int(point) for point in data.get("route") or ()),
-            length=float(length) if length is not None else math.inf,
-            corrections=int(data.get("corrections") or 0),
+            route=tuple(int(point) for point in route),
+            length=float(length),
+            corrections=_read(data, "corrections", "count", 0),
             feasible=feasible,
-            history=History.from_dict(data["history"]) if data.get("history") else History.empty(),
-            evaluations=int(data.get("evaluations") or 0),
-            seconds=float(data.get("seconds") or 0.0),
-            seed=data.get("seed"),
-            algorithm=str(data.get("algorithm") or ""),
-            objective=str(data.get("objective") or "length"),
-            optimal=data.get("optimal"),
-            lower_bound=data.get("lower_bound_m"),
-            front=tuple(cls.from_dict(entry) for entry in data.get("front") or ()),
-            success_probability=data.get("success_probability"),
-            message=data.get("message"),
-            stats=dict(data.get("stats") or {}),
-            settings=dict(data.get("settings") or {}),
+            history=History.from_dict(history) if history else History.empty(),
+            evaluations=_read(data, "evaluations", "count", 0),
+            seconds=float(_read(data, "seconds", "number", 0.0)),
+            seed=_read(data, "seed", "integer"),
+            algorithm=_read(data, "algorithm", "text", ""),
+            objective=_read(data, "objective", "text", "length"),
+            optimal=optimal,
+            lower_bound=_read(data, "lower_bound_m", "number"),
+            front=tuple(cls.from_dict(entry) for entry in front),
+            success_probability=probability,
+            message=_read(data, "message", "text"),
+            stats=dict(_read(data, "stats", "object", {})),
+            settings=dict(_read(data, "settings", "object", {})),
             context={key: value for key, value in data.items() if key not in _OWN_KEYS},
         )
 
