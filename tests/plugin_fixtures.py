@@ -80,3 +80,34 @@ def solve_returns_text(instance, config, rng):
 def solve_finds_nothing(instance, config, rng):
     """Honestly finds no route."""
     return {"route": [], "feasible": False}
+
+
+def solve_keyboard_interrupt(instance, config, rng):
+    """Raises KeyboardInterrupt itself (no user pressed anything)."""
+    raise KeyboardInterrupt
+
+
+class Escape(BaseException):
+    """Not an Exception: what a plug-in may raise to get past ``except Exception``."""
+
+
+def solve_base_exception(instance, config, rng):
+    raise Escape("out of here")
+
+
+def solve_forks_a_sleeper(instance, config, rng):
+    """Answers at once, leaving a grandchild that sleeps for 20 s holding every inherited file;
+    it writes its pid to UAVPLAN_TEST_SLEEPER_PID, and ".slept" beside it if it lives to wake."""
+    import os
+    import time
+
+    if os.fork() == 0:
+        try:
+            path = os.environ["UAVPLAN_TEST_SLEEPER_PID"]
+            with open(path, "w") as handle:
+                handle.write(str(os.getpid()))
+            time.sleep(20)
+            open(path + ".slept", "w").close()
+        finally:
+            os._exit(0)
+    return _best(instance)

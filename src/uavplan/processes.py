@@ -117,12 +117,19 @@ def parallel_map(function: Callable, items: Iterable, workers: int | None = None
 
     pool = ProcessPoolExecutor(max_workers=min(workers, len(items)), mp_context=multiprocessing.get_context("spawn"),
                                initializer=_start_worker, initargs=(os.getpid(),))
+    from concurrent.futures.process import BrokenProcessPool
+
     try:
         futures = {pool.submit(function, item): position for position, item in enumerate(items)}
         for count, future in enumerate(completed(futures), 1):
             results[futures[future]] = future.result()
             if on_done:
                 on_done(count)
+    except BrokenProcessPool:
+        from .errors import WorkerError
+
+        raise WorkerError("a worker process died (killed, or out of memory) before its work was done; nothing "
+                          "was written") from None
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
     return results

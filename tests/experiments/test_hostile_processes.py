@@ -96,3 +96,57 @@ def test_two_runners_on_one_folder_split_the_work(tmp_path, data_dir):
     with Store(out) as store:
         rows = store.runs("shared")
         assert len(rows) == 12 and all(row.status == "done" for row in rows)
+
+
+def _done(folder: Path, campaign: str) -> int:
+    from uavplan.errors import UavplanError
+    from uavplan.experiments.store import Store
+
+    try:
+        with Store(folder, create=False, readonly=True) as store:
+            return sum(row.status == "done" for row in store.runs(campaign))
+    except (UavplanError, KeyError):
+        return 0
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads processes from /proc")
+def test_kill_9_of_one_worker_is_one_line_and_exit_1_and_the_store_resumes(tmp_path, data_dir):
+    from campaigns import campaign_text
+
+    path = tmp_path / "long.toml"
+    path.write_text(campaign_text(data_dir, seeds=40, generations=400, name="long"))
+    command = [sys.executable, "-m", "uavplan", "campaign", "run", str(path), "--out", str(tmp_path / "out"),
+               "--workers", "2"]
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                               start_new_session=True)
+    try:
+        workers: set[int] = set()
+        for _ in range(3000):
+            workers = {pid for pid in _children(process.pid) if "spawn_main" in _command_line(pid)}
+            if workers or process.poll() is not None:
+                break
+            time.sleep(0.1)
+        assert workers, "the campaign should have started its workers"
+        for _ in range(3000):  # until some runs are stored, so that there is something to keep
+            if process.poll() is not None or _done(tmp_path / "out", "long") >= 2:
+                break
+            time.sleep(0.1)
+        assert process.poll() is None, "the campaign should still be running"
+        os.kill(min(workers), signal.SIGKILL)
+        _, err = process.communicate(timeout=300)
+    finally:
+        with __import__("contextlib").suppress(OSError):
+            os.killpg(process.pid, signal.SIGKILL)
+    lines = [line for line in err.splitlines() if line.startswith("uavplan: error")]
+    assert process.returncode == 1 and "Traceback" not in err, err
+    assert len(lines) == 1 and "a worker process died" in lines[0] and "run the same command again" in lines[0]
+    # The same command again resumes: the runs finished before the kill are kept, the rest run.
+    again = subprocess.run(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, timeout=600)
+    assert again.returncode == 0, again.stderr
+    kept = int(__import__("re").search(r"(\d+) already finished", " ".join(again.stderr.split())).group(1))
+    assert 0 < kept < 80, again.stderr
+    from uavplan.experiments.store import Store
+
+    with Store(tmp_path / "out", create=False, readonly=True) as store:
+        rows = store.runs("long")
+    assert len(rows) == 80 and all(row.status == "done" for row in rows)

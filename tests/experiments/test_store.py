@@ -186,3 +186,38 @@ def test_a_file_size_limit_is_named_and_the_store_resumes(tmp_path):
     assert again.returncode == 0, again.stderr
     with Store(folder, create=False, readonly=True) as store:
         assert sum(len(store.runs(name)) for name in store.campaigns()) == 4
+
+
+def test_a_store_locked_for_a_moment_is_opened_once_it_is_free(tmp_path, monkeypatch):
+    # SQLite answers "database is locked" at once, without its busy wait, while another runner
+    # switches the journal mode: opening tries again (and gives up on other errors at once).
+    import sqlite3
+
+    from uavplan.errors import ConfigError
+    from uavplan.experiments.store import Store
+
+    Store(tmp_path / "out").close()
+    real = Store._open
+    attempts = []
+
+    def locked_twice(self):
+        attempts.append(1)
+        if len(attempts) <= 2:
+            self._connection = sqlite3.connect(":memory:")
+            raise sqlite3.OperationalError("database is locked")
+        return real(self)
+
+    monkeypatch.setattr(Store, "_open", locked_twice)
+    with Store(tmp_path / "out") as store:
+        assert store.campaigns() == {} and len(attempts) == 3
+
+    def damaged(self):
+        attempts.append(1)
+        self._connection = sqlite3.connect(":memory:")
+        raise sqlite3.OperationalError("no such table: runs")
+
+    attempts.clear()
+    monkeypatch.setattr(Store, "_open", damaged)
+    with pytest.raises(ConfigError, match="not a readable campaign store"):
+        Store(tmp_path / "out")
+    assert len(attempts) == 1

@@ -127,3 +127,27 @@ def test_the_flight_reports_its_progress_along_the_path(gentle_mission):
     assert total == pytest.approx(float(np.hypot(*np.diff(path, axis=0)[:, :2].T).sum()))
     assert len(heard) > 100 and all(later[0] >= earlier[0] - 1.0 for earlier, later in zip(heard, heard[1:]))
     assert heard[-1][0] >= 0.99 * total  # heard once a simulated second, to the end
+
+
+def test_sigterm_during_a_flight_cleans_up_as_an_interrupt_does(gentle_mission):
+    # JSBSim's scratch folder lives in TMPDIR while it flies: SIGTERM (exit 143) removes it.
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    scratch = gentle_mission / "tmp"
+    scratch.mkdir()
+    process = subprocess.Popen([sys.executable, "-m", "uavplan", "simulate", "gentle.csv", "gentle.plan", "--preset",
+                                "gmcm2019-1", "-q"], cwd=gentle_mission, env={**os.environ, "TMPDIR": str(scratch)},
+                               stderr=subprocess.PIPE, text=True)
+    for _ in range(1200):  # until the flight has started
+        if any(scratch.iterdir()) or process.poll() is not None:
+            break
+        time.sleep(0.05)
+    assert process.poll() is None and any(scratch.iterdir()), "the flight should be under way"
+    process.send_signal(signal.SIGTERM)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 143 and err.strip() == "uavplan: terminated"
+    assert list(scratch.iterdir()) == []

@@ -19,6 +19,8 @@ ESCAPES = [
     ("solve_process_exit", "ended the process (exit status 0) without returning a result"),
     ("solve_returns_number", "returned a value of type int: 42"),
     ("solve_returns_text", "returned a value of type str: '0,503,612'"),
+    ("solve_keyboard_interrupt", "raised KeyboardInterrupt at"),
+    ("solve_base_exception", "raised Escape: out of here at"),
 ]
 
 
@@ -98,3 +100,34 @@ def test_a_plugin_broken_at_import_stops_a_campaign_before_it_starts(capsys, tmp
     code, _, stderr = run_cli(capsys, "campaign", "run", "--instance", "gmcm2019-1", "--algorithm", "hplug_exit:solve",
                               "--seeds", "2", "--out", out, "-q")
     assert code == 2 and "called sys.exit(4) while it was imported" in stderr and not out.exists()
+
+
+def _sleeper_gone(path) -> bool:
+    import time
+
+    pid = int(path.read_text())
+    for _ in range(100):  # the kill is sent before the run returns; the process may take a moment to go
+        try:
+            with open(f"/proc/{pid}/stat") as handle:
+                if handle.read().split(") ")[1].startswith("Z"):
+                    return True  # killed, waiting for its parent (init) to reap it
+        except FileNotFoundError:
+            return True
+        time.sleep(0.05)
+    return False
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "fork"), reason="plug-ins run in a forked child where fork exists")
+def test_a_plugin_leaving_a_process_behind_returns_when_it_does(capsys, tmp_path, monkeypatch):
+    # The grandchild holds the answer's pipe open while it sleeps: a run that waited for the
+    # pipe to close would let it wake and leave its ".slept" mark; the run must return when
+    # the plug-in does and stop the grandchild with it (CLI and API).
+    pid = tmp_path / "pid"
+    monkeypatch.setenv("UAVPLAN_TEST_SLEEPER_PID", str(pid))
+    result = solve(load_instance("gmcm2019-1"), algorithm="plugin_fixtures:solve_forks_a_sleeper")
+    assert result.feasible and _sleeper_gone(pid)
+    pid.unlink()
+    code, stdout, stderr = run_cli(capsys, "solve", "gmcm2019-1", "--algorithm",
+                                   "plugin_fixtures:solve_forks_a_sleeper", "--json", "-")
+    assert code == 0 and json.loads(stdout)["feasible"] and _sleeper_gone(pid)
+    assert not (tmp_path / "pid.slept").exists()

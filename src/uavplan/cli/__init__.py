@@ -32,6 +32,30 @@ __all__ = ["main", "build_parser", "Parser", "EXIT_OK", "EXIT_NO_ROUTE", "EXIT_I
            "EXIT_INTERRUPTED"]
 
 EXIT_OK, EXIT_NO_ROUTE, EXIT_INPUT_ERROR, EXIT_BUG, EXIT_INTERRUPTED = 0, 1, 2, 70, 130
+EXIT_TERMINATED = 143  # 128 + SIGTERM, as a shell reports a process it ended
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the process is, so that it cleans up as an interrupt does
+    (temporary folders, partial outputs, a campaign's store)."""
+
+
+def _on_terminate(signal_number, frame):
+    raise Terminated
+
+
+def _catch_terminate():
+    """Turn SIGTERM into :class:`Terminated` while a command runs (main thread only); returns
+    the handler to put back, or None."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    try:
+        return signal.signal(signal.SIGTERM, _on_terminate)
+    except (ValueError, OSError):
+        return None
 
 _DESCRIPTION = """\
 Plan the flight route of a UAV through a 3-D field of positioning-error correction points:
@@ -146,6 +170,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         getattr(args, "command_parser", parser).error(f"unrecognized arguments: {' '.join(unknown)}")
     stdout = sys.stdout
     sys.stdout = _GuardedStdout(stdout)
+    previous = _catch_terminate()
     try:
         from .common import RENAMED_COMMANDS, deprecated
 
@@ -156,7 +181,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return status
     except UavplanError as error:
         print(f"uavplan: error: {_line(error)}", file=sys.stderr)
-        return EXIT_INPUT_ERROR
+        return int(getattr(error, "exit_status", EXIT_INPUT_ERROR))
+    except Terminated:
+        print("uavplan: terminated", file=sys.stderr)
+        return EXIT_TERMINATED
     except KeyboardInterrupt:
         print("uavplan: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
@@ -177,6 +205,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _report_bug()
     finally:
         sys.stdout = stdout
+        if previous is not None:
+            import signal
+
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":  # pragma: no cover

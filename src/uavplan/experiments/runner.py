@@ -6,10 +6,12 @@ import multiprocessing
 import os
 import traceback
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, as_completed, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any, Iterable, Iterator
 
 from ..processes import die_with_parent, local_cores
+from ..errors import WorkerError
 
 __all__ = ["Task", "execute", "execute_parts", "run_local", "default_workers", "warm_up"]
 
@@ -87,6 +89,9 @@ def run_local(tasks: Iterable[Task], workers: int | None = None) -> Iterator[tup
                     yield future.result()
         for future in as_completed(running):
             yield future.result()
+    except BrokenProcessPool:
+        raise WorkerError("a worker process died (killed, or out of memory) while runs were under way; every "
+                          "finished run is kept: run the same command again to resume") from None
     finally:
         # On an interrupt, drop the runs not started; finished ones are already yielded.
         pool.shutdown(wait=True, cancel_futures=True)

@@ -20,6 +20,7 @@ arrays); each instance's field is stored too, so reports need nothing but the fo
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import io
 import json
@@ -288,20 +289,41 @@ class Store:
         if not readonly and not os.access(self.folder, os.W_OK | os.X_OK):
             raise ConfigError(f"{self.folder}: the campaign folder is not writable")
         try:
-            if readonly:
-                self._connection = sqlite3.connect(f"file:{self.path}?mode=ro", uri=True, timeout=60,
-                                                   isolation_level=None)
-            else:
-                self._connection = sqlite3.connect(self.path, timeout=60, isolation_level=None)
-                self._check_readable()  # before WAL mode, so that a damaged file gets no side files
-                self._connection.execute("PRAGMA journal_mode=WAL")
-                self._connection.execute("PRAGMA synchronous=FULL")
-                self._prepare_schema()
-            self._connection.execute("SELECT COUNT(*) FROM runs").fetchone()
+            self._open_retrying()
         except sqlite3.DatabaseError as error:
             if write_stopped(error):
                 raise ConfigError(write_stopped_message(self.path, error)) from None
             raise ConfigError(f"{self.path}: not a readable campaign store ({error})") from None
+
+    def _open(self) -> None:
+        if self.readonly:
+            self._connection = sqlite3.connect(f"file:{self.path}?mode=ro", uri=True, timeout=60,
+                                               isolation_level=None)
+        else:
+            self._connection = sqlite3.connect(self.path, timeout=60, isolation_level=None)
+            self._check_readable()  # before WAL mode, so that a damaged file gets no side files
+            self._connection.execute("PRAGMA journal_mode=WAL")
+            self._connection.execute("PRAGMA synchronous=FULL")
+            self._prepare_schema()
+        self._connection.execute("SELECT COUNT(*) FROM runs").fetchone()
+
+    def _open_retrying(self, seconds: float = 60.0) -> None:
+        """:meth:`_open`, again while the store is locked. SQLite answers "database is locked"
+        at once, without its busy wait, where waiting could deadlock: while another runner
+        switches the journal mode (opening in WAL mode, or the last one out going back to a
+        single file) or recovers the WAL. Those last milliseconds; a runner starting then waits."""
+        deadline = time.monotonic() + seconds
+        pause = 0.01
+        while True:
+            try:
+                return self._open()
+            except sqlite3.OperationalError as error:
+                with contextlib.suppress(Exception):
+                    self._connection.close()
+                if "locked" not in str(error) and "busy" not in str(error) or time.monotonic() > deadline:
+                    raise
+            time.sleep(pause * (1 + (os.getpid() % 7) / 7))  # two runners out of step
+            pause = min(pause * 2, 0.5)
 
     # -- schema ---------------------------------------------------------------------------------
     def _columns(self, table: str) -> set[str]:

@@ -71,9 +71,11 @@ def guarded_import(name: str, load: Callable[[], Any]) -> Any:
         _note_output(name, captured.getvalue())
 
 
-def _call(name: str, function: Callable, arguments: tuple) -> tuple:
+def _call(name: str, function: Callable, arguments: tuple, in_child: bool = False) -> tuple:
     """Call the plug-in, its output held back: ("returned", outcome, output) or
-    ("raised", why, output)."""
+    ("raised", why, output). In a child process every exception the plug-in raises is its
+    own (KeyboardInterrupt and other BaseExceptions included: a real interrupt reaches the
+    parent, which stops the child); in this process a KeyboardInterrupt is the user's."""
     captured = io.StringIO()
     try:
         with contextlib.redirect_stdout(captured):
@@ -81,8 +83,11 @@ def _call(name: str, function: Callable, arguments: tuple) -> tuple:
         return "returned", outcome, captured.getvalue()
     except SystemExit as error:
         return "raised", f"the plug-in {name} called sys.exit({_exit_code(error)})", captured.getvalue()
-    except Exception as error:
-        return "raised", f"the plug-in {name} raised {type(error).__name__}: {error}{_where(error)}", \
+    except BaseException as error:
+        if isinstance(error, KeyboardInterrupt) and not in_child:
+            raise
+        text = f": {error}" if str(error) else ""
+        return "raised", f"the plug-in {name} raised {type(error).__name__}{text}{_where(error)}", \
             captured.getvalue()
 
 
@@ -91,13 +96,13 @@ def _in_child(name: str, function: Callable, arguments: tuple, pipe: int) -> Non
     try:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, 1)  # output from C code too
-        kind, value, output = _call(name, function, arguments)
+        kind, value, output = _call(name, function, arguments, in_child=True)
         try:
             payload = pickle.dumps((kind, value, output), protocol=pickle.HIGHEST_PROTOCOL)
         except Exception as error:
             payload = pickle.dumps(("raised", f"the plug-in {name} returned a {type(value).__name__} that cannot be "
                                               f"passed back ({type(error).__name__}: {error})", output))
-        view = memoryview(payload)
+        view = memoryview(len(payload).to_bytes(8, "big") + payload)  # its length first: see _receive
         while view:
             written = os.write(pipe, view)
             view = view[written:]
@@ -105,13 +110,43 @@ def _in_child(name: str, function: Callable, arguments: tuple, pipe: int) -> Non
         os._exit(0)
 
 
-def _read_all(pipe: int) -> bytes:
-    chunks = []
+def _receive(pipe: int, child: int) -> tuple[bytes, int]:
+    """The child's answer and its wait status. The answer comes with its length, so that it is
+    complete without waiting for the pipe to close: a process the plug-in started holds the
+    pipe open as long as it lives, and the run must end when the plug-in does. A child that
+    ends without a whole answer gives b""."""
+    import select
+
+    data = bytearray()
+    status = None
     while True:
-        chunk = os.read(pipe, 1 << 20)
-        if not chunk:
-            return b"".join(chunks)
-        chunks.append(chunk)
+        if len(data) >= 8 and len(data) >= 8 + int.from_bytes(data[:8], "big"):
+            break
+        readable, _, _ = select.select([pipe], [], [], 0.05)
+        if readable:
+            chunk = os.read(pipe, 1 << 20)
+            if not chunk:
+                break  # every writer closed it
+            data += chunk
+            continue
+        ended, status = os.waitpid(child, os.WNOHANG)
+        if ended:
+            while select.select([pipe], [], [], 0)[0] and (chunk := os.read(pipe, 1 << 20)):
+                data += chunk  # what it wrote before it ended
+            break
+        status = None
+    if status is None:
+        _, status = os.waitpid(child, 0)
+    whole = len(data) >= 8 and len(data) == 8 + int.from_bytes(data[:8], "big")
+    return (bytes(data[8:]) if whole else b""), status
+
+
+def _stop_group(child: int) -> None:
+    """Stop whatever the plug-in left running: its child process's whole group."""
+    import signal
+
+    with contextlib.suppress(OSError):
+        os.killpg(child, signal.SIGKILL)
 
 
 def _status_text(status: int) -> str:
@@ -139,17 +174,23 @@ def run_guarded(name: str, function: Callable, *arguments) -> Any:
         child = os.fork()
         if child == 0:  # pragma: no cover (runs in the child, which never returns)
             os.close(read_end)
+            with contextlib.suppress(OSError):
+                os.setpgid(0, 0)  # its own group: whatever it starts is stopped with it (_stop_group)
             _in_child(name, function, arguments, write_end)
+        with contextlib.suppress(OSError):
+            os.setpgid(child, child)  # also here, so that the group exists before either goes on
         os.close(write_end)
         try:
-            payload = _read_all(read_end)
+            payload, status = _receive(read_end, child)
         except BaseException:
             with contextlib.suppress(OSError):
                 os.kill(child, 9)
+            with contextlib.suppress(OSError):
+                os.waitpid(child, 0)
             raise
         finally:
             os.close(read_end)
-            _, status = os.waitpid(child, 0)
+            _stop_group(child)
         if not payload:
             raise PluginError(f"the plug-in {name} {_status_text(status)} without returning a result")
         kind, value, output = pickle.loads(payload)
