@@ -502,9 +502,9 @@ def test_compare_sets_the_paper_beside_ours(capsys, tmp_path):
 def test_a_no_route_message_is_printed_whole(capsys):
     # The reason holds ": " itself ("closest to B: point 18, 3,214 m"); the console prints it
     # whole, as the JSON holds it.
-    code, out, _ = run(capsys, "solve", "gmcm2019-1", "--turn-radius", "1e12")
+    code, out, _ = run(capsys, "solve", "gmcm2019-1", "--turn-radius", "1e6")
     line = next(text for text in out.splitlines() if text.startswith("no feasible route"))
-    assert code == 1 and line.startswith("no feasible route in the turn-aware model (R 1e+12 m); ")
+    assert code == 1 and line.startswith("no feasible route in the turn-aware model (R 1e+06 m); ")
     assert "closest to B: point" in line
     code, out, _ = run(capsys, "solve", "gmcm2019-1", "--limits", "1,1,1,1,1,0.001")
     line = next(text for text in out.splitlines() if text.startswith("no feasible route"))

@@ -117,7 +117,12 @@ def parse_origin(text: str, mode: str = "tangent", what: str = "--origin") -> Or
         values = [float(part) for part in parts]
     except ValueError:
         raise InstanceError(f"{what} needs numbers LAT,LON[,ALT], got {text!r}") from None
-    return Origin(*values, mode=mode) if len(values) == 3 else Origin(values[0], values[1], 0.0, mode)
+    try:
+        return Origin(*values, mode=mode) if len(values) == 3 else Origin(values[0], values[1], 0.0, mode)
+    except InstanceError as error:  # the Origin speaks of an origin; name the option it came from
+        message = str(error)
+        raise InstanceError(f"{what}: {message[len('origin '):]}" if message.startswith("origin ")
+                            else f"{what}: {message}") from None
 
 
 def check_heights(heights: np.ndarray, what: str = "the placed field") -> None:

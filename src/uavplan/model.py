@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 from .errors import InstanceError
 
-__all__ = ["FLIGHT_MODELS", "FlightModel", "Reliability", "MAX_PATH_ANGLE"]
+__all__ = ["FLIGHT_MODELS", "FlightModel", "Reliability", "MAX_PATH_ANGLE", "MAX_TURN_RADIUS", "MAX_TRACKING_MARGIN"]
 
 #: The flight models: straight legs, or legs flown with a minimum turning radius (arc plus
 #: tangent). :attr:`FlightModel.name` says which one a field is flown in.
@@ -38,6 +38,9 @@ FLIGHT_MODELS = ("straight", "turning")
 
 #: Flight-path limits are angles above 0 and below this many degrees.
 MAX_PATH_ANGLE = 90.0
+#: The largest turning radius and tracking margin (m): 1,000 km, well beyond any field's extent.
+MAX_TURN_RADIUS = 1e6
+MAX_TRACKING_MARGIN = 1e6
 
 
 @dataclass(frozen=True)
@@ -79,8 +82,9 @@ class FlightModel:
 
     def __post_init__(self) -> None:
         radius = finite_number(self.turn_radius)
-        if radius is None or radius < 0:
-            raise InstanceError(f"turn radius must be a non-negative number of metres, got {self.turn_radius!r}")
+        if radius is None or radius < 0 or radius > MAX_TURN_RADIUS:
+            raise InstanceError(f"turn radius must be a non-negative number of metres (at most 1,000 km), got "
+                                f"{self.turn_radius!r}")
         heading = self.initial_heading
         if heading is not None:
             import numpy as np  # here, not at the top: a help text or a bad argument needs no numpy
@@ -94,7 +98,7 @@ class FlightModel:
                 raise InstanceError(f"initial heading must be a non-zero 3-vector, got {self.initial_heading!r}")
             heading = tuple(float(c) / norm for c in heading)
         margin = finite_number(self.tracking_margin)
-        if margin is None or margin < 0 or margin > 1e6:
+        if margin is None or margin < 0 or margin > MAX_TRACKING_MARGIN:
             raise InstanceError(f"tracking margin must be a non-negative number of metres (at most 1,000 km), got "
                                 f"{self.tracking_margin!r}")
         for name in ("max_climb", "max_descent"):

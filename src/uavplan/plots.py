@@ -407,13 +407,14 @@ def figure_suffix(path, what: str = "--out") -> str:
                       f"{', '.join(FIGURE_SUFFIXES)}")
 
 
-def save_figure(figure, path) -> None:
-    """Save a matplotlib figure atomically and close it (the type follows the extension)."""
+def save_figure(figure, path, what: str = "--out") -> None:
+    """Save a matplotlib figure atomically and close it (the type follows the extension;
+    ``what`` names the option in an error)."""
     from .formats.safe_write import output_file
 
     plt = _pyplot()
     try:
-        with output_file(path, suffix=figure_suffix(path)) as temporary:
+        with output_file(path, suffix=figure_suffix(path, what), what=what) as temporary:
             figure.savefig(temporary, dpi=130)
     finally:
         plt.close(figure)

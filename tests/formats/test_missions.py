@@ -347,7 +347,7 @@ def test_an_edited_mission_is_checked(tmp_path, optimum1, capsys):
 
 
 HOSTILE = [
-    (["solve", "gmcm2019-1", "--origin", "95,0", "--export", "m.plan"], "origin latitude must lie in [-90, 90]"),
+    (["solve", "gmcm2019-1", "--origin", "95,0", "--export", "m.plan"], "--origin: latitude must lie in [-90, 90]"),
     (["solve", "gmcm2019-1", "--origin", "30,abc", "--export", "m.plan"], "--origin needs numbers"),
     (["solve", "gmcm2019-1", "--export", "m.plan"], "--export needs the field's place on the Earth"),
     (["solve", "gmcm2019-1", "--origin", "30,110", "--export", "m.txt"], "unknown mission type '.txt'"),
@@ -417,7 +417,7 @@ def test_the_arc_waypoints_are_bounded(tmp_path, turning1, capsys, monkeypatch):
 def test_heights_out_of_any_flight_are_refused(tmp_path, capsys, monkeypatch, origin):
     monkeypatch.chdir(tmp_path)
     code, _, err = run(capsys, "solve", "gmcm2019-1", "--origin", origin, "--export", "m.plan")
-    assert code == 2 and "origin height must lie in [-1,000, 50,000] m" in err and list(tmp_path.iterdir()) == []
+    assert code == 2 and "--origin: height must lie in [-1,000, 50,000] m" in err and list(tmp_path.iterdir()) == []
 
 
 def test_a_placed_field_whose_points_leave_the_atmosphere_is_refused(optimum1):

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from typing import Any, Sequence
 
 from ..errors import UavplanError
-from ..model import FlightModel, Reliability
+from ..model import MAX_TRACKING_MARGIN, MAX_TURN_RADIUS, FlightModel, Reliability
 
 __all__ = ["HelpFormatter", "add_command", "add_command_group", "field_options", "output_options", "metaheuristic_options",
            "metaheuristic_settings", "set_settings", "parse_triple", "seed_number", "count_number", "algorithm_list",
@@ -169,14 +169,16 @@ def field_options(parser: argparse.ArgumentParser, file_required: bool = False, 
     group.add_argument("--limits", metavar="A1,A2,B1,B2,THETA,DELTA",
                        help="explicit limits alpha1,alpha2,beta1,beta2,theta,delta (overrides --preset)")
     group.add_argument("--turn-radius", metavar="R", type=float,
-                       help="minimum turning radius in metres; 0 (default) flies straight legs, the paper uses 200")
+                       help="minimum turning radius in metres (at most 1,000 km); 0 (default) flies straight legs, the "
+                            "paper uses 200")
     group.add_argument("--initial-heading", metavar="X,Y,Z",
                        help="heading at A for the turn-aware model (default: free, first leg straight)")
     group.add_argument("--approximate-turns", action="store_true",
                        help="use the paper's Eq. (6) leg length (turn angle taken as w), an approximation")
     group.add_argument("--tracking-margin", metavar="M", type=float,
                        help="plan so that every check still holds when each leg is flown up to M metres longer "
-                            "than planned (a waypoint passed within an acceptance radius r: M >= 2 r); default 0")
+                            "than planned (a waypoint passed within an acceptance radius r: M >= 2 r); default 0, at most "
+                            "1,000 km")
     group.add_argument("--max-climb", metavar="DEG", type=float,
                        help="steepest climb, a flight-path angle in degrees above 0 and below 90: a steeper leg is "
                             "flown with a helix at this angle and turns are level (docs/model.md); default none")
@@ -212,7 +214,8 @@ def geodetic_options(parser: argparse.ArgumentParser, export: bool = True, succe
                                 ".geojson or .kml, by extension; repeat for several")
         group.add_argument("--arc-tolerance", metavar="M", type=float, default=1.0,
                            help="turn-aware arcs become waypoints no chord of which strays more than M metres from "
-                                "the arc, and whose path is at most M metres shorter than the plan (default 1)")
+                                "the arc, and whose path is at most M metres shorter than the plan (default 1, at most "
+                                "100 km)")
         mission_options(group)
     return group
 
@@ -237,8 +240,8 @@ def mission_options(group) -> None:
                        help="at B: land, loiter (unlimited) or rtl (return to launch); default land for px4 and "
                             "ardupilot (a landing sequence within the descent limit), else loiter")
     group.add_argument("--acceptance-radius", metavar="M", type=float, default=5.0,
-                       help="every waypoint is flown through and reached within M metres (default 5; ArduPlane takes "
-                            "at most 255; PX4 fixed-wing ignores it)")
+                       help="every waypoint is flown through and reached within M metres (default 5, at most 100 km; "
+                            "ArduPlane takes at most 255; PX4 fixed-wing ignores it)")
     group.add_argument("--airspeed", metavar="V", type=float,
                        help="the mission's true airspeed, m/s: its speed item, cruise speed and flight time (default: "
                             "the --aircraft's, else 45)")
@@ -252,6 +255,18 @@ def mission_options(group) -> None:
                             "where given, is longer than MIN minutes")
     group.add_argument("--wind", metavar="SPEED,FROM", dest="mission_wind", type=wind_vector,
                        help="a steady wind for the flight time: m/s and degrees from north it blows from")
+
+
+#: The largest --capture-radius and --match-tolerance (m): a point "passed" or "matched" a
+#: kilometre away is not that point.
+MAX_NEARNESS = 1_000.0
+
+
+def nearness_option(value: float, option: str) -> float:
+    """A positive distance in metres of at most :data:`MAX_NEARNESS`, or the option named."""
+    if not (math.isfinite(value) and 0 < value <= MAX_NEARNESS):
+        raise UavplanError(f"{option} must be a positive number of metres (at most {MAX_NEARNESS:,.0f}), got {value:g}")
+    return value
 
 
 def mission_request(args):
@@ -348,9 +363,12 @@ def check_exports(args, instance) -> None:
         if path == "-":
             raise UavplanError(f"{option} needs a file path (its extension names the format)")
         mission_format(path)
+    from ..formats.autopilots import MAX_ARC_TOLERANCE
+
     tolerance = args.arc_tolerance
-    if not (math.isfinite(tolerance) and tolerance > 0):
-        raise UavplanError(f"--arc-tolerance must be a positive number of metres, got {tolerance}")
+    if not (math.isfinite(tolerance) and 0 < tolerance <= MAX_ARC_TOLERANCE):
+        raise UavplanError(f"--arc-tolerance must be a positive number of metres (at most "
+                           f"{MAX_ARC_TOLERANCE / 1000:,.0f} km), got {tolerance:g}")
     mission_request(args)
     if instance is not None and instance.origin is None:
         raise UavplanError(f"{option} needs the field's place on the Earth: give --origin LAT,LON[,ALT] "
@@ -572,11 +590,13 @@ class FieldRequest:
         limits = _limits(args)
         envelope = _envelope(args)
         radius = _given(args, "turn_radius", envelope)
-        if not math.isfinite(radius) or radius < 0:
-            raise UavplanError(f"--turn-radius must be a non-negative number of metres, got {radius}")
+        if not (math.isfinite(radius) and 0 <= radius <= MAX_TURN_RADIUS):
+            raise UavplanError(f"--turn-radius must be a non-negative number of metres (at most "
+                               f"{MAX_TURN_RADIUS / 1000:,.0f} km), got {radius:g}")
         margin = _given(args, "tracking_margin", envelope)
-        if not math.isfinite(margin) or margin < 0:
-            raise UavplanError(f"--tracking-margin must be a non-negative number of metres, got {margin}")
+        if not (math.isfinite(margin) and 0 <= margin <= MAX_TRACKING_MARGIN):
+            raise UavplanError(f"--tracking-margin must be a non-negative number of metres (at most "
+                               f"{MAX_TRACKING_MARGIN / 1000:,.0f} km), got {margin:g}")
         climb, descent = _given(args, "max_climb", envelope), _given(args, "max_descent", envelope)
         for option, value in (("--max-climb", climb), ("--max-descent", descent)):
             if value is not None and not (math.isfinite(value) and 0 < value < 90):

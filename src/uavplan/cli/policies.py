@@ -122,17 +122,34 @@ def _bounds(instance, found) -> str:
     return f"; the expected length lies between {found.lower_bound:,.2f} m (a proven lower bound){above}"
 
 
+def _policy_config(args):
+    """The adaptive solver's settings: --allow-revisits, --max-labels and every --set, each
+    checked by AdaptiveConfig (an unknown name or a value out of range is refused, named)."""
+    from ..config import AdaptiveConfig
+    from .common import metaheuristic_settings
+
+    settings = metaheuristic_settings(args)
+    for name, flag in (("max_labels", args.max_labels), ("allow_revisits", args.allow_revisits or None)):
+        if flag is None:
+            continue
+        if name in settings:
+            raise UavplanError(f"{name} is given twice: as --{name.replace('_', '-')} and as --set {name}=...")
+        settings[name] = flag
+    try:
+        return AdaptiveConfig.from_dict(settings)
+    except ConfigError as error:
+        raise ConfigError(f"--objective adaptive: {error}") from None
+
+
 def solve_policy(args, algorithm: str = "adaptive") -> int:
     """``solve --objective adaptive``: the registry's policy solver, and the policy's faces."""
-    from ..config import AdaptiveConfig
     from ..solvers import solve
 
     if args.max_labels is not None and args.max_labels > MAX_LABELS:
         raise ConfigError(f"--max-labels is at most {MAX_LABELS:,}, got {args.max_labels:,}")
     _refuse_route_outputs(args)
     check_output_paths(args, [args.file])
-    limit = {} if args.max_labels is None else {"max_labels": args.max_labels}
-    config = AdaptiveConfig(allow_revisits=bool(args.allow_revisits), **limit)
+    config = _policy_config(args)
     instance, preset_name = load_field(args)
     if not instance.has_unreliable:
         say(args, "no unreliable points: the policy is the shortest route")
@@ -143,7 +160,8 @@ def solve_policy(args, algorithm: str = "adaptive") -> int:
                     else " (--allow-revisits is the relaxation, often exact much sooner)")
             say(args, f"no policy proven: {found.message}{_bounds(instance, found)}{hint}")
             return 1
-        say(args, f"no policy arrives: {found.message}" if found.message and "probability 1" in found.message
+        say(args, f"no policy arrives: {found.message}" if found.message and (
+            "probability 1" in found.message or "reaches B" in found.message)
             else "no policy arrives: no route reaches B even when every correction succeeds")
         return 1
     header = {"algorithm": "exact", "objective": "adaptive", "policy_model": "adaptive",

@@ -7,7 +7,8 @@ import argparse
 import math
 
 from ..errors import UavplanError
-from .common import add_command, count_number, field_options, geodetic_options, load_field, say, seed_number, wrote
+from .common import (add_command, count_number, field_options, geodetic_options, load_field, nearness_option, say,
+                     seed_number, wrote)
 
 __all__ = ["add_commands", "mission_route"]
 
@@ -92,15 +93,19 @@ def _flight_settings(args):
     from ..simulation import FlightSettings
     from ..simulation.airframes import airframe
 
-    if not (args.capture_radius > 0 and math.isfinite(args.capture_radius)):
-        raise UavplanError(f"--capture-radius must be a positive number of metres, got {args.capture_radius}")
-    if not (args.match_tolerance > 0 and math.isfinite(args.match_tolerance)):
-        raise UavplanError(f"--match-tolerance must be a positive number of metres, got {args.match_tolerance}")
+    nearness_option(args.capture_radius, "--capture-radius")
+    nearness_option(args.match_tolerance, "--match-tolerance")
     wind_speed, wind_from = args.wind or (0.0, 0.0)
     name = args.aircraft or _default_aircraft()
     frame = airframe(name)
-    return FlightSettings(frame.law(l1_distance=args.l1, max_bank_deg=args.max_bank, airspeed=args.airspeed),
-                          aircraft=name, wind_speed=wind_speed, wind_from_deg=wind_from,
+    try:
+        law = frame.law(l1_distance=args.l1, max_bank_deg=args.max_bank, airspeed=args.airspeed)
+    except UavplanError as error:  # the guidance names its setting; the command line names the option
+        message = str(error)
+        for setting, option in (("l1_distance", "--l1"), ("max_bank_deg", "--max-bank"), ("airspeed", "--airspeed")):
+            message = message.replace(f"guidance {setting}", option)
+        raise UavplanError(message) from None
+    return FlightSettings(law, aircraft=name, wind_speed=wind_speed, wind_from_deg=wind_from,
                           turbulence=args.turbulence, seed=args.seed)
 
 
@@ -209,6 +214,10 @@ def _simulate_mission(args) -> int:
     outputs = [(option, path) for option, path in (("--json", args.json), ("--plot", args.plot))
                if path and path != "-"]
     check_outputs(outputs, inputs=[args.mission] + ([args.file] if args.file != "-" else []))
+    if args.plot:
+        from ..plots import figure_suffix
+
+        figure_suffix(args.plot, "--plot")  # refused before the flight, not after it
     require_jsbsim()
     instance, _ = load_field(args)
     local, tags, origin = read_mission_waypoints(args.mission, instance)
@@ -237,7 +246,7 @@ def _simulate_mission(args) -> int:
         from ..plots import flight_plot, save_figure
 
         save_figure(flight_plot(instance, route, local, track.positions, title=f"{args.mission}: planned and flown"),
-                    args.plot)
+                    args.plot, "--plot")
         wrote(args, args.plot)
     if args.json == "-":
         print(dumps(data))
@@ -298,7 +307,7 @@ def _command_measure(args) -> int:
     default = args.default or names[0]
     if default not in names:
         raise UavplanError(f"--default {default}: not among the aircraft measured ({', '.join(names)})")
-    check_output(args.out, "--out")
+    check_output(args.out, "--out", packaged=True)  # the packaged table is this command's product
     require_jsbsim()
     import jsbsim
 
@@ -323,7 +332,7 @@ def _command_measure(args) -> int:
     after = [round(value, 2) for value in os.getloadavg()] if hasattr(os, "getloadavg") else []
     for entry in entries:
         entry["measured"]["load_average_after"] = after
-    write_json(args.out, {"format": "uavplan aircraft table 1", "aircraft": entries})
+    write_json(args.out, {"format": "uavplan aircraft table 1", "aircraft": entries}, packaged=True)
     wrote(args, args.out)
     return 0
 
@@ -376,14 +385,15 @@ def add_commands(commands) -> None:
                        help="the field points the mission is meant to pass (default: the mission's own tags, else "
                             "its waypoints matched to field points)")
     group.add_argument("--match-tolerance", metavar="M", type=float, default=1.0,
-                       help="how near (m) an untagged waypoint must be to a point to be that point (default 1)")
+                       help="how near (m) an untagged waypoint must be to a point to be that point (default 1, at most "
+                            "1,000)")
     group.add_argument("--capture-radius", metavar="M", type=float, default=50.0,
-                       help="a correction point corrects only if passed within M metres (default 50)")
+                       help="a correction point corrects only if passed within M metres (default 50, at most 1,000)")
     group.add_argument("--airspeed", metavar="V", type=float,
                        help="true airspeed held, m/s (default: the aircraft's, 45 for both)")
     group.add_argument("--l1", metavar="M", type=float,
-                       help="L1 distance of the path following, m (default: the aircraft's; motorglider 250, c172x "
-                            "150)")
+                       help="L1 distance of the path following, m, 10 to 10,000 (default: the aircraft's; motorglider "
+                            "250, c172x 150)")
     group.add_argument("--max-bank", metavar="DEG", type=float, default=45.0, help="bank limit (default 45)")
     group.add_argument("--wind", metavar="SPEED,FROM", type=_wind,
                        help="a constant wind: m/s, and degrees from north it blows from (default none)")

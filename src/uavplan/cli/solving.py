@@ -8,8 +8,8 @@ from ..errors import RouteError, UavplanError
 from .common import (FieldRequest, add_command, build_exports, check_envelope, check_exports, check_fits,
                     check_output_paths, count_number, deprecated, endurance_exceeded, envelope_notes, field_options,
                     field_options_checked, geodetic_options, load_field, metaheuristic_options,
-                    metaheuristic_settings, mission_airspeed, mission_options, output_options, route_too_unlikely,
-                    say, workbook_routes, write_exports, write_outputs, wrote)
+                    metaheuristic_settings, mission_airspeed, mission_options, nearness_option, output_options,
+                    route_too_unlikely, say, workbook_routes, write_exports, write_outputs, wrote)
 
 __all__ = ["add_commands"]
 
@@ -101,9 +101,7 @@ def _command_evaluate(args) -> int:
     if route is None:
         from ..formats.missions import read_mission_route
 
-        tolerance = args.match_tolerance
-        if not (tolerance > 0 and tolerance < float("inf")):
-            raise UavplanError(f"--match-tolerance must be a positive number of metres, got {tolerance}")
+        tolerance = nearness_option(args.match_tolerance, "--match-tolerance")
         route, notes = read_mission_route(args.route_file, instance, instance.origin, tolerance)
     else:
         notes = []
@@ -420,7 +418,7 @@ def add_commands(commands) -> None:
     evaluate.add_argument("--policy", metavar="FILE",
                           help="an adaptive policy (solve --objective adaptive --json): every outcome flown exactly")
     evaluate.add_argument("--match-tolerance", metavar="M", type=float, default=1.0,
-                          help="how near (m) a waypoint must be to a point to be that point (default 1)")
+                          help="how near (m) a waypoint must be to a point to be that point (default 1, at most 1,000)")
     evaluate.add_argument("--start-after", metavar="ID", type=int,
                           help="a continuation: the failed point it starts after (a .plan continuation says so "
                                "itself); give --start-errors too")

@@ -195,11 +195,28 @@ def _command_bench(args) -> int:
         for name, summary in SUITES.items():
             print(f"  {name:<11} {summary}")
         return 0
-    suites = list(SUITES) if args.suites == ["all"] else args.suites
-    unknown = [suite for suite in suites if suite not in SUITES]
+    unknown = [suite for suite in args.suites if suite not in SUITES and suite != "all"]
     if unknown:
         raise UavplanError(f"unknown benchmark suite {unknown[0]!r} (known: {', '.join(SUITES)}, or all)")
+    suites = list(SUITES) if "all" in args.suites else list(dict.fromkeys(args.suites))
+    _check_bench_folder(args.out)  # before minutes of work, not after
     return main([*suites, "--out", args.out])
+
+
+def _check_bench_folder(folder: str) -> None:
+    """``--out`` of bench: a folder, or a new one (made by the run); a file or a dangling link
+    is refused in one line, naming it."""
+    import os
+
+    if os.path.islink(folder) and not os.path.exists(folder):
+        raise UavplanError(f"--out: {folder} is a link to a missing path; give a folder")
+    if os.path.exists(folder) and not os.path.isdir(folder):
+        raise UavplanError(f"--out: {folder} is not a folder (bench writes its CSV, JSON and plots into one)")
+    parent = os.path.dirname(os.path.abspath(folder))
+    if not os.path.exists(folder) and not os.path.isdir(parent):
+        raise UavplanError(f"--out: folder {parent} does not exist")
+    if not os.access(folder if os.path.exists(folder) else parent, os.W_OK | os.X_OK):
+        raise UavplanError(f"--out: {folder if os.path.exists(folder) else parent} is not writable")
 
 
 def _command_datasets(args) -> int:

@@ -116,6 +116,8 @@ DEFAULT_DESCENT_DEG = 5.0
 DEFAULT_MANOEUVRE_RADIUS = 200.0
 #: The default airspeed of a mission (m/s): the default aircraft's (uavplan aircraft).
 DEFAULT_AIRSPEED = 45.0
+#: The largest --arc-tolerance (m): a curve drawn coarser than 100 km is not the curve.
+MAX_ARC_TOLERANCE = 1e5
 
 
 def autopilot_profile(name: str) -> AutopilotProfile:
@@ -191,7 +193,7 @@ class MissionOptions:
         if self.at_b not in END_ACTIONS:
             raise InstanceError(f"the action at B must be one of {', '.join(END_ACTIONS)}, got {self.at_b!r}")
         for name, value, low, high in (("acceptance radius", self.acceptance_radius, 0.0, 1e5),
-                                       ("arc tolerance", self.arc_tolerance, None, 1e5),
+                                       ("arc tolerance", self.arc_tolerance, None, MAX_ARC_TOLERANCE),
                                        ("take-off height", self.takeoff_height, None, 10_000.0)):
             number = value if isinstance(value, (int, float)) and not isinstance(value, bool) else math.nan
             if not math.isfinite(number) or (number < low if low is not None else number <= 0) or number > high:

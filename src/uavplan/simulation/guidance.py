@@ -64,7 +64,7 @@ class GuidanceLaw:
     l1_distance: float = 150.0  # m: the reference point's distance; shorter tracks tighter, longer is calmer
     max_bank_deg: float = 45.0
     airspeed: float = 45.0  # m/s, true airspeed held by the throttle
-    max_climb_deg: float = 12.0
+    max_climb_deg: float = 30.0  # the cap of the climb command: airframes.CLIMB_CAP_DEG, the envelopes' own
     altitude_gain: float = 0.01  # rad of climb per metre of height error
 
     def __post_init__(self):

@@ -93,11 +93,21 @@ def test_dataset_1_for_the_motorglider_is_proven():
 
 
 def test_no_probability_1_policy_is_said_not_proven():
+    # Some policy arrives, none always does: the turn-aware search does not cover it, and says so.
     case = next((seed, p, residual, limits) for seed, p, residual, limits in CASES
-                if best_policy_by_brute_force(_small(seed, p, residual, limits))[0] < 1.0 - 1e-12)
+                if 0.0 < best_policy_by_brute_force(_small(seed, p, residual, limits))[0] < 1.0 - 1e-12)
     found = solve(_small(*case), "adaptive")
     assert found.root is None and not found.optimal
     assert "searched among policies that always arrive" in found.message
+
+
+def test_a_field_where_nothing_arrives_is_proven_to_have_no_policy():
+    # No route reaches B even with every correction succeeding: that is proven, and said.
+    case = next((seed, p, residual, limits) for seed, p, residual, limits in CASES
+                if best_policy_by_brute_force(_small(seed, p, residual, limits))[0] == 0.0)
+    found = solve(_small(*case), "adaptive")
+    assert found.root is None and found.optimal
+    assert found.message.startswith("no route reaches B even when every correction succeeds: ")
 
 
 def test_revisits_with_a_turning_radius_are_refused():

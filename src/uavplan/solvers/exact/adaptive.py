@@ -738,13 +738,16 @@ class AdaptivePolicy:
 
 def solve_adaptive_policy(instance: Instance, config: AdaptiveConfig | None = None,
                           rng: np.random.Generator | None = None) -> AdaptivePolicy:
-    """The optimal adaptive policy of ``instance`` (the registry's ``adaptive-policy`` method,
-    straight legs), flown through every outcome by :func:`uavplan.policy.evaluate_policy` to
-    state its numbers. ``rng`` is unused (the method is deterministic).
+    """The optimal adaptive policy of ``instance`` (the registry's ``adaptive-policy`` method:
+    :func:`optimal_policy` with straight legs, :func:`optimal_turning_policy` with a turning
+    radius), flown through every outcome by :func:`uavplan.policy.evaluate_policy` to state
+    its numbers. ``rng`` is unused (the method is deterministic).
 
     Call it through :func:`uavplan.solve` (``algorithm="adaptive"``) or
-    :func:`uavplan.solvers.exact.solve_adaptive`, which refuse a turning radius as the
-    registry declares.
+    :func:`uavplan.solvers.exact.solve_adaptive`. Where the search stops without a proof on a
+    field where no route reaches B even when every correction succeeds
+    (:func:`~uavplan.solvers.exact.search.reaches_b`), that is the answer, proven, with its
+    reason.
 
     Examples
     --------
@@ -765,6 +768,14 @@ def solve_adaptive_policy(instance: Instance, config: AdaptiveConfig | None = No
     else:
         search = optimal_policy(instance, allow_revisits=config.allow_revisits, max_labels=config.max_labels,
                                 max_critical=config.max_critical)
+    if search.root is None and not search.complete:
+        from .search import infeasible_reason, reaches_b
+
+        if not reaches_b(instance):  # the search stopped, but nothing could have arrived: say so, proven
+            return AdaptivePolicy(None, None, True, bool(config.allow_revisits), search.labels, search.runs,
+                                  search.critical, time.perf_counter() - start,
+                                  "no route reaches B even when every correction succeeds: "
+                                  + infeasible_reason(instance, False).removeprefix("no feasible route: "))
     evaluation = evaluate_policy(instance, search.root) if search.root is not None else None
     return AdaptivePolicy(search.root, evaluation, bool(search.complete), bool(config.allow_revisits), search.labels,
                           search.runs, search.critical, time.perf_counter() - start, search.reason,
