@@ -111,3 +111,32 @@ def solve_forks_a_sleeper(instance, config, rng):
         finally:
             os._exit(0)
     return _best(instance)
+
+
+def solve_claims_optimal(instance, config, rng):
+    """An honest route (its length as uavplan measures it) wrongly claimed optimal: the front's
+    longest route, with the fewest corrections (on a field whose front has one point, the claim
+    is true)."""
+    from uavplan.config import ExactConfig
+    from uavplan.solvers.exact import solve_exact
+
+    front = solve_exact(instance, ExactConfig(objective="pareto"))
+    if not front.feasible:
+        return None
+    longest = front.front[-1]
+    return Result(route=longest.route, length=longest.length, corrections=longest.corrections, feasible=True,
+                  optimal=True)
+
+
+def solve_with_history(instance, config, rng):
+    """The shortest route, with a history of its best length only (no population mean)."""
+    import numpy as np
+
+    from uavplan.solvers.exact import solve_exact
+    from uavplan.solvers.result import History
+
+    best = solve_exact(instance)
+    lengths = np.array([best.length * 1.1, best.length])
+    history = History(lengths, np.full(2, np.inf), np.ones(2), np.array([10, 20]), np.array([0.1, 0.2]))
+    return Result(route=best.route, length=best.length, corrections=best.corrections, feasible=True,
+                  history=history, evaluations=20)

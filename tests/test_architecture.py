@@ -22,7 +22,7 @@ SOURCE = REPOSITORY / "src"
 
 #: The floors of the house: a module may import only from its own floor or the ones below.
 FLOORS = (
-    (0, ("uavplan.errors", "uavplan.version", "uavplan.processes", "uavplan._core")),
+    (0, ("uavplan.errors", "uavplan.version", "uavplan.processes", "uavplan._core", "uavplan.seeds")),
     (1, ("uavplan.instance", "uavplan.objectives", "uavplan.datasets", "uavplan.config", "uavplan.geodesy",
          "uavplan.model", "uavplan.aircraft")),
     (2, ("uavplan.flight", "uavplan.route", "uavplan.probability", "uavplan.policy", "uavplan.formats",

@@ -46,3 +46,15 @@ def test_a_setting_with_no_default_may_stay_unset():
 def test_an_unknown_setting_is_named_with_a_suggestion():
     with pytest.raises(ConfigError, match=r"GAVNSConfig has no setting 'generatons' \(did you mean generations\?\)"):
         GAVNSConfig.from_dict({"generatons": 5})
+
+
+def test_every_setting_of_the_ga_and_gavns_says_what_it_means():
+    for config in (GAConfig, GAVNSConfig):
+        assert all(item.metadata.get("help") for item in fields(config)), [
+            item.name for item in fields(config) if not item.metadata.get("help")]
+
+
+def test_a_list_of_names_may_be_given_as_text():
+    assert GAVNSConfig.from_dict({"neighbourhoods": "N1, N4"}).neighbourhoods == ("N1", "N4")
+    with pytest.raises(ConfigError, match="must be a list of names"):
+        GAVNSConfig.from_dict({"neighbourhoods": ""})

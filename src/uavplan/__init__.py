@@ -41,6 +41,7 @@ __all__ = [
     "solve",
     "export_mission",
     "plot_route",
+    "plot_convergence",
     "UavplanError",
     "InstanceError",
     "RouteError",
@@ -55,8 +56,6 @@ def __getattr__(name: str):
         from . import instance as module
     elif name == "Result":
         from .solvers import result as module
-    elif name == "load_instance":
-        from .formats import load as module
     elif name == "evaluate_route":
         from . import route as module
     elif name in ("UavplanError", "InstanceError", "RouteError", "ResultError", "ConfigError", "OutputError"):
@@ -68,6 +67,43 @@ def __getattr__(name: str):
 
 def __dir__():
     return sorted(set(globals()) | set(__all__))
+
+
+def load_instance(path, limits=None, preset: str | None = None, origin=None, altitude: str | None = None):
+    """Read a field: a ``.csv``, ``.xlsx`` or ``.json`` file, an official dataset's name
+    (``gmcm2019-1``), or a benchmark library instance's name (``small-box200-u0-s2``; see
+    ``uavplan library list``), as every command's FILE. The arguments are
+    :func:`uavplan.formats.load.load_instance`'s; a path that exists wins over a name.
+
+    Raises
+    ------
+    InstanceError
+        A missing or unreadable file, an unknown file type, or a problem in its content.
+
+    Examples
+    --------
+    >>> import uavplan
+    >>> uavplan.load_instance("gmcm2019-2").n
+    327
+    >>> uavplan.load_instance("small-box200-u0-s2").n > 2
+    True
+    """
+    from .formats.load import load_instance as load
+
+    if isinstance(path, str):
+        from .library import library_field
+
+        field = library_field(path)
+        if field is not None:
+            from .formats.limits import limits_from
+            from .formats.load import _origin
+
+            chosen = limits_from(limits, preset)
+            if chosen is not None:
+                field = field.with_options(limits=chosen, limits_origin="given")
+            placed = _origin(origin, altitude)
+            return field.with_options(origin=placed) if placed is not None else field
+    return load(path, limits, preset, origin, altitude)
 
 
 def solve(instance, algorithm: str = "exact", *, objective: str | None = None, seed: int | None = None,
@@ -186,3 +222,55 @@ def plot_route(instance, route, path=None, title: str = ""):
     if path is not None:
         save_figure(figure, path)  # saved, and closed in pyplot (the figure itself stays readable)
     return figure
+
+
+def plot_convergence(results, path=None, title: str = "", curve: str = "best", optimum: float | None = None):
+    """Draw runs' histories (best length per generation, ``curve="mean"`` the population mean):
+    the figure ``uavplan plot convergence`` and ``compare`` draw, mean over runs with its spread.
+    ``results`` is a Result, a list of Results (one algorithm's seeds), or a mapping of names to
+    such lists; runs without a history (or without that curve) are left out. With ``path``,
+    saved there (PNG, PDF or SVG by the extension). Returns the matplotlib figure.
+
+    Raises
+    ------
+    ConfigError
+        ``curve`` is not best or mean, or no run has that curve to draw.
+    OutputError
+        ``path`` cannot be written, or its type is not one matplotlib writes here.
+
+    Examples
+    --------
+    >>> import uavplan
+    >>> field = uavplan.load_instance("gmcm2019-1")
+    >>> runs = [uavplan.solve(field, "ga", seed=seed, generations=5) for seed in (1, 2)]
+    >>> figure = uavplan.plot_convergence({"ga": runs}, title="dataset 1")
+    >>> figure.axes[0].get_title()
+    'dataset 1'
+    """
+    import numpy as np
+
+    from .errors import ConfigError
+    from .plots import convergence_plot, figure_suffix, save_figure
+    from .solvers.result import Result
+
+    if curve not in ("best", "mean"):
+        raise ConfigError(f"curve must be best or mean, got {curve!r}")
+    if path is not None:
+        figure_suffix(path)
+    if isinstance(results, Result):
+        results = {results.algorithm or "run": [results]}
+    elif not isinstance(results, dict):
+        results = {"runs": list(results)}
+    series = {}
+    for name, runs in results.items():
+        curves = [getattr(run.history, f"{curve}_length") for run in runs if len(run.history)]
+        curves = [values for values in curves if np.isfinite(values).any()]
+        if curves:
+            series[name] = curves
+    if not series:
+        raise ConfigError(f"no run has a {curve} curve to draw (a run without a history has none)")
+    figure = convergence_plot(series, title=title, optimum=optimum)
+    if path is not None:
+        save_figure(figure, path)
+    return figure
+

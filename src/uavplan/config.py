@@ -81,7 +81,10 @@ def validate(config: Any) -> None:
             _check_choice(f"{name}.{item.name}", value, rule["choices"])
             continue
         if rule.get("names"):
-            if value is not None and (isinstance(value, str) or not all(isinstance(v, str) for v in value)):
+            if isinstance(value, str):  # "N1,N4", as --set writes a list without JSON
+                value = tuple(part.strip() for part in value.split(",") if part.strip())
+            if value is not None and (not isinstance(value, (list, tuple)) or not value
+                                      or not all(isinstance(v, str) for v in value)):
                 raise ConfigError(f"{name}.{item.name} must be a list of names, got {value!r}")
             if value is not None:
                 object.__setattr__(config, item.name, tuple(value))
@@ -230,19 +233,31 @@ class AdaptiveConfig(_Validated):
 class GAConfig(_Validated):
     """Settings of the plain GA (paper section 4 defaults)."""
 
-    population: int = setting(100, low=2, high=MAX_POPULATION, integer=True)
-    pool_size: int = setting(100, low=2, high=MAX_POPULATION, integer=True)
-    generations: int = setting(500, low=0, high=MAX_GENERATIONS, integer=True)
-    crossover_probability: float = setting(0.8, low=0.0, high=1.0)
-    mutation_probability: float = setting(0.25, low=0.0, high=1.0)
-    penalty: float = setting(1e7, low=0.0, low_open=True, high=1e300)
+    population: int = setting(100, low=2, high=MAX_POPULATION, integer=True,
+                              help="individuals in the population (the paper's section 4: 100)")
+    pool_size: int = setting(100, low=2, high=MAX_POPULATION, integer=True,
+                             help="parents chosen by linear-rank selection each generation, each pair crossed "
+                                  "into two children (the paper: 100)")
+    generations: int = setting(500, low=0, high=MAX_GENERATIONS, integer=True,
+                               help="generations evolved (the paper: 500)")
+    crossover_probability: float = setting(0.8, low=0.0, high=1.0,
+                                           help="probability Pc that a pair of parents is crossed (single-point "
+                                                "crossover; the paper: 0.8)")
+    mutation_probability: float = setting(0.25, low=0.0, high=1.0,
+                                          help="probability Pm that a child is mutated (the paper: 0.25; with "
+                                               "common_mutation=bitflip, of each gene)")
+    penalty: float = setting(1e7, low=0.0, low_open=True, high=1e300,
+                             help="M of the fitness length + (1 - P) * M: what an infeasible route pays, so "
+                                  "that every feasible route ranks first")
     elitism: int = setting(2, low=0, high=MAX_POPULATION, integer=True,
                            help="best parents kept (jMetal 5 generational GA keeps 2)")
     gene_order: str = setting("projection", choices=("file", "projection"),
                               help="chromosome gene order for crossover: projection (genes in the order the route "
                                    "visits points, section 3.1's projection order; default) or file (x_i = point i "
                                    "of the file, uavplan 0.1.0)")
-    objective: str = setting("length", choices=metaheuristic_objectives())
+    objective: str = setting("length", choices=metaheuristic_objectives(),
+                             help="what fitness minimises: length (the paper), or reliability (the most probable "
+                                  "arrival first, then length; fields with unreliable points)")
     time_limit: float = setting(0.0, low=0.0, high=1e9, since="0.2.0",
                                 help="stop after the generation that passes this many seconds (0: no limit); the "
                                      "result says it stopped on time, and is then not reproducible from its seed")
@@ -265,7 +280,9 @@ class GAVNSConfig(GAConfig):
     """Settings of GAVNS: the GA's, plus the variable neighbourhood search and the options of
     the improved variant (off in the faithful algorithm)."""
 
-    vns: bool = setting(True, choices=(True, False))
+    vns: bool = setting(True, choices=(True, False),
+                        help="the variable neighbourhood search on the best individual after each generation; "
+                             "false leaves GAVNS's generational loop with its reselected mutation only")
     vns_individuals: int = setting(1, low=1, high=MAX_POPULATION, integer=True,
                                    help="individuals through VNS each generation: the paper's 1 (the best), "
                                         "gavns+ the best distinct ones not yet searched")
@@ -275,8 +292,10 @@ class GAVNSConfig(GAConfig):
     growing_blocks: bool = setting(False, choices=(True, False),
                                    help="gavns+: VNS also replaces 1-3 points by one point more (N7-N9)")
     neighbourhoods: tuple[str, ...] | None = setting(None, names=True,
-                                                     help="VNS neighbourhoods in order (default: the paper's N1-N6, "
-                                                          "with growing_blocks N1-N9)")
+                                                     help="VNS neighbourhoods in order, names from N1-N9 (N1-N6: the "
+                                                          "paper's, replace 1-3 points by 1-3 points; N7-N9: 1-3 by "
+                                                          "one more); default: N1-N6, with growing_blocks N1-N9; "
+                                                          "--set neighbourhoods=N1,N4")
     exact_local_search: bool = setting(False, choices=(True, False),
                                        help="gavns+: exact label setting restricted to the best route's neighbourhood")
     local_search_radius: float = setting(3000.0, low=0.0, low_open=True, high=1e9,

@@ -193,6 +193,11 @@ def print_result(instance: Instance, result: Result, preset_name: str | None = N
         from rich.markup import escape
 
         message = result.message or ""
+        if result.optimal is False:  # the search stopped: nothing is proven about the field
+            console.print("[bold red]no route found[/bold red]: " + escape(message or "the search stopped")
+                          + " (not proven infeasible: a route may exist)")
+            console.print(f"time: {result.seconds:.3f} s")
+            return
         # The message may say "no feasible route ..." itself: print it whole, once.
         rest = message[len("no feasible route"):] if message.startswith("no feasible route") else f": {message}"
         console.print("[bold red]no feasible route[/bold red]" + (escape(rest) if message else ""))

@@ -9,7 +9,7 @@ import threading
 import time
 from typing import Callable, Iterable
 
-__all__ = ["DASK_CONNECT_TIMEOUT", "dask_client", "die_with_parent", "local_cores", "parallel_map"]
+__all__ = ["DASK_CONNECT_TIMEOUT", "dask_client", "die_with_parent", "local_cores", "parallel_map", "start_pool"]
 
 #: Seconds to wait for a Dask scheduler before reporting it unreachable.
 DASK_CONNECT_TIMEOUT = 30
@@ -45,6 +45,53 @@ def die_with_parent(parent: int | None = None) -> None:
         os._exit(1)
 
     threading.Thread(target=watch, name="uavplan-parent-watch", daemon=True).start()
+
+
+def _ready() -> bool:
+    return True
+
+
+def start_pool(workers: int, initializer=None, initargs: tuple = ()):
+    """A ProcessPoolExecutor of ``workers`` spawned processes, every one started now.
+
+    A spawned process imports the parent's ``__main__`` script again before it runs anything,
+    so a plain script calling :func:`uavplan.experiments.compare.compare` at its top level
+    (without an ``if __name__ == "__main__":`` guard) would start the comparison again in
+    every worker, which fails and breaks the pool. The workers run uavplan's functions only
+    and need nothing of the script: they are started here, all at once (a spawned pool starts
+    a process per task submitted until it is full), with the script's path hidden from them.
+
+    Raises
+    ------
+    WorkerError
+        A worker could not start.
+    """
+    import multiprocessing
+    import sys
+    from concurrent.futures import ProcessPoolExecutor, wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                               initializer=initializer, initargs=initargs)
+    main = vars(sys.modules["__main__"]) if "__main__" in sys.modules else {}
+    hidden = {name: main[name] for name in ("__file__", "__spec__") if name in main}
+    try:
+        main.pop("__file__", None)
+        if "__spec__" in main:
+            main["__spec__"] = None  # multiprocessing reads it; None: no module to import either
+        started = [pool.submit(_ready) for _ in range(workers)]
+    finally:
+        main.update(hidden)
+    try:
+        wait(started)
+        for future in started:
+            future.result()
+    except BrokenProcessPool:
+        pool.shutdown(wait=True, cancel_futures=True)
+        from .errors import WorkerError
+
+        raise WorkerError("a worker process could not start") from None
+    return pool
 
 
 def local_cores() -> int:
@@ -112,11 +159,9 @@ def parallel_map(function: Callable, items: Iterable, workers: int | None = None
             if on_done:
                 on_done(count)
         return results
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed as completed
+    from concurrent.futures import as_completed as completed
 
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(items)), mp_context=multiprocessing.get_context("spawn"),
-                               initializer=_start_worker, initargs=(os.getpid(),))
+    pool = start_pool(min(workers, len(items)), _start_worker, (os.getpid(),))
     from concurrent.futures.process import BrokenProcessPool
 
     try:

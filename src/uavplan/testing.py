@@ -155,7 +155,9 @@ def _check_optimality(result, best, objective: str, where: str, failures: list[s
                         f"{best.corrections}")
     elif not item.counts and result.length < best.length - max(TOLERANCE, TOLERANCE * best.length):
         failures.append(f"{where}: {result.length:.6f} m, shorter than the oracle's optimum {best.length:.6f} m")
-    elif result.optimal and not (_close(result.length, best.length) and result.corrections == best.corrections):
+    elif (result.optimal or (result.stats or {}).get("claimed_optimal")) and not (
+            _close(result.length, best.length) and result.corrections == best.corrections):
+        # a plug-in's claim is kept in stats (its result proves nothing itself)
         failures.append(f"{where}: it claims optimality at {result.length:.6f} m ({result.corrections} corrections); "
                         f"the optimum is {best.length:.6f} m ({best.corrections} corrections)")
 

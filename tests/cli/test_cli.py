@@ -158,7 +158,8 @@ def test_compare_writes_figures_and_tables(capsys, tmp_path, data_dir):
     code, stdout, _ = run(capsys, "compare", str(data_dir / "gmcm2019-f-dataset2.csv"), "--seeds", "3",
                           "--generations", "40", "--workers", "1", "--out", str(out))
     assert code == 0
-    assert "paper's comparison" in stdout and "gavns" in stdout
+    assert "comparison on gmcm2019-f-dataset2" in stdout and "paper's comparison" not in stdout  # not the paper's field
+    assert "gavns" in stdout
     for name in ("figure6.png", "figure7.png"):
         data = (out / name).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000

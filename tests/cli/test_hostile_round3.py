@@ -129,3 +129,34 @@ def test_bench_checks_its_suites_and_folder_before_running(capsys, here, monkeyp
     (here / "dangling").symlink_to(here / "nowhere" / "at" / "all")
     refused(capsys, here, *arguments, message=message)
     assert not ran
+
+
+def test_the_solvers_table_prints_settings_as_set_takes_them(capsys):
+    for name in ("gavns", "gavns+"):
+        code, out, _ = run_cli(capsys, "solvers", name)
+        assert code == 0 and "True" not in out and "False" not in out  # true and false, as --set takes them
+        assert "names, comma-separated" in out
+    code, out, _ = run_cli(capsys, "solve", "gmcm2019-1", "--algorithm", "gavns", "--set", "neighbourhoods=N1,N4",
+                           "--generations", "2", "--json", "-", "-q")
+    import json
+
+    assert code == 0 and json.loads(out)["settings"]["neighbourhoods"] == ["N1", "N4"]
+
+
+def test_a_search_stopped_by_its_label_limit_is_not_called_infeasible(capsys):
+    code, out, _ = run_cli(capsys, "solve", "gmcm2019-1", "--set", "max_labels=10")
+    assert code == 1 and "no feasible route" not in out
+    assert "no route found: label limit 10 reached before any route (not proven infeasible" in out
+
+
+def test_library_verify_says_what_held(capsys):
+    code, out, _ = run_cli(capsys, "library", "verify", "gmcm2019-1", "--model", "straight")
+    assert code == 0 and ": ok" not in out and "every certified route evaluates to its length" in out
+
+
+def test_python_m_bench_without_a_suite_lists_them_as_uavplan_bench_does(capsys):
+    from uavplan.bench.__main__ import main
+
+    assert main([]) == 0
+    listed = capsys.readouterr().out
+    assert run_cli(capsys, "bench")[1] == listed and "core" in listed and "uavplan bench all" in listed

@@ -65,3 +65,24 @@ def test_campaign_from_flags(data_dir):
                                5, 200.0, {"generations": 10})
     assert spec.total_runs == 6 and spec.instances[0].turn_radius == 200.0
     assert spec.instances[0].label.endswith("@R200")
+
+
+def test_campaign_export_traces_gives_every_generation_of_every_run(capsys, tmp_path):
+    import csv
+
+    from commands import run_cli
+
+    out = tmp_path / "c"
+    code, _, err = run_cli(capsys, "campaign", "run", "--instance", "gmcm2019-2", "--algorithm", "ga,gavns",
+                           "--seeds", "2", "--generations", "4", "--out", out, "--workers", "1", "-q")
+    assert code == 0, err
+    code, _, err = run_cli(capsys, "campaign", "export", out, "--traces")
+    assert code == 0 and "traces.csv" in err
+    rows = list(csv.DictReader((out / "traces.csv").open()))
+    assert len(rows) == 2 * 2 * 5  # algorithms x seeds x (generations + the initial population)
+    first = [row for row in rows if row["algorithm"] == "ga" and row["seed_index"] == "0"]
+    assert [int(row["generation"]) for row in first] == list(range(5))
+    best = [float(row["best_length_m"]) for row in first]
+    assert best == sorted(best, reverse=True)  # best so far never worsens
+    evaluations = [int(row["evaluations"]) for row in first]
+    assert evaluations == sorted(evaluations) and evaluations[0] > 0

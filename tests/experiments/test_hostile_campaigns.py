@@ -3,6 +3,8 @@ one, nothing is merged across changes, a report counts what the campaign holds n
 
 from __future__ import annotations
 
+import re
+
 import sqlite3
 
 from hostile import campaign_file, report_text, run_campaign_cli
@@ -83,5 +85,6 @@ def test_report_escapes_html_in_labels(capsys, here):
     run_campaign_cli(capsys, toml, out)
     text = report_text(capsys, out)
     html = (out / "report.html").read_text(encoding="utf-8")
-    assert "<script>alert" not in text and "&lt;script&gt;" in text
+    # every "<" backslash-escaped (CommonMark renders it as text): no tag in the Markdown
+    assert re.search(r"(?<!\\)<script", text) is None and "\\<script>alert(1)\\</script>\\|x" in text
     assert "<script>alert(1)</script>" not in html

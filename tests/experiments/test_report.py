@@ -67,3 +67,66 @@ def test_report_works_offline(report_folder):
     assert "<script src=\"http" not in html and "<script src='http" not in html
     assert html.count("Plotly.newPlot") == 2  # two interactive views, one embedded copy of plotly.js
     assert len(html) > 3_000_000  # plotly.js itself is inside
+
+
+def test_a_plugin_history_without_a_mean_draws_its_best_curve_and_no_empty_legend(capsys, tmp_path, monkeypatch):
+    from commands import run_cli
+    from paths import REPOSITORY
+
+    import uavplan.plots as plots
+
+    monkeypatch.syspath_prepend(str(REPOSITORY / "tests"))
+    drawn = {}
+    real = plots.convergence_plot
+
+    def recording(series, title="", optimum=None):
+        drawn[title.split(" per generation")[0]] = sorted(series)
+        return real(series, title=title, optimum=optimum)
+
+    monkeypatch.setattr(plots, "convergence_plot", recording)
+    out = tmp_path / "c"
+    code, _, err = run_cli(capsys, "campaign", "run", "--instance", "gmcm2019-1", "--algorithm",
+                           "ga,plugin_fixtures:solve_with_history", "--seeds", "1", "--generations", "2",
+                           "--out", out, "--workers", "1", "-q")
+    assert code == 0, err
+    assert run_cli(capsys, "campaign", "report", out, "-q")[0] == 0
+    assert drawn["best length"] == ["ga", "plugin_fixtures:solve_with_history"]
+    assert drawn["population mean length"] == ["ga"]
+
+
+def test_the_report_has_friedman_nemenyi_a12_holm_and_a_critical_difference_diagram(capsys, tmp_path):
+    from commands import run_cli
+
+    out = tmp_path / "c"
+    code, _, err = run_cli(capsys, "campaign", "run", "--instance", "gmcm2019-1", "--algorithm", "ga,gavns,gavns+",
+                           "--seeds", "5", "--generations", "3", "--out", out, "--workers", "1", "-q")
+    assert code == 0, err
+    assert run_cli(capsys, "campaign", "report", out, "-q")[0] == 0
+    report = (out / "report.md").read_text()
+    assert "| p (Holm) | A12 | verdict (5 %, Holm) |" in report
+    assert "## Friedman test over every paired run, with Nemenyi's post-hoc" in report
+    assert "5 blocks (an instance and a seed where every algorithm found a route), 3 algorithms" in report
+    assert "| algorithm A | algorithm B | Nemenyi p |" in report
+    assert list((out / "figures").glob("*-critical-difference.png")) and "critical-difference diagram" in report
+
+
+def test_holm_a12_and_friedman_against_their_definitions():
+    from scipy.stats import friedmanchisquare
+
+    from uavplan.experiments.statistics import Group, a12, friedman, holm
+    from uavplan.experiments.store import RunRow
+
+    assert holm([0.01, 0.04, 0.03]) == [0.03, 0.06, 0.06] and holm([0.5, float("nan")])[0] == 0.5
+    brute = sum((x < y) + 0.5 * (x == y) for x in [1, 2, 3] for y in [2, 3, 4]) / 9
+    assert a12([1, 2, 3], [2, 3, 4]) == brute
+
+    def group(name, lengths):
+        rows = [RunRow("c", "i", "d", name, "h", k, 0, "{}", "done", length, None, True, None, None, None, (), None,
+                       None) for k, length in enumerate(lengths)]
+        return Group("c", "i", name, "h", rows)
+
+    lengths = {"a": [1.0, 2.0, 3.0, 4.0], "b": [2.0, 2.5, 3.5, 5.0], "c": [3.0, 1.0, 4.0, 6.0]}
+    found = friedman({"i": [group(name, values) for name, values in lengths.items()]})
+    expected = friedmanchisquare(*lengths.values())
+    assert found.blocks == 4 and found.p_value == pytest.approx(expected.pvalue)
+    assert found.mean_ranks == pytest.approx((1.25, 2.25, 2.5))  # ranks 1,2,1,1 / 2,3,2,2 / 3,1,3,3

@@ -202,7 +202,8 @@ HOSTILE = [
     (["library", "campaign", "small", "--out", "folder"], "folder"),
     (["library", "campaign", "small", "--seeds", "0", "--out", "c.toml"], "--seeds must lie in"),
     (["library", "campaign", "small", "--algorithm", "nonesuch", "--out", "c.toml"], "unknown algorithm 'nonesuch'"),
-    (["library", "certify", "gmcm2019-1", "--out", "missing"], "is not a folder"),
+    (["library", "certify", "gmcm2019-1", "--out", "ok.sol"], "--out: ok.sol is not a folder"),
+    (["library", "certify", "gmcm2019-1", "--out", "missing/deeper"], "does not exist, and cannot be made"),
     (["library", "leaderboard", "folder"], "folder"),
     # the unknown name is what is wrong, not the folder; a missing folder is named as such
     (["library", "certify", "nope-instance", "--out", "certs"], "no library instance 'nope-instance'"),
@@ -284,3 +285,11 @@ def test_the_old_benchmark_spelling_keeps_working_with_a_note(capsys):
     assert code == 0 and "deprecated" not in err
     code, out, _ = run(capsys, "--help")
     assert "library" in out
+
+
+def test_certify_makes_a_new_folder_once_its_certificates_are_made(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run(capsys, "library", "certify", "gmcm2019-1", "--model", "straight", "--out", "certs")
+    assert code == 0, err
+    assert [path.name for path in (tmp_path / "certs").iterdir()] and all(
+        path.suffix == ".json" for path in (tmp_path / "certs").iterdir())

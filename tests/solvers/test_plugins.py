@@ -109,3 +109,42 @@ def test_a_failing_plugin_is_one_line(installed):
     code, out, err = uavplan(installed, "solve", "gmcm2019-1", "--algorithm", "plugin_fixtures:solve_raises")
     lines = err.strip().splitlines()
     assert code == 2 and len(lines) == 1 and "raised ZeroDivisionError" in lines[0] and "Traceback" not in err
+
+
+def test_a_false_claim_of_optimality_is_caught_everywhere(monkeypatch, capsys, tmp_path):
+    # An honest route (its length as uavplan measures it) wrongly claimed optimal: the claim is
+    # kept, checked against the proven optimum, and reported by the API, solve, compare, a
+    # campaign's report and check_solver; a true claim passes.
+    from commands import run_cli
+
+    from uavplan.testing import check_solver, small_fields
+
+    monkeypatch.syspath_prepend(str(REPOSITORY / "tests"))
+    name = "plugin_fixtures:solve_claims_optimal"
+    result = solve(load_instance("gmcm2019-1"), algorithm=name)
+    assert result.stats["claimed_optimal"] is True and result.optimal is None
+    assert result.stats["optimum_m"] == pytest.approx(103_516.886211, abs=1e-5)
+    assert result.stats["plugin_check"] == ("claimed optimality, but the proven optimum is 103,516.886 m: its route "
+                                            "is 1,344.179 m (1.299%) longer")
+    code, out, err = run_cli(capsys, "solve", "gmcm2019-1", "--algorithm", name)
+    assert code == 0 and "checked by uavplan: claimed optimality, but the proven optimum is 103,516.886 m" in out
+    code, out, err = run_cli(capsys, "compare", "gmcm2019-1", "--algorithm", f"ga,{name}", "--seeds", "2",
+                             "--generations", "3", "--out", tmp_path / "compare", "--workers", "1", "-q")
+    assert code == 0 and f"uavplan: warning: {name} seed" in err and "claimed optimality, but" in err
+    summary = json.loads((tmp_path / "compare" / "summary.json").read_text())
+    assert all(run["claimed_optimal"] is True and "claimed optimality" in run["plugin_check"]
+               for run in summary["runs"][name])
+    assert "## Claims uavplan's check did not confirm" in (tmp_path / "compare" / "summary.md").read_text()
+    campaign = tmp_path / "campaign"
+    code, _, err = run_cli(capsys, "campaign", "run", "--instance", "gmcm2019-1", "--algorithm", name, "--seeds", "2",
+                           "--out", campaign, "--workers", "1", "-q")
+    assert code == 0, err
+    assert run_cli(capsys, "campaign", "report", campaign, "-q")[0] == 0
+    report = (campaign / "report.md").read_text().split("Plug-in results that uavplan's evaluation contradicts")[1]
+    assert "claimed optimality, but the proven optimum is 103,516.886 m" in report
+    # check_solver: a field whose front has two points makes the claim false (seed 3), and fails
+    report = check_solver(name, fields=small_fields(seeds=(3,)))
+    assert not report.passed and any("claimed optimality, but the proven optimum" in failure
+                                     for failure in report.failures)
+    honest = solve(small_fields(seeds=(12,))[0], algorithm=name)  # a one-point front: the claim holds
+    assert honest.stats["claimed_optimal"] is True and honest.stats["plugin_check"] is None

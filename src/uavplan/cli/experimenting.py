@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Sequence
 
 from ..errors import UavplanError
+from ..seeds import ROOT_SEED
 
 from .common import (add_command, add_command_group, algorithm_list, check_fits, count_number, deprecated, field_options,
                      load_field, metaheuristic_options, metaheuristic_settings, seed_number, wrote)
@@ -26,8 +27,8 @@ def _algorithms(args, default: Sequence[str] = ()) -> list[str]:
 def _command_compare(args) -> int:
     from ..config import MAX_SEEDS, check_count
     from ..experiments.campaign import seed_values
-    from ..experiments.compare import (CONSOLE_HEADERS, PAPER_HEADERS, PAPER_NOTE, SUMMARY_HEADERS, compare,
-                                       paper_rows, summary_rows, write_comparison)
+    from ..experiments.compare import (CONSOLE_HEADERS, PAPER_HEADERS, PAPER_NOTE, SUMMARY_HEADERS, claim_checks,
+                                       compare, paper_rows, summary_rows, write_comparison)
     from ..experiments.tables import format_number
     from ..output import make_console, print_table
     from ..progress import run_progress
@@ -74,9 +75,10 @@ def _command_compare(args) -> int:
                           f"({comparison.optimum.corrections} corrections)")
         rows = [[format_number(cell, 3 if "%" in header else 2) for cell, header in zip(row, SUMMARY_HEADERS)]
                 for row in summary_rows(comparison)]
-        print_table(console, SUMMARY_HEADERS, rows, "paper's comparison (section 4)",
-                    ["left"] + ["right"] * (len(SUMMARY_HEADERS) - 1), CONSOLE_HEADERS)
         paper = paper_rows(comparison)
+        print_table(console, SUMMARY_HEADERS, rows, "the paper's comparison (section 4)" if paper
+                    else f"comparison on {instance.name}", ["left"] + ["right"] * (len(SUMMARY_HEADERS) - 1),
+                    CONSOLE_HEADERS)
         if paper:
             cells = [[format_number(cell) if isinstance(cell, float) else str(cell) for cell in row] for row in paper]
             print_table(console, PAPER_HEADERS, cells, "the paper's numbers beside ours (dataset 1, section 4)",
@@ -86,6 +88,8 @@ def _command_compare(args) -> int:
             if errors:
                 console.print(f"[red]{algorithm}: {len(errors)} run(s) failed[/red]; first error:")
                 console.print(errors[0], markup=False)
+    for algorithm, seed, what in claim_checks(comparison):  # a claim that did not hold, whatever -q says
+        print(f"uavplan: warning: {algorithm} seed {seed}: checked by uavplan: {what}", file=sys.stderr)
     wrote(args, *written)
     return 1 if any(comparison.errors.values()) else 0
 
@@ -127,7 +131,7 @@ def _campaign_spec(args):
     if not args.instance or not args.algorithm:
         raise UavplanError("give a CAMPAIGN.toml, or at least one --instance FILE[:PRESET] and one --algorithm NAME")
     return campaign_from_flags(args.name or "campaign", args.instance, algorithm_list(args.algorithm),
-                               10 if args.seeds is None else args.seeds, 2019 if root_seed is None else root_seed,
+                               10 if args.seeds is None else args.seeds, ROOT_SEED if root_seed is None else root_seed,
                                args.turn_radius or 0.0, settings, args.max_climb, args.max_descent)
 
 
@@ -219,9 +223,9 @@ def _command_campaign_report(args) -> int:
 def _command_campaign_export(args) -> int:
     from ..experiments.export import export_runs
 
-    out = Path(args.out) if args.out else Path(args.folder) / "runs.csv"
-    count = export_runs(args.folder, out, args.format, args.campaign, args.all)
-    wrote(args, out, what=f"{count} runs")
+    out = Path(args.out) if args.out else Path(args.folder) / ("traces.csv" if args.traces else "runs.csv")
+    count = export_runs(args.folder, out, args.format, args.campaign, args.all, traces=args.traces)
+    wrote(args, out, what=f"{count} {'generations of the runs' if args.traces else 'runs'}")
     return 0
 
 
@@ -253,7 +257,8 @@ def add_commands(commands) -> None:
     runs.add_argument("--seeds", metavar="N", type=count_number, default=10, help="number of seeds (default 10)")
     runs.add_argument("--workers", metavar="N", type=int, help="local worker processes (default: one per core)")
     runs.add_argument("--out", metavar="DIR", help="output folder (default compare-INSTANCE)")
-    metaheuristic_options(compare, seed_help="root of the seed sequence (default 0)")
+    metaheuristic_options(compare, seed_help="root of the seed sequence (default 2019, as campaigns; before uavplan "
+                                             "0.3 it was 0)", seed_default=ROOT_SEED)
 
     campaign_commands = add_command_group(
         commands, "campaign", "run, report and export campaigns of many runs",
@@ -322,9 +327,13 @@ def add_commands(commands) -> None:
         "docs/json.md.",
         ["uavplan campaign export runs/paper --out runs.csv",
          "uavplan campaign export runs/paper --out runs.parquet    # needs pyarrow (pip install 'uavplan[parquet]')",
+         "uavplan campaign export runs/paper --traces --out traces.csv   # best so far per generation, every run",
          "python -c \"import pandas; print(pandas.read_csv('runs.csv').groupby('algorithm').length_m.mean())\""],
         _command_campaign_export)
     _campaign_folder(export, "this campaign only")
     export.add_argument("--out", metavar="FILE", help="runs.csv or runs.parquet (default DIR/runs.csv)")
     export.add_argument("--format", choices=("csv", "parquet"), help="default: by the extension of --out, else csv")
     export.add_argument("--all", action="store_true", help="every stored run, also those of older specs")
+    export.add_argument("--traces", action="store_true",
+                        help="the runs' anytime data: one row per generation (best so far, population mean, "
+                             "evaluations, seconds); default file DIR/traces.csv")

@@ -141,16 +141,24 @@ def _command_certify(args) -> int:
     from ..library import certificate_path
     from ..library.certify import make_certificate
 
+    import os
+
     selected = _selected(args)  # unknown names first: they are what is wrong
     folder = Path(args.out)
-    if not folder.is_dir():
+    new = not folder.exists()
+    if folder.exists() and not folder.is_dir():
         raise UavplanError(f"--out: {folder} is not a folder")
+    if new and not (folder.absolute().parent.is_dir() and os.access(folder.absolute().parent, os.W_OK | os.X_OK)):
+        raise UavplanError(f"--out: {folder} does not exist, and cannot be made in {folder.absolute().parent}")
     made = []
     for item in selected:
         for model in _models(args, item):
             path = certificate_path(item.name, model, folder)
-            check_output(path, "certificate", packaged=True)  # regenerating the packaged ones is this command's job
+            if not new:
+                check_output(path, "certificate", packaged=True)  # regenerating the packaged ones is this command's job
             made.append((path, make_certificate(item, model)))
+    if new:
+        folder.mkdir()  # a new folder, made once every certificate is made
     for path, data in made:
         write_text(path, json.dumps(data, indent=1) + "\n", what=str(path), packaged=True)
     wrote(args, *[path for path, _ in made])

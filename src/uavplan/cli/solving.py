@@ -189,7 +189,7 @@ def _setting_rows(config) -> list[list[str]]:
             allowed = " | ".join(str(choice).lower() if isinstance(choice, bool) else str(choice)
                                  for choice in rule["choices"])
         elif rule.get("names"):
-            allowed = "names"
+            allowed = "names, comma-separated"
         elif rule.get("low") is not None or rule.get("high") is not None:
             def number(value) -> str:
                 return f"{int(value):,}" if float(value).is_integer() and abs(value) < 1e15 else f"{value:g}"
@@ -200,9 +200,19 @@ def _setting_rows(config) -> list[list[str]]:
                                                                                  else "")
         else:
             allowed = ""
-        shown = str(default).lower() if isinstance(default, bool) else str(default)
-        rows.append([item.name, shown, allowed, rule.get("help", "")])
+        rows.append([item.name, _shown(default), allowed, rule.get("help", "")])
     return rows
+
+
+def _shown(value) -> str:
+    """A setting's value as --set takes it (true, not True; N1,N4 for a list; none)."""
+    if isinstance(value, bool):
+        return str(value).lower()
+    if value is None:
+        return "none"
+    if isinstance(value, (list, tuple)):
+        return ",".join(map(str, value))
+    return str(value)
 
 
 def _command_solvers(args) -> int:
@@ -219,7 +229,7 @@ def _command_solvers(args) -> int:
                       ", ".join(method.kernels) or "-"] for method in spec.all_methods()])
         config = spec.config_class()
         defaults = dict(spec.defaults)
-        rows = [row if row[0] not in defaults else [row[0], f"{defaults[row[0]]}", *row[2:]]
+        rows = [row if row[0] not in defaults else [row[0], _shown(defaults[row[0]]), *row[2:]]
                 for row in _setting_rows(config)]
         print_table(console, ("setting", "default", "range", "meaning"), rows,
                     f"settings ({config.__name__})")

@@ -190,11 +190,8 @@ def _command_generate(args) -> int:
 def _command_bench(args) -> int:
     from ..bench.__main__ import SUITES, main
 
-    if not args.suites:  # a suite runs for minutes: name them, run none
-        print("uavplan bench SUITE [SUITE ...] runs these (uavplan bench all runs every one):")
-        for name, summary in SUITES.items():
-            print(f"  {name:<11} {summary}")
-        return 0
+    if not args.suites:  # a suite runs for minutes: the runner names them, runs none
+        return main([])
     unknown = [suite for suite in args.suites if suite not in SUITES and suite != "all"]
     if unknown:
         raise UavplanError(f"unknown benchmark suite {unknown[0]!r} (known: {', '.join(SUITES)}, or all)")

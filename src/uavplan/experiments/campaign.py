@@ -43,6 +43,7 @@ import numpy as np
 from ..errors import ConfigError
 from ..formats.files import read_bytes
 from ..instance import Instance
+from ..seeds import ROOT_SEED
 from .store import RunKey  # the store names runs; campaigns make their keys
 
 __all__ = ["seed_values", "packaged_campaigns", "InstanceSpec", "AlgorithmSpec", "CampaignSpec", "load_campaign",
@@ -369,7 +370,7 @@ def _campaign(data: dict, source: str, base: Path) -> CampaignSpec:
     reference = data.get("exact_reference", True)
     if not isinstance(reference, bool):
         _fail(source, f"exact_reference must be true or false, got {reference!r}")
-    root = data.get("root_seed", 2019)
+    root = data.get("root_seed", ROOT_SEED)
     if isinstance(root, bool) or not isinstance(root, int) or root < 0:
         _fail(source, f"root_seed must be a non-negative integer, got {root!r}")
     radius = data.get("turn_radius", 0.0)

@@ -60,18 +60,33 @@ def settings_per_algorithm(algorithms: Sequence[str], options: dict) -> dict[str
             for algorithm in algorithms}
 
 
-def compare(instance: Instance, seeds: Sequence[int], algorithms: Sequence[str] = ("ga", "gavns"),
-            options: dict | None = None, workers: int | None = None, on_done=None) -> Comparison:
+def compare(instance: Instance, seeds: Sequence[int] | int, algorithms: Sequence[str] = ("ga", "gavns"),
+            options: dict | None = None, workers: int | None = None, on_done=None,
+            root_seed: int | None = None) -> Comparison:
     """Run every algorithm on every seed (parallel local processes) and the exact solver once.
 
-    ``options`` are settings given to every algorithm that takes them (a plug-in without a
-    ``generations`` setting runs without it); a setting no algorithm takes is an error.
+    ``seeds`` is a count (the runs of ``uavplan compare --seeds N``: seeds spawned from
+    ``root_seed``, by default :data:`uavplan.seeds.ROOT_SEED`, as campaigns spawn theirs) or
+    the seeds themselves. ``options`` are settings given to every algorithm that takes them (a
+    plug-in without a ``generations`` setting runs without it); a setting no algorithm takes is
+    an error. It runs from a plain script too, with or without an ``if __name__ == "__main__":``
+    guard (:func:`uavplan.processes.start_pool`).
 
     Raises
     ------
     ConfigError
     """
     from ..solvers.exact import solve_exact
+
+    from ..errors import ConfigError
+
+    if isinstance(seeds, int) and not isinstance(seeds, bool):
+        from ..seeds import ROOT_SEED
+        from .campaign import seed_values
+
+        seeds = seed_values(ROOT_SEED if root_seed is None else root_seed, seeds)
+    elif root_seed is not None:
+        raise ConfigError("root_seed spawns the seeds of a count: give seeds as a number, or the seeds alone")
 
     configs = {algorithm: make_config(algorithm, **settings) for algorithm, settings in
                settings_per_algorithm(algorithms, options or {}).items()}
@@ -161,6 +176,13 @@ def paper_rows(comparison: Comparison) -> list[list] | None:
     return rows
 
 
+def claim_checks(comparison: Comparison) -> list[tuple[str, int | None, str]]:
+    """Every run whose claims uavplan's check did not confirm (a plug-in's length, feasibility
+    or optimality; :mod:`uavplan.solvers.plugin_check`): ``(algorithm, seed, what)``."""
+    return [(algorithm, result.seed, result.stats["plugin_check"]) for algorithm, results in comparison.runs.items()
+            for result in results if result is not None and (result.stats or {}).get("plugin_check")]
+
+
 def _best(results: list[Result | None]) -> Result | None:
     feasible = [r for r in results if r is not None and r.feasible]
     return min(feasible, key=lambda r: (r.length, r.seed if r.seed is not None else 0)) if feasible else None
@@ -175,11 +197,12 @@ def write_comparison(comparison: Comparison, out: str | Path) -> list[Path]:
     instance = comparison.instance
     optimum = comparison.optimum.length if comparison.optimum.feasible else None
     written = []
-    # Algorithms without a history (plug-ins) have no curve, so they get no legend entry either.
-    mean_series = {a: [r.history.mean_length for r in rs if r is not None and len(r.history)]
-                   for a, rs in comparison.runs.items()}
-    best_series = {a: [r.history.best_length for r in rs if r is not None and len(r.history)]
-                   for a, rs in comparison.runs.items()}
+    # Algorithms without a history (plug-ins), or without that curve in it (no population mean),
+    # have no line, so they get no legend entry either.
+    mean_series = {a: [r.history.mean_length for r in rs if r is not None and len(r.history)
+                       and np.isfinite(r.history.mean_length).any()] for a, rs in comparison.runs.items()}
+    best_series = {a: [r.history.best_length for r in rs if r is not None and len(r.history)
+                       and np.isfinite(r.history.best_length).any()] for a, rs in comparison.runs.items()}
     mean_series = {a: series for a, series in mean_series.items() if series}
     best_series = {a: series for a, series in best_series.items() if series}
     for name, series, title in (
@@ -195,6 +218,10 @@ def write_comparison(comparison: Comparison, out: str | Path) -> list[Path]:
              f"seeds {comparison.seeds[0]}..{comparison.seeds[-1]} ({len(comparison.seeds)})\n",
              f"Exact optimum: {optimum:,.2f} m\n" if optimum else "No feasible route exists.\n",
              markdown_table(SUMMARY_HEADERS, summary)]
+    checks = claim_checks(comparison)
+    if checks:
+        lines += ["\n## Claims uavplan's check did not confirm\n",
+                  markdown_table(("algorithm", "seed", "uavplan's check"), [list(row) for row in checks])]
     paper = paper_rows(comparison)
     if paper:
         lines += ["\n## The paper's numbers beside ours\n", markdown_table(PAPER_HEADERS, paper), f"\n{PAPER_NOTE}\n"]
@@ -220,7 +247,9 @@ def write_comparison(comparison: Comparison, out: str | Path) -> list[Path]:
                        "note": "use the snake_case keys (best_m, gap_mean_pct, ...); the spaced keys go in uavplan 0.3"},
         "runs": {a: [None if r is None else {"seed": r.seed, "length_m": r.length if r.feasible else None,
                                              "corrections": r.corrections, "route": list(r.route),
-                                             "seconds": r.seconds, "best_generation": r.stats.get("best_generation")}
+                                             "seconds": r.seconds, "best_generation": r.stats.get("best_generation"),
+                                             "claimed_optimal": r.stats.get("claimed_optimal"),
+                                             "plugin_check": r.stats.get("plugin_check")}
                      for r in rs] for a, rs in comparison.runs.items()},
         "errors": comparison.errors,
         # every setting each algorithm ran with (from its first finished run), as a campaign stores them

@@ -18,6 +18,8 @@ from html import escape
 from pathlib import Path
 from typing import Iterable, Sequence
 
+import numpy as np
+
 from .tables import ROUTE_TABLE_HEADERS, format_cell, markdown_table, route_table
 
 __all__ = ["write_campaign_report", "current_runs"]
@@ -31,8 +33,12 @@ def _slug(text: str) -> str:
 
 
 def _markdown_text(text: str) -> str:
-    """A label as Markdown text: no raw HTML, no table breaks."""
-    return escape(str(text), quote=False).replace("|", "\\|").replace("*", "\\*").replace("_", "\\_")
+    """A label as Markdown text: no raw HTML (a ``<`` escaped), no table breaks; ``>=`` stays
+    readable in the file itself."""
+    text = str(text).replace("\\", "\\\\")
+    for mark in ("<", "|", "*", "_", "`"):
+        text = text.replace(mark, "\\" + mark)
+    return text
 
 
 def _html_table(headers: Sequence[str], rows: Iterable[Sequence], digits: int = 2) -> str:
@@ -132,6 +138,51 @@ def _summary_sections(document: _Document, name: str, spec: dict, groups: dict, 
                                                 else "<p class='note'>One algorithm only.</p>"))
     document.markdown.append(f"\n## {title}\n\n" + (markdown_table(WILCOXON_COLUMNS, _markdown_rows(tests))
                                                     if tests else "One algorithm only.\n"))
+    _friedman_section(document, name, groups)
+
+
+def _friedman_section(document: _Document, name: str, groups) -> None:
+    """The Friedman test over every paired run, Nemenyi's post-hoc and the critical-difference
+    diagram (scikit-posthocs draws it; without it installed, the test and ranks alone)."""
+    from .statistics import friedman
+
+    title = "Friedman test over every paired run, with Nemenyi's post-hoc"
+    found = friedman(groups)
+    if found is None:
+        note = ("Three algorithms or more, with runs on the same seeds, are needed; the Wilcoxon tests above "
+                "compare two.")
+        document.html.append(f"<h2>{title}</h2><p class='note'>{escape(note)}</p>")
+        document.markdown.append(f"\n## {title}\n\n{note}\n")
+        return
+    facts = (f"{found.blocks} blocks (an instance and a seed where every algorithm found a route), "
+             f"{len(found.algorithms)} algorithms: chi-square {found.statistic:.4g}, p = {found.p_value:.3g}; "
+             f"Nemenyi's critical difference at 5 %: {found.critical_difference:.3f} ranks.")
+    ranks = [[algorithm, rank] for algorithm, rank in sorted(zip(found.algorithms, found.mean_ranks),
+                                                              key=lambda item: item[1])]
+    document.html.append(f"<h2>{title}</h2><p>{escape(facts)}</p>" + _html_table(("algorithm", "mean rank"), ranks))
+    document.markdown.append(f"\n## {title}\n\n{facts}\n\n" + markdown_table(("algorithm", "mean rank"),
+                                                                              _markdown_rows(ranks)))
+    try:
+        import scikit_posthocs
+    except ImportError:
+        note = "The post-hoc and the diagram need scikit-posthocs (pip install 'uavplan[stats]')."
+        document.html.append(f"<p class='note'>{escape(note)}</p>")
+        document.markdown.append(f"\n{note}\n")
+        return
+    from ..plots import _pyplot
+
+    pairs = found.nemenyi()
+    rows = [[first, second, float(pairs.loc[first, second])] for k, first in enumerate(found.algorithms)
+            for second in found.algorithms[k + 1:]]
+    headers = ("algorithm A", "algorithm B", "Nemenyi p")
+    document.html.append(_html_table(headers, rows))
+    document.markdown.append("\n" + markdown_table(headers, _markdown_rows(rows)))
+    plt = _pyplot()
+    figure, ax = plt.subplots(figsize=(8, 0.6 + 0.35 * len(found.algorithms)))
+    scikit_posthocs.critical_difference_diagram(dict(zip(found.algorithms, found.mean_ranks)), pairs, ax=ax)
+    ax.set_title(f"critical difference: {name} (mean ranks; a bar joins algorithms not told apart at 5 %)",
+                 fontsize=9)
+    document.figure(f"{_slug(name)}-critical-difference", figure, "critical-difference diagram")
 
 
 def _instance_section(document: _Document, name: str, instance: str, items: list, record: dict | None) -> None:
@@ -158,7 +209,13 @@ def _instance_section(document: _Document, name: str, instance: str, items: list
             print(f"uavplan: note: {instance}: {line}; left out of the convergence plots", file=sys.stderr)
     if any(histories.values()):
         for kind, what in (("best", "best length"), ("mean", "population mean length")):
-            series = {a: [getattr(h, f"{kind}_length") for h in hs] for a, hs in histories.items() if hs}
+            # a history without this curve (a plug-in that records no population mean) draws no
+            # line, so it gets no legend entry either
+            series = {a: [values for values in (getattr(h, f"{kind}_length") for h in hs)
+                          if len(values) and np.isfinite(values).any()] for a, hs in histories.items()}
+            series = {a: curves for a, curves in series.items() if curves}
+            if not series:
+                continue
             document.figure(f"{slug}-convergence-{kind}", convergence_plot(
                 series, title=f"{what} per generation: {instance}", optimum=optimum), f"convergence: {what}")
     finals = {g.algorithm: [v for v in g.by_seed().values() if math.isfinite(v)] for g in items}

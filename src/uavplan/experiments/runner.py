@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 import traceback
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, as_completed, wait
+from concurrent.futures import FIRST_COMPLETED, as_completed, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any, Iterable, Iterator
 
-from ..processes import die_with_parent, local_cores
+from ..processes import die_with_parent, local_cores, start_pool
 from ..errors import WorkerError
 
 __all__ = ["Task", "execute", "execute_parts", "run_local", "default_workers", "warm_up"]
@@ -76,9 +75,7 @@ def run_local(tasks: Iterable[Task], workers: int | None = None) -> Iterator[tup
         for task in source:
             yield execute(task)
         return
-    context = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_start_worker,
-                               initargs=(os.getpid(),))
+    pool = start_pool(workers, _start_worker, (os.getpid(),))  # every worker started now, none importing __main__
     running = set()
     try:
         for task in source:

@@ -1,5 +1,14 @@
-"""Statistics of a campaign: per instance and algorithm summaries, paired Wilcoxon tests,
-convergence series."""
+"""Statistics of a campaign: per instance and algorithm summaries, paired Wilcoxon tests with
+Holm's correction and Vargha-Delaney A12 effect sizes, a Friedman test over every paired run
+with Nemenyi's post-hoc and a critical-difference diagram (Demsar 2006), convergence series.
+
+References
+----------
+J. Demsar, "Statistical comparisons of classifiers over multiple data sets", JMLR 7, 1-30, 2006.
+A. Vargha and H. D. Delaney, "A critique and improvement of the CL common language effect size
+statistics of McGraw and Wong", J. Educational and Behavioral Statistics 25(2), 101-132, 2000.
+S. Holm, "A simple sequentially rejective multiple test procedure", Scand. J. Statistics 6, 1979.
+"""
 
 from __future__ import annotations
 
@@ -14,7 +23,8 @@ import numpy as np
 
 from .store import RunRow, decode_history
 
-__all__ = ["run_statistics", "Group", "group_runs", "summaries", "wilcoxon_pairs", "SUMMARY_COLUMNS", "WILCOXON_COLUMNS"]
+__all__ = ["run_statistics", "Group", "group_runs", "summaries", "wilcoxon_pairs", "a12", "holm", "friedman",
+           "Friedman", "SUMMARY_COLUMNS", "WILCOXON_COLUMNS"]
 
 
 def run_statistics(lengths: Sequence[float], optimum: float | None = None) -> dict:
@@ -128,7 +138,40 @@ def summaries(groups: dict[str, list[Group]], optima: dict[str, float | None]) -
 
 
 WILCOXON_COLUMNS = ("instance", "algorithm A", "algorithm B", "paired seeds (both feasible)", "median A - B (m)", "A better",
-                    "B better", "ties", "statistic", "p-value", "verdict (5 %)")
+                    "B better", "ties", "statistic", "p-value", "p (Holm)", "A12", "verdict (5 %, Holm)")
+
+
+def a12(first: Sequence[float], second: Sequence[float]) -> float:
+    """Vargha and Delaney's A12: the probability that a run of ``first`` is shorter than a run
+    of ``second`` (ties count half); 0.5 is no effect, and 0.56, 0.64, 0.71 are their small,
+    medium and large effects. NaN without runs.
+
+    >>> a12([1.0, 2.0], [3.0, 4.0]), a12([1.0], [1.0])
+    (1.0, 0.5)
+    """
+    x, y = np.asarray(first, dtype=float), np.asarray(second, dtype=float)
+    if not x.size or not y.size:
+        return math.nan
+    shorter = (x[:, None] < y[None, :]).sum()
+    equal = (x[:, None] == y[None, :]).sum()
+    return float((shorter + 0.5 * equal) / (x.size * y.size))
+
+
+def holm(p_values: Sequence[float]) -> list[float]:
+    """Holm's step-down adjustment of a family of p-values (NaN ones are left out of the
+    family and stay NaN).
+
+    >>> holm([0.01, 0.04, 0.03])
+    [0.03, 0.06, 0.06]
+    """
+    values = [float(p) for p in p_values]
+    order = sorted((p, k) for k, p in enumerate(values) if not math.isnan(p))
+    adjusted = [math.nan] * len(values)
+    running = 0.0
+    for rank, (p, k) in enumerate(order):
+        running = max(running, min(1.0, (len(order) - rank) * p))
+        adjusted[k] = round(running, 15)
+    return adjusted
 
 
 def wilcoxon_pairs(groups: dict[str, list[Group]]) -> list[list]:
@@ -157,13 +200,78 @@ def wilcoxon_pairs(groups: dict[str, list[Group]]) -> list[list]:
                 statistic, p_value = float(result.statistic), float(result.pvalue)
             better_a = int(np.count_nonzero(nonzero & (difference < 0)))
             better_b = int(np.count_nonzero(nonzero & (difference > 0)))
-            if math.isnan(p_value):
-                verdict = "no paired runs"
-            elif p_value < 0.05:
-                verdict = f"{first.algorithm if better_a > better_b else second.algorithm} better"
-            else:
-                verdict = "no significant difference"
             rows.append([instance, first.algorithm, second.algorithm, int(x.size),
                          float(np.median(difference)) if x.size else math.nan, better_a, better_b,
-                         int(x.size - better_a - better_b), statistic, p_value, verdict])
+                         int(x.size - better_a - better_b), statistic, p_value, math.nan, a12(x, y), ""])
+    # Holm's correction over the pairs of each instance (one family per instance), then the verdict
+    for instance in groups:
+        family = [row for row in rows if row[0] == instance]
+        for row, adjusted in zip(family, holm([row[9] for row in family])):
+            row[10] = adjusted
+            if math.isnan(adjusted):
+                row[12] = "no paired runs"
+            elif adjusted < 0.05:
+                row[12] = f"{row[1] if row[5] > row[6] else row[2]} better"
+            else:
+                row[12] = "no significant difference"
     return rows
+
+
+@dataclass(frozen=True)
+class Friedman:
+    """The Friedman test over paired runs: every (instance, seed) where every algorithm found a
+    route is a block, the algorithms ranked within it (shortest 1, ties averaged)."""
+
+    algorithms: tuple[str, ...]
+    blocks: int
+    mean_ranks: tuple[float, ...]
+    statistic: float
+    p_value: float
+    critical_difference: float  # Nemenyi's, at 5 %: mean ranks further apart differ
+    lengths: np.ndarray  # (blocks, algorithms), for the post-hoc
+
+    def nemenyi(self):
+        """Nemenyi's post-hoc p-values between every pair (a pandas DataFrame, from
+        scikit-posthocs)."""
+        import pandas as pd
+        import scikit_posthocs
+
+        return scikit_posthocs.posthoc_nemenyi_friedman(pd.DataFrame(self.lengths, columns=list(self.algorithms)))
+
+
+#: Nemenyi's q at 5 % for k = 2..10 algorithms (Demsar 2006, Table 5a).
+_NEMENYI_Q05 = (1.960, 2.343, 2.569, 2.728, 2.850, 2.949, 3.031, 3.102, 3.164)
+
+
+def friedman(groups: dict[str, list[Group]]) -> Friedman | None:
+    """The Friedman test of the algorithms over every paired run (None with fewer than three
+    algorithms in every instance, or fewer than two complete blocks: the Wilcoxon tests say
+    all there is)."""
+    from scipy.stats import friedmanchisquare, rankdata
+
+    names = sorted({group.algorithm for items in groups.values() for group in items})
+    if len(names) < 3:
+        return None
+    blocks = []
+    for instance, items in groups.items():
+        by_name = {group.algorithm: group.by_seed() for group in items}
+        if set(by_name) != set(names):
+            continue
+        seeds = set.intersection(*(set(values) for values in by_name.values()))
+        for seed in sorted(seeds):
+            row = [by_name[name][seed] for name in names]
+            if all(math.isfinite(value) for value in row):
+                blocks.append(row)
+    if len(blocks) < 2:
+        return None
+    lengths = np.array(blocks, dtype=float)
+    ranks = np.apply_along_axis(rankdata, 1, lengths).mean(axis=0)
+    if np.all(lengths == lengths[:, :1]):
+        statistic, p_value = 0.0, 1.0
+    else:
+        result = friedmanchisquare(*lengths.T)
+        statistic, p_value = float(result.statistic), float(result.pvalue)
+    k, n = len(names), len(blocks)
+    q = _NEMENYI_Q05[k - 2] if k - 2 < len(_NEMENYI_Q05) else math.nan
+    return Friedman(tuple(names), n, tuple(float(rank) for rank in ranks), statistic, p_value,
+                    q * math.sqrt(k * (k + 1) / (6.0 * n)), lengths)

@@ -8,7 +8,10 @@ from pathlib import Path
 
 from ..errors import InstanceError, UavplanError
 
-__all__ = ["read_bytes", "check_readable", "MAX_FILE_BYTES"]
+__all__ = ["read_bytes", "read_json", "check_readable", "MAX_FILE_BYTES", "MAX_JSON_BYTES"]
+
+#: Largest JSON file read (bytes).
+MAX_JSON_BYTES = 256 << 20
 
 
 #: Largest field file read (bytes): a path to an endless stream stops here, not at MemoryError.
@@ -49,3 +52,22 @@ def read_bytes(path: str | os.PathLike, limit: int = MAX_FILE_BYTES, what: str =
     if len(data) > limit:
         raise error(f"{path}: larger than {limit:,} bytes, the most a {what} may hold")
     return data
+
+
+def read_json(path: str | os.PathLike, what: str = "JSON file"):
+    """Parse a JSON file, with one-line errors naming it.
+
+    Raises
+    ------
+    InstanceError
+        A missing, unreadable, too large or not UTF-8 file, or one that is not JSON.
+    """
+    import json
+
+    raw = read_bytes(Path(path), MAX_JSON_BYTES, what)
+    try:
+        return json.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as error:
+        raise InstanceError(f"{path}: {what} is not UTF-8 text (byte {error.start})") from None
+    except json.JSONDecodeError as error:
+        raise InstanceError(f"{path}: not a valid {what} (line {error.lineno}: {error.msg})") from None

@@ -71,9 +71,49 @@ def load_instance(path: str | os.PathLike, limits: Limits | Sequence[float] | No
     if suffix in (".xlsx", ".xlsm"):
         check_readable(path)
         return _placed(read_xlsx(path, chosen), origin)
+    if suffix == ".json":
+        return _placed(_read_json_field(path, chosen), origin)
     if not path.exists():
         raise InstanceError(f"{path}: cannot read field file (no such file)")
     raise InstanceError(f"{path}: unknown file type {suffix or '(none)'!r} (expected .csv or .xlsx)")
+
+
+def _read_json_field(path: Path, limits: Limits | None) -> Instance:
+    """A field as ``uavplan library export --format json`` writes it: ``points`` (objects with
+    ``id``, ``x``, ``y``, ``z``, ``kind``, ``unreliable``) and ``limits`` (its six numbers by
+    name); the other keys (the model, the certificate) are the exporter's notes. Read through
+    the CSV reader, so every check and message is the CSV's."""
+    import json
+
+    from ..instance import LIMIT_NAMES
+    from .files import read_json
+
+    data = read_json(path, "field file")
+    points = data.get("points") if isinstance(data, dict) else None
+    if not isinstance(points, list) or not points:
+        raise InstanceError(f"{path}: not a field (a JSON field has a list of 'points', as uavplan library export "
+                            f"--format json writes)")
+    rows = ["id,x,y,z,kind,unreliable"]
+    for number, point in enumerate(points):
+        if not isinstance(point, dict) or any(key not in point for key in ("id", "x", "y", "z", "kind")):
+            raise InstanceError(f"{path}: points[{number}] must be an object with id, x, y, z and kind")
+        values = [point["id"], point["x"], point["y"], point["z"], point["kind"], int(bool(point.get("unreliable")))]
+        if any(isinstance(value, (dict, list)) or (isinstance(value, str) and ("," in value or "\n" in value))
+               for value in values):
+            raise InstanceError(f"{path}: points[{number}]: {json.dumps(point)[:80]} holds a value that is not a "
+                                f"number or a kind")
+        rows.append(",".join(str(value) for value in values))
+    from_file = limits is None and isinstance(data.get("limits"), dict)
+    if from_file:
+        try:
+            limits = Limits(*(float(data["limits"][name]) for name in LIMIT_NAMES))
+        except (KeyError, TypeError, ValueError):
+            raise InstanceError(f"{path}: limits must hold {', '.join(LIMIT_NAMES)} as numbers") from None
+    instance = parse_csv_bytes(("\n".join(rows) + "\n").encode(), limits, str(path))
+    if from_file:
+        instance = instance.with_options(limits_origin="file")
+    name = data.get("name")
+    return instance.with_options(name=name) if isinstance(name, str) and name else instance
 
 
 def _dataset_or_path(path: str | os.PathLike) -> Path:

@@ -9,6 +9,7 @@ from typing import Any, Sequence
 
 from ..errors import InstanceError
 from ..instance import Instance
+from .files import read_json  # its home is formats.files; formats.results keeps the name
 
 __all__ = ["dumps", "write_json", "read_json", "finite_or_none", "instance_header", "instance_of_result", "with_rows",
            "legs_to_dicts"]
@@ -44,25 +45,6 @@ def write_json(path: str | os.PathLike, data: Any, packaged: bool = False) -> No
     from .safe_write import write_text
 
     write_text(path, dumps(data) + "\n", what=str(path), packaged=packaged)
-
-
-#: Largest JSON file read (bytes).
-MAX_JSON_BYTES = 256 << 20
-
-
-def read_json(path: str | os.PathLike, what: str = "JSON file") -> Any:
-    """Parse a JSON file, with one-line errors naming it."""
-    from pathlib import Path
-
-    from .files import read_bytes
-
-    raw = read_bytes(Path(path), MAX_JSON_BYTES, what)
-    try:
-        return json.loads(raw.decode("utf-8"))
-    except UnicodeDecodeError as error:
-        raise InstanceError(f"{path}: {what} is not UTF-8 text (byte {error.start})") from None
-    except json.JSONDecodeError as error:
-        raise InstanceError(f"{path}: not a valid {what} (line {error.lineno}: {error.msg})") from None
 
 
 def instance_header(instance: Instance, preset_name: str | None = None) -> dict[str, Any]:

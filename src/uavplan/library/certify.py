@@ -97,7 +97,9 @@ def verify_certificate(item: LibraryInstance, model: str, prove: bool = False, f
     started = time.perf_counter()
 
     def outcome(problem: str | None) -> Check:
-        return Check(item.name, model, problem is None, problem or "ok", time.perf_counter() - started)
+        held = ("the field regenerates to the certified one; every certified route evaluates to its length and "
+                "corrections" + ("; re-solved to the same optimum" if prove else ""))
+        return Check(item.name, model, problem is None, problem or held, time.perf_counter() - started)
 
     data = read_certificate(item.name, model, folder)
     instance = item.load(model)

@@ -263,5 +263,6 @@ def test_neighbourhoods_are_a_setting(dataset2):
     assert solve("gavns", dataset2, chosen, seed=1).feasible
     with pytest.raises(ConfigError, match="unknown neighbourhood 'N10'"):
         make_config("gavns", neighbourhoods=["N1", "N10"])
+    assert make_config("gavns", neighbourhoods="N1,N4").neighbourhoods == ("N1", "N4")  # --set's text form
     with pytest.raises(ConfigError, match="must be a list of names"):
-        make_config("gavns", neighbourhoods="N1")
+        make_config("gavns", neighbourhoods=5)
