@@ -23,14 +23,20 @@ def _runner(suite: str):
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="uavplan bench", description="uavplan benchmarks (report, never assert)")
     parser.add_argument("suites", nargs="*", metavar="SUITE",
-                        help="suites to run (default: all): " + "; ".join(f"{k}: {v}" for k, v in SUITES.items()))
+                        help="suites to run, or all (none: list them, as uavplan bench does): "
+                             + "; ".join(f"{k}: {v}" for k, v in SUITES.items()))
     parser.add_argument("--out", default="bench-results", help="folder for the CSV/JSON results")
     args = parser.parse_args(argv)
     out = Path(args.out)
-    unknown = [suite for suite in args.suites if suite not in SUITES]
+    if not args.suites:  # a suite runs for minutes: name them, run none
+        print("uavplan bench SUITE [SUITE ...] runs these (uavplan bench all runs every one):")
+        for name, summary in SUITES.items():
+            print(f"  {name:<11} {summary}")
+        return 0
+    unknown = [suite for suite in args.suites if suite not in SUITES and suite != "all"]
     if unknown:
-        parser.error(f"unknown suite {unknown[0]!r} (known: {', '.join(SUITES)})")
-    for suite in args.suites or list(SUITES):
+        parser.error(f"unknown suite {unknown[0]!r} (known: {', '.join(SUITES)}, or all)")
+    for suite in list(SUITES) if "all" in args.suites else list(dict.fromkeys(args.suites)):
         started = machine()
         rows = _runner(suite)()
         print_rows(f"{suite}: {SUITES[suite]}", rows)

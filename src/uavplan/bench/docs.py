@@ -12,7 +12,7 @@ Examples
 --------
 >>> from uavplan.bench.docs import TABLES
 >>> sorted({table.suite for table in TABLES.values()})
-['adaptive', 'aircraft', 'core', 'ga', 'limits', 'margin', 'startup', 'unreliable']
+['adaptive', 'aircraft', 'core', 'ga', 'limits', 'margin', 'paper', 'startup', 'unreliable']
 """
 
 from __future__ import annotations
@@ -73,6 +73,16 @@ TABLES: dict[str, Table] = {
         ("gap mean", "gap_mean_pct", lambda value: f"{float(value):.2f} %"),
         ("gap best", "gap_best_pct", lambda value: f"{float(value):.2f} %"), ("optimum hits", "optimum_hits", str),
         ("time per run", "seconds_per_run", _seconds))),
+    "paper": Table("paper", lambda row: "gap_best_pct" in row, (
+        ("variant", "variant", str), ("best gap %", "gap_best_pct", lambda value: f"{float(value):.2f}"),
+        ("mean gap %", "gap_mean_pct", lambda value: f"{float(value):.2f}"),
+        ("worst gap %", "gap_worst_pct", lambda value: f"{float(value):.2f}"),
+        ("median generation of the best", "median_best_generation", lambda value: f"{float(value):.1f}"),
+        ("improving after 100", "improving_after_100", lambda value: f"{float(value):.2f}"),
+        ("best after 10", "best_after_10", lambda value: f"{float(value):.2f}"),
+        ("distinct genomes at the end", "distinct_share", lambda value: f"{float(value):.2f}"),
+        ("s/run", "seconds_per_run", lambda value: f"{float(value):.2f}"),
+        ("Wilcoxon p vs GA", "wilcoxon_p_vs_default_ga", lambda value: f"{float(value):.1e}"))),
     "margin": Table("margin", lambda row: "margin_m" in row, (
         ("case", "case", str), ("margin M", "margin_m", lambda value: f"{float(value):g} m"),
         ("shortest route", "length_m", _metres), ("extra length", "cost_m", _metres),

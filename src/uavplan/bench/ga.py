@@ -32,9 +32,12 @@ def run(seeds: int = SEEDS) -> list[dict]:
     from uavplan.experiments.compare import compare
     from uavplan.solvers import make_config, solve
 
+    from uavplan.experiments.campaign import ROOT_SEED, seed_values
+
+    values = seed_values(ROOT_SEED, seeds)  # the seeds of uavplan compare --seeds N, and of campaigns
     rows = []
     for case, number, radius in CASES:
-        comparison = compare(dataset(number, radius), range(seeds), ("ga", "gavns", "gavns+"), workers=2)
+        comparison = compare(dataset(number, radius), values, ("ga", "gavns", "gavns+"), workers=2)
         rows += _rows(case, comparison)
     # One GAVNS run in process, alone on the machine, after warm-up.
     instance = dataset(1)
@@ -60,7 +63,8 @@ def run(seeds: int = SEEDS) -> list[dict]:
         optimum = solve_exact(instance).length
         for name, options in variants.items():
             algorithm = "gavns+" if name.startswith("gavns+") else "gavns"
-            tasks = [Task(seed, instance, algorithm, make_config(algorithm, **options), seed) for seed in range(seeds)]
+            tasks = [Task(position, instance, algorithm, make_config(algorithm, **options), seed)
+                     for position, seed in enumerate(values)]
             results = [result for _, result, _ in run_local(tasks, 2)]
             stats = run_statistics([r.length for r in results], optimum)
             rows.append({"case": case, "algorithm": f"ablation: {name}", "runs": stats["runs"], "best_m": stats["best"],

@@ -84,7 +84,7 @@ def measure(instance, algorithm: str, settings: dict, seeds, optimum: float, wor
 def run(seeds: int = SEEDS) -> list[dict]:
     from scipy.stats import wilcoxon
 
-    from uavplan.experiments.campaign import seed_values
+    from uavplan.experiments.campaign import ROOT_SEED, seed_values
     from uavplan.solvers import make_config
     from uavplan.solvers.exact import solve_exact
 
@@ -92,7 +92,7 @@ def run(seeds: int = SEEDS) -> list[dict]:
 
     instance = dataset(1)
     optimum = solve_exact(instance).length
-    values = seed_values(2019, seeds)
+    values = seed_values(ROOT_SEED, seeds)
     rows = []
     default_ga = measure(instance, "ga", {}, values, optimum)
     for label, algorithm, variants, legacy in (("GA", "ga", GA_VARIANTS, LEGACY),
