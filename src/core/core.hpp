@@ -20,7 +20,7 @@ namespace uavplan {
 
 constexpr int64_t KIND_A = 0, KIND_V = 1, KIND_H = 2, KIND_B = 3;
 
-// One status vocabulary for every kernel (primitives.STATUS_*).
+// One status vocabulary for every kernel (uavplan.solvers.status.STATUS_*).
 constexpr int64_t STATUS_DONE = 0, STATUS_LIMIT = 1, STATUS_CYCLES = 2, STATUS_UNSETTLED = 3;
 
 constexpr double INF = std::numeric_limits<double>::infinity();

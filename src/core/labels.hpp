@@ -8,7 +8,7 @@
 
 namespace uavplan {
 
-// A label: the layout of uavplan.solvers.exact.dominance.LABEL, field for field (80 bytes), so
+// A label: the layout of uavplan.solvers.exact.label_kernel.LABEL, field for field (80 bytes), so
 // that Python views the label store as that record array without copying it.
 struct Label {
     int64_t node, parent;

@@ -681,7 +681,7 @@ nb::tuple vns_sample(const CoreField& field, int64_t mode, double penalty, Vecto
 }  // namespace
 
 NB_MODULE(_core, m) {
-    m.doc() = "uavplan's compiled kernels (C++17, built ahead of time). See uavplan.core for the Python side.";
+    m.doc() = "uavplan's compiled kernels (C++17, built ahead of time). The Python side: uavplan.solvers.field and the *_kernel modules of uavplan.solvers.";
     m.attr("ENGINE") = "cpp-1";
     m.attr("LABEL_BYTES") = sizeof(uavplan::Label);
 

@@ -86,3 +86,32 @@ def test_campaign_export_traces_gives_every_generation_of_every_run(capsys, tmp_
     assert best == sorted(best, reverse=True)  # best so far never worsens
     evaluations = [int(row["evaluations"]) for row in first]
     assert evaluations == sorted(evaluations) and evaluations[0] > 0
+
+
+def test_campaign_export_ioh_is_read_back_by_iohinspector_with_every_run(capsys, tmp_path):
+    import warnings
+
+    from commands import run_cli
+
+    iohinspector = pytest.importorskip("iohinspector")
+    out = tmp_path / "c"
+    code, _, err = run_cli(capsys, "campaign", "run", "--instance", "gmcm2019-2", "--algorithm", "ga,gavns",
+                           "--seeds", "3", "--generations", "4", "--out", out, "--workers", "1", "-q")
+    assert code == 0, err
+    code, _, err = run_cli(capsys, "campaign", "export", out, "--format", "ioh", "--out", tmp_path / "ioh")
+    assert code == 0 and "6 runs in IOHprofiler's format" in err
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # iohinspector warns, and skips, a file it cannot read
+        manager = iohinspector.DataManager()
+        manager.add_folder(str(tmp_path / "ioh"))
+    overview = manager.overview
+    assert overview.height == 6 and sorted(set(overview["algorithm_name"])) == ["ga", "gavns"]
+    assert set(overview["function_name"]) == {"gmcm2019-2"} and set(overview["dimension"]) == {327}
+    data = manager.load(monotonic=False, include_meta_data=True)
+    assert data["data_id"].n_unique() == 6
+    # each run: evaluation 1 (no route yet), then one line per generation with the best so far
+    first = data.filter(data["data_id"] == data["data_id"].min()).sort("evaluations")
+    assert first["evaluations"][0] == 1 and first["raw_y"][0] == float("inf")
+    assert list(first["raw_y"][1:]) == sorted(first["raw_y"][1:], reverse=True)
+    refused = run_cli(capsys, "campaign", "export", out, "--format", "ioh", "--out", tmp_path / "ioh")
+    assert refused[0] == 2 and "give a new one" in refused[2]

@@ -223,6 +223,16 @@ def _command_campaign_report(args) -> int:
 def _command_campaign_export(args) -> int:
     from ..experiments.export import export_runs
 
+    if args.format == "ioh":
+        from ..experiments.ioh import write_ioh
+
+        if args.traces or args.all:
+            raise UavplanError("--format ioh writes the runs' traces of the campaign as last run: drop --traces "
+                               "and --all")
+        out = Path(args.out) if args.out else Path(args.folder) / "ioh"
+        count = write_ioh(args.folder, out, args.campaign)
+        wrote(args, out, what=f"{count} runs in IOHprofiler's format (iohinspector, IOHanalyzer)")
+        return 0
     out = Path(args.out) if args.out else Path(args.folder) / ("traces.csv" if args.traces else "runs.csv")
     count = export_runs(args.folder, out, args.format, args.campaign, args.all, traces=args.traces)
     wrote(args, out, what=f"{count} {'generations of the runs' if args.traces else 'runs'}")
@@ -328,11 +338,14 @@ def add_commands(commands) -> None:
         ["uavplan campaign export runs/paper --out runs.csv",
          "uavplan campaign export runs/paper --out runs.parquet    # needs pyarrow (pip install 'uavplan[parquet]')",
          "uavplan campaign export runs/paper --traces --out traces.csv   # best so far per generation, every run",
+         "uavplan campaign export runs/paper --format ioh --out ioh-data   # for iohinspector or IOHanalyzer",
          "python -c \"import pandas; print(pandas.read_csv('runs.csv').groupby('algorithm').length_m.mean())\""],
         _command_campaign_export)
     _campaign_folder(export, "this campaign only")
     export.add_argument("--out", metavar="FILE", help="runs.csv or runs.parquet (default DIR/runs.csv)")
-    export.add_argument("--format", choices=("csv", "parquet"), help="default: by the extension of --out, else csv")
+    export.add_argument("--format", choices=("csv", "parquet", "ioh"),
+                        help="default: by the extension of --out, else csv; ioh: the runs' traces in IOHprofiler's "
+                             "format, a folder (default DIR/ioh) that iohinspector and IOHanalyzer read")
     export.add_argument("--all", action="store_true", help="every stored run, also those of older specs")
     export.add_argument("--traces", action="store_true",
                         help="the runs' anytime data: one row per generation (best so far, population mean, "
