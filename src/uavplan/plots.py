@@ -200,6 +200,36 @@ def box_plot(values: Mapping[str, Sequence[float]], title: str = "", ylabel: str
     return figure
 
 
+def ecdf_plot(histories: Mapping[str, Sequence], targets: Sequence[float], title: str = "", ax=None):
+    """Fixed-target view (the ECDF of running times, as COCO and IOHanalyzer draw it): for
+    each algorithm, the share of (run, target) pairs whose best length has reached the target
+    by a number of evaluations, against those evaluations (log scale). ``histories`` maps each
+    algorithm to its runs' :class:`~uavplan.solvers.result.History`."""
+    figure, ax = _axes(ax, figsize=(8.0, 4.2))
+    for colour, (name, runs) in zip(_COLOURS, histories.items()):
+        hits = [float(history.evaluations[reached[0]])
+                for history in runs for target in targets
+                for reached in [np.flatnonzero(np.asarray(history.best_length, dtype=float) <= target)]
+                if reached.size]
+        pairs = len(runs) * len(targets)
+        if not pairs:
+            continue
+        hits = np.sort(np.asarray(hits))
+        last = max((float(history.evaluations[-1]) for history in runs if len(history)), default=1.0)
+        x = np.concatenate([[max(1.0, hits[0] if hits.size else last)], hits, [last]])
+        y = np.concatenate([[0.0], np.arange(1, hits.size + 1) / pairs, [hits.size / pairs]])
+        ax.step(x, y, where="post", color=colour, label=name)
+    ax.set_xscale("log")
+    ax.set_ylim(0, 1.02)
+    ax.set_xlabel("evaluations")
+    ax.set_ylabel("share of (run, target) pairs reached")
+    ax.legend(fontsize="small")
+    if title:
+        ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    return figure
+
+
 def route_geometry(instance, route: Sequence[int], samples_per_arc: int = 24):
     """Pieces of a flown route for drawing: a list of ``(kind, points)`` with kind ``"arc"`` or
     ``"straight"`` and points an (m, 3) array (see :func:`uavplan.flight.leg_geometries`)."""

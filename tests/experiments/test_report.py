@@ -108,6 +108,26 @@ def test_the_report_has_friedman_nemenyi_a12_holm_and_a_critical_difference_diag
     assert "5 blocks (an instance and a seed where every algorithm found a route), 3 algorithms" in report
     assert "| algorithm A | algorithm B | Nemenyi p |" in report
     assert list((out / "figures").glob("*-critical-difference.png")) and "critical-difference diagram" in report
+    # the fixed-target view: ERT to each gap of the optimum, and the ECDF of running times
+    assert "### Fixed target" in report and "| algorithm | ERT to 5.0% (runs) |" in report
+    assert "(5/5)" in report.split("### Fixed target")[1].split("gavns+")[1].split("\n")[0]  # gavns+: every run
+    assert list((out / "figures").glob("*-ecdf.png"))
+
+
+def test_expected_running_time_against_its_definition():
+    import numpy as np
+
+    from uavplan.experiments.statistics import expected_running_time, first_hits
+    from uavplan.solvers.result import History
+
+    def run(best, evaluations):
+        return History(np.array(best), np.array(best), np.ones(len(best)), np.array(evaluations), np.zeros(len(best)))
+
+    runs = [run([9.0, 5.0, 3.0], [10, 20, 30]), run([9.0, 9.0, 9.0], [10, 20, 40]), run([4.0, 4.0], [15, 25])]
+    assert first_hits(runs[0], 5.0) == 20 and first_hits(runs[1], 5.0) == float("inf")
+    ert, hits = expected_running_time(runs, 5.0)
+    assert hits == 2 and ert == (20 + 40 + 15) / 2  # reached at 20 and 15; the miss spent all its 40
+    assert expected_running_time(runs, 1.0) == (float("inf"), 0)
 
 
 def test_holm_a12_and_friedman_against_their_definitions():

@@ -141,6 +141,38 @@ def _summary_sections(document: _Document, name: str, spec: dict, groups: dict, 
     _friedman_section(document, name, groups)
 
 
+def _fixed_target(document: _Document, slug: str, instance: str, histories: dict, optimum: float | None) -> None:
+    """The fixed-target view: ERT to each target within TARGET_GAPS of the optimum (or of the
+    best length found, where no optimum is known), and the ECDF of the running times."""
+    from ..plots import ecdf_plot
+    from .statistics import TARGET_GAPS, expected_running_time
+
+    histories = {name: runs for name, runs in histories.items() if runs}
+    if not histories:
+        return
+    best = min((float(np.nanmin(h.best_length)) for runs in histories.values() for h in runs if len(h)),
+               default=math.inf)
+    reference = optimum if optimum is not None and math.isfinite(optimum) else best
+    if not math.isfinite(reference):
+        return
+    what = "the exact optimum" if reference == optimum else "the best length any run found"
+    targets = [reference * (1 + gap) + 1e-6 * reference for gap in TARGET_GAPS]
+    headers = ("algorithm", *[f"ERT to {gap:.1%} (runs)" for gap in TARGET_GAPS])
+    rows = []
+    for name, runs in histories.items():
+        cells = []
+        for target in targets:
+            ert, hits = expected_running_time(runs, target)
+            cells.append(f"{ert:,.0f} ({hits}/{len(runs)})" if math.isfinite(ert) else f"- (0/{len(runs)})")
+        rows.append([name, *cells])
+    note = (f"Expected running time (evaluations; Hansen et al., COCO) to a best length within each gap of "
+            f"{what}, {reference:,.2f} m; in brackets the runs that reached it.")
+    document.html.append(f"<h3>Fixed target</h3><p>{escape(note)}</p>" + _html_table(headers, rows))
+    document.markdown.append(f"\n### Fixed target\n\n{note}\n\n" + markdown_table(headers, _markdown_rows(rows)))
+    document.figure(f"{slug}-ecdf", ecdf_plot(histories, targets, title=f"running times to the targets: {instance}"),
+                    "fixed target: ECDF of running times")
+
+
 def _friedman_section(document: _Document, name: str, groups) -> None:
     """The Friedman test over every paired run, Nemenyi's post-hoc and the critical-difference
     diagram (scikit-posthocs draws it; without it installed, the test and ranks alone)."""
@@ -218,6 +250,7 @@ def _instance_section(document: _Document, name: str, instance: str, items: list
                 continue
             document.figure(f"{slug}-convergence-{kind}", convergence_plot(
                 series, title=f"{what} per generation: {instance}", optimum=optimum), f"convergence: {what}")
+    _fixed_target(document, slug, instance, histories, optimum)
     finals = {g.algorithm: [v for v in g.by_seed().values() if math.isfinite(v)] for g in items}
     document.figure(f"{slug}-box", box_plot(finals, title=f"final lengths: {instance}", optimum=optimum),
                     "final lengths")

@@ -24,7 +24,39 @@ import numpy as np
 from .store import RunRow, decode_history
 
 __all__ = ["run_statistics", "Group", "group_runs", "summaries", "wilcoxon_pairs", "a12", "holm", "friedman",
-           "Friedman", "SUMMARY_COLUMNS", "WILCOXON_COLUMNS"]
+           "Friedman", "first_hits", "expected_running_time", "TARGET_GAPS", "SUMMARY_COLUMNS", "WILCOXON_COLUMNS"]
+
+
+#: The fixed targets (relative gaps to the reference length) of the report's fixed-target view.
+TARGET_GAPS = (0.05, 0.02, 0.01, 0.005, 0.0)
+
+
+def first_hits(history, target: float) -> float:
+    """The evaluations at which ``history`` first records a best length within ``target``
+    (``inf`` when it never does): the run's fixed-target running time."""
+    reached = np.flatnonzero(np.asarray(history.best_length, dtype=float) <= target)
+    return float(history.evaluations[reached[0]]) if reached.size else math.inf
+
+
+def expected_running_time(histories, target: float) -> tuple[float, int]:
+    """ERT (Hansen et al., COCO): the evaluations of every run until it reached ``target`` (or
+    all of them, for a run that did not), over the number of runs that reached it; ``inf`` when
+    none did. Returns (ERT, runs that reached it).
+
+    >>> from uavplan.solvers.result import History
+    >>> import numpy as np
+    >>> run = lambda best: History(np.array(best), np.array(best), np.ones(2), np.array([10, 20]), np.zeros(2))
+    >>> expected_running_time([run([5.0, 1.0]), run([5.0, 5.0])], 1.0)
+    (40.0, 1)
+    """
+    spent, hits = 0.0, 0
+    for history in histories:
+        hit = first_hits(history, target)
+        if math.isfinite(hit):
+            spent, hits = spent + hit, hits + 1
+        elif len(history):
+            spent += float(history.evaluations[-1])
+    return (spent / hits if hits else math.inf), hits
 
 
 def run_statistics(lengths: Sequence[float], optimum: float | None = None) -> dict:
