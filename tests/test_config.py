@@ -58,3 +58,13 @@ def test_a_list_of_names_may_be_given_as_text():
     assert GAVNSConfig.from_dict({"neighbourhoods": "N1, N4"}).neighbourhoods == ("N1", "N4")
     with pytest.raises(ConfigError, match="must be a list of names"):
         GAVNSConfig.from_dict({"neighbourhoods": ""})
+
+
+def test_a_misspelt_keyword_is_named_in_words_not_a_type_error():
+    import pickle
+    from dataclasses import replace
+
+    with pytest.raises(ConfigError, match=r"GAVNSConfig has no setting 'generatons' \(did you mean generations\?\)"):
+        GAVNSConfig(generatons=5)
+    config = GAVNSConfig(generations=5)
+    assert pickle.loads(pickle.dumps(config)) == config and replace(config, population=10).population == 10

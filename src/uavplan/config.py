@@ -119,6 +119,13 @@ def check_count(value, what: str, low: int = 1, high: int | None = None) -> int:
 
 
 class _Validated:
+    def __new__(cls, *args, **changes):
+        # A misspelt keyword (GAVNSConfig(generatons=5)) is named in words, as from_dict names
+        # it, before the dataclass's __init__ would raise a bare TypeError.
+        if changes:
+            cls._check_names(changes)
+        return super().__new__(cls)
+
     def __post_init__(self) -> None:
         validate(self)
 
