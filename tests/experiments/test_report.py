@@ -50,16 +50,18 @@ def test_report_tables(report_folder):
 def test_report_figures(report_folder):
     html = (report_folder / "report.html").read_text()
     images = _pngs(html)
-    # Per instance: convergence (best), convergence (mean), box plot, best route in 3-D.
-    assert len(images) == 8
+    # Per instance: convergence (best), convergence (mean), the fixed-target ECDF, box plot, best
+    # route in 3-D (two algorithms: no Friedman test, so no critical-difference diagram).
+    assert len(images) == 10
     assert all(image[:8] == b"\x89PNG\r\n\x1a\n" and len(image) > 10_000 for image in images)
     for caption in ("convergence: best length", "convergence: population mean length", "final lengths",
-                    "best route in 3-D", "best route, interactive 3-D view", "best route table"):
+                    "fixed target: ECDF of running times", "best route in 3-D", "best route, interactive 3-D view",
+                    "best route table"):
         assert html.count(caption) >= 2
     markdown = (report_folder / "report.md").read_text()
     for link in re.findall(r"\]\((figures/[^)]+)\)", markdown):
         assert (report_folder / link).is_file()
-    assert len(re.findall(r"\]\((figures/[^)]+\.png)\)", markdown)) == 8
+    assert len(re.findall(r"\]\((figures/[^)]+\.png)\)", markdown)) == 10
 
 
 def test_report_works_offline(report_folder):
