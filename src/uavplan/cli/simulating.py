@@ -112,7 +112,7 @@ def _flight_settings(args):
 def _simulate_policy(args) -> int:
     """``simulate FIELD --policy POLICY.json``: the policy flown --flights times, each with its
     outcomes drawn and its continuations taking over in flight (simulation.policy_flight)."""
-    from ..formats import dumps, read_json, write_json
+    from ..formats import read_json
     from ..formats.policies import policy_from_dict
     from ..formats.results import instance_of_result
     from ..formats.safe_write import check_outputs
@@ -157,14 +157,21 @@ def _simulate_policy(args) -> int:
                "airspeed_m_s": settings.law.airspeed, "wind": {"speed_m_s": settings.wind_speed,
                                                                 "from_deg": settings.wind_from_deg},
                "turbulence": settings.turbulence, "capture_radius_m": args.capture_radius, **report.as_dict()}
-    if args.json == "-":
-        print(dumps(payload))
-    elif args.json:
-        write_json(args.json, payload)
-        wrote(args, args.json)
+    _report_json(args, payload)
     if not args.quiet and args.json != "-":
         _print_policy_report(report)
     return 0 if report.arrived == len(report.flights) else 1
+
+
+def _report_json(args, data) -> None:
+    """``--json``: the report on standard output (``-``) or into the file."""
+    from ..formats import dumps, write_json
+
+    if args.json == "-":
+        print(dumps(data))
+    elif args.json:
+        write_json(args.json, data)
+        wrote(args, args.json)
 
 
 def _print_policy_report(report) -> None:
@@ -201,7 +208,7 @@ def _command_simulate(args) -> int:
 
 
 def _simulate_mission(args) -> int:
-    from ..formats import dumps, parse_route, write_json
+    from ..formats import parse_route
     from ..formats.missions import read_mission_waypoints
     from ..formats.safe_write import check_outputs
     from ..route import evaluate_route
@@ -248,11 +255,7 @@ def _simulate_mission(args) -> int:
         save_figure(flight_plot(instance, route, local, track.positions, title=f"{args.mission}: planned and flown"),
                     args.plot, "--plot")
         wrote(args, args.plot)
-    if args.json == "-":
-        print(dumps(data))
-    elif args.json:
-        write_json(args.json, data)
-        wrote(args, args.json)
+    _report_json(args, data)
     if not args.quiet and args.json != "-":
         _print_report(check, track)
     return 0 if check.feasible and track.status == "finished" else 1

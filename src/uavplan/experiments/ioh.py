@@ -89,7 +89,9 @@ def write_ioh(folder: str | Path, out: str | Path, campaign: str | None = None) 
                 "scenarios": [{"dimension": dimension, "path": data_name, "runs": meta_runs}]}
         files[Path(_name(algorithm)) / f"IOHprofiler_{stem}.json"] = json.dumps(meta, indent=1) + "\n"
         files[Path(_name(algorithm)) / data_name] = "\n".join(lines) + "\n"
-    _write_tree(out, files)
+    from ..formats.safe_write import write_folder
+
+    write_folder(out, files)
     return len(runs)
 
 
@@ -101,36 +103,3 @@ def _points(folder) -> dict:
         return {(item["campaign"], item["instance"]):
                 sum(1 for line in item["field_csv"].splitlines() if line.strip() and not line.startswith("#")) - 1
                 for item in store.instances()}
-
-
-def _write_tree(out: Path, files: dict[Path, str]) -> None:
-    """Every file into a hidden staging folder beside ``out``, then renamed into place: a
-    failure half-way leaves nothing."""
-    import os
-    import shutil
-    import tempfile
-
-    from ..errors import OutputError
-
-    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.absolute().parent))
-    try:
-        for relative, text in files.items():
-            path = staging / relative
-            path.parent.mkdir(parents=True, exist_ok=True)
-            try:
-                path.write_text(text, encoding="utf-8")
-            except OSError as error:
-                raise OutputError(f"cannot write {out / relative} ({error.strerror or error}); nothing was "
-                                  f"written") from None
-        os.chmod(staging, 0o777 & ~_umask())
-        os.rename(staging, out)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
-
-
-def _umask() -> int:
-    import os
-
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask

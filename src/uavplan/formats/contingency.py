@@ -240,6 +240,7 @@ def write_contingency_missions(folder: str | os.PathLike, plan: list[Contingency
     """
     from .missions import mission_format, mission_text
     from .results import dumps
+    from .safe_write import write_folder
 
     mission_format(f"x{suffix}")
     folder = Path(folder)
@@ -257,50 +258,8 @@ def write_contingency_missions(folder: str | os.PathLike, plan: list[Contingency
                               "'after' names the mission flown and that point, from where the vehicle is"}
     texts["manifest.json"] = dumps(manifest) + "\n"
     texts["manifest.txt"] = manifest_table(plan, suffix)
-    _write_folder(folder, texts)
+    write_folder(folder, texts)
     return [folder / name for name in texts]
-
-
-def _write_folder(folder: Path, texts: dict[str, str]) -> None:
-    """Write every file into a new hidden folder beside ``folder``, then rename it into place:
-    a write that fails half-way (a full disk, a file size limit) leaves no folder and no file."""
-    import shutil
-    import tempfile
-
-    from .safe_write import packaged_file
-
-    target = Path(os.path.realpath(folder))  # a link to an empty folder: that folder
-    parent = target.parent
-    if not parent.is_dir():
-        raise OutputError(f"--out {folder}: folder {parent} does not exist")
-    if packaged_file(target):
-        raise OutputError(f"--out {folder}: a file of the installed uavplan package; give another path")
-    try:
-        staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=parent))
-    except OSError as error:
-        raise OutputError(f"--out {folder}: cannot write in {parent} ({error.strerror or error})") from None
-    try:
-        os.chmod(staging, 0o777 & ~_umask())
-        for name, text in texts.items():
-            try:
-                (staging / name).write_text(text, encoding="utf-8")
-            except OSError as error:
-                raise OutputError(f"cannot write {folder / name} ({error.strerror or error}); nothing was "
-                                  f"written") from None
-        try:
-            if target.is_dir():
-                target.rmdir()  # empty (checked above); the staged folder takes its place
-            os.rename(staging, target)
-        except OSError as error:
-            raise OutputError(f"cannot write {folder} ({error.strerror or error}); nothing was written") from None
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 def manifest_table(plan: list[Contingency], suffix: str = ".plan") -> str:

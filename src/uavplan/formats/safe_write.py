@@ -26,7 +26,8 @@ from typing import Iterable, Iterator, Sequence
 
 from ..errors import OutputError
 
-__all__ = ["check_output", "check_outputs", "output_file", "packaged_file", "write_text", "write_bytes", "same_file"]
+__all__ = ["check_output", "check_outputs", "output_file", "packaged_file", "write_folder", "write_text", "write_bytes",
+           "same_file"]
 
 
 def _status(path: Path) -> os.stat_result | None:
@@ -137,9 +138,7 @@ def output_file(path: str | os.PathLike, suffix: str | None = None, what: str = 
     os.close(handle)
     temporary_path = Path(temporary)
     # mkstemp creates the file private (0600); give it the permissions a plain open() would.
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(temporary_path, 0o666 & ~umask)
+    os.chmod(temporary_path, 0o666 & ~_umask())
     try:
         yield temporary_path
         if special:
@@ -164,3 +163,52 @@ def write_bytes(path: str | os.PathLike, data: bytes, what: str = "output", pack
 
 def write_text(path: str | os.PathLike, text: str, what: str = "output", packaged: bool = False) -> None:
     write_bytes(path, text.encode("utf-8"), what=what, packaged=packaged)
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def write_folder(folder: str | os.PathLike, files: dict, what: str = "--out") -> None:
+    """Write ``files`` (relative path: text) as the folder ``folder``, new or empty: every file
+    goes into a hidden staging folder beside it, which is then renamed into place, so a write
+    that fails half-way (a full disk, a file size limit) leaves no folder and no file. A link
+    to an empty folder is written through.
+
+    Raises
+    ------
+    OutputError
+        Its parent folder is missing or not writable, it is packaged, or a write failed.
+    """
+    folder = Path(folder)
+    target = Path(os.path.realpath(folder))
+    parent = target.parent
+    if not parent.is_dir():
+        raise OutputError(f"{what} {folder}: folder {parent} does not exist")
+    if packaged_file(target):
+        raise OutputError(f"{what} {folder}: a file of the installed uavplan package; give another path")
+    try:
+        staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=parent))
+    except OSError as error:
+        raise OutputError(f"{what} {folder}: cannot write in {parent} ({error.strerror or error})") from None
+    try:
+        os.chmod(staging, 0o777 & ~_umask())
+        for relative, text in files.items():
+            path = staging / relative
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                path.write_text(text, encoding="utf-8")
+            except OSError as error:
+                raise OutputError(f"cannot write {folder / relative} ({error.strerror or error}); nothing was "
+                                  f"written") from None
+        try:
+            if target.is_dir():
+                target.rmdir()  # empty (the callers check): the staged folder takes its place
+            os.rename(staging, target)
+        except OSError as error:
+            raise OutputError(f"cannot write {folder} ({error.strerror or error}); nothing was written") from None
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+

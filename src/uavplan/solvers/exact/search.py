@@ -104,24 +104,26 @@ def route_result(instance: Instance, path, length: float, objective: str, optima
                   algorithm="exact", objective=objective, optimal=optimal, lower_bound=lower_bound, **extra)
 
 
+def _straight_labels(instance: Instance, robust: bool) -> np.ndarray:
+    """Every label of the straight-leg relaxation (points may repeat): what can be reached at all."""
+    straight = instance.with_options(turn_radius=0.0, initial_heading=None)
+    options = LabelOptions(False, bool(robust), False, critical_bits(instance.n, []), math.inf,
+                           int(ExactConfig().max_labels))
+    labels, _, _, _, _ = forward_search(compiled_field(straight), options)
+    return labels
+
+
 def reaches_b(instance: Instance) -> bool:
     """Whether any route reaches B with every correction succeeding, in the straight model and
     with points allowed to repeat: a relaxation of every route and of every policy's branch (a
     turn or a failed correction only makes a leg longer or an error larger), so False means
     that nothing arrives, in any flight model."""
-    straight = instance.with_options(turn_radius=0.0, initial_heading=None)
-    options = LabelOptions(False, False, False, critical_bits(instance.n, []), math.inf, int(ExactConfig().max_labels))
-    labels, _, _, _, _ = forward_search(compiled_field(straight), options)
-    return bool(np.any(labels["node"] == instance.b_index))
+    return bool(np.any(_straight_labels(instance, False)["node"] == instance.b_index))
 
 
 def infeasible_reason(instance: Instance, robust: bool) -> str:
     """Explain why no route exists: which points can be reached, and how far B is from them."""
-    straight = instance.with_options(turn_radius=0.0, initial_heading=None)
-    options = LabelOptions(False, bool(robust), False, critical_bits(instance.n, []), math.inf,
-                           int(ExactConfig().max_labels))
-    labels, _, _, _, _ = forward_search(compiled_field(straight), options)
-    reached = np.unique(labels["node"])
+    reached = np.unique(_straight_labels(instance, robust)["node"])
     reached = reached[reached != instance.b_index]
     distances = np.linalg.norm(instance.coordinates[reached] - instance.coordinates[instance.b_index], axis=1)
     closest = int(np.argmin(distances))
