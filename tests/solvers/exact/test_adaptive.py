@@ -80,6 +80,7 @@ def test_policy_equals_brute_force_over_all_policies(seed, p, residual, length):
 @settings(max_examples=25, deadline=None)
 @given(seed=st.integers(0, 100_000), p=st.sampled_from([0.8, 0.5]))
 @example(seed=17279, p=0.5)  # thousands of retry labels: the pairs must stop at the label limit
+@example(seed=1020, p=0.5)  # the retries that give up never settle: the search stops at its stage limit
 def test_revisit_policy_against_brute_force_of_bounded_depth(seed, p):
     instance = _small(seed, p, corrections=5, length=30_000.0)
     depth = 6
@@ -87,8 +88,9 @@ def test_revisit_policy_against_brute_force_of_bounded_depth(seed, p):
     found = solve_adaptive(instance, allow_revisits=True, max_labels=50_000)
     elementary = solve_adaptive(instance)
     if not found.optimal:
-        # Where no probability-1 policy exists, retries that give up grow the search.
-        assert "label limit" in found.message
+        # Where no probability-1 policy exists, retries that give up grow the search: it stops
+        # at its label limit or its stage limit, and says which.
+        assert "label limit" in found.message or "not settled after" in found.message
         assert elementary.evaluation is None or elementary.evaluation.probability < 1.0
         return
     if found.root is None:
